@@ -1,0 +1,23 @@
+"""grf_mujoco: vertical ground reaction force of running from lumped
+mass-spring-damper models (Nigg & Liu 4-DOF, Andrade et al. 5-DOF) in MuJoCo.
+
+Pipeline, one module per stage: :mod:`params` → :mod:`model` (MJCF) →
+:mod:`ground` (Cole force) + :mod:`callback` → :mod:`stance` (the run) →
+:mod:`result` and :mod:`metrics` → :mod:`plots` → :mod:`cli`.
+"""
+
+from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.ground import cole_force
+from grf_mujoco.metrics import Metrics, compute_metrics
+from grf_mujoco.model import build_model, mjcf_string, model_path, params_from_model
+from grf_mujoco.params import PARAMETERS, PRESETS, SOLES, Params, make_params
+from grf_mujoco.result import StanceResult
+from grf_mujoco.stance import simulate
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "PARAMETERS", "PRESETS", "SOLES", "Metrics", "ParameterError", "Params",
+    "SimulationError", "StanceResult", "build_model", "cole_force", "compute_metrics",
+    "make_params", "mjcf_string", "model_path", "params_from_model", "simulate",
+]

@@ -1,0 +1,45 @@
+"""The ground force: Cole et al. (1995), as fixed in model-spec.md.
+
+F = Ac·[a·(−x1)^b + c·(−x1)^d·s(−ẋ1)] for x1 < 0, F = 0 for x1 ≥ 0, with
+s(u) = sign(u)·|u|^e so that a non-integer e stays real during rebound, and
+F clamped to F ≥ 0 by default (the ground cannot pull).  This is the only
+implementation of the law: the MuJoCo callback, the reference integrator and
+the logged GRF all call it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def cole_force(x1, xdot1, Ac, a, b, c, d, e, *, clamp: bool = True):
+    """Vertical ground force on the foot (N).
+
+    Args:
+      x1: foot vertical position (m), negative in the ground; a float or an
+        array of any shape.
+      xdot1: foot vertical velocity (m/s), same shape as ``x1``.
+      Ac, a, b, c, d, e: Cole coefficients (SI, x in metres).
+      clamp: clip the force at 0 (default); ``False`` gives the raw law.
+
+    Returns:
+      A float for float inputs, else an array of the broadcast shape.
+    """
+    if isinstance(x1, float) and isinstance(xdot1, float):
+        # Scalar path: the MuJoCo callback calls this at every force
+        # evaluation, where NumPy's per-call overhead would dominate.
+        if x1 >= 0.0:
+            return 0.0
+        pen = -x1
+        u = -xdot1
+        s = math.copysign(abs(u) ** e, u) if u != 0.0 else 0.0
+        force = Ac * (a * pen**b + c * pen**d * s)
+        return max(force, 0.0) if clamp else force
+    x1 = np.asarray(x1, dtype=float)
+    u = -np.asarray(xdot1, dtype=float)
+    pen = np.maximum(-x1, 0.0)
+    s = np.sign(u) * np.abs(u) ** e
+    force = np.where(x1 < 0.0, Ac * (a * pen**b + c * pen**d * s), 0.0)
+    return np.maximum(force, 0.0) if clamp else force

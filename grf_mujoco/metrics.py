@@ -1,0 +1,144 @@
+"""GRF metrics, exactly as model-spec.md ("Stance and GRF metrics") defines them.
+
+Two readings of the spec are fixed here (see models/README.md):
+
+* The *maximum instantaneous loading rate* is taken over the 20-80 % rise of
+  the impact peak (as in Milner et al. 2006).  Over the whole rise it would
+  not exist: with the Cole damping term F ∝ (−x1)^d and d < 1, dF/dt grows
+  like t^(d−1) at touchdown, so the "maximum" would only measure the time step.
+* The stance end without liftoff is searched after the active peak when there
+  is one (after the trough, else the impact peak, else the highest sample):
+  the lowest GRF after the trough is the same point, but starting at the peak
+  cannot pick up the samples climbing out of the trough.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import find_peaks
+
+PROMINENCE_BW = 0.005  # extrema with less prominence are wiggles
+IMPACT_WINDOW_S = 0.050  # the impact peak is the first maximum within this
+LOADING_RANGE = (0.2, 0.8)  # fractions of the impact peak for the loading rate
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Stance metrics.  ``None`` where a quantity is undefined for the curve."""
+
+    body_mass_kg: float
+    impact_peak_bw: float | None
+    impact_peak_t_s: float | None
+    trough_bw: float | None
+    trough_t_s: float | None
+    active_peak_bw: float | None
+    active_peak_t_s: float | None
+    loading_rate_bw_s: float | None
+    max_loading_rate_bw_s: float | None
+    liftoff_t_s: float | None
+    stance_end_t_s: float
+    impulse_bw_s: float
+    peak_bw: float  # the highest GRF within the stance
+    peak_t_s: float
+    # 5-DOF only: the horizontal GRF (+x forward) and the friction it needs
+    min_grf_x_bw: float | None = None
+    max_grf_x_bw: float | None = None
+    required_friction: float | None = None
+
+    def to_dict(self) -> dict[str, float | None]:
+        return dataclasses.asdict(self)
+
+
+def _interp_crossing(t: np.ndarray, y: np.ndarray, level: float) -> float:
+    """Time of the first upward crossing of ``level`` (linear interpolation)."""
+    i = int(np.argmax(y >= level))
+    if i == 0:
+        return float(t[0])
+    t0, t1, y0, y1 = t[i - 1], t[i], y[i - 1], y[i]
+    return float(t0 + (level - y0) * (t1 - t0) / (y1 - y0))
+
+
+def _first_after(indices: np.ndarray, after: int) -> int | None:
+    later = indices[indices > after]
+    return int(later[0]) if later.size else None
+
+
+def compute_metrics(
+    t: np.ndarray,
+    grf_bw: np.ndarray,
+    *,
+    body_mass_kg: float,
+    liftoff_t_s: float | None,
+    grf_x_bw: np.ndarray | None = None,
+) -> Metrics:
+    """Metrics of one GRF curve.
+
+    Args:
+      t: sample times (s), shape (n,), increasing, starting at touchdown.
+      grf_bw: vertical GRF in BW, shape (n,).
+      body_mass_kg: reported as is.
+      liftoff_t_s: the liftoff time, or None when the run reached t_max.
+      grf_x_bw: horizontal GRF in BW, shape (n,), for the 5-DOF model.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(grf_bw, dtype=float)
+    maxima, _ = find_peaks(y, prominence=PROMINENCE_BW)
+    minima, _ = find_peaks(-y, prominence=PROMINENCE_BW)
+
+    early = maxima[t[maxima] <= IMPACT_WINDOW_S]
+    i_imp = int(early[0]) if early.size else None
+    i_tr = _first_after(minima, i_imp) if i_imp is not None else None
+    i_act = _first_after(maxima, i_tr) if i_tr is not None else None
+
+    lr = lr_max = None
+    if i_imp is not None:
+        lo, hi = (f * y[i_imp] for f in LOADING_RANGE)
+        rise_t, rise_y = t[: i_imp + 1], y[: i_imp + 1]
+        t_lo, t_hi = _interp_crossing(rise_t, rise_y, lo), _interp_crossing(rise_t, rise_y, hi)
+        lr = (hi - lo) / (t_hi - t_lo) if t_hi > t_lo else None
+        window = (rise_t >= t_lo) & (rise_t <= t_hi)
+        if window.sum() >= 2:
+            lr_max = float(np.max(np.diff(rise_y[window]) / np.diff(rise_t[window])))
+
+    if liftoff_t_s is not None:
+        i_end = len(t) - 1
+        t_end = float(liftoff_t_s)
+    else:
+        start = next((i for i in (i_act, i_tr, i_imp) if i is not None), int(np.argmax(y)))
+        i_end = start + int(np.argmin(y[start:]))
+        t_end = float(t[i_end])
+    impulse = float(np.trapezoid(y[: i_end + 1], t[: i_end + 1]))
+    i_peak = int(np.argmax(y[: i_end + 1]))
+
+    fx = {}
+    if grf_x_bw is not None:
+        x = np.asarray(grf_x_bw, dtype=float)[: i_end + 1]
+        loaded = y[: i_end + 1] > 0.05  # |Fx|/Fz is meaningless as Fz -> 0
+        fx = dict(
+            min_grf_x_bw=float(x.min()),
+            max_grf_x_bw=float(x.max()),
+            required_friction=float(np.max(np.abs(x[loaded]) / y[: i_end + 1][loaded]))
+            if loaded.any() else None,
+        )
+
+    def at(i: int | None) -> tuple[float | None, float | None]:
+        return (None, None) if i is None else (float(y[i]), float(t[i]))
+
+    (imp, t_imp), (tr, t_tr), (act, t_act) = at(i_imp), at(i_tr), at(i_act)
+    return Metrics(
+        body_mass_kg=float(body_mass_kg),
+        impact_peak_bw=imp, impact_peak_t_s=t_imp,
+        trough_bw=tr, trough_t_s=t_tr,
+        active_peak_bw=act, active_peak_t_s=t_act,
+        loading_rate_bw_s=None if lr is None or not math.isfinite(lr) else float(lr),
+        max_loading_rate_bw_s=lr_max,
+        liftoff_t_s=None if liftoff_t_s is None else float(liftoff_t_s),
+        stance_end_t_s=t_end,
+        impulse_bw_s=impulse,
+        peak_bw=float(y[i_peak]), peak_t_s=float(t[i_peak]),
+        **fx,
+    )

@@ -1,0 +1,75 @@
+"""GRF plots (matplotlib, object API, no global state: safe in worker processes)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from grf_mujoco.result import StanceResult
+
+
+def _mark_peaks(ax, result: StanceResult, color) -> None:
+    m = result.metrics
+    for value, t, marker in ((m.impact_peak_bw, m.impact_peak_t_s, "v"),
+                             (m.trough_bw, m.trough_t_s, "^"),
+                             (m.active_peak_bw, m.active_peak_t_s, "v")):
+        if value is not None:
+            ax.plot(t * 1e3, value, marker, color=color, ms=6)
+    ax.axvline(m.stance_end_t_s * 1e3, color=color, lw=0.8, ls=":")
+
+
+def label_of(result: StanceResult) -> str:
+    p = result.params
+    speed = "" if p.v0 is None else f", {p.v0 * 3.6:g} km/h"
+    return f"{result.kind}, {p.sole}{speed}"
+
+
+def grf_figure(
+    results: Sequence[StanceResult],
+    labels: Sequence[str] | None = None,
+    *,
+    title: str | None = None,
+    horizontal: bool | None = None,
+) -> Figure:
+    """Vertical GRF (BW) vs time (ms) of one or more results, peaks marked.
+
+    With ``horizontal`` (default: when any result is 5-DOF) a second panel
+    shows the horizontal GRF.  The curves plotted are ``result.grf_bw``;
+    ``fig.grf_curves`` keeps (label, t, grf_bw) for each, for checks.
+    """
+    labels = list(labels) if labels is not None else [label_of(r) for r in results]
+    if horizontal is None:
+        horizontal = any(r.grf_x_bw is not None for r in results)
+    fig = Figure(figsize=(7.5, 6.5 if horizontal else 4.5), layout="constrained")
+    axes = fig.subplots(2 if horizontal else 1, 1, sharex=True, squeeze=False)[:, 0]
+    fig.grf_curves = []
+    for i, (res, label) in enumerate(zip(results, labels)):
+        color = f"C{i % 10}"
+        axes[0].plot(res.t * 1e3, res.grf_bw, color=color, label=label)
+        fig.grf_curves.append((label, res.t, res.grf_bw))
+        _mark_peaks(axes[0], res, color)
+        if horizontal and res.grf_x_bw is not None:
+            axes[1].plot(res.t * 1e3, res.grf_x_bw, color=color, label=label)
+    axes[0].set_ylabel("vertical GRF (BW)")
+    axes[0].axhline(0, color="0.6", lw=0.6)
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[0].set_title(title or "Vertical ground reaction force", fontsize=10)
+    if horizontal:
+        axes[1].axhline(0, color="0.6", lw=0.6)
+        axes[1].set_ylabel("horizontal GRF (BW, +forward)")
+    axes[-1].set_xlabel("time since touchdown (ms)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return fig
+
+
+def save_figure(fig: Figure, path: Path, dpi: int = 130) -> None:
+    fig.savefig(path, dpi=dpi)
+
+
+def figure_curves(fig: Figure) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """The (label, t, grf_bw) of each curve drawn by :func:`grf_figure`."""
+    return list(fig.grf_curves)

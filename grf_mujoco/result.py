@@ -1,0 +1,150 @@
+"""The result of one stance: what every output (CSV, JSON, plot, video) reads."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from grf_mujoco.metrics import Metrics
+from grf_mujoco.params import Params
+
+STATUS_LIFTOFF = 0
+STATUS_T_MAX = 1
+STATUS_MESSAGES = {
+    STATUS_LIFTOFF: "liftoff: the foot left the ground",
+    STATUS_T_MAX: "reached t_max without liftoff",
+}
+
+
+@dataclass(frozen=True, eq=False)
+class StanceResult:
+    """One simulated stance, from touchdown to liftoff or t_max.
+
+    Attributes:
+      t: sample times (s), shape (n,), t[0] = 0 at touchdown.
+      q, qd: generalized positions and velocities, shape (n, nq); columns
+        named by ``coords`` ((x1, r2, r3, r4) or (x1, theta, r2, r3, r4)).
+      grf_n, grf_bw: vertical GRF, shape (n,), in N and in body weights.
+      grf_x_n, grf_x_bw: horizontal GRF on the foot (+x forward), shape (n,),
+        5-DOF only (None for 4-DOF).
+      metrics: :class:`~grf_mujoco.metrics.Metrics` of the curve.
+      status: 0 liftoff, 1 t_max reached; ``message`` says it in words.
+      params, kind, engine, integrator, dt, clamp: how it was made.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    coords: tuple[str, ...]
+    grf_n: np.ndarray
+    grf_bw: np.ndarray
+    grf_x_n: np.ndarray | None
+    grf_x_bw: np.ndarray | None
+    metrics: Metrics
+    status: int
+    message: str
+    params: Params
+    kind: str
+    engine: str
+    integrator: str
+    dt: float | None
+    clamp: bool
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def liftoff(self) -> bool:
+        return self.status == STATUS_LIFTOFF
+
+    def coord(self, name: str) -> np.ndarray:
+        """The time series of one generalized coordinate, shape (n,)."""
+        return self.q[:, self.coords.index(name)]
+
+    def mass_positions(self) -> np.ndarray:
+        """(x, z) of m1..m4 relative to the touchdown foot point, shape (n, 4, 2).
+
+        4-DOF masses move vertically only; their z is the displacement x_i
+        plus the touchdown height along the leg (R2, R3, R3 + R4).
+        """
+        p = self.params
+        x1 = self.coord("x1")
+        r2, r3, r4 = self.coord("r2"), self.coord("r3"), self.coord("r4")
+        rho = np.stack([np.zeros_like(x1), p.R2 + r2, p.R3 + r3, p.R3 + p.R4 + r3 + r4], axis=1)
+        if self.kind == "5dof":
+            th = self.coord("theta")[:, None]
+            ex, ez = -np.sin(th), np.cos(th)
+        else:
+            ex, ez = np.zeros((len(x1), 1)), np.ones((len(x1), 1))
+        return np.stack([rho * ex, x1[:, None] + rho * ez], axis=2)
+
+    # ---- outputs -------------------------------------------------------------
+    def columns(self) -> dict[str, np.ndarray]:
+        """The CSV columns, name -> shape (n,)."""
+        cols = {"t_s": self.t, "grf_n": self.grf_n, "grf_bw": self.grf_bw}
+        if self.grf_x_n is not None:
+            cols["grf_x_n"] = self.grf_x_n
+            cols["grf_x_bw"] = self.grf_x_bw
+        for i, name in enumerate(self.coords):
+            unit = "rad" if name == "theta" else "m"
+            cols[f"{name}_{unit}"] = self.q[:, i]
+            cols[f"{name}_dot_{unit}_s"] = self.qd[:, i]
+        return cols
+
+    def csv_text(self) -> str:
+        cols = self.columns()
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(cols)
+        for row in zip(*cols.values()):
+            writer.writerow(f"{v:.9g}" for v in row)
+        return buf.getvalue()
+
+    def metrics_dict(self) -> dict:
+        return self.metrics.to_dict()
+
+    def metrics_json(self) -> str:
+        def clean(v):
+            return None if isinstance(v, float) and not math.isfinite(v) else v
+
+        data = {k: clean(v) for k, v in self.metrics_dict().items()}
+        return json.dumps(data, indent=2) + "\n"
+
+    def run_info(self) -> dict:
+        """How the run was made (for reports and metadata files)."""
+        return {
+            "model": self.kind, "engine": self.engine, "integrator": self.integrator,
+            "dt_s": self.dt, "clamp": self.clamp, "status": self.status,
+            "message": self.message, "preset": self.params.preset, "sole": self.params.sole,
+            "params": self.params.user_values(),
+        }
+
+    def summary(self) -> str:
+        """A short human summary of the stance."""
+        m = self.metrics
+        p = self.params
+
+        def val(x, t):
+            return "none" if x is None else f"{x:.3f} BW at {t * 1e3:.1f} ms"
+
+        speed = "" if p.v0 is None else f", {p.v0 * 3.6:g} km/h"
+        lines = [
+            f"{self.kind} model, preset {p.preset}, sole {p.sole}{speed} "
+            f"({self.engine}, {self.integrator}, dt = {self.dt} s): {self.message}",
+            f"  body mass {m.body_mass_kg:.2f} kg, BW {p.body_weight:.1f} N",
+            f"  impact peak  {val(m.impact_peak_bw, m.impact_peak_t_s)}",
+            f"  trough       {val(m.trough_bw, m.trough_t_s)}",
+            f"  active peak  {val(m.active_peak_bw, m.active_peak_t_s)}",
+            "  loading rate " + ("none" if m.loading_rate_bw_s is None
+                                 else f"{m.loading_rate_bw_s:.1f} BW/s (max {m.max_loading_rate_bw_s:.1f})"),
+            f"  stance end   {m.stance_end_t_s * 1e3:.1f} ms"
+            + ("" if m.liftoff_t_s is None else " (liftoff)")
+            + f", impulse {m.impulse_bw_s:.4f} BW*s",
+        ]
+        if m.required_friction is not None:
+            lines.append(f"  horizontal GRF {m.min_grf_x_bw:.3f}..{m.max_grf_x_bw:.3f} BW, "
+                         f"required friction {m.required_friction:.3f}")
+        return "\n".join(lines)
