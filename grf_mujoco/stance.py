@@ -20,7 +20,7 @@ from grf_mujoco.callback import ground_force
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import compute_metrics
-from grf_mujoco.params import Params, make_params
+from grf_mujoco.params import Params, make_params, touchdown_positions, touchdown_velocities
 from grf_mujoco.result import STATUS_LIFTOFF, STATUS_MESSAGES, STATUS_T_MAX, StanceResult
 
 DEFAULT_T_MAX = 0.4  # s
@@ -80,13 +80,15 @@ def fastest_rate(params: Params) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
 
-def check_time_step(params: Params, dt: float) -> None:
-    """Refuse a time step too large for the ground's stiffness and damping."""
+def check_time_step(params: Params, dt: float, kind: str) -> None:
+    """Refuse, before running, a time step too large for the ground's stiffness."""
     rate = fastest_rate(params)
     if rate * dt > MAX_LAMBDA_DT:
-        raise ParameterError(
-            f"dt = {dt:g} s: too large for this contact (fastest rate {rate:.0f} 1/s); "
-            f"use dt <= {MAX_LAMBDA_DT / rate:.2g} s"
+        state = np.concatenate([touchdown_positions(params, kind), touchdown_velocities(params, kind)])
+        raise SimulationError(
+            f"dt = {dt:g} s is too large for this contact (fastest rate {rate:.0f} 1/s "
+            f"at a {STIFFNESS_LOAD_BW:g} BW load): use dt <= {MAX_LAMBDA_DT / rate:.2g} s",
+            time=0.0, state=state,
         )
 
 
@@ -129,7 +131,7 @@ def simulate(
     m, params, kind, clamp = _prepare_model(params, model, dt, integrator, clamp)
     dt = float(m.opt.timestep)
     name = next(k for k, v in INTEGRATORS.items() if v == m.opt.integrator)
-    check_time_step(params, dt)
+    check_time_step(params, dt, kind)
     n_steps = int(math.ceil(t_max / dt - 1e-9))
     if n_steps > MAX_STEPS:
         raise ParameterError(
