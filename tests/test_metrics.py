@@ -1,0 +1,75 @@
+"""Metrics on constructed curves whose answers are known in closed form."""
+
+import numpy as np
+import pytest
+
+from grf_mujoco.metrics import compute_metrics
+
+T = np.linspace(0.0, 0.4, 4001)  # dt = 1e-4 s
+
+
+def two_hump(t):
+    """Impact hump at 20 ms (1.5 BW), active hump at 110 ms (2.5 BW), ending at 250 ms."""
+    impact = 1.5 * np.exp(-((t - 0.020) / 0.008) ** 2)
+    active = 2.5 * np.sin(np.pi * np.clip(t, 0, 0.25) / 0.25) ** 2 * (t <= 0.25)
+    return impact + active
+
+
+def test_peaks_trough_and_stance_end_of_a_two_hump_curve():
+    y = two_hump(T)
+    m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=None)
+    i_imp = np.argmax(np.where(T < 0.05, y, 0))
+    assert m.impact_peak_t_s == pytest.approx(T[i_imp])
+    assert m.impact_peak_bw == pytest.approx(y[i_imp])
+    later = (T > m.impact_peak_t_s) & (T < 0.1)
+    i_tr = np.argmin(np.where(later, y, np.inf))
+    assert m.trough_t_s == pytest.approx(T[i_tr]) and m.trough_bw == pytest.approx(y[i_tr])
+    assert m.active_peak_t_s == pytest.approx(0.125, abs=0.01)
+    assert m.active_peak_bw == pytest.approx(2.5, abs=0.02)
+    # the curve is 0 from 250 ms on: the lowest point after the active peak is its first zero
+    assert m.stance_end_t_s == pytest.approx(0.25, abs=2e-4)
+    assert m.liftoff_t_s is None
+    assert m.body_mass_kg == 70.0
+
+
+def test_impulse_of_a_half_sine_is_2AT_over_pi():
+    A, Tc = 2.0, 0.25
+    y = np.where(T <= Tc, A * np.sin(np.pi * T / Tc), 0.0)
+    m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=Tc)
+    assert m.stance_end_t_s == Tc
+    assert m.impulse_bw_s == pytest.approx(2 * A * Tc / np.pi, rel=1e-5)
+    assert m.impact_peak_bw is None  # its only maximum is at 125 ms, after the 50 ms window
+    assert m.loading_rate_bw_s is None and m.trough_bw is None and m.active_peak_bw is None
+    assert m.peak_bw == pytest.approx(A, rel=1e-6)
+
+
+def test_loading_rate_of_a_linear_rise_is_its_slope():
+    slope = 150.0  # BW/s up to a 1.8 BW peak at 12 ms, then down
+    y = np.where(T <= 0.012, slope * T, np.maximum(1.8 - 40 * (T - 0.012), 0.5))
+    m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=None)
+    assert m.impact_peak_t_s == pytest.approx(0.012)
+    assert m.loading_rate_bw_s == pytest.approx(slope, rel=1e-9)
+    assert m.max_loading_rate_bw_s == pytest.approx(slope, rel=1e-9)
+
+
+def test_wiggles_below_the_prominence_are_ignored():
+    y = two_hump(T) + 0.002 * np.sin(2 * np.pi * 400 * T)  # 0.004 BW peak-to-peak
+    clean = compute_metrics(T, two_hump(T), body_mass_kg=70.0, liftoff_t_s=None)
+    m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=None)
+    assert m.impact_peak_t_s == pytest.approx(clean.impact_peak_t_s, abs=1e-3)
+    assert m.active_peak_t_s == pytest.approx(clean.active_peak_t_s, abs=2e-3)
+
+
+def test_stance_end_is_t_max_while_the_grf_still_falls():
+    y = two_hump(T) * (T <= 0.02) + np.where(T > 0.02, 1.5 * np.exp(-((T - 0.02) / 0.008) ** 2) + 1.0 - T, 0)
+    m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=None)
+    assert m.stance_end_t_s == pytest.approx(0.4)
+
+
+def test_horizontal_grf_and_required_friction():
+    y = two_hump(T)
+    fx = 0.1 * y
+    fx[T > 0.1] *= -2
+    m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=None, grf_x_bw=fx)
+    assert m.required_friction == pytest.approx(0.2)
+    assert m.max_grf_x_bw == pytest.approx(np.max(fx[T <= m.stance_end_t_s]))

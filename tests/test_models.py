@@ -1,0 +1,94 @@
+"""The shipped MJCF files: plain MuJoCo loads and steps them; they match the presets."""
+
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from grf_mujoco import model as mjcf
+from grf_mujoco.callback import ground_force
+from grf_mujoco.params import PARAMETERS, make_params
+
+MODELS = sorted(Path(mjcf.MODELS_DIR).glob("*.xml"))
+
+
+def test_every_kind_has_a_file():
+    assert {p.name for p in MODELS} == set(mjcf.MODEL_FILES.values())
+
+
+@pytest.mark.parametrize("path", MODELS, ids=lambda p: p.name)
+def test_plain_mujoco_loads_and_steps_without_warnings(path):
+    m = mujoco.MjModel.from_xml_path(str(path))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "touchdown"))
+    assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
+    cole = tuple(m.numeric_data[m.numeric_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, f"cole_{n}")]]
+                 for n in mjcf.COLE_NAMES)
+    n = int(round(0.4 / m.opt.timestep))
+    min_x1 = 0.0
+    with ground_force(m, cole):
+        for _ in range(n):
+            mujoco.mj_step(m, d)
+            min_x1 = min(min_x1, d.qpos[0])
+    assert d.time == pytest.approx(0.4)
+    assert int(np.sum(d.warning.number)) == 0
+    assert np.all(np.isfinite(d.qpos))
+    # the ground held the body: the foot went in by about a centimetre, not through
+    assert -0.05 < min_x1 < -0.005
+
+
+@pytest.mark.parametrize("kind", mjcf.KINDS)
+def test_checked_in_files_are_the_generators_output(kind):
+    assert mjcf.model_path(kind).read_text() == mjcf.mjcf_string(make_params(), kind), (
+        "models/ is stale: run `python -m grf_mujoco.model`"
+    )
+
+
+SHARED = [n for n in PARAMETERS if n not in ("k4", "k5", "v0", "omega0", "theta0", "I_shank", "R2", "R3", "R4")]
+
+
+@pytest.mark.parametrize("kind", mjcf.KINDS)
+def test_mjcf_defaults_agree_with_the_preset(kind):
+    """Read the file with plain MuJoCo and compare every parameter it encodes."""
+    m = mujoco.MjModel.from_xml_path(str(mjcf.model_path(kind)))
+    got, got_kind = mjcf.params_from_model(m)
+    want = make_params()
+    assert got_kind == kind
+    for name in SHARED:
+        assert getattr(got, name) == pytest.approx(getattr(want, name), rel=1e-12, abs=1e-12), name
+    assert got.k4 + got.k5 == pytest.approx(want.k4 + want.k5)
+    if kind == "5dof":
+        for name in ("I_shank", "R2", "R3", "R4", "theta0"):
+            assert getattr(got, name) == pytest.approx(getattr(want, name), rel=1e-12, abs=1e-12), name
+        assert got.omega0 == pytest.approx(math.radians(-150.0))
+        j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "theta")
+        assert m.jnt_stiffness[j] == pytest.approx((11.54 + 8.46) * 75.07)
+
+
+@pytest.mark.parametrize("kind", mjcf.KINDS)
+def test_touchdown_keyframe_gives_the_vertical_velocities(kind):
+    """MuJoCo's own kinematics of the keyframe: each mass moves down at v_i."""
+    p = make_params()
+    m = mujoco.MjModel.from_xml_path(str(mjcf.model_path(kind)))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    mujoco.mj_forward(m, d)
+    vel = np.zeros(6)
+    for body, v in (("foot", p.v1), ("shank_wobble", p.v2), ("upper_rigid", p.v3), ("upper_wobble", p.v4)):
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY,
+                                 mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, body), vel, 0)
+        assert vel[5] == pytest.approx(v, abs=1e-12), body
+    if kind == "5dof":  # the hip moves forward at |omega0|*R3*cos(theta0)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY,
+                                 mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "upper_rigid"), vel, 0)
+        rho3_dot = d.qvel[3]
+        expected = -rho3_dot * math.sin(p.theta0) + 0.85 * math.radians(150) * math.cos(p.theta0)
+        assert vel[3] == pytest.approx(expected, rel=1e-12)
+
+
+def test_total_mass_is_the_body_mass():
+    for kind in mjcf.KINDS:
+        m = mujoco.MjModel.from_xml_path(str(mjcf.model_path(kind)))
+        assert float(np.sum(m.body_mass)) == pytest.approx(75.07, rel=1e-12)

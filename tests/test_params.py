@@ -1,0 +1,73 @@
+"""Presets, overrides, units at the edges, speed -> omega0, touchdown velocities."""
+
+import math
+
+import numpy as np
+import pytest
+
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.params import PARAMETERS, make_params, touchdown_velocities
+
+
+def test_andrade2015_is_the_seed_tables():
+    p = make_params()
+    assert (p.m1, p.m2, p.m3, p.m4) == (6.15, 6.0, 12.58, 50.34)
+    assert (p.k1, p.k2, p.k3, p.k4, p.k5) == (6000, 10000, 10000, 18000, 0)
+    assert (p.c1, p.c2, p.c4) == (300, 650, 1900)
+    assert (p.v1, p.v2, p.v3, p.v4) == (-0.96, -0.96, -2.0, -2.0)
+    assert p.cole == (2.0, 0.6e6, 1.56, 2.0e4, 0.73, 1.0)
+    assert make_params(sole="hard").cole == (2.0, 0.6e6, 1.38, 2.0e4, 0.75, 1.0)
+    assert math.degrees(p.theta0) == pytest.approx(15.0)
+    assert math.degrees(p.omega0_effective) == pytest.approx(-150.0)
+    assert p.body_weight == pytest.approx(75.07 * 9.81)
+    assert p.k_theta == pytest.approx(20.0 * 75.07)
+
+
+def test_liu_nigg2000():
+    p = make_params("liu_nigg2000", "hard")
+    assert (p.k1, p.k2, p.k3, p.k4, p.k5) == (6000, 6000, 10000, 10000, 18000)
+    assert p.a == 1.0e6 and p.b == 1.38
+    assert {p.v1, p.v2, p.v3, p.v4} == {-0.6}
+
+
+def test_speed_sets_omega0_and_explicit_omega0_wins():
+    p = make_params(speed_kmh=8.0)
+    assert math.degrees(p.omega0_effective) == pytest.approx(-149.8, abs=0.05)
+    assert p.omega0_effective == pytest.approx(-(8 / 3.6) / 0.85)
+    q = make_params(speed_kmh=24.0, omega0=-100.0)
+    assert math.degrees(q.omega0_effective) == pytest.approx(-100.0)
+    r = make_params(v0=5.0, R3=1.0)
+    assert r.omega0_effective == pytest.approx(-5.0)
+
+
+def test_user_units_are_converted_once():
+    p = make_params(theta0=20.0, omega0=-90.0)
+    assert p.theta0 == pytest.approx(math.radians(20.0))
+    assert p.omega0 == pytest.approx(math.radians(-90.0))
+    assert p.user_values()["theta0"] == pytest.approx(20.0)
+
+
+def test_touchdown_velocities_reproduce_the_vertical_velocities():
+    p = make_params(theta0=25.0, omega0=-200.0, v2=-1.1, v4=-1.7, R4=0.3)
+    x1d, om, r2d, r3d, r4d = touchdown_velocities(p, "5dof")
+    th = p.theta0
+    vert = lambda rho_dot, rho: x1d + rho_dot * math.cos(th) - rho * om * math.sin(th)
+    assert vert(r2d, p.R2) == pytest.approx(p.v2)
+    assert vert(r3d, p.R3) == pytest.approx(p.v3)
+    assert vert(r3d + r4d, p.R3 + p.R4) == pytest.approx(p.v4)
+    np.testing.assert_allclose(touchdown_velocities(p, "4dof"), [-0.96, -0.14, -1.04, 0.3])
+
+
+def test_every_spec_name_is_accepted():
+    spec = "m1 m2 m3 m4 I_shank R2 R3 R4 k1 k2 k3 k4 k5 c1 c2 c4 ka kk Ac a b c d e v1 v2 v3 v4 theta0 omega0 v0 g"
+    assert list(PARAMETERS) == spec.split()
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(preset="nope"), r"preset = 'nope': unknown; valid: andrade2015, liu_nigg2000"),
+    (dict(sole="medium"), r"sole = 'medium': unknown; valid: soft, hard"),
+    (dict(k9=1.0), r"'k9': unknown parameter; valid: m1 m2"),
+])
+def test_unknown_names_list_the_valid_ones(kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        make_params(**kwargs)
