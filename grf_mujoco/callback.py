@@ -11,6 +11,14 @@ dispatcher that looks up the calling model in a registry, so several models
 is passed on to whatever callback was installed before us.  The dispatcher
 is removed, and the previous callback restored, when the last context exits,
 also when an exception escapes.
+
+MuJoCo 4.0.1 cannot compile a model while any Python ``mjcb_passive`` is
+installed (the compiler calls it for a model that has no Python wrapper yet:
+"engine error: Python exception raised").  So a context holds a
+process-wide re-entrant lock, and :func:`compiling` takes the same lock and
+lifts the callback for the compile: threads that simulate concurrently run
+one after the other, each with its own force, and never break each other's
+compiles.  (Processes, which the sweeps use, are unaffected.)
 """
 
 from __future__ import annotations
@@ -26,7 +34,8 @@ from grf_mujoco.ground import cole_force
 
 ForceFn = Callable[[mujoco.MjModel, mujoco.MjData], None]
 
-_lock = threading.Lock()
+_lock = threading.Lock()  # guards the registry
+_run_lock = threading.RLock()  # one thread at a time steps with a Python callback
 _registry: dict[int, ForceFn] = {}
 _previous: list = [None]  # the callback that was installed before ours
 
@@ -74,22 +83,36 @@ def ground_force(
         )
 
     key = model._address
-    with _lock:
-        if key in _registry:
-            raise SimulationError("this MjModel already has a ground force installed")
-        if not _registry:
-            current = mujoco.get_mjcb_passive()
-            _previous[0] = current
-            mujoco.set_mjcb_passive(_dispatch)
-        _registry[key] = force
-    try:
-        yield
-    finally:
+    with _run_lock:
         with _lock:
-            del _registry[key]
+            if key in _registry:
+                raise SimulationError("this MjModel already has a ground force installed")
             if not _registry:
-                mujoco.set_mjcb_passive(_previous[0])
-                _previous[0] = None
+                _previous[0] = mujoco.get_mjcb_passive()
+                mujoco.set_mjcb_passive(_dispatch)
+            _registry[key] = force
+        try:
+            yield
+        finally:
+            with _lock:
+                del _registry[key]
+                if not _registry:
+                    mujoco.set_mjcb_passive(_previous[0])
+                    _previous[0] = None
+
+
+@contextlib.contextmanager
+def compiling() -> Iterator[None]:
+    """Hold while compiling a model: no Python passive callback is installed then."""
+    with _run_lock:
+        current = mujoco.get_mjcb_passive()
+        if current is not None:
+            mujoco.set_mjcb_passive(None)
+        try:
+            yield
+        finally:
+            if current is not None:
+                mujoco.set_mjcb_passive(current)
 
 
 def installed_models() -> int:

@@ -130,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"grf-mujoco: error: {exc}", file=sys.stderr)
         return 2
     except SimulationError as exc:
-        print(f"grf-mujoco: simulation failed: {exc}", file=sys.stderr)
+        print(f"grf-mujoco: {exc}", file=sys.stderr)
         return 1
 
 

@@ -184,8 +184,12 @@ def _check_kind(kind: str) -> None:
 
 
 def build_model(params: Params, kind: str = "5dof", **kwargs) -> mujoco.MjModel:
-    """Compile :func:`mjcf_string` into an ``MjModel``."""
-    return mujoco.MjModel.from_xml_string(mjcf_string(params, kind, **kwargs))
+    """Compile :func:`mjcf_string` into an ``MjModel`` (thread-safe, see callback.compiling)."""
+    from grf_mujoco.callback import compiling
+
+    text = mjcf_string(params, kind, **kwargs)
+    with compiling():
+        return mujoco.MjModel.from_xml_string(text)
 
 
 def model_path(kind: str) -> Path:

@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from grf_mujoco import model as mjcf
-from grf_mujoco.callback import ground_force
+from grf_mujoco.callback import compiling, ground_force
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import compute_metrics
@@ -174,10 +174,11 @@ def _load(path) -> mujoco.MjModel:
     if not path.is_file():
         raise ParameterError(f"model = {str(path)!r}: no such file (or use 4dof / 5dof)")
     try:
-        return mujoco.MjModel.from_xml_path(str(path))
+        with compiling():
+            return mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else "cannot compile"
-        raise ParameterError(f"model = {str(path)!r}: malformed MJCF: {first}") from None
+        detail = " ".join(str(exc).split()) or "cannot compile"
+        raise ParameterError(f"model = {str(path)!r}: malformed MJCF: {detail}") from None
 
 
 def _warnings(d: mujoco.MjData) -> int:
@@ -207,24 +208,29 @@ def _run(m, params, kind, clamp, n_steps, dt, stop_at_liftoff):
     return q[: n + 1], qd[: n + 1], liftoff_t
 
 
+_SOFTER_DT = "try a smaller dt"
+_CHECK_PARAMS = "check the parameters (a ground or a spring too soft for these masses?)"
+
+
 def _check_state(d, q, qd, t, kind) -> None:
     problem = None
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
-        problem = "the state is not finite"
+        problem, fix = "the state is not finite", _SOFTER_DT
     elif _warnings(d):
         names = [w.name for w in mujoco.mjtWarning if w.value < len(d.warning) and d.warning[w.value].number]
-        problem = f"MuJoCo warned: {', '.join(names)}"
+        problem, fix = f"MuJoCo warned: {', '.join(names)}", _SOFTER_DT
     elif q[0] < -MAX_PENETRATION:
         problem = f"the foot is {-q[0] * 100:.1f} cm in the ground (limit {MAX_PENETRATION * 100:g} cm)"
+        fix = "check the Cole coefficients Ac, a, b (the sole is too soft to hold the body)"
     elif np.max(np.abs(q[1:] if kind == "4dof" else q[2:])) > MAX_STRETCH:
-        problem = f"a spring is stretched beyond {MAX_STRETCH:g} m"
+        problem, fix = f"a spring is stretched beyond {MAX_STRETCH:g} m", _CHECK_PARAMS
     elif kind == "5dof" and abs(q[1]) > MAX_LEG_ANGLE:
         problem = f"the leg angle is {math.degrees(q[1]):.1f} deg (the leg fell over)"
+        fix = "check ka, kk, theta0 and omega0 (the hinge is too soft or spun too fast)"
     if problem:
         state = ", ".join(f"{v:.4g}" for v in np.concatenate([q, qd]))
         raise SimulationError(
-            f"simulation failed at t = {t:.5f} s: {problem}; state (q, qd) = [{state}]; "
-            "try a smaller dt or check the parameters",
+            f"simulation failed at t = {t:.5f} s: {problem}; state (q, qd) = [{state}]; {fix}",
             time=t, state=np.concatenate([q, qd]),
         )
 

@@ -95,3 +95,13 @@ def test_a_second_force_on_the_same_model_is_refused():
             with ground_force(m, P.cole):
                 pass
     assert mujoco.get_mjcb_passive() is None
+
+
+def test_models_compile_while_a_ground_force_is_installed():
+    """MuJoCo 4.0.1 fails to compile under any Python mjcb_passive; build_model lifts ours."""
+    m, d = _model_in_ground()
+    with ground_force(m, P.cole):
+        other = build_model(make_params(sole="hard"), "5dof")
+        assert other.nq == 5
+        mujoco.mj_forward(m, d)  # and the force is back afterwards
+        assert d.qfrc_passive[0] == pytest.approx(cole_force(-0.01, -1.0, *P.cole), rel=1e-12)

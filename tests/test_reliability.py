@@ -1,0 +1,178 @@
+"""Bad input, failures during a run, threads, and outputs that are never half written."""
+
+import json
+import math
+import threading
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from grf_mujoco import simulate
+from grf_mujoco.cli import main
+from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.params import PARAMETERS, make_params
+from grf_mujoco.stance import MAX_STEPS
+
+# one or more bad values for each rule of params.PARAMETERS
+BAD_BY_RULE = {
+    "positive": [0.0, -1.0, math.nan, math.inf],
+    "nonnegative": [-1.0, math.nan],
+    "exponent": [0.0, -0.5, 6.0],
+    "downward": [0.0, 0.5],
+    "angle": [85.0, -90.0, math.inf],
+    "any": [math.nan, -math.inf],
+}
+CASES = [(name, value) for name, info in PARAMETERS.items() for value in BAD_BY_RULE[info.rule]]
+
+
+@pytest.mark.parametrize("name, value", CASES, ids=[f"{n}={v}" for n, v in CASES])
+def test_every_parameter_rejects_its_bad_values(name, value, tmp_path, capsys):
+    unit = PARAMETERS[name].unit
+    with pytest.raises(ParameterError) as info:
+        make_params(**{name: value})
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith(f"{name} = {value} {unit}: ")
+    out = tmp_path / "out"
+    assert main(["simulate", "--set", f"{name}={value}", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"grf-mujoco: error: {name} = ")
+    assert unit in err and "Traceback" not in err
+    assert not out.exists()  # nothing half written
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["--set", "k1=abc"], "k1 = 'abc' N/m: not a number"),
+    (["--set", "k9=1"], "'k9': unknown parameter; valid: m1"),
+    (["--set", "k1"], "expected NAME=VALUE"),
+    (["--preset", "x"], "preset = 'x': unknown; valid: andrade2015, liu_nigg2000"),
+    (["--sole", "x"], "sole = 'x': unknown; valid: soft, hard"),
+    (["--model", "6dof"], "no such file (or use 4dof / 5dof)"),
+    (["--speed", "-3"], "speed = -3.0 km/h: must be finite and > 0"),
+    (["--dt", "0"], "dt = 0.0 s: must be finite and > 0"),
+    (["--t-max", "nan"], "t_max = nan s: must be finite and > 0"),
+    (["--t-max", "1000", "--dt", "1e-5"], "exceed 5000000"),
+])
+def test_bad_options_exit_2_with_one_line(args, fragment, tmp_path, capsys):
+    assert main(["simulate", *args, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and err.count("\n") == 1
+
+
+def test_mjcf_input_errors_name_what_is_missing(tmp_path):
+    bad = tmp_path / "bad.xml"
+    bad.write_text("<mujoco><worldbody><body")
+    with pytest.raises(ParameterError, match="malformed MJCF: XML parse error"):
+        simulate(model=bad)
+    nofoot = tmp_path / "nofoot.xml"
+    nofoot.write_text('<mujoco><worldbody><body name="x"><joint name="x1" type="slide"/>'
+                      '<geom size=".1"/></body></worldbody></mujoco>')
+    with pytest.raises(ParameterError, match="joints must be exactly x1, r2, r3, r4"):
+        simulate(model=nofoot)
+    from grf_mujoco.model import mjcf_string
+    text = mjcf_string(make_params(), "4dof")
+    for old, new, missing in (('name="foot"', 'name="heel"', "no body named 'foot'"),
+                              ('name="cole_b"', 'name="cole_B"', "numeric 'cole_b'"),
+                              ('name="touchdown"', 'name="td"', "keyframe named 'touchdown'")):
+        path = tmp_path / f"{missing[:6]}.xml"
+        path.write_text(text.replace(old, new))
+        with pytest.raises(ParameterError, match=missing):
+            simulate(model=path)
+
+
+def test_a_too_large_dt_is_refused_before_running():
+    with pytest.raises(SimulationError, match=r"dt = 0.005 s is too large .* use dt <= ") as info:
+        simulate(make_params(), dt=0.005)
+    assert info.value.time == 0.0 and len(info.value.state) == 10
+
+
+def test_a_run_that_sinks_through_the_ground_raises_with_time_and_state():
+    with pytest.raises(SimulationError, match=r"at t = 0\.0\d+ s: the foot is 15\.0 cm in the ground") as info:
+        simulate(make_params(a=2000.0, c=10.0))
+    assert 0.0 < info.value.time < 0.4 and np.all(np.isfinite(info.value.state))
+    assert "Cole coefficients" in str(info.value)
+
+
+def test_a_failed_run_leaves_the_previous_output_intact(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["simulate", "--model", "4dof", "--t-max", "0.05", "--out", str(out)]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    code = main(["simulate", "--set", "a=2000", "--set", "c=10", "--overwrite", "--out", str(out)])
+    assert code == 1
+    assert "simulation failed at t = " in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # no temp dirs either
+
+
+def test_a_failure_while_writing_leaves_no_partial_files(tmp_path, monkeypatch):
+    from grf_mujoco import plots
+
+    out = tmp_path / "o"
+
+    def broken(*a, **k):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(plots.Figure, "savefig", broken)
+    with pytest.raises(OSError, match="disk full"):
+        main(["simulate", "--model", "4dof", "--t-max", "0.05", "--out", str(out)])
+    assert list(out.iterdir()) == []
+
+
+def test_two_soles_in_two_threads_each_get_their_own_force():
+    serial = {s: simulate(make_params(sole=s), t_max=0.15) for s in ("soft", "hard")}
+    results, errors = {}, []
+
+    def run(sole):
+        try:
+            results[sole] = simulate(make_params(sole=sole), t_max=0.15)
+        except Exception as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=run, args=(s,)) for s in ("soft", "hard", "soft", "hard")]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors
+    for sole in ("soft", "hard"):
+        np.testing.assert_array_equal(results[sole].grf_n, serial[sole].grf_n)
+    assert serial["hard"].metrics.impact_peak_bw - serial["soft"].metrics.impact_peak_bw > 0.3
+
+
+finite = dict(allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    kind=st.sampled_from(["4dof", "5dof"]),
+    masses=st.tuples(*[st.floats(1.0, 80.0, **finite)] * 4),
+    ks=st.tuples(*[st.floats(0.0, 4e4, **finite)] * 5),
+    cs=st.tuples(*[st.floats(0.0, 3e3, **finite)] * 3),
+    a=st.floats(1e5, 3e6, **finite), b=st.floats(1.0, 2.0, **finite),
+    d=st.floats(0.5, 1.2, **finite), e=st.floats(0.5, 1.5, **finite),
+    v=st.tuples(st.floats(-3.0, -0.1, **finite), *[st.floats(-3.0, 0.5, **finite)] * 3),
+    theta0=st.floats(-40.0, 40.0, **finite), omega0=st.floats(-400.0, 100.0, **finite),
+    kak=st.floats(0.0, 30.0, **finite),
+)
+def test_any_physical_parameter_set_gives_a_sane_result_or_a_clear_error(
+    kind, masses, ks, cs, a, b, d, e, v, theta0, omega0, kak
+):
+    overrides = dict(zip(("m1", "m2", "m3", "m4"), masses)) | dict(zip(("k1", "k2", "k3", "k4", "k5"), ks))
+    overrides |= dict(zip(("c1", "c2", "c4"), cs)) | dict(zip(("v1", "v2", "v3", "v4"), v))
+    overrides |= dict(a=a, b=b, d=d, e=e, theta0=theta0, omega0=omega0, ka=kak, kk=kak / 2)
+    params = make_params(**overrides)
+    try:
+        r = simulate(params, model=kind, t_max=0.3, dt=2e-4)
+    except SimulationError as exc:
+        assert str(exc).count("\n") == 0 and exc.time is not None
+        return
+    assert len(r.t) <= MAX_STEPS + 1
+    assert np.all(np.isfinite(r.grf_bw)) and np.all(r.grf_bw >= 0.0)
+    m = r.metrics
+    assert 0.0 < m.stance_end_t_s <= 0.3 + 1e-12
+    assert 0.0 <= m.impulse_bw_s <= m.peak_bw * m.stance_end_t_s + 1e-12
+    for value in (m.impact_peak_bw, m.active_peak_bw, m.trough_bw):
+        assert value is None or 0.0 <= value <= m.peak_bw + 1e-12
+    if m.trough_bw is not None:
+        assert m.trough_bw <= m.impact_peak_bw and m.trough_t_s > m.impact_peak_t_s
+    json.dumps(m.to_dict(), allow_nan=False)  # no NaN sneaks into metrics.json
