@@ -54,7 +54,7 @@ PARAMETERS: dict[str, ParamInfo] = {
     "Ac": ParamInfo("1", 1.0, "positive", "Cole contact-area factor"),
     "a": ParamInfo("N/m^b", 1.0, "nonnegative", "Cole stiffness coefficient"),
     "b": ParamInfo("1", 1.0, "exponent", "Cole stiffness exponent"),
-    "c": ParamInfo("N*s/m^(d+1)", 1.0, "nonnegative", "Cole damping coefficient"),
+    "c": ParamInfo("N/(m^d*(m/s)^e)", 1.0, "nonnegative", "Cole damping coefficient"),
     "d": ParamInfo("1", 1.0, "exponent", "Cole damping penetration exponent"),
     "e": ParamInfo("1", 1.0, "exponent", "Cole damping velocity exponent"),
     "v1": ParamInfo("m/s", 1.0, "downward", "vertical velocity of m1 at touchdown"),

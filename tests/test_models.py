@@ -92,3 +92,22 @@ def test_total_mass_is_the_body_mass():
     for kind in mjcf.KINDS:
         m = mujoco.MjModel.from_xml_path(str(mjcf.model_path(kind)))
         assert float(np.sum(m.body_mass)) == pytest.approx(75.07, rel=1e-12)
+
+
+def test_models_readme_lists_every_parameter_with_the_preset_values():
+    """models/README.md's table is checked against the presets, value by value."""
+    text = (Path(mjcf.MODELS_DIR) / "README.md").read_text()
+    rows = {}
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 6 and cells[0].startswith("`"):
+            rows[cells[0].strip("`")] = cells
+    assert list(rows) == list(PARAMETERS)
+    for name, (_, unit, andrade, liu, _, _) in rows.items():
+        assert unit == PARAMETERS[name].unit, name
+        for preset, cell in (("andrade2015", andrade), ("liu_nigg2000", liu)):
+            values = [None if v.strip() == "–" else float(v) for v in cell.split("/")]
+            soles = ("soft", "hard") if len(values) == 2 else ("soft",)
+            for sole, v in zip(soles, values):
+                want = make_params(preset, sole).user_values()[name]
+                assert v == (None if want is None else pytest.approx(want)), (preset, sole, name)
