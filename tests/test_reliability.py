@@ -176,3 +176,25 @@ def test_any_physical_parameter_set_gives_a_sane_result_or_a_clear_error(
     if m.trough_bw is not None:
         assert m.trough_bw <= m.impact_peak_bw and m.trough_t_s > m.impact_peak_t_s
     json.dumps(m.to_dict(), allow_nan=False)  # no NaN sneaks into metrics.json
+
+
+def test_a_non_finite_force_mid_run_is_caught_not_returned(monkeypatch):
+    """A NaN reaching MuJoCo makes it warn (and reset the state): we raise instead."""
+    from grf_mujoco import callback
+    from grf_mujoco.ground import cole_force
+
+    def poisoned(x1, xdot1, *coeffs, clamp=True):
+        return math.nan if x1 < -0.008 else cole_force(x1, xdot1, *coeffs, clamp=clamp)
+
+    monkeypatch.setattr(callback, "cole_force", poisoned)
+    with pytest.raises(SimulationError, match=r"at t = 0\.0\d+ s: (MuJoCo warned: mjWARN_BADQACC|the state is not finite)") as info:
+        simulate(make_params(), model="4dof")
+    assert 0.0 < info.value.time < 0.05
+
+
+def test_a_spring_stretched_beyond_anything_physical_is_caught():
+    # no springs or dampers in the body: the upper body falls through the foot
+    soft = dict(k1=0.0, k2=0.0, k3=0.0, k4=0.0, c1=0.0, c2=0.0, c4=0.0)
+    with pytest.raises(SimulationError, match=r"a spring is stretched beyond 1 m") as info:
+        simulate(make_params(**soft), model="4dof", t_max=1.0)
+    assert 0.2 < info.value.time < 1.0
