@@ -25,7 +25,7 @@ from grf_mujoco.params import (
     make_params,
     parse_assignment,
 )
-from grf_mujoco.stance import DEFAULT_T_MAX, INTEGRATORS
+from grf_mujoco.stance import DEFAULT_T_MAX, ENGINES, INTEGRATORS
 
 #: modules adding subcommands (each defines ``add_parser(subparsers)``)
 SUBCOMMANDS: list[str] = ["grf_mujoco.demo"]
@@ -111,7 +111,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("simulate", help="simulate one stance; write grf.csv, metrics.json, grf.png")
     add_simulate_options(p)
-    p.add_argument("--engine", default=None, help="simulation engine (default mujoco)")
+    p.add_argument("--engine", default=None, choices=list(ENGINES),
+                   help="mujoco (default); reference: the scipy integrator of Lagrange's "
+                   "equations; printed: the seed paper's equations as printed "
+                   "(--integrator is MuJoCo's only; --dt spaces their samples)")
     p.add_argument("--out", type=Path, default=Path("grf_output"), metavar="DIR",
                    help="output folder (default ./grf_output)")
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs in --out")

@@ -33,10 +33,12 @@ from scipy.integrate import solve_ivp
 
 from grf_mujoco import _eom_generated as eom
 from grf_mujoco import model as mjcf
+from grf_mujoco.callback import compiling
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.params import Params, make_params, touchdown_positions, touchdown_velocities
 from grf_mujoco.result import StanceResult
+from grf_mujoco.stance import assemble_result
 
 EQUATIONS = ("lagrange", "printed")
 #: the engine names simulate() accepts for this module, and their equations
@@ -234,7 +236,8 @@ def _resolve_model(params, model, clamp) -> tuple[Params, str, float | None, boo
         if not path.is_file():
             raise ParameterError(f"model = {str(path)!r}: no such file (or use 4dof / 5dof)")
         try:
-            m = mujoco.MjModel.from_xml_path(str(path))
+            with compiling():  # no Python passive callback may be installed while compiling
+                m = mujoco.MjModel.from_xml_path(str(path))
         except ValueError as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else "cannot compile"
             raise ParameterError(f"model = {str(path)!r}: malformed MJCF: {first}") from None
@@ -442,8 +445,6 @@ def simulate_reference(
       ParameterError: a bad argument.
       SimulationError: the solver failed or the state left the sane range.
     """
-    from grf_mujoco.stance import assemble_result  # stance imports this module lazily
-
     if equations not in EQUATIONS:
         raise ParameterError(f"equations = {equations!r}: unknown; valid: {', '.join(EQUATIONS)}")
     t_max = _positive("t_max", t_max, "s")
@@ -473,6 +474,34 @@ def simulate_reference(
                              integrator=METHOD, dt=dt, clamp=clamp, grf_x_n=grf_x_n)
     result.extra.update(dense=dense, nfev=nfev, rtol=rtol, atol=atol, equations=equations)
     return result
+
+
+def simulate_engine(
+    engine: str,
+    params: Params | None = None,
+    *,
+    model: str | Path | mujoco.MjModel = "5dof",
+    dt: float | None = None,
+    t_max: float = DEFAULT_T_MAX,
+    integrator: str | None = None,
+    clamp: bool | None = None,
+    stop_at_liftoff: bool = True,
+) -> StanceResult:
+    """:func:`grf_mujoco.stance.simulate`'s arguments, for ``engine`` "reference" or "printed".
+
+    ``integrator`` names a MuJoCo integrator and must be None (or "DOP853"):
+    the reference picks its own steps and ``dt`` only spaces the samples.
+    """
+    if engine not in ENGINE_EQUATIONS:
+        raise ParameterError(f"engine = {engine!r}: not a reference engine; valid: "
+                             f"{', '.join(ENGINE_EQUATIONS)}")
+    if integrator not in (None, METHOD):
+        raise ParameterError(
+            f"integrator = {integrator!r}: engine {engine!r} integrates with {METHOD} at "
+            f"rtol {DEFAULT_RTOL:g}; drop --integrator (it selects MuJoCo's integrator)"
+        )
+    return simulate_reference(params, model=model, equations=ENGINE_EQUATIONS[engine], dt=dt,
+                              t_max=t_max, clamp=clamp, stop_at_liftoff=stop_at_liftoff)
 
 
 def grf_at(reference: StanceResult, t: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:

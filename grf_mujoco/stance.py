@@ -36,7 +36,7 @@ INTEGRATORS = {
     "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
     "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
 }
-ENGINES = ("mujoco",)
+ENGINES = ("mujoco", "reference", "printed")  # the last two: grf_mujoco.reference
 
 
 def _check_positive(name: str, value, unit: str) -> float:
@@ -115,7 +115,8 @@ def simulate(
       t_max: end of the run without liftoff (s).
       integrator: ``"RK4"`` (default), ``"Euler"``, ``"implicitfast"``, ``"implicit"``.
       clamp: clip the ground force at F ≥ 0 (default True, or the MJCF's).
-      engine: ``"mujoco"``.
+      engine: ``"mujoco"``; ``"reference"`` or ``"printed"`` run the scipy
+        reference integrator (:mod:`grf_mujoco.reference`) instead.
       stop_at_liftoff: stop at liftoff (default) or run on to ``t_max``.
 
     Returns:
@@ -127,6 +128,13 @@ def simulate(
     """
     if engine not in ENGINES:
         raise ParameterError(f"engine = {engine!r}: unknown; valid: {', '.join(ENGINES)}")
+    if engine != "mujoco":
+        from grf_mujoco import reference  # lazy: scipy's ODE solvers load only when used
+
+        return reference.simulate_engine(
+            engine, params, model=model, dt=dt, t_max=t_max, integrator=integrator,
+            clamp=clamp, stop_at_liftoff=stop_at_liftoff,
+        )
     t_max = _check_positive("t_max", t_max, "s")
     m, params, kind, clamp = _prepare_model(params, model, dt, integrator, clamp)
     dt = float(m.opt.timestep)
