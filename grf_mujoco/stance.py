@@ -8,6 +8,7 @@ suggestion, and never returns NaN curves.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 from pathlib import Path
@@ -16,6 +17,7 @@ import mujoco
 import numpy as np
 
 from grf_mujoco import model as mjcf
+from grf_mujoco import plugin
 from grf_mujoco.callback import compiling, ground_force
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
@@ -101,6 +103,7 @@ def simulate(
     integrator: str | None = None,
     clamp: bool | None = None,
     engine: str = "mujoco",
+    ground: str | None = None,
     stop_at_liftoff: bool = True,
 ) -> StanceResult:
     """Simulate one stance from touchdown to liftoff or ``t_max``.
@@ -117,6 +120,10 @@ def simulate(
       clamp: clip the ground force at F ≥ 0 (default True, or the MJCF's).
       engine: ``"mujoco"``; ``"reference"`` or ``"printed"`` run the scipy
         reference integrator (:mod:`grf_mujoco.reference`) instead.
+      ground: how MuJoCo applies the Cole force: ``"callback"`` (default, a
+        Python ``mjcb_passive``) or ``"plugin"`` (the native engine plugin,
+        same force to round-off, no Python inside a step).  An MJCF that
+        declares the plugin uses it.
       stop_at_liftoff: stop at liftoff (default) or run on to ``t_max``.
 
     Returns:
@@ -136,7 +143,7 @@ def simulate(
             clamp=clamp, stop_at_liftoff=stop_at_liftoff,
         )
     t_max = _check_positive("t_max", t_max, "s")
-    m, params, kind, clamp = _prepare_model(params, model, dt, integrator, clamp)
+    m, params, kind, clamp, ground = _prepare_model(params, model, dt, integrator, clamp, ground)
     dt = float(m.opt.timestep)
     name = next(k for k, v in INTEGRATORS.items() if v == m.opt.integrator)
     check_time_step(params, dt, kind)
@@ -146,21 +153,32 @@ def simulate(
             f"t_max = {t_max:g} s: {n_steps} steps of dt = {dt:g} s exceed {MAX_STEPS}; "
             "use a larger dt or a shorter t_max"
         )
-    q, qd, liftoff_t = _run(m, params, kind, clamp, n_steps, dt, stop_at_liftoff)
-    return assemble_result(
+    force = _ground_context(m, params, clamp, ground)
+    q, qd, liftoff_t = _run(m, force, kind, n_steps, dt, stop_at_liftoff)
+    result = assemble_result(
         params, kind, q, qd, dt * np.arange(len(q)), liftoff_t,
         engine="mujoco", integrator=name, dt=dt, clamp=clamp,
-        grf_x_n=_horizontal_grf(m, params, clamp, q, qd) if kind == "5dof" else None,
+        grf_x_n=_horizontal_grf(m, force, q, qd) if kind == "5dof" else None,
     )
+    result.extra["ground"] = ground
+    return result
 
 
-def _prepare_model(params, model, dt, integrator, clamp):
-    """(MjModel, Params, kind, clamp) for the run, with dt and integrator set."""
+def _ground_context(m, params, clamp, ground):
+    """A factory of the context under which ``m`` feels the ground force."""
+    if ground == "plugin":
+        return contextlib.nullcontext
+    return lambda: ground_force(m, params.cole, clamp=clamp)
+
+
+def _prepare_model(params, model, dt, integrator, clamp, ground):
+    """(MjModel, Params, kind, clamp, ground) for the run, with dt and integrator set."""
     if isinstance(model, (str, Path)) and str(model) in mjcf.KINDS:
         kind = str(model)
         params = make_params() if params is None else params
         clamp = True if clamp is None else bool(clamp)
-        m = mjcf.build_model(params, kind, clamp=clamp)
+        ground = ground or "callback"
+        m = mjcf.build_model(params, kind, clamp=clamp, ground=ground)
     else:
         if params is not None:
             raise ParameterError("params given with an MJCF model: the MJCF holds its own")
@@ -169,18 +187,27 @@ def _prepare_model(params, model, dt, integrator, clamp):
         params, kind = mjcf.params_from_model(m)
         if clamp is None:
             clamp = mjcf._numeric(m, "cole_clamp") != 0.0
+        declared = "plugin" if mjcf.uses_plugin(m) else "callback"
+        if ground not in (None, declared):
+            raise ParameterError(
+                f"ground = {ground!r}: this MJCF {'declares' if declared == 'plugin' else 'lacks'} "
+                "the grf_mujoco.cole plugin"
+            )
+        ground = declared
     if dt is not None:
         m.opt.timestep = _check_positive("dt", dt, "s")
     if integrator is not None:
         _check_integrator(integrator)
         m.opt.integrator = INTEGRATORS[integrator]
-    return m, params, kind, clamp
+    return m, params, kind, clamp, ground
 
 
 def _load(path) -> mujoco.MjModel:
     path = Path(path)
     if not path.is_file():
         raise ParameterError(f"model = {str(path)!r}: no such file (or use 4dof / 5dof)")
+    if plugin.PLUGIN_NAME in path.read_text(errors="replace"):
+        plugin.load()  # the file declares the native ground force
     try:
         with compiling():
             return mujoco.MjModel.from_xml_path(str(path))
@@ -193,7 +220,7 @@ def _warnings(d: mujoco.MjData) -> int:
     return int(np.sum(d.warning.number))
 
 
-def _run(m, params, kind, clamp, n_steps, dt, stop_at_liftoff):
+def _run(m, force, kind, n_steps, dt, stop_at_liftoff):
     """Step from the touchdown keyframe; returns (q, qd, liftoff time or None)."""
     d = mujoco.MjData(m)
     key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "touchdown")
@@ -203,7 +230,7 @@ def _run(m, params, kind, clamp, n_steps, dt, stop_at_liftoff):
     q[0], qd[0] = d.qpos, d.qvel
     liftoff_t = None
     n = n_steps
-    with ground_force(m, params.cole, clamp=clamp):
+    with force():
         for i in range(1, n_steps + 1):
             mujoco.mj_step(m, d)
             q[i], qd[i] = d.qpos, d.qvel
@@ -243,7 +270,7 @@ def _check_state(d, q, qd, t, kind) -> None:
         )
 
 
-def _horizontal_grf(m, params, clamp, q, qd) -> np.ndarray:
+def _horizontal_grf(m, force, q, qd) -> np.ndarray:
     """Horizontal force of the world on the foot (N, +x forward), per sample.
 
     The foot's slide transmits it; MuJoCo reports it as the translational part
@@ -252,7 +279,7 @@ def _horizontal_grf(m, params, clamp, q, qd) -> np.ndarray:
     d = mujoco.MjData(m)
     foot = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, mjcf.FOOT_BODY)
     out = np.empty(len(q))
-    with ground_force(m, params.cole, clamp=clamp):
+    with force():
         for i in range(len(q)):
             d.qpos[:], d.qvel[:] = q[i], qd[i]
             mujoco.mj_forward(m, d)

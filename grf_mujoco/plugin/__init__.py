@@ -1,0 +1,62 @@
+"""The native Cole ground-force plugin (``grf_mujoco.cole``).
+
+``cole_plugin.c`` is the Cole law of :mod:`grf_mujoco.ground` as a MuJoCo
+passive-force engine plugin, compiled at install time against the pinned
+MuJoCo.  With it no Python runs inside a step: threads and
+``mujoco.rollout`` run stances in parallel, and models compile freely.
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+import threading
+
+import mujoco
+
+from grf_mujoco.errors import SimulationError
+
+PLUGIN_NAME = "grf_mujoco.cole"
+BUILT_FOR = "4.0.1"  # the plugin ABI belongs to one MuJoCo version
+_loaded = threading.Lock()
+_state = {"path": None}
+
+
+def library_path() -> str:
+    """Path of the compiled plugin library inside the package."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    found = sorted(glob.glob(os.path.join(here, "_cole*.so")))
+    if not found:
+        raise SimulationError(
+            "the native ground-force plugin is not built: reinstall grf_mujoco "
+            "(pip install -e .), which compiles grf_mujoco/plugin/cole_plugin.c"
+        )
+    return found[0]
+
+
+def load() -> str:
+    """Register the plugin with MuJoCo once per process; returns the library path."""
+    if mujoco.__version__ != BUILT_FOR:
+        raise SimulationError(
+            f"mujoco {mujoco.__version__} is installed but the ground-force plugin is built "
+            f"for {BUILT_FOR}; install mujoco=={BUILT_FOR}"
+        )
+    with _loaded:
+        if _state["path"] is None:
+            path = library_path()
+            mujoco.mj_loadPluginLibrary(path)
+            _state["path"] = path
+    return _state["path"]
+
+
+def mjcf_extension(cole, *, clamp: bool, joint: str = "x1") -> str:
+    """The ``<extension>`` block declaring one ground-force instance, ``ground``."""
+    keys = ("Ac", "a", "b", "c", "d", "e")
+    config = "".join(
+        f'\n        <config key="{k}" value="{float(v)!r}"/>' for k, v in zip(keys, cole)
+    )
+    return (
+        f'  <extension>\n    <plugin plugin="{PLUGIN_NAME}">\n      <instance name="ground">'
+        f'{config}\n        <config key="clamp" value="{1 if clamp else 0}"/>'
+        f'\n        <config key="joint" value="{joint}"/>\n      </instance>\n    </plugin>\n  </extension>\n'
+    )

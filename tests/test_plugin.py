@@ -1,0 +1,76 @@
+"""The native ground-force plugin: the same force as the Python callback, to the bit."""
+
+import mujoco
+import numpy as np
+import pytest
+from mujoco import rollout
+
+from grf_mujoco import plugin, simulate
+from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.model import build_model, mjcf_string
+from grf_mujoco.params import make_params
+
+
+@pytest.mark.parametrize("kind", ["4dof", "5dof"])
+@pytest.mark.parametrize("sole, clamp", [("soft", True), ("hard", True), ("hard", False)])
+def test_plugin_and_callback_give_the_same_stance(kind, sole, clamp):
+    p = make_params(sole=sole, speed_kmh=20.0)
+    cb = simulate(p, model=kind, clamp=clamp)
+    pl = simulate(p, model=kind, clamp=clamp, ground="plugin")
+    assert pl.extra["ground"] == "plugin" and cb.extra["ground"] == "callback"
+    assert len(pl.t) == len(cb.t)
+    np.testing.assert_array_equal(pl.q, cb.q)
+    np.testing.assert_array_equal(pl.grf_n, cb.grf_n)
+    if kind == "5dof":
+        np.testing.assert_array_equal(pl.grf_x_n, cb.grf_x_n)
+    assert pl.metrics == cb.metrics
+
+
+def _initial_state(m):
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, state, spec)
+    return state
+
+
+def test_plugin_rereads_its_config_when_one_mjdata_serves_several_models():
+    """rollout reuses one mjData across models: each must still feel its own sole."""
+    params = [make_params(sole=s) for s in ("soft", "hard", "soft")]
+    models = [build_model(p, "4dof", ground="plugin") for p in params]
+    n = 1500
+    states, _ = rollout.rollout(models, mujoco.MjData(models[0]),
+                                np.stack([_initial_state(m) for m in models]), nstep=n)
+    for p, st in zip(params, states):
+        ref = simulate(p, model="4dof", t_max=n * 1e-4, stop_at_liftoff=False)
+        np.testing.assert_array_equal(st[:, 1:5], ref.q[1:])
+    assert not np.array_equal(states[0], states[1])
+
+
+def test_an_mjcf_file_declaring_the_plugin_uses_it(tmp_path):
+    path = tmp_path / "with_plugin.xml"
+    path.write_text(mjcf_string(make_params(sole="hard"), "5dof", ground="plugin"))
+    r = simulate(model=path, t_max=0.1)
+    assert r.extra["ground"] == "plugin"
+    ref = simulate(make_params(sole="hard"), model="5dof", t_max=0.1)
+    np.testing.assert_array_equal(r.grf_n, ref.grf_n)
+    with pytest.raises(ParameterError, match="this MJCF declares the grf_mujoco.cole plugin"):
+        simulate(model=path, ground="callback")
+
+
+def test_a_bad_plugin_config_is_a_clear_error(tmp_path):
+    path = tmp_path / "bad.xml"
+    text = mjcf_string(make_params(), "4dof", ground="plugin")
+    path.write_text(text.replace('key="joint" value="x1"', 'key="joint" value="ankle"'))
+    with pytest.raises(ParameterError, match="no slide joint named 'ankle'"):
+        simulate(model=path)
+    path.write_text(text.replace('key="b" value="1.56"', 'key="b" value="soft"'))
+    with pytest.raises(ParameterError, match="config 'b' = 'soft' is not a number"):
+        simulate(model=path)
+
+
+def test_the_plugin_refuses_another_mujoco_version(monkeypatch):
+    monkeypatch.setattr(mujoco, "__version__", "4.1.0")
+    with pytest.raises(SimulationError, match="built for 4.0.1; install mujoco==4.0.1"):
+        plugin.load()
