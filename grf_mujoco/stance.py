@@ -216,8 +216,15 @@ def _load(path) -> mujoco.MjModel:
         raise ParameterError(f"model = {str(path)!r}: malformed MJCF: {detail}") from None
 
 
-def _warnings(d: mujoco.MjData) -> int:
-    return int(np.sum(d.warning.number))
+def _warning_names(d: mujoco.MjData) -> list[str]:
+    if not np.any(d.warning.number):
+        return []
+    return [w.name for w in mujoco.mjtWarning if w.value < len(d.warning) and d.warning[w.value].number]
+
+
+def liftoff_time(i: int, x_before: float, x_at: float, dt: float) -> float:
+    """Liftoff between samples i − 1 (x1 < 0) and i (x1 ≥ 0), linearly interpolated."""
+    return (i - 1 + (-x_before) / (x_at - x_before)) * dt
 
 
 def _run(m, force, kind, n_steps, dt, stop_at_liftoff):
@@ -234,10 +241,9 @@ def _run(m, force, kind, n_steps, dt, stop_at_liftoff):
         for i in range(1, n_steps + 1):
             mujoco.mj_step(m, d)
             q[i], qd[i] = d.qpos, d.qvel
-            _check_state(d, q[i], qd[i], i * dt, kind)
+            check_state(q[i], qd[i], i * dt, kind, _warning_names(d))
             if stop_at_liftoff and q[i, 0] >= 0.0 and q[i - 1, 0] < 0.0:
-                x0, x1 = q[i - 1, 0], q[i, 0]
-                liftoff_t = (i - 1 + (-x0) / (x1 - x0)) * dt
+                liftoff_t = liftoff_time(i, q[i - 1, 0], q[i, 0], dt)
                 n = i
                 break
     return q[: n + 1], qd[: n + 1], liftoff_t
@@ -247,13 +253,25 @@ _SOFTER_DT = "try a smaller dt"
 _CHECK_PARAMS = "check the parameters (a ground or a spring too soft for these masses?)"
 
 
-def _check_state(d, q, qd, t, kind) -> None:
+def unphysical_rows(q: np.ndarray, qd: np.ndarray, kind: str) -> np.ndarray:
+    """Which samples :func:`check_state` rejects (warnings aside); q, qd (n, nq) -> (n,) bool."""
+    springs = q[:, 1:] if kind == "4dof" else q[:, 2:]
+    bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(qd).all(axis=1))
+    with np.errstate(invalid="ignore"):
+        bad |= q[:, 0] < -MAX_PENETRATION
+        bad |= np.abs(springs).max(axis=1) > MAX_STRETCH
+        if kind == "5dof":
+            bad |= np.abs(q[:, 1]) > MAX_LEG_ANGLE
+    return bad
+
+
+def check_state(q, qd, t: float, kind: str, warnings: list[str] = ()) -> None:
+    """Raise SimulationError (time, state, suggestion) if this state is not trustworthy."""
     problem = None
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
         problem, fix = "the state is not finite", _SOFTER_DT
-    elif _warnings(d):
-        names = [w.name for w in mujoco.mjtWarning if w.value < len(d.warning) and d.warning[w.value].number]
-        problem, fix = f"MuJoCo warned: {', '.join(names)}", _SOFTER_DT
+    elif warnings:
+        problem, fix = f"MuJoCo warned: {', '.join(warnings)}", _SOFTER_DT
     elif q[0] < -MAX_PENETRATION:
         problem = f"the foot is {-q[0] * 100:.1f} cm in the ground (limit {MAX_PENETRATION * 100:g} cm)"
         fix = "check the Cole coefficients Ac, a, b (the sole is too soft to hold the body)"

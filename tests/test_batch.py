@@ -1,0 +1,53 @@
+"""simulate_many (MuJoCo rollout + native plugin) gives simulate()'s results, bit for bit."""
+
+import numpy as np
+import pytest
+
+from grf_mujoco import simulate
+from grf_mujoco.batch import simulate_many
+from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.params import make_params
+
+
+def _same(a, b):
+    np.testing.assert_array_equal(a.t, b.t)
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.qd, b.qd)
+    np.testing.assert_array_equal(a.grf_n, b.grf_n)
+    if b.grf_x_n is not None:
+        np.testing.assert_array_equal(a.grf_x_n, b.grf_x_n)
+    assert a.metrics == b.metrics and a.status == b.status
+
+
+@pytest.mark.parametrize("kind", ["4dof", "5dof"])
+def test_batch_equals_one_by_one_including_liftoff(kind):
+    params = [make_params(sole=s, speed_kmh=v) for s in ("soft", "hard") for v in (8.0, 24.0)]
+    params.append(make_params("liu_nigg2000", "hard", k1=8000.0))
+    batch = simulate_many(params, model=kind, t_max=0.3, nthread=2)
+    for p, got in zip(params, batch):
+        _same(got, simulate(p, model=kind, t_max=0.3, ground="plugin"))
+    if kind == "5dof":
+        assert {r.status for r in batch} == {0, 1}  # 24 km/h lifts off, 8 km/h does not
+    np.testing.assert_array_equal(batch[0].grf_n, simulate(params[0], model=kind, t_max=0.3).grf_n)
+
+
+def test_a_failing_case_reports_like_simulate():
+    sinking = make_params(a=2000.0, c=10.0)
+    with pytest.raises(SimulationError) as one:
+        simulate(sinking, model="4dof")
+    got = simulate_many([make_params(), sinking], model="4dof", errors="return")
+    assert got[0].status == 1
+    assert isinstance(got[1], SimulationError) and str(got[1]) == str(one.value)
+    assert got[1].time == one.value.time
+    with pytest.raises(SimulationError, match="the foot is 15.0 cm in the ground"):
+        simulate_many([sinking], model="4dof")
+    too_big = simulate_many([make_params()], model="4dof", dt=0.005, errors="return")
+    assert "too large for this contact" in str(too_big[0])
+
+
+def test_bad_arguments():
+    assert simulate_many([], model="4dof") == []
+    with pytest.raises(ParameterError, match="model = '3dof': simulate_many takes 4dof or 5dof"):
+        simulate_many([make_params()], model="3dof")
+    with pytest.raises(ParameterError, match="errors = 'ignore': unknown; valid: raise, return"):
+        simulate_many([make_params()], errors="ignore")
