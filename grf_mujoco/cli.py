@@ -49,6 +49,8 @@ def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> N
     p.add_argument("--integrator", default=None, choices=list(INTEGRATORS),
                    help="MuJoCo integrator (default RK4)")
     p.add_argument("--no-clamp", action="store_true", help="do not clip the ground force at F >= 0")
+    p.add_argument("--ground", default=None, choices=["callback", "plugin"],
+                   help="apply the Cole force by a Python callback (default) or the native plugin")
 
 
 def params_from_args(args: argparse.Namespace):
@@ -80,6 +82,8 @@ def simulate_kwargs(args: argparse.Namespace) -> dict:
     )
     if getattr(args, "engine", None) is not None:
         kwargs["engine"] = args.engine
+    if args.ground is not None:
+        kwargs["ground"] = args.ground
     return kwargs
 
 
