@@ -1,0 +1,104 @@
+"""``grf-mujoco validate`` and its pieces."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+
+from grf_mujoco import validate
+from grf_mujoco.cli import main
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.params import make_params
+from grf_mujoco.stance import simulate
+
+SMALL = ["--preset", "andrade2015", "--model", "5dof", "--sole", "hard", "--speeds", "12",
+         "--dts", "2e-4", "--t-max", "0.06", "--jobs", "1"]
+
+
+def test_validate_command_writes_table_plot_and_passes(tmp_path, capsys):
+    assert main(["validate", *SMALL, "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "PASS" in out and "max|dGRF|" in out and "observed order" in out
+    for name in validate.OUTPUT_NAMES:
+        assert (tmp_path / name).stat().st_size > 0
+    rows = list(csv.DictReader((tmp_path / "validate_cases.csv").open()))
+    # Euler and RK4 at 2e-4 and at the always-included default 1e-4
+    assert sorted((r["integrator"], float(r["dt_s"])) for r in rows) == [
+        ("Euler", 1e-4), ("Euler", 2e-4), ("RK4", 1e-4), ("RK4", 2e-4)]
+    default = next(r for r in rows if r["integrator"] == "RK4" and float(r["dt_s"]) == 1e-4)
+    assert 0 < float(default["max_dgrf_bw"]) < 1e-3
+    assert float(default["max_dgrf_x_bw"]) < 1e-3
+    euler = next(r for r in rows if r["integrator"] == "Euler" and float(r["dt_s"]) == 1e-4)
+    assert float(euler["max_dgrf_bw"]) > 100 * float(default["max_dgrf_bw"])
+
+
+def test_validate_exits_nonzero_beyond_the_tolerance(tmp_path, capsys):
+    # RK4 at 1e-4 s is ~7e-6 BW off: a 1e-9 BW gate must fail
+    assert main(["validate", *SMALL, "--tolerance", "1e-9", "--out", str(tmp_path)]) == 1
+    captured = capsys.readouterr()
+    assert "FAIL" in captured.out and "max|dGRF|" in captured.err
+
+
+def test_validate_refuses_to_overwrite_and_bad_values(tmp_path, capsys):
+    (tmp_path / "validate_convergence.png").write_bytes(b"old")
+    assert main(["validate", *SMALL, "--out", str(tmp_path)]) == 2
+    assert "--overwrite" in capsys.readouterr().err
+    assert (tmp_path / "validate_convergence.png").read_bytes() == b"old"
+    assert main(["validate", *SMALL, "--tolerance", "-1", "--out", str(tmp_path / "a")]) == 2
+    assert main(["validate", *SMALL[:-2], "--jobs", "0", "--out", str(tmp_path / "b")]) == 2
+    assert main(["validate", *SMALL[:-4], "--t-max", "0.06", "--dts", "1e-4,x",
+                 "--out", str(tmp_path / "c")]) == 2
+    with pytest.raises(ParameterError, match="integrator = 'RK45'"):
+        validate.validate(integrators=["RK45"])
+
+
+def test_compare_of_a_reference_with_itself_is_zero():
+    p = make_params(speed_kmh=8)
+    ref = simulate(p, model="5dof", t_max=0.1, engine="reference", stop_at_liftoff=False)
+    diff = validate.compare(ref, ref)
+    assert diff["max_dgrf_bw"] == 0.0 and diff["max_dgrf_x_bw"] == 0.0
+    assert diff["d_impact_bw"] == 0.0 and diff["d_impact_t_ms"] == 0.0
+
+
+def test_compare_sees_a_known_offset():
+    # the engine at a coarse Euler step: compare() must report what a direct
+    # evaluation of the reference at the engine's times gives
+    p = make_params("liu_nigg2000", "soft")
+    ref = simulate(p, model="4dof", t_max=0.05, engine="reference", stop_at_liftoff=False)
+    eng = simulate(p, model="4dof", t_max=0.05, dt=4e-4, integrator="Euler")
+    diff = validate.compare(eng, ref)
+    fine = ref.t[::4]  # the 4e-4 grid inside the reference's 1e-4 samples
+    np.testing.assert_allclose(eng.t, fine[: len(eng.t)], atol=1e-15)
+    direct = np.max(np.abs(eng.grf_bw - ref.grf_bw[::4][: len(eng.t)]))
+    assert diff["max_dgrf_bw"] == pytest.approx(direct, rel=1e-9)
+    assert diff["max_dgrf_bw"] > 1e-3  # Euler at 4e-4 s is visibly off
+
+
+def test_observed_order_fits_the_slope_above_the_floor():
+    dts = [4e-4, 2e-4, 1e-4, 5e-5]
+    errors = [3.0 * d**4 * 1e12 for d in dts]  # order 4, all above the floor
+    assert validate.observed_order(dts, errors) == pytest.approx(4.0, abs=1e-12)
+    errors[-1] = 1e-13  # a round-off point is left out of the fit
+    assert validate.observed_order(dts, errors) == pytest.approx(4.0, abs=1e-12)
+    assert validate.observed_order(dts[:1], errors[:1]) is None
+
+
+def test_grid_runs_4dof_once_per_sole():
+    cases = validate.grid(["andrade2015"], ["4dof", "5dof"], ["soft", "hard"], [8.0, 16.0])
+    assert [(c.kind, c.sole, c.speed_kmh) for c in cases] == [
+        ("4dof", "soft", None), ("4dof", "hard", None),
+        ("5dof", "soft", 8.0), ("5dof", "soft", 16.0), ("5dof", "hard", 8.0), ("5dof", "hard", 16.0)]
+
+
+def test_worker_processes_give_the_same_rows():
+    kw = dict(presets=["liu_nigg2000"], kinds=["4dof", "5dof"], soles=["soft"], speeds=[20.0],
+              dts=[1e-4], integrators=["RK4"], t_max=0.03)
+    one = validate.validate(jobs=1, **kw)
+    two = validate.validate(jobs=2, **kw)
+    assert len(one.rows) == len(two.rows) == 2
+    for a, b in zip(one.rows, two.rows):
+        assert (a.kind, a.max_dgrf_bw, a.smooth_max_dgrf_bw) == (b.kind, b.max_dgrf_bw,
+                                                                 b.smooth_max_dgrf_bw)
+        assert a.max_dgrf_bw < 1e-3 and not a.error
