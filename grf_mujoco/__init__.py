@@ -6,6 +6,18 @@ Pipeline, one module per stage: :mod:`params` → :mod:`model` (MJCF) →
 :mod:`result` and :mod:`metrics` → :mod:`plots` → :mod:`cli`.
 """
 
+import os as _os
+import sys as _sys
+
+# MuJoCo picks its OpenGL backend once, when it is first imported (below, via
+# stance), and its default (GLFW) cannot render without a display: on a
+# headless Linux machine EGL is the backend that can.  An explicit MUJOCO_GL
+# always wins.
+if _sys.platform.startswith("linux") and not (
+    _os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")
+):
+    _os.environ.setdefault("MUJOCO_GL", "egl")
+
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import Metrics, compute_metrics

@@ -28,7 +28,7 @@ from grf_mujoco.params import (
 from grf_mujoco.stance import DEFAULT_T_MAX, ENGINES, INTEGRATORS
 
 #: modules adding subcommands (each defines ``add_parser(subparsers)``)
-SUBCOMMANDS: list[str] = ["grf_mujoco.demo", "grf_mujoco.validate", "grf_mujoco.sweep", "grf_mujoco.reproduce"]
+SUBCOMMANDS: list[str] = ["grf_mujoco.demo", "grf_mujoco.validate", "grf_mujoco.sweep", "grf_mujoco.reproduce", "grf_mujoco.render"]
 
 
 def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> None:

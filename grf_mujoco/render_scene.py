@@ -1,0 +1,413 @@
+"""The 3D panels of a stance video: MuJoCo's own model of a run, posed from the
+result, with the springs, dampers, hinge and GRF arrows added as scene geoms.
+
+The model is the one :func:`grf_mujoco.model.mjcf_string` generates for the
+run's parameters, compiled here with visual-only changes (off-screen buffer
+size, mesh quality); its joints and bodies are exactly the simulated
+ones, so setting ``qpos`` from the result and calling ``mj_kinematics`` poses
+the bodies where the simulation had them.
+
+Drawing offsets (visual only, stated in the video's legend): in both models
+m2 and m3 lie on the leg axis, and m4 sits at the hip (R4 = 0), so the masses
+would hide each other.  m2 is drawn :data:`M2_SIDE` beside the leg axis and
+m4 :data:`M4_ABOVE` further along it; the springs and dampers are drawn
+between the drawn positions, so their length *changes* are the simulated
+ones.  Everything else is at true scale.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from grf_mujoco.callback import compiling
+from grf_mujoco.model import mjcf_string
+from grf_mujoco.result import StanceResult
+
+M2_SIDE = 0.14  # m: m2 drawn this far beside the leg axis (toward the front)
+M4_ABOVE = 0.38  # m: m4 drawn this far beyond the hip along the leg
+ARROW_M_PER_BW = 0.15  # m of arrow per body weight of GRF
+ELEVATION_DEG = -6.0  # main view looks slightly down, so the ground reads as a floor
+ANCHOR = 0.06  # m along the leg from the foot point: top of the foot block
+PAIR = 0.032  # m: half the spacing of a spring and damper acting in parallel
+ARROW_Y = -0.2  # m: arrows drawn in front of the leg (toward the camera)
+ARROW_X = -0.11  # m: arrows start under the heel, clear of the 4-DOF leg's springs
+FOOT_X = (-0.08, 0.16)  # m: the foot block's extent along x (model.py's foot_geom)
+INSET_HEIGHT = 0.09  # m of world shown by the contact close-up
+INSET_CENTER = (0.14, -0.012)  # m: (x, z) the close-up looks at
+
+SPRING_RGBA = np.array([0.16, 0.42, 0.78, 1.0], np.float32)
+DAMPER_RGBA = np.array([0.22, 0.22, 0.25, 1.0], np.float32)
+ROD_RGBA = np.array([0.7, 0.7, 0.72, 1.0], np.float32)
+BAR_RGBA = np.array([0.35, 0.35, 0.38, 1.0], np.float32)
+HINGE_RGBA = np.array([0.1, 0.1, 0.1, 1.0], np.float32)
+TORSION_RGBA = np.array([0.55, 0.2, 0.65, 1.0], np.float32)
+FZ_RGBA = np.array([0.85, 0.1, 0.1, 1.0], np.float32)
+FX_RGBA = np.array([0.1, 0.6, 0.2, 1.0], np.float32)
+BACKDROP_RGBA = np.array([0.97, 0.975, 0.985, 1.0], np.float32)
+SOIL_RGBA = np.array([0.6, 0.45, 0.3, 0.35], np.float32)
+SURFACE_RGBA = np.array([0.15, 0.1, 0.05, 1.0], np.float32)
+
+_EYE = np.eye(3).ravel()
+_ZERO3 = np.zeros(3)
+# rotates a geom's local z onto world y: the hinge pin's axis
+_Z_TO_Y = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]]).ravel()
+
+
+@dataclass(frozen=True)
+class View:
+    """An orthographic side view: what world point sits where on the panel.
+
+    ``center`` (x, z) in m maps to the panel centre; ``height`` is the world
+    height (m) the panel shows; ``elevation`` in degrees (negative: looking down).
+    """
+
+    center: tuple[float, float]
+    height: float
+    elevation: float
+
+    def basis(self) -> tuple[np.ndarray, np.ndarray]:
+        """(right, up) unit vectors of the image plane in world coordinates, shape (3,)."""
+        el = math.radians(self.elevation)
+        # free camera at azimuth 90 deg: looking along +y, x to the right
+        up = np.array([0.0, -math.sin(el), math.cos(el)])
+        return np.array([1.0, 0.0, 0.0]), up
+
+    def lookat(self) -> np.ndarray:
+        """World point at the panel centre, on the plane y = 0, shape (3,)."""
+        _, up = self.basis()
+        cx, cz = self.center
+        # the point on y = 0 whose image is the centre: (cx, 0, z) with z·up_z = cz
+        return np.array([cx, 0.0, cz / up[2]])
+
+    def project(self, points: np.ndarray, width: int, height: int) -> np.ndarray:
+        """Pixel (column, row) of world points, shape (..., 3) -> (..., 2)."""
+        right, up = self.basis()
+        rel = np.asarray(points, float) - self.lookat()
+        scale = height / self.height  # px per m
+        col = width / 2.0 + (rel @ right) * scale
+        row = height / 2.0 - (rel @ up) * scale
+        return np.stack([col, row], axis=-1)
+
+
+def _leg_frame(kind: str, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Leg axis e and its forward normal n per sample, shapes (n, 2) (x, z)."""
+    th = q[:, 1] if kind == "5dof" else np.zeros(len(q))
+    e = np.stack([-np.sin(th), np.cos(th)], axis=1)
+    n = np.stack([np.cos(th), np.sin(th)], axis=1)
+    return e, n
+
+
+def drawn_points(result: StanceResult, q: np.ndarray) -> dict[str, np.ndarray]:
+    """Where the masses are *drawn* for states ``q`` (n, nq): name -> (n, 2) (x, z).
+
+    ``foot``, ``m3`` are the simulated positions; ``m2`` and ``m4`` carry the
+    drawing offsets of the module docstring.  Pure NumPy, for framing and labels.
+    """
+    p = result.params
+    cols = {name: q[:, i] for i, name in enumerate(result.coords)}
+    x1, r2, r3, r4 = cols["x1"], cols["r2"], cols["r3"], cols["r4"]
+    e, n = _leg_frame(result.kind, q)
+    foot = np.stack([np.zeros_like(x1), x1], axis=1)
+    r4_len = p.R4 if result.kind == "5dof" else 0.0
+    return {
+        "foot": foot,
+        "m2": foot + (p.R2 + r2)[:, None] * e + M2_SIDE * n,
+        "m3": foot + (p.R3 + r3)[:, None] * e,
+        "m4": foot + (p.R3 + r4_len + M4_ABOVE + r3 + r4)[:, None] * e,
+    }
+
+
+def _xyz(p2: np.ndarray, y: float = 0.0) -> np.ndarray:
+    return np.array([p2[0], y, p2[1]], float)
+
+
+class StanceScene:
+    """One run's model, data and renderers (main view and contact close-up).
+
+    Args:
+      result: the run to draw.
+      size: (width, height) of the main view in px.
+      inset_size: side of the square close-up in px.
+      view: the main view (shared between compared runs: same scale).
+      shadows: MuJoCo shadows and reflections (slow with software GL).
+    """
+
+    def __init__(self, result: StanceResult, *, size: tuple[int, int], inset_size: int,
+                 view: View, shadows: bool, samples: int = 0, slices: int = 16) -> None:
+        self.result = result
+        self.view = view
+        self.size = size
+        self.inset_size = inset_size
+        self.model = _render_model(result, max(size[0], inset_size), max(size[1], inset_size),
+                                   samples=samples, slices=slices)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        gid = lambda name: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, name)  # noqa: E731
+        bid = lambda name: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)  # noqa: E731
+        self._geom_m2, self._geom_m4 = gid("shank_wobble_geom"), gid("upper_wobble_geom")
+        self._geom_leg, self._geom_ground = gid("leg_geom"), gid("ground")
+        self._body = {k: bid(v) for k, v in (("foot", "foot"), ("m2", "shank_wobble"),
+                                              ("m3", "upper_rigid"), ("m4", "upper_wobble"))}
+        self._body_leg = bid("leg")  # -1 in the 4-DOF model
+        self._radius = {k: float(m.geom_size[g][0]) for k, g in
+                        (("m2", self._geom_m2), ("m3", gid("upper_rigid_geom")),
+                         ("m4", self._geom_m4))}
+        self._rest = None
+        self._option = mujoco.MjvOption()
+        self._option.sitegroup[:] = 0  # sites sit inside the spheres; they only add specks
+        self._renderers: list[mujoco.Renderer] = []
+        self.renderer = self._new_renderer(size[1], size[0], shadows)
+        self.inset = self._new_renderer(inset_size, inset_size, shadows)
+        self._rest = self._elements(_touchdown(result))  # springs are at rest at touchdown
+
+    def _new_renderer(self, height: int, width: int, shadows: bool) -> mujoco.Renderer:
+        r = mujoco.Renderer(self.model, height, width)
+        self._renderers.append(r)
+        for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION):
+            r.scene.flags[flag] = bool(shadows)
+        return r
+
+    def close(self) -> None:
+        for r in self._renderers:
+            r.close()
+        self._renderers.clear()
+
+    # ---- posing ----------------------------------------------------------------
+    def pose(self, q: np.ndarray) -> dict[str, np.ndarray]:
+        """Set the state and run MuJoCo's kinematics; body positions (x, z), shape (2,)."""
+        d = self.data
+        d.qpos[:] = q
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_camlight(self.model, d)  # lights and cameras follow the world frame
+        return {k: d.xpos[b][[0, 2]].copy() for k, b in self._body.items()}
+
+    def leg_axis(self) -> tuple[np.ndarray, np.ndarray]:
+        """(e, n) of the posed leg as (x, z), shape (2,) each, from MuJoCo's body frame."""
+        if self._body_leg < 0:
+            return np.array([0.0, 1.0]), np.array([1.0, 0.0])
+        z_axis = self.data.xmat[self._body_leg].reshape(3, 3)[:, 2]
+        e = np.array([z_axis[0], z_axis[2]])
+        return e, np.array([e[1], -e[0]])
+
+    def _elements(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Endpoints (x, z) of every drawn element for state q (name -> (a, b))."""
+        pos = self.pose(q)
+        e, n = self.leg_axis()
+        p1 = pos["foot"]
+        d2 = pos["m2"] + M2_SIDE * n
+        d4 = pos["m4"] + M4_ABOVE * e
+        r2, r3, r4 = self._radius["m2"], self._radius["m3"], self._radius["m4"]
+        foot_a = p1 + ANCHOR * e
+        hip_lo = pos["m3"] - r3 * e
+        hip_hi = pos["m3"] + r3 * e
+        return {
+            "k1": (foot_a - PAIR * n, hip_lo - PAIR * n),
+            "c1": (foot_a + PAIR * n, hip_lo + PAIR * n),
+            "k2": (foot_a + (M2_SIDE - PAIR) * n, d2 - r2 * e - PAIR * n),
+            "c2": (foot_a + (M2_SIDE + PAIR) * n, d2 - r2 * e + PAIR * n),
+            "k3": (d2 + r2 * e, hip_lo + M2_SIDE * n),
+            "k45": (hip_hi - PAIR * n, d4 - r4 * e - PAIR * n),
+            "c4": (hip_hi + PAIR * n, d4 - r4 * e + PAIR * n),
+            "bar_foot": (foot_a - PAIR * n, foot_a + (M2_SIDE + PAIR) * n),
+            "bar_hip": (hip_lo - PAIR * n, hip_lo + M2_SIDE * n),
+            "bar_m2": (d2 - r2 * e - PAIR * n, d2 - r2 * e + PAIR * n),
+            "bar_hip_hi": (hip_hi - PAIR * n, hip_hi + PAIR * n),
+            "bar_m4": (d4 - r4 * e - PAIR * n, d4 - r4 * e + PAIR * n),
+            "m2": (d2, d2),
+            "m4": (d4, d4),
+            "foot": (p1, p1),
+        }
+
+    # ---- drawing ---------------------------------------------------------------
+    def render_main(self, q: np.ndarray, grf_bw: float, grf_x_bw: float | None,
+                    out: np.ndarray) -> None:
+        """Render the main view of state q into ``out``, shape (height, width, 3)."""
+        el = self._elements(q)
+        r = self.renderer
+        r.update_scene(self.data, self._camera(self.view), self._option)
+        scn = r.scene
+        self._retouch_model_geoms(scn, el, leg_alpha=0.25)
+        _backdrop(scn, self.view)
+        for name in ("k1", "k2", "k3", "k45"):
+            a, b = el[name]
+            _spring(scn, _xyz(a), _xyz(b), float(np.linalg.norm(self._rest[name][1] - self._rest[name][0])))
+        for name in ("c1", "c2", "c4"):
+            a, b = el[name]
+            _damper(scn, _xyz(a), _xyz(b), float(np.linalg.norm(self._rest[name][1] - self._rest[name][0])))
+        for name in ("bar_foot", "bar_hip", "bar_m2", "bar_hip_hi", "bar_m4"):
+            a, b = el[name]
+            _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.007, _xyz(a), _xyz(b), BAR_RGBA)
+        p1 = el["foot"][0]
+        if self.result.kind == "5dof":
+            self._hinge(scn, p1)
+        self._arrows(scn, p1, grf_bw, grf_x_bw)
+        self._set_frustum(scn, self.view.height)
+        r.render(out=out)
+
+    def render_inset(self, q: np.ndarray, out: np.ndarray) -> None:
+        """Render the contact close-up (true scale, translucent ground) into ``out``."""
+        view = self.inset_view()
+        self.pose(q)
+        r = self.inset
+        r.update_scene(self.data, self._camera(view), self._option)
+        scn = r.scene
+        for i in range(scn.ngeom):
+            g = scn.geoms[i]
+            if g.objtype == mujoco.mjtObj.mjOBJ_GEOM and g.objid in (self._geom_ground, self._geom_leg):
+                g.rgba[3] = 0.0  # edge-on plane and leg: replaced by the soil block
+        _backdrop(scn, view)
+        # the ground as a translucent block, so the sunken part of the sole shows
+        _add(scn, mujoco.mjtGeom.mjGEOM_BOX, np.array([0.6, 0.3, 0.1]),
+             np.array([0.0, 0.0, -0.1]), _EYE, SOIL_RGBA)
+        _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0006, np.array([-0.6, -0.31, 0.0]),
+                   np.array([0.6, -0.31, 0.0]), SURFACE_RGBA)
+        self._set_frustum(scn, view.height)
+        r.render(out=out)
+
+    def inset_view(self) -> View:
+        return View(center=INSET_CENTER, height=INSET_HEIGHT, elevation=0.0)
+
+    def _camera(self, view: View) -> mujoco.MjvCamera:
+        cam = mujoco.MjvCamera()
+        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        cam.orthographic = 1
+        cam.lookat[:] = view.lookat()
+        cam.distance = 3.0
+        cam.azimuth = 90.0
+        cam.elevation = view.elevation
+        return cam
+
+    @staticmethod
+    def _set_frustum(scn: mujoco.MjvScene, height: float) -> None:
+        # an orthographic free camera shows vis.global.fovy metres; we want our own
+        for cam in scn.camera:
+            cam.frustum_bottom = -height / 2.0
+            cam.frustum_top = height / 2.0
+
+    def _retouch_model_geoms(self, scn: mujoco.MjvScene, el, *, leg_alpha: float) -> None:
+        for i in range(scn.ngeom):
+            g = scn.geoms[i]
+            if g.objtype != mujoco.mjtObj.mjOBJ_GEOM:
+                continue
+            if g.objid == self._geom_m2:
+                g.pos[:] = _xyz(el["m2"][0])
+            elif g.objid == self._geom_m4:
+                g.pos[:] = _xyz(el["m4"][0])
+            elif g.objid == self._geom_leg:
+                g.rgba[3] = leg_alpha
+
+    def _hinge(self, scn: mujoco.MjvScene, p1: np.ndarray) -> None:
+        _add(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([0.024, 0.075, 0.0]), _xyz(p1),
+             _Z_TO_Y, HINGE_RGBA)
+        theta = float(self.data.qpos[1])
+        # the torsional spring: an arc from its rest angle (leg vertical) to the leg
+        radius = 0.12
+        n_seg = max(2, int(abs(math.degrees(theta)) / 4.0))
+        phis = np.linspace(0.0, theta, n_seg + 1)
+        pts = [p1 + radius * np.array([-math.sin(f), math.cos(f)]) for f in phis]
+        for a, b in zip(pts[:-1], pts[1:]):
+            _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.006, _xyz(a, -0.06), _xyz(b, -0.06),
+                       TORSION_RGBA)
+        _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.002, _xyz(p1, -0.06),
+                   _xyz(p1 + np.array([0.0, radius + 0.04]), -0.06), HINGE_RGBA)
+
+    def _arrows(self, scn: mujoco.MjvScene, p1: np.ndarray, fz: float, fx: float | None) -> None:
+        # the foot is a point mass: where along it the arrows start is a drawing choice
+        base = np.array([p1[0] + ARROW_X, ARROW_Y, 0.0])
+        if fz > 0.005:
+            _arrow(scn, base, base + np.array([0.0, 0.0, fz * ARROW_M_PER_BW]), FZ_RGBA)
+        if fx is not None and abs(fx) > 0.005:
+            lifted = base + np.array([0.0, 0.0, 0.02])
+            _arrow(scn, lifted, lifted + np.array([fx * ARROW_M_PER_BW, 0.0, 0.0]), FX_RGBA)
+
+
+def _touchdown(result: StanceResult) -> np.ndarray:
+    """The touchdown state (springs at rest), shape (nq,)."""
+    return np.asarray(result.q[0], float)
+
+
+def _render_model(result: StanceResult, width: int, height: int, *, samples: int = 0,
+                  slices: int = 16) -> mujoco.MjModel:
+    """The run's own MJCF, with an off-screen buffer large enough for the panels.
+
+    Software OpenGL (Mesa llvmpipe) pays per pixel and per triangle: no
+    multisampling and coarser spheres and capsules halve the cost of a frame.
+    """
+    spec = mujoco.MjSpec.from_string(mjcf_string(result.params, result.kind))
+    spec.visual.global_.offwidth = max(int(width), 64)
+    spec.visual.global_.offheight = max(int(height), 64)
+    spec.visual.quality.offsamples = int(samples)
+    spec.visual.quality.numslices = int(slices)
+    spec.visual.quality.numstacks = max(4, int(slices) // 2)
+    with compiling():
+        return spec.compile()
+
+
+def _backdrop(scn: mujoco.MjvScene, view: View) -> None:
+    """A flat light wall behind the scene: MuJoCo clears to black, and a
+    skybox costs more than the whole scene with software OpenGL."""
+    look = view.lookat()
+    back = _add(scn, mujoco.mjtGeom.mjGEOM_BOX, np.array([50.0, 0.01, 50.0]),
+                np.array([look[0], 1.5, look[2]]), _EYE, BACKDROP_RGBA)
+    back.emission = 1.0
+    back.castshadow = 0
+
+
+def _add(scn: mujoco.MjvScene, gtype, size, pos, mat, rgba) -> mujoco.MjvGeom:
+    if scn.ngeom >= scn.maxgeom:
+        raise RuntimeError(f"scene full: {scn.maxgeom} geoms")
+    g = scn.geoms[scn.ngeom]
+    scn.ngeom += 1
+    mujoco.mjv_initGeom(g, gtype, size, pos, mat, rgba)
+    return g
+
+
+def _connector(scn, gtype, width: float, a: np.ndarray, b: np.ndarray, rgba) -> None:
+    g = _add(scn, gtype, _ZERO3, _ZERO3, _EYE, rgba)
+    mujoco.mjv_connector(g, gtype, width, a, b)
+
+
+def _arrow(scn, a: np.ndarray, b: np.ndarray, rgba, width: float = 0.016) -> None:
+    g = _add(scn, mujoco.mjtGeom.mjGEOM_ARROW, _ZERO3, _ZERO3, _EYE, rgba)
+    mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_ARROW, width, a, b)
+    # MuJoCo 4.0.1 draws an arrow geom half as long as mjv_connector's size[2]
+    # (measured; a test checks the drawn length), so the GRF scale would be off by 2
+    g.size[2] *= 2.0
+
+
+def _spring(scn, a: np.ndarray, b: np.ndarray, rest: float, *, coils: int = 7,
+            amplitude: float = 0.016) -> None:
+    """A zigzag coil from a to b: the coil count is fixed, so its pitch shows the strain."""
+    axis = b - a
+    length = float(np.linalg.norm(axis))
+    if length < 1e-6:
+        return
+    u = axis / length
+    side = np.array([u[2], 0.0, -u[0]])  # in the sagittal plane, across the spring
+    lead = min(0.012, 0.15 * length)
+    pts = [a, a + lead * u]
+    n = 2 * coils
+    for i in range(n):
+        f = (i + 0.5) / n
+        pts.append(a + (lead + f * (length - 2 * lead)) * u + (amplitude if i % 2 == 0 else -amplitude) * side)
+    pts += [b - lead * u, b]
+    for p, q in zip(pts[:-1], pts[1:]):
+        _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0045, p, q, SPRING_RGBA)
+
+
+def _damper(scn, a: np.ndarray, b: np.ndarray, rest: float) -> None:
+    """A dashpot: housing fixed to a, rod fixed to b sliding into it."""
+    axis = b - a
+    length = float(np.linalg.norm(axis))
+    if length < 1e-6:
+        return
+    u = axis / length
+    _connector(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, 0.013, a, a + 0.55 * rest * u, DAMPER_RGBA)
+    _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0045, b, b - 0.6 * rest * u, ROD_RGBA)
+    # the piston head, where the rod ends inside the housing
+    head = b - 0.6 * rest * u
+    _connector(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, 0.011, head, head + 0.01 * u, ROD_RGBA)
