@@ -262,7 +262,8 @@ def claim_stance_shortens(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
             elif cut[i + 1]:
                 steps.append(FAILS)  # b ≥ t_max ≥ a
             elif cut[i]:
-                steps.append(HOLDS)  # b < t_max ≤ a
+                # a ≥ t_max: a decrease if b < t_max, unknown if b reaches t_max itself
+                steps.append(HOLDS if b < _num(series[i]["t_max_s"]) - 1e-9 else UNTESTABLE)
             else:
                 steps.append(HOLDS if b < a else FAILS)
         per_sole[sole] = combine(steps)

@@ -31,7 +31,9 @@ Written to ``renders/`` (or ``--out``), replacing this command's own files:
 Curves are drawn solid up to the stance end (model-spec.md) and faint after
 it: these passive models have no push-off and sink back onto the ground.
 Every figure keeps the data it drew in ``fig.panels`` (panel name -> list of
-:class:`PlottedCurve` / :class:`PlottedMarker`), for checks.
+:class:`PlottedCurve` / :class:`PlottedMarker`) and its axes in
+``fig.panel_axes``, for checks; the drawn lines carry a ``gid``
+(``curve:<kind>``, ``tail:<kind>``, ``marker:measured``, ``band:measured``).
 """
 
 from __future__ import annotations
@@ -270,10 +272,15 @@ class _Panels:
     def __init__(self, fig: Figure) -> None:
         self.fig = fig
         fig.panels = {}
+        fig.panel_axes = {}
+
+    def _items(self, ax, name: str) -> list:
+        self.fig.panel_axes[name] = ax
+        return self.fig.panels.setdefault(name, [])
 
     def curve(self, ax, name: str, label: str, kind: str, outcome: CaseOutcome, *,
               color, ls: str = "-", lw: float = 1.5) -> None:
-        items = self.fig.panels.setdefault(name, [])
+        items = self._items(ax, name)
         if not outcome.ok or outcome.t is None:
             ax.text(0.02, 0.02 + 0.06 * len(items), f"{label}: failed", transform=ax.transAxes,
                     fontsize=7, color="red")
@@ -291,7 +298,7 @@ class _Panels:
         ax.fill_between(t, m - s, m + s, color="0.5", alpha=0.25, lw=0, gid="band:measured")
         label = "Fukuchi 2017, 3.5 m/s, mean ± SD"
         ax.plot(t, m, color="0.15", ls="--", lw=1.3, label=label, gid="curve:measured")
-        self.fig.panels.setdefault(name, []).append(PlottedCurve(label, "measured", t, m, s))
+        self._items(ax, name).append(PlottedCurve(label, "measured", t, m, s))
 
     def cavanagh(self, ax, name: str) -> None:
         cl = meas.CAVANAGH_LAFORTUNE_1980
@@ -304,7 +311,7 @@ class _Panels:
         cont = ax.errorbar(t, y, xerr=terr, yerr=yerr, fmt="D", ms=5, color="crimson",
                            ecolor="crimson", capsize=3, lw=1.2, label=label)
         cont.lines[0].set_gid("marker:measured")
-        self.fig.panels.setdefault(name, []).append(PlottedMarker(label, t, y, terr, yerr))
+        self._items(ax, name).append(PlottedMarker(label, t, y, terr, yerr))
 
 
 _MEASURED_CAPTION = (

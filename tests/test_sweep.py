@@ -1,0 +1,184 @@
+"""Sweeps: grid parsing, case building, executors giving the same table, the CLI."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import pickle
+from concurrent.futures import ThreadPoolExecutor
+
+import distributed  # the test extra installs it (and pyarrow): these tests must run
+import pyarrow.parquet as pq
+import pytest
+
+from grf_mujoco.cli import main
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.params import make_params
+from grf_mujoco.sweep import (
+    METRIC_NAMES,
+    CaseSpec,
+    Progress,
+    grid_cases,
+    parse_grid,
+    run_cases,
+    run_sweep,
+)
+
+T_MAX = 0.03  # s: the impact peak (~10 ms) is in; keeps every case ~10 ms
+GRID = {"sole": ("soft", "hard"), "speed": (8.0, 24.0), "ka": (7.03, 18.66)}
+BASE = CaseSpec(model="5dof", t_max=T_MAX)
+
+
+@pytest.fixture(scope="module")
+def serial_table():
+    return run_sweep(GRID, base=BASE, workers=1)
+
+
+def test_grid_product_order_and_columns(serial_table):
+    rows = serial_table.rows()
+    assert len(rows) == 8
+    assert [(r["sole"], r["speed"], r["ka"]) for r in rows[:3]] == [
+        ("soft", 8.0, 7.03), ("soft", 8.0, 18.66), ("soft", 24.0, 7.03)]
+    assert serial_table.columns == ["case", "sole", "speed", "ka", *METRIC_NAMES, "status", "error"]
+    assert all(r["status"] == "t_max" and r["error"] is None for r in rows)
+    # the grid reached the runs: speed raises the 5-DOF impact peak, the hard sole too
+    by = {(r["sole"], r["speed"], r["ka"]): r["impact_peak_bw"] for r in rows}
+    assert by[("soft", 24.0, 7.03)] > by[("soft", 8.0, 7.03)]
+    assert by[("hard", 8.0, 7.03)] > by[("soft", 8.0, 7.03)]
+
+
+def test_case_spec_pickles_and_rebuilds_params():
+    spec = grid_cases({"ka": [7.03], "theta0": [10.0]}, base=CaseSpec(sole="hard", speed_kmh=12.0))[0]
+    again = pickle.loads(pickle.dumps(spec))
+    assert again == spec and hash(again) == hash(spec)
+    assert again.params() == make_params("andrade2015", "hard", speed_kmh=12.0,
+                                         overrides={"ka": 7.03, "theta0": 10.0})
+
+
+def test_grid_values_replace_the_base():
+    base = CaseSpec(sole="soft", overrides=(("ka", 1.0), ("kk", 2.0)))
+    (spec,) = grid_cases({"ka": [5.0], "sole": ["hard"]}, base=base)
+    assert spec.sole == "hard" and dict(spec.overrides) == {"ka": 5.0, "kk": 2.0}
+
+
+def test_same_table_serial_process_pool_threads(serial_table):
+    pool = run_sweep(GRID, base=BASE, workers=2)
+    assert pool.csv_text() == serial_table.csv_text()
+    with ThreadPoolExecutor(max_workers=2) as ex:
+        threads = run_sweep(GRID, base=BASE, executor=ex)
+    assert threads.csv_text() == serial_table.csv_text()
+
+
+def test_same_table_on_a_dask_local_cluster(serial_table, tmp_path):
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        table = run_sweep(GRID, base=BASE, executor=client.get_executor())
+        assert table.csv_text() == serial_table.csv_text()
+        # the CLI's --scheduler reaches the same cluster
+        rc = main(["sweep", "--model", "5dof", "--t-max", str(T_MAX), "--grid", "sole=soft,hard",
+                   "--grid", "speed=8,24", "--grid", "ka=7.03,18.66", "--out", str(tmp_path),
+                   "--scheduler", cluster.scheduler_address])
+    assert rc == 0
+    assert (tmp_path / "sweep.csv").read_text() == serial_table.csv_text()
+
+
+def test_identical_cases_run_once_and_keep_their_order():
+    a, b = CaseSpec(model="4dof", t_max=T_MAX), CaseSpec(model="4dof", sole="hard", t_max=T_MAX)
+    out = run_cases([a, b, a], workers=1, keep_curves=True)
+    assert [o.spec for o in out] == [a, b, a]
+    assert out[0] is out[2]
+    assert out[0].t.shape == out[0].grf_bw.shape and out[0].grf_x_bw is None
+
+
+def test_failed_case_is_a_row_not_a_crash():
+    # a sole this soft lets the foot sink 15 cm: a SimulationError in the worker
+    table = run_sweep({"a": [0.6e6, 1.0]}, base=CaseSpec(model="4dof", t_max=0.2), workers=1)
+    ok, bad = table.rows()
+    assert ok["status"] == "t_max" and ok["impact_peak_bw"] is not None
+    assert bad["status"] == "failed" and bad["impact_peak_bw"] is None
+    assert bad["error"].startswith("SimulationError:") and "\n" not in bad["error"]
+    assert table.n_failed == 1
+
+
+@pytest.mark.parametrize("entry, words", [
+    ("ka", "expected NAME=V1,V2"),
+    ("foo=1,2", "unknown name 'foo'"),
+    ("ka=1,x", "ka = 'x' N*m/rad/kg: not a number"),
+    ("ka=1,,2", "empty value"),
+    ("sole=soft,rubber", "sole = 'rubber': unknown"),
+    ("model=4dof,9dof", "model = '9dof'"),
+    ("speed=nan", "must be a finite number"),
+])
+def test_bad_grid_entries_are_named(entry, words):
+    with pytest.raises(ParameterError) as exc:
+        parse_grid([entry])
+    msg = str(exc.value)
+    assert f"--grid {entry!r}" in msg and words in msg and "\n" not in msg
+
+
+def test_duplicate_grid_name_refused():
+    with pytest.raises(ParameterError, match="already on the grid"):
+        parse_grid(["ka=1", "ka=2"])
+
+
+def test_bad_value_in_a_case_names_the_case():
+    with pytest.raises(ParameterError, match=r"sweep case ka=-1: ka = -1.0 N\*m/rad/kg: must be >= 0"):
+        grid_cases({"ka": [1.0, -1.0]})
+    with pytest.raises(ParameterError, match="speed and v0 both given"):
+        grid_cases({"speed": [8.0]}, base=CaseSpec(overrides=(("v0", 3.0),)))
+
+
+def test_progress_bar_on_request_and_silent_otherwise():
+    cases = [CaseSpec(model="4dof", t_max=T_MAX), CaseSpec(model="4dof", sole="hard", t_max=T_MAX)]
+    shown = io.StringIO()
+    run_cases(cases, workers=1, progress=True, stream=shown)
+    assert "2/2 cases" in shown.getvalue() and shown.getvalue().endswith("\n")
+    quiet = io.StringIO()  # not a terminal: auto mode stays silent
+    run_cases(cases, workers=1, progress=None, stream=quiet)
+    assert quiet.getvalue() == ""
+    bar = Progress(4, enabled=True, stream=io.StringIO())
+    bar.update(1)
+    assert "1/4" in bar.stream.getvalue() and "left" in bar.stream.getvalue()
+
+
+def test_cli_writes_csv_json_parquet(tmp_path):
+    out = tmp_path / "sw"
+    rc = main(["sweep", "--model", "4dof", "--t-max", str(T_MAX), "--grid", "sole=soft,hard",
+               "--grid", "k1=5000,7000", "--set", "c1=250", "--out", str(out), "--workers", "1"])
+    assert rc == 0
+    rows = list(csv.DictReader((out / "sweep.csv").open()))
+    assert [(r["sole"], r["k1"]) for r in rows] == [
+        ("soft", "5000.0"), ("soft", "7000.0"), ("hard", "5000.0"), ("hard", "7000.0")]
+    assert rows[0]["min_grf_x_bw"] == ""  # undefined for 4-DOF: an empty cell
+    meta = json.loads((out / "sweep.json").read_text())
+    assert meta["grid"] == {"sole": ["soft", "hard"], "k1": [5000.0, 7000.0]}
+    assert meta["units"]["k1"] == "N/m" and meta["base"]["overrides"] == [["c1", 250.0]]
+    table = pq.read_table(out / "sweep.parquet").to_pylist()
+    assert [r["impact_peak_bw"] for r in table] == [float(r["impact_peak_bw"]) for r in rows]
+    assert table[0]["min_grf_x_bw"] is None
+    # the same command again refuses to overwrite
+    assert main(["sweep", "--model", "4dof", "--grid", "sole=soft", "--out", str(out)]) == 2
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--grid", "ka=1,x"], "--grid 'ka=1,x'"),
+    (["--grid", "ka=1", "--set", "ka=2"], "--set ka and --grid ka both given"),
+    (["--grid", "speed=8", "--speed", "12"], "--speed and --grid speed both given"),
+    (["--grid", "ka=1", "--model", "models/x.xml"], "a sweep needs 4dof or 5dof"),
+    (["--grid", "ka=-3"], "sweep case ka=-3"),
+])
+def test_cli_bad_input_exit_2_one_line(argv, words, tmp_path, capsys):
+    rc = main(["sweep", *argv, "--out", str(tmp_path / "o"), "--workers", "1"])
+    err = capsys.readouterr().err
+    assert rc == 2 and words in err and err.count("\n") == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_cli_failed_cases_exit_1_after_writing(tmp_path, capsys):
+    rc = main(["sweep", "--model", "4dof", "--t-max", "0.2", "--grid", "a=1", "--out",
+               str(tmp_path), "--workers", "1"])
+    assert rc == 1
+    assert "1 of 1 cases failed" in capsys.readouterr().err
+    assert "failed" in (tmp_path / "sweep.csv").read_text()
