@@ -72,6 +72,41 @@ def test_4dof_equations_are_model_spec_equations_in_absolute_coordinates():
     np.testing.assert_allclose(qdd, expected, rtol=1e-12, atol=1e-9)
 
 
+def test_5dof_equations_are_newton_euler_by_hand():
+    # Newton-Euler, written independently of the sympy derivation: masses on
+    # the leg axis e = (−sinθ, cosθ), t = de/dθ; ρ2 = R2 + r2, ρ3 = R3 + r3,
+    # ρ4 = R3 + R4 + r3 + r4.  Along e each mass feels its springs and
+    # gravity; across, the leg (a rod with inertia I_shank about the hinge)
+    # pushes it with N_i and takes −N_i; the foot gets the axial spring
+    # forces and the rod's reaction.  docs/printed-equations.md uses these.
+    p = make_params("liu_nigg2000", "soft", speed_kmh=16)
+    q, qd = _random_state(5)
+    q[:, 1] = RNG.uniform(-0.6, 0.6, size=len(q))
+    F = RNG.uniform(0, 2000, size=len(q))
+    x1dd, thdd, r2dd, r3dd, r4dd = reference.accelerations(p, "5dof", q, qd, F).T
+    _, th, r2, r3, r4 = q.T
+    _, thd, r2d, r3d, r4d = qd.T
+    g, k45, sin, cos = p.g, p.k4 + p.k5, np.sin(th), np.cos(th)
+    rho = [p.R2 + r2, p.R3 + r3, p.R3 + p.R4 + r3 + r4]
+    rho_d = [r2d, r3d, r3d + r4d]
+    rho_dd = [r2dd, r3dd, r3dd + r4dd]
+    m = [p.m2, p.m3, p.m4]
+    axial_force = [  # spring and damper forces on m2, m3, m4 along e
+        -p.k2 * r2 - p.c2 * r2d - p.k3 * (r2 - r3),
+        -p.k1 * r3 - p.c1 * r3d + p.k3 * (r2 - r3) + k45 * r4 + p.c4 * r4d,
+        -k45 * r4 - p.c4 * r4d,
+    ]
+    for mi, r, rdd, fa in zip(m, rho, rho_dd, axial_force):
+        axial_acc = x1dd * cos + rdd - r * thd**2
+        np.testing.assert_allclose(mi * axial_acc, fa - mi * g * cos, rtol=1e-9, atol=1e-7)
+    N = [mi * (-x1dd * sin + r * thdd + 2 * rd * thd) - mi * g * sin
+         for mi, r, rd in zip(m, rho, rho_d)]
+    np.testing.assert_allclose(p.I_shank * thdd, -p.k_theta * th - sum(r * n for r, n in zip(rho, N)),
+                               rtol=1e-9, atol=1e-7)
+    on_foot = cos * (p.k2 * r2 + p.c2 * r2d + p.k1 * r3 + p.c1 * r3d) + sin * sum(N)
+    np.testing.assert_allclose(p.m1 * x1dd, F - p.m1 * g + on_foot, rtol=1e-9, atol=1e-7)
+
+
 def test_5dof_equations_conserve_their_energy_balance():
     # dE/dt = F·ẋ1 − (dissipated power) along the equations of motion, at
     # random states: checks M and f against T and V, each derived from the
