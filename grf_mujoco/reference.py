@@ -485,13 +485,21 @@ def simulate_engine(
     t_max: float = DEFAULT_T_MAX,
     integrator: str | None = None,
     clamp: bool | None = None,
+    ground: str | None = None,
     stop_at_liftoff: bool = True,
 ) -> StanceResult:
     """:func:`grf_mujoco.stance.simulate`'s arguments, for ``engine`` "reference" or "printed".
 
     ``integrator`` names a MuJoCo integrator and must be None (or "DOP853"):
     the reference picks its own steps and ``dt`` only spaces the samples.
+    ``ground`` picks how MuJoCo applies the Cole force and must be None: the
+    reference evaluates :func:`~grf_mujoco.ground.cole_force` itself.
     """
+    if ground is not None:
+        raise ParameterError(
+            f"ground = {ground!r}: engine {engine!r} evaluates the Cole force itself; "
+            "drop --ground (it selects how MuJoCo applies it)"
+        )
     if engine not in ENGINE_EQUATIONS:
         raise ParameterError(f"engine = {engine!r}: not a reference engine; valid: "
                              f"{', '.join(ENGINE_EQUATIONS)}")

@@ -140,7 +140,7 @@ def simulate(
 
         return reference.simulate_engine(
             engine, params, model=model, dt=dt, t_max=t_max, integrator=integrator,
-            clamp=clamp, stop_at_liftoff=stop_at_liftoff,
+            clamp=clamp, ground=ground, stop_at_liftoff=stop_at_liftoff,
         )
     t_max = _check_positive("t_max", t_max, "s")
     m, params, kind, clamp, ground = _prepare_model(params, model, dt, integrator, clamp, ground)

@@ -395,6 +395,8 @@ def test_engine_selection_and_bad_arguments():
     assert r.extra["nfev"] > 0 and r.extra["rtol"] == reference.DEFAULT_RTOL
     with pytest.raises(ParameterError, match="integrator = 'Euler'"):
         simulate(make_params(), engine="reference", integrator="Euler")
+    with pytest.raises(ParameterError, match="ground = 'plugin'"):
+        simulate(make_params(), engine="printed", ground="plugin")
     with pytest.raises(ParameterError, match="engine = 'scipy'"):
         simulate(make_params(), engine="scipy")
     with pytest.raises(ParameterError, match="equations = 'paper'"):
