@@ -362,6 +362,7 @@ def claim_stiffness_little(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict
     lines = ["| sole | varied | values | impact peak change (BW) | active peak change (BW) | little |",
              "|---|---|---|---|---|---|"]
     per, reasons = {}, []
+    largest: tuple[float, str] | None = None
     for sole in _soles(rows, engine):
         sole_verdicts = []
         for var in ("ka", "kk", "speed"):
@@ -389,6 +390,8 @@ def claim_stiffness_little(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict
                                        f"{var} = {', '.join(gone)}")
                     continue
                 change = max(present) - min(present)
+                if var != "speed" and (largest is None or change > largest[0]):
+                    largest = (change, f"{sole}, {var}, {name} peak")
                 cells.append(f"{change:.3f}")
                 ok = change <= LITTLE_BW
                 verdicts.append(HOLDS if ok else FAILS)
@@ -408,6 +411,9 @@ def claim_stiffness_little(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict
             lines.append(f"| {sole} | {var} | {values} | {cells[0]} | {cells[1]} | "
                          f"{'yes' if v == HOLDS else 'no' if v == FAILS else '–'} |")
         per[sole] = combine(sole_verdicts)
+    if largest is not None:
+        reasons.append(f"largest change over a tested range: {largest[0]:.3f} BW ({largest[1]}; "
+                       f"threshold {LITTLE_BW:g} BW)")
     return ClaimVerdict(5, CLAIMS[5], crit, combine(per.values()), lines, reasons, per)
 
 

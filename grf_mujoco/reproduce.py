@@ -4,15 +4,22 @@ What is run (the andrade2015 preset unless told otherwise), per engine
 (``"mujoco"``: the consistent 5-DOF mechanics; ``"printed"``: the seed's
 equations as printed, from :mod:`grf_mujoco.reference`) and per sole:
 
-* the **ka series**: the 5-DOF model at ka = 7.03, 11.54, 18.66 N·m/rad/kg
-  (kk at the preset's 8.46), with the seed's Table-3 touchdown
-  (θ0 = 15°, ω0 = −150°/s, which is 8 km/h through ω0 = −v0/R3);
+* the **Table-3 case**: the 5-DOF model with the seed's touchdown
+  (θ0 = 15°, ω0 = −150°/s, which is 8 km/h through ω0 = −v0/R3) and the
+  middle ka, kk (Figure 4);
+* the **ka series**: ka = 7.03, 11.54, 18.66 N·m/rad/kg (kk at the preset's
+  8.46), Table-3 touchdown;
 * the **kk series**: kk = 6.06, 8.46, 13.86 (ka at 11.54), same touchdown;
 * the **speed series**: 8, 12, 16, 20, 24 km/h (ω0 = −v0/R3);
 * the **4-DOF** model of Nigg & Liu on each sole (it has no hinge, so ka, kk
   and the speed do not enter: one curve per sole, shared by both engines);
 * for the measured comparison, the 5-DOF model at 12.6 km/h (3.5 m/s, the
   Fukuchi et al. 2017 trial) and 16.2 km/h (4.5 m/s, Cavanagh & Lafortune 1980).
+
+Identical runs (the Table-3 case is also the middle of the ka and kk series)
+are run once.  All runs go through :func:`grf_mujoco.sweep.run_cases`, on a
+process pool by default.  t_max is 0.4 s, 0.5 s for the printed equations
+(see :data:`REPRODUCE_T_MAX` for why).
 
 Written to ``renders/`` (or ``--out``), replacing this command's own files:
 
@@ -474,6 +481,21 @@ def figure_measured(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *,
 # ---- tables and report ------------------------------------------------------------------
 
 
+def save_png(fig: Figure, path: Path, *, dpi: int = DPI) -> None:
+    """Save as a 256-colour palette PNG.
+
+    A third of the size of matplotlib's RGBA output with no visible loss on
+    line plots; the renders are committed, so size matters.
+    """
+    from PIL import Image  # a dependency of matplotlib
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    buf.seek(0)
+    with Image.open(buf) as im:
+        im.convert("RGB").quantize(colors=256).save(path, format="PNG", optimize=True)
+
+
 def _cell(v: Any) -> str:
     if v is None:
         return ""
@@ -682,7 +704,7 @@ def reproduce(
                            kk_values=kk_values, t_max=t_max, dt=dt, engines=engines, notes=notes),
         appendix=_measured_comparison(all_rows, ensemble, engines) if measured else (),
     )
-    files: dict[str, Any] = {name: (lambda p, fig=fig: fig.savefig(p, dpi=DPI))
+    files: dict[str, Any] = {name: (lambda p, fig=fig: save_png(fig, p))
                              for name, fig in figures.items()}
     files["reproduce_metrics.csv"] = metrics_csv(all_rows)
     files["reproduce_metrics.md"] = metrics_markdown(all_rows)

@@ -211,16 +211,19 @@ class CaseOutcome:
 def run_case(spec: CaseSpec, keep_curves: bool = False) -> CaseOutcome:
     """Run one case (in a worker): rebuild Params, simulate, return the outcome.
 
-    Bad input and failed runs come back as ``status="failed"`` with the
-    message, so that one case does not sink a sweep; anything else is a bug
-    and propagates.
+    A failed run (SimulationError) comes back as ``status="failed"`` with its
+    message, so that one case does not sink a sweep.  Bad input
+    (ParameterError, e.g. a time step too large for the contact) propagates
+    with the case named: it is the user's to fix, and exits with code 2.
     """
     from grf_mujoco.stance import simulate
 
     start = time.perf_counter()
     try:
         res = simulate(**spec.simulate_kwargs())
-    except (ParameterError, SimulationError) as exc:
+    except ParameterError as exc:
+        raise ParameterError(f"sweep case {spec.label()}: {exc}") from None
+    except SimulationError as exc:
         message = " ".join(str(exc).split())
         return CaseOutcome(spec, None, "failed", f"{type(exc).__name__}: {message}",
                            time.perf_counter() - start)

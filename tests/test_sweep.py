@@ -182,3 +182,12 @@ def test_cli_failed_cases_exit_1_after_writing(tmp_path, capsys):
     assert rc == 1
     assert "1 of 1 cases failed" in capsys.readouterr().err
     assert "failed" in (tmp_path / "sweep.csv").read_text()
+
+
+def test_bad_input_found_in_a_worker_exits_2_naming_the_case(tmp_path, capsys):
+    # the printed engine refuses --ground only inside simulate(), in the worker
+    rc = main(["sweep", "--model", "5dof", "--t-max", str(T_MAX), "--grid", "engine=mujoco,printed",
+               "--ground", "plugin", "--out", str(tmp_path / "o"), "--workers", "2"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "sweep case 5dof andrade2015 soft printed: ground = 'plugin'" in err
+    assert err.count("\n") == 1 and not (tmp_path / "o").exists()
