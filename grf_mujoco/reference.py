@@ -33,7 +33,7 @@ from scipy.integrate import solve_ivp
 
 from grf_mujoco import _eom_generated as eom
 from grf_mujoco import model as mjcf
-from grf_mujoco.callback import compiling
+from grf_mujoco import stance
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.params import Params, make_params, touchdown_positions, touchdown_velocities
@@ -229,18 +229,8 @@ def _resolve_model(params, model, clamp) -> tuple[Params, str, float | None, boo
             True if clamp is None else bool(clamp))
     if params is not None:
         raise ParameterError("params given with an MJCF model: the MJCF holds its own")
-    if isinstance(model, mujoco.MjModel):
-        m = model
-    else:
-        path = Path(model)
-        if not path.is_file():
-            raise ParameterError(f"model = {str(path)!r}: no such file (or use 4dof / 5dof)")
-        try:
-            with compiling():  # no Python passive callback may be installed while compiling
-                m = mujoco.MjModel.from_xml_path(str(path))
-        except ValueError as exc:
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "cannot compile"
-            raise ParameterError(f"model = {str(path)!r}: malformed MJCF: {first}") from None
+    # the engine's loader: its errors, and the native plugin a file may declare
+    m = model if isinstance(model, mujoco.MjModel) else stance._load(model)
     params, kind = mjcf.params_from_model(m)
     if clamp is None:
         clamp = mjcf._numeric(m, "cole_clamp") != 0.0

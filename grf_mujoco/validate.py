@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures
+import contextlib
 import csv
 import io
 import math
@@ -119,6 +120,7 @@ class Report:
     rows: list[Row]
     tolerance_bw: float
     t_max: float
+    ground: str = "callback"
     wall_s: float = 0.0
     slopes: dict[str, dict[str, float | None]] = field(default_factory=dict)
 
@@ -171,23 +173,29 @@ def engine_from_state(
     n_steps: int,
     integrator: str,
     clamp: bool = True,
+    ground: str = "callback",
 ) -> tuple[np.ndarray, np.ndarray]:
     """The MuJoCo engine (the project's MJCF and ground force) from any state.
 
     :func:`~grf_mujoco.stance.simulate` always starts at touchdown; a
     convergence measurement on a smooth part of the stance needs to start
-    inside it.  q0, qd0: shape (n,).  Returns (q, qd), each shape
-    (n_steps + 1, n), sampled every ``dt`` from the start.
+    inside it.  q0, qd0: shape (n,).  ``ground``: "callback" (Python
+    mjcb_passive) or "plugin" (the native plugin).  Returns (q, qd), each
+    shape (n_steps + 1, n), sampled every ``dt`` from the start.
     """
     if integrator not in INTEGRATORS:
         raise ParameterError(f"integrator = {integrator!r}: unknown; valid: {', '.join(INTEGRATORS)}")
-    m = mjcf.build_model(params, kind, dt=dt, integrator=integrator, clamp=clamp)
+    if ground not in mjcf.GROUNDS:
+        raise ParameterError(f"ground = {ground!r}: unknown; valid: {', '.join(mjcf.GROUNDS)}")
+    m = mjcf.build_model(params, kind, dt=dt, integrator=integrator, clamp=clamp, ground=ground)
     d = mujoco.MjData(m)
     d.qpos[:], d.qvel[:] = q0, qd0
     q = np.empty((n_steps + 1, m.nq))
     qd = np.empty((n_steps + 1, m.nv))
     q[0], qd[0] = d.qpos, d.qvel
-    with ground_force(m, params.cole, clamp=clamp):
+    force = (contextlib.nullcontext() if ground == "plugin"  # the plugin is in the model
+             else ground_force(m, params.cole, clamp=clamp))
+    with force:
         for i in range(1, n_steps + 1):
             mujoco.mj_step(m, d)
             q[i], qd[i] = d.qpos, d.qvel
@@ -220,12 +228,14 @@ def smooth_window_reference(params: Params, kind: str, ref: StanceResult,
 
 
 def smooth_window_error(params: Params, kind: str, smooth, *, dt: float, integrator: str,
+                        ground: str = "callback",
                         window: tuple[float, float] = SMOOTH_WINDOW) -> float:
     """Largest |ΔGRF| (BW) of the engine over the smooth window, from the same state."""
     q0, qd0, dense = smooth
     t0, length = window
     n = int(round(length / dt))
-    q, qd = engine_from_state(params, kind, q0, qd0, dt=dt, n_steps=n, integrator=integrator)
+    q, qd = engine_from_state(params, kind, q0, qd0, dt=dt, n_steps=n, integrator=integrator,
+                              ground=ground)
     qr, qdr = dense(t0 + dt * np.arange(n + 1))
     force = cole_force(q[:, 0], qd[:, 0], *params.cole)
     force_ref = cole_force(qr[:, 0], qdr[:, 0], *params.cole)
@@ -261,7 +271,7 @@ def grid(presets: Sequence[str], kinds: Sequence[str], soles: Sequence[str],
 
 
 def run_case(case: Case, dts: Sequence[float], integrators: Sequence[str],
-             t_max: float) -> list[Row]:
+             t_max: float, ground: str = "callback") -> list[Row]:
     """Every (integrator, dt) of one case against one reference run."""
     params = case.params()
     base = dict(preset=case.preset, kind=case.kind, sole=case.sole, speed=case.speed_label)
@@ -280,13 +290,14 @@ def run_case(case: Case, dts: Sequence[float], integrators: Sequence[str],
             row = Row(**base, integrator=integrator, dt_s=dt, reference_s=ref_s)
             try:
                 start = time.perf_counter()
-                eng = simulate(params, model=case.kind, dt=dt, integrator=integrator, t_max=t_max)
+                eng = simulate(params, model=case.kind, dt=dt, integrator=integrator,
+                               t_max=t_max, ground=ground)
                 row.engine_s = time.perf_counter() - start
                 for key, value in compare(eng, ref).items():
                     setattr(row, key, value)
                 if smooth is not None:
                     row.smooth_max_dgrf_bw = smooth_window_error(
-                        params, case.kind, smooth, dt=dt, integrator=integrator)
+                        params, case.kind, smooth, dt=dt, integrator=integrator, ground=ground)
             except (ParameterError, SimulationError) as exc:
                 row.error = " ".join(str(exc).split())
             rows.append(row)
@@ -307,6 +318,7 @@ def validate(
     integrators: Sequence[str] = DEFAULT_INTEGRATORS,
     t_max: float = DEFAULT_T_MAX,
     tolerance_bw: float = TOLERANCE_BW,
+    ground: str = "callback",
     jobs: int = 1,
 ) -> Report:
     """Run the cross-validation grid; the default setting (RK4, 1e-4 s) is always included.
@@ -316,11 +328,13 @@ def validate(
       dts, integrators: the engine settings compared per case.
       t_max: length of each run (s).
       tolerance_bw: the gate on the default-setting cases.
+      ground: how MuJoCo applies the Cole force, "callback" or "plugin".
       jobs: worker processes (1: in this process).
     """
     for name, values, valid in (("preset", presets, PRESETS), ("model", kinds, mjcf.KINDS),
                                 ("sole", soles, ("soft", "hard")),
-                                ("integrator", integrators, INTEGRATORS)):
+                                ("integrator", integrators, INTEGRATORS),
+                                ("ground", [ground], mjcf.GROUNDS)):
         for v in values:
             if v not in valid:
                 raise ParameterError(f"{name} = {v!r}: unknown; valid: {', '.join(valid)}")
@@ -335,7 +349,7 @@ def validate(
     # other integrators at 1e-4 s are cheap, so the grid stays a product.
     cases = grid(presets, kinds, soles, speeds)
     start = time.perf_counter()
-    work = [(c, tuple(dts), tuple(integrators), t_max) for c in cases]
+    work = [(c, tuple(dts), tuple(integrators), t_max, ground) for c in cases]
     if jobs == 1 or len(work) == 1:
         chunks = [_run_case_args(w) for w in work]
     else:
@@ -344,7 +358,7 @@ def validate(
         with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
             chunks = list(pool.map(_run_case_args, work))
     rows = [r for chunk in chunks for r in chunk]
-    report = Report(rows=rows, tolerance_bw=tolerance_bw, t_max=t_max,
+    report = Report(rows=rows, tolerance_bw=tolerance_bw, t_max=t_max, ground=ground,
                     wall_s=time.perf_counter() - start)
     for which, attr in (("whole stance", "max_dgrf_bw"), ("smooth window", "smooth_max_dgrf_bw")):
         report.slopes[which] = {
@@ -416,8 +430,9 @@ def summary_text(report: Report) -> str:
                f"FAIL: {len(fails)} default-setting case(s) beyond {report.tolerance_bw:g} BW "
                "or failed")
     return "\n\n".join([
-        f"Engine (MuJoCo) vs reference (scipy {reference.METHOD}, rtol {reference.DEFAULT_RTOL:g}), "
-        f"t_max = {report.t_max:g} s; differences are engine - reference, on the engine's samples.",
+        f"Engine (MuJoCo, ground force by {report.ground}) vs reference (scipy "
+        f"{reference.METHOD}, rtol {reference.DEFAULT_RTOL:g}), t_max = {report.t_max:g} s; "
+        "differences are engine - reference, on the engine's samples.",
         "Default setting, per case:\n" + case_table(default),
         "Convergence (largest difference over the cases):\n" + convergence_table(report),
         verdict,
@@ -512,6 +527,8 @@ def add_parser(subparsers) -> None:
                    help=f"length of each run (default {DEFAULT_T_MAX} s)")
     p.add_argument("--tolerance", type=float, default=TOLERANCE_BW, metavar="BW",
                    help=f"largest allowed |dGRF| at the default setting (default {TOLERANCE_BW:g} BW)")
+    p.add_argument("--ground", choices=list(mjcf.GROUNDS), default="callback",
+                   help="how MuJoCo applies the Cole force (default callback)")
     p.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                    help="worker processes (default min(2, CPUs))")
     p.add_argument("--out", type=Path, default=Path("renders"), metavar="DIR",
@@ -536,7 +553,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         presets=args.preset or tuple(PRESETS), kinds=args.model or mjcf.KINDS,
         soles=args.sole or ("soft", "hard"), speeds=speeds, dts=_floats(args.dts),
         integrators=[v.strip() for v in args.integrators.split(",") if v.strip()],
-        t_max=args.t_max, tolerance_bw=args.tolerance, jobs=args.jobs,
+        t_max=args.t_max, tolerance_bw=args.tolerance, ground=args.ground, jobs=args.jobs,
     )
     text = summary_text(report)
     fig = convergence_figure(report)

@@ -407,16 +407,21 @@ def test_engine_selection_and_bad_arguments():
         reference.grf_at(r, np.array([1.0]))
 
 
-def test_mjcf_model_gives_the_same_reference_run(tmp_path):
+@pytest.mark.parametrize("ground", ["callback", "plugin"])
+def test_mjcf_model_gives_the_same_reference_run(tmp_path, ground):
     from grf_mujoco.model import mjcf_string
 
     p = make_params("liu_nigg2000", "hard", speed_kmh=12)
     path = tmp_path / "m.xml"
-    path.write_text(mjcf_string(p, "5dof", dt=2e-4))
+    path.write_text(mjcf_string(p, "5dof", dt=2e-4, ground=ground))
     a = simulate(model=path, t_max=0.05, engine="reference")
     b = simulate(p, model="5dof", t_max=0.05, dt=2e-4, engine="reference")
     assert a.dt == 2e-4
     np.testing.assert_allclose(a.grf_bw, b.grf_bw, rtol=0, atol=1e-9)
+    # the same file in the engine: the reference judges it
+    e = simulate(model=path, t_max=0.05)
+    assert e.extra["ground"] == ground
+    assert np.max(np.abs(e.grf_bw - a.grf_bw)) <= 1e-4  # RK4 at 2e-4 s: measured 3e-6 BW
 
 
 def test_cli_simulate_with_reference_engine(tmp_path, capsys):

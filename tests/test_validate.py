@@ -102,3 +102,12 @@ def test_worker_processes_give_the_same_rows():
         assert (a.kind, a.max_dgrf_bw, a.smooth_max_dgrf_bw) == (b.kind, b.max_dgrf_bw,
                                                                  b.smooth_max_dgrf_bw)
         assert a.max_dgrf_bw < 1e-3 and not a.error
+
+
+def test_native_plugin_ground_is_validated_too():
+    report = validate.validate(presets=["andrade2015"], kinds=["5dof"], soles=["soft"],
+                               speeds=[24.0], dts=[1e-4], integrators=["RK4"], t_max=0.05,
+                               ground="plugin")
+    (row,) = report.rows
+    assert report.ground == "plugin" and not row.error
+    assert 0 < row.max_dgrf_bw < 1e-3 and 0 < row.smooth_max_dgrf_bw < 1e-8
