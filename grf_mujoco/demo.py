@@ -19,6 +19,7 @@ from grf_mujoco.metrics import Metrics
 from grf_mujoco.outputs import write_files
 from grf_mujoco.params import make_params
 from grf_mujoco.plots import grf_figure
+from grf_mujoco.render import demo_stage as render_stage
 from grf_mujoco.reproduce import reproduce_stage
 from grf_mujoco.stance import simulate
 
@@ -61,7 +62,7 @@ def core_stage(out: Path) -> list[Path]:
 
 
 #: the demo's stages, each ``stage(out_dir) -> written paths``
-DEMO_STAGES: list[Callable[[Path], list[Path]]] = [core_stage, reproduce_stage]
+DEMO_STAGES: list[Callable[[Path], list[Path]]] = [core_stage, reproduce_stage, render_stage]
 
 
 def run_demo(out: Path = DEFAULT_OUT) -> list[Path]:

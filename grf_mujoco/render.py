@@ -136,7 +136,8 @@ def _interp(t: np.ndarray, ts: np.ndarray, values: np.ndarray) -> np.ndarray:
 def _check_number(name: str, value, unit: str, *, upper: float | None = None) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
             or value <= 0:
-        raise ParameterError(f"{name} = {value} {unit}: must be a finite number > 0")
+        shown = f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else repr(value)
+        raise ParameterError(f"{name} = {shown} {unit}: must be a finite number > 0")
     if upper is not None and value > upper:
         raise ParameterError(f"{name} = {value:g} {unit}: must be <= {upper:g}")
     return float(value)
@@ -552,11 +553,7 @@ def _make_scene(res: StanceResult, box: Box, inset: Box, view: View, shadows: bo
     except RenderError:
         raise
     except Exception as exc:  # noqa: BLE001 - any GL failure becomes one line
-        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
-        raise RenderError(
-            f"MUJOCO_GL = {backend or 'glfw'}: no off-screen OpenGL context ({first}); "
-            "set MUJOCO_GL=egl (or osmesa) before starting Python"
-        ) from None
+        raise _gl_error(backend, exc) from None
 
 
 # ---- GL and sizes -----------------------------------------------------------------
@@ -588,6 +585,33 @@ def check_gl() -> None:
             f"MUJOCO_GL = {backend or 'glfw'} needs a display and DISPLAY is not set; "
             "set MUJOCO_GL=egl (or osmesa) before starting Python for off-screen rendering"
         )
+
+
+_PROBE_XML = '<mujoco><worldbody><geom type="sphere" size="0.1"/></worldbody></mujoco>'
+
+
+def probe_gl() -> None:
+    """Create and free a tiny off-screen context: RenderError now, not after a simulation."""
+    check_gl()
+    from grf_mujoco.callback import compiling
+
+    with compiling():
+        model = mujoco.MjModel.from_xml_string(_PROBE_XML)
+    backend = gl_backend()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            mujoco.Renderer(model, 8, 8).close()
+    except Exception as exc:  # noqa: BLE001 - any GL failure becomes one line
+        raise _gl_error(backend, exc) from None
+
+
+def _gl_error(backend: str, exc: BaseException) -> RenderError:
+    first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+    return RenderError(
+        f"MUJOCO_GL = {backend or 'glfw'}: cannot create an off-screen OpenGL context "
+        f"({first}); set MUJOCO_GL=egl (or osmesa) before starting Python"
+    )
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -664,16 +688,31 @@ def encode(path: Path, frames: Iterator[np.ndarray], *, size: tuple[int, int], f
     else:
         writer = mediapy.VideoWriter(path, shape=(h, w), fps=fps, codec="h264", crf=MP4_CRF,
                                      ffmpeg_args=["-movflags", "+faststart"])
-    n = 0
     try:
-        with writer:
-            for frame in frames:
+        writer.__enter__()
+    except (RuntimeError, OSError) as exc:
+        raise _encode_error(path, exc) from None
+    n, done = 0, False
+    try:
+        for frame in frames:  # a failure making a frame propagates as it is
+            try:
                 writer.add_image(frame)
-                n += 1
-    except RuntimeError as exc:
-        first = (str(exc).strip().splitlines() or ["ffmpeg failed"])[0]
-        raise RenderError(f"out = {str(path)!r}: encoding failed: {first}") from None
+            except RuntimeError as exc:
+                raise _encode_error(path, exc) from None
+            n += 1
+        done = True
+    finally:
+        try:
+            writer.close()
+        except RuntimeError as exc:
+            if done:  # else the frame's own error is the one to report
+                raise _encode_error(path, exc) from None
     return n
+
+
+def _encode_error(path: Path, exc: BaseException) -> RenderError:
+    first = (str(exc).strip().splitlines() or ["ffmpeg failed"])[0]
+    return RenderError(f"out = {Path(path).name!r}: ffmpeg failed: {first}")
 
 
 @dataclass(frozen=True)
@@ -696,6 +735,8 @@ def render_video(
     size: tuple[int, int] | None = None,
     t_end: float | None = None,
     gif: bool = False,
+    gif_fps: float | None = None,
+    gif_size: tuple[int, int] | None = None,
     shadows: bool = False,
     overwrite: bool = False,
     labels: Sequence[str] | None = None,
@@ -710,8 +751,8 @@ def render_video(
       fps: frames per second (default 30 for MP4, 10 for GIF).
       size: (width, height) in px, even (default 960x540 MP4, 640x360 GIF).
       t_end: last simulated time shown (s); default the latest stance end.
-      gif: also write a GIF beside an MP4 (same name, ``.gif``), at the GIF
-        defaults of fps and size.
+      gif: also write a GIF beside an MP4 (same name, ``.gif``).
+      gif_fps, gif_size: that GIF's frame rate and size (default 10 fps, 640x360).
       shadows: MuJoCo shadows and reflections (slower).
       overwrite: replace existing files.
       labels, extras: per run, the trace's legend label and an extra caption item.
@@ -728,7 +769,7 @@ def render_video(
     fmt = video_format(out)
     jobs = [(out, fmt, fps, size)]
     if gif and fmt == "mp4":
-        jobs.append((out.with_suffix(".gif"), "gif", None, None))
+        jobs.append((out.with_suffix(".gif"), "gif", gif_fps, gif_size))
     specs = []
     for path, kind, job_fps, job_size in jobs:
         job_fps = DEFAULT_FPS[kind] if job_fps is None else job_fps
@@ -757,6 +798,27 @@ def render_video(
         fps=tuple(plan.fps for _, plan, _ in specs),
         render_s=time.perf_counter() - t0,
     )
+
+
+# ---- the demo's stage -----------------------------------------------------------------
+
+DEMO_VIDEO = "demo_stance.mp4"  # and demo_stance.gif, for the README
+
+
+def demo_stage(out: Path, *, size: tuple[int, int] = DEFAULT_SIZE["mp4"],
+               gif_size: tuple[int, int] = DEFAULT_SIZE["gif"],
+               slowmo: float = DEFAULT_SLOWMO) -> list[Path]:
+    """``grf-mujoco demo``'s video: 4-DOF vs 5-DOF, default preset, soft sole,
+    side by side, as MP4 and as GIF (a few hundred kB)."""
+    from grf_mujoco.params import make_params
+    from grf_mujoco.stance import simulate
+
+    runs = [simulate(make_params(), model=kind) for kind in ("4dof", "5dof")]
+    info = render_video(runs, Path(out) / DEMO_VIDEO, slowmo=slowmo, size=size, gif=True,
+                        gif_size=gif_size, overwrite=True)
+    for path, n in zip(info.paths, info.n_frames):
+        print(f"wrote {path} ({n} frames, {path.stat().st_size / 1024:.0f} kB)")
+    return list(info.paths)
 
 
 # ---- command line -----------------------------------------------------------------
@@ -834,14 +896,18 @@ def _cmd_render(args: argparse.Namespace) -> int:
     _check_number("slowmo", args.slowmo, "x")
     if args.t_end is not None:
         _check_number("t_end", args.t_end, "s")
+        if args.t_end > args.t_max:
+            raise ParameterError(f"t_end = {args.t_end:g} s: after t_max = {args.t_max:g} s; "
+                                 "raise --t-max or lower --t-end")
     names = [out.name] + ([out.with_suffix(".gif").name] if args.gif and fmt == "mp4" else [])
     check_out_dir(out.parent, names, overwrite=args.overwrite)
-    check_gl()
-    runs = [simulate(**simulate_kwargs(args))]
+    jobs = [simulate_kwargs(args)]
     extras = None
     if args.compare is not None:
-        kwargs, extras = compare_run(args, args.compare)
-        runs.append(simulate(**kwargs))
+        second, extras = compare_run(args, args.compare)
+        jobs.append(second)
+    probe_gl()
+    runs = [simulate(**kwargs) for kwargs in jobs]
     for res in runs:
         print(res.summary())
     info = render_video(runs, out, slowmo=args.slowmo, fps=args.fps, size=size, t_end=args.t_end,
