@@ -118,12 +118,12 @@ def _select(rows: Sequence[PeakRow], **want: Any) -> list[PeakRow]:
     return [r for r in rows if all(r.get(k) == v for k, v in want.items())]
 
 
-def _speed_series(rows, engine, sole) -> list[PeakRow]:
+def _speed_series(rows: Sequence[PeakRow], engine: str, sole: str) -> list[PeakRow]:
     got = _select(rows, engine=engine, model="5dof", sole=sole, series="speed")
     return sorted(got, key=lambda r: _num(r["speed_kmh"]))
 
 
-def _four_dof(rows, engine, sole) -> PeakRow | None:
+def _four_dof(rows: Sequence[PeakRow], engine: str, sole: str) -> PeakRow | None:
     """The 4-DOF row of a sole: the same engine's if there is one, else any engine's.
 
     The 4-DOF model does not depend on the engine's reading of the 5-DOF
@@ -136,7 +136,7 @@ def _four_dof(rows, engine, sole) -> PeakRow | None:
     return anyeng[0] if anyeng else None
 
 
-def _soles(rows, engine) -> list[str]:
+def _soles(rows: Sequence[PeakRow], engine: str) -> list[str]:
     return list(dict.fromkeys(r["sole"] for r in rows if r.get("engine") == engine
                               and r.get("model") == "5dof"))
 
@@ -494,7 +494,7 @@ def evaluate_claims(rows: Sequence[PeakRow], *, engine: str = "mujoco") -> list[
 # ---- presentation ------------------------------------------------------------------
 
 
-def _steps(series, values, *, ms: bool = False) -> str:
+def _steps(series: Sequence[PeakRow], values: Sequence[float], *, ms: bool = False) -> str:
     def show(v):
         return f"{v * 1e3:.1f} ms" if ms else f"{v:.3f}"
 

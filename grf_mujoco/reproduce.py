@@ -56,6 +56,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from grf_mujoco import claims as claims_mod
@@ -281,11 +282,11 @@ class _Panels:
         fig.panels = {}
         fig.panel_axes = {}
 
-    def _items(self, ax, name: str) -> list:
+    def _items(self, ax: Axes, name: str) -> list:
         self.fig.panel_axes[name] = ax
         return self.fig.panels.setdefault(name, [])
 
-    def curve(self, ax, name: str, label: str, kind: str, outcome: CaseOutcome, *,
+    def curve(self, ax: Axes, name: str, label: str, kind: str, outcome: CaseOutcome, *,
               color, ls: str = "-", lw: float = 1.5) -> None:
         items = self._items(ax, name)
         if not outcome.ok or outcome.t is None:
@@ -300,14 +301,14 @@ class _Panels:
             ax.plot(t_ms[i - 1:], y[i - 1:], color=color, ls=ls, lw=0.7, alpha=0.3, gid=f"tail:{kind}")
         items.append(PlottedCurve(label, kind, t_ms, y))
 
-    def fukuchi(self, ax, name: str, ensemble: meas.StanceEnsemble) -> None:
+    def fukuchi(self, ax: Axes, name: str, ensemble: meas.StanceEnsemble) -> None:
         t, m, s = ensemble.t_ms, ensemble.mean_bw, ensemble.sd_bw
         ax.fill_between(t, m - s, m + s, color="0.5", alpha=0.25, lw=0, gid="band:measured")
         label = "Fukuchi 2017, 3.5 m/s, mean ± SD"
         ax.plot(t, m, color="0.15", ls="--", lw=1.3, label=label, gid="curve:measured")
         self._items(ax, name).append(PlottedCurve(label, "measured", t, m, s))
 
-    def cavanagh(self, ax, name: str) -> None:
+    def cavanagh(self, ax: Axes, name: str) -> None:
         cl = meas.CAVANAGH_LAFORTUNE_1980
         t = np.array([cl.impact_peak_t_ms.mean, cl.active_peak_t_ms.mean, cl.contact_time_ms.mean])
         y = np.array([cl.impact_peak_bw.mean, cl.active_peak_bw.mean, 0.0])
@@ -331,7 +332,7 @@ _MEASURED_CAPTION = (
 )
 
 
-def _style(ax, title: str, t_max_ms: float) -> None:
+def _style(ax: Axes, title: str, t_max_ms: float) -> None:
     ax.set_title(title, fontsize=9)
     ax.axhline(0, color="0.6", lw=0.6)
     ax.set_xlim(0, t_max_ms)
@@ -356,7 +357,8 @@ def _colors(n: int, cmap: str = "viridis") -> list:
     return [cm(0.1 + 0.75 * i / max(n - 1, 1)) for i in range(n)]
 
 
-def _pick(cases, outcomes, **want) -> list[tuple[Case, CaseOutcome]]:
+def _pick(cases: Sequence[Case], outcomes: Sequence[CaseOutcome],
+          **want: Any) -> list[tuple[Case, CaseOutcome]]:
     return [(c, o) for c, o in zip(cases, outcomes)
             if all(getattr(c, k) == v for k, v in want.items())]
 
@@ -530,7 +532,8 @@ def metrics_markdown(rows: Sequence[dict[str, Any]]) -> str:
     return "\n".join(out) + "\n"
 
 
-def _measured_comparison(rows: Sequence[dict[str, Any]], ensemble, engines) -> list[str]:
+def _measured_comparison(rows: Sequence[dict[str, Any]], ensemble: meas.StanceEnsemble | None,
+                         engines: Sequence[str]) -> list[str]:
     """Markdown: the models at the measured speeds next to the measured values."""
     def f(v, ms=False):
         if v is None:
@@ -584,7 +587,10 @@ def _measured_comparison(rows: Sequence[dict[str, Any]], ensemble, engines) -> l
     return out
 
 
-def _preamble(*, preset, soles, speeds, ka_values, kk_values, t_max, dt, engines, notes) -> list[str]:
+def _preamble(*, preset: str, soles: Sequence[str], speeds: Sequence[float],
+              ka_values: Sequence[float], kk_values: Sequence[float],
+              t_max: float | Mapping[str, float] | None, dt: float | None,
+              engines: Sequence[str], notes: Sequence[str]) -> list[str]:
     dt_text = "1e-4 s (default)" if dt is None else f"{dt:g} s"
     t_text = ", ".join(f"{engine_t_max(t_max, e):g} s ({e})" for e in dict.fromkeys(["mujoco", *engines]))
     lines = [
