@@ -509,7 +509,8 @@ def _floats(text: str) -> list[float]:
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser(
         "validate", help="cross-validate the MuJoCo engine against the reference integrator",
-        description=__doc__.split("\n\n")[0])
+        description="Cross-validate the MuJoCo engine against the scipy reference integrator "
+        "over a grid of models, soles and speeds, at several time steps and integrators.")
     p.add_argument("--preset", action="append", choices=list(PRESETS), default=None,
                    help="preset (repeatable; default all)")
     p.add_argument("--model", action="append", choices=list(mjcf.KINDS), default=None,
