@@ -286,7 +286,7 @@ class Layout:
             side = int(min((col_w - (n_runs + 1) * pad) / n_runs, below * 0.55))
             text_y = trace_h + 2 * pad + side
             text = Box(col_x + pad, text_y, col_w - 2 * pad, h - text_y - pad)
-            legend_h = int(font_px * 3.3)
+            legend_h = int(font_px * 4.2)
             legend = Box(pad, h - legend_h - pad, col_x - 2 * pad, legend_h)
         insets = tuple(Box(col_x + pad + i * (side + pad), trace_h + pad, side, side)
                        for i in range(n_runs))
@@ -532,7 +532,7 @@ def legend_lines(width: int, fnt, *, two_columns: bool = False) -> list[str]:
     """The drawing conventions, wrapped to ``width`` px."""
     items = [
         "m1 foot, m2 shank, m3 hip, m4 trunk (m2, m4: wobbling masses)",
-        "Coils: springs; cylinders: dampers",
+        "Coils: springs; cylinders: dampers; purple arc: the leg angle (torsional spring)",
         f"GRF arrows at the heel: {ARROW_M_PER_BW:g} m per BW (red vertical, green horizontal)",
         f"Drawn apart for clarity: m2 {M2_SIDE:g} m beside the leg, m4 {M4_ABOVE:g} m above "
         "the hip (the model has both on the leg axis)",

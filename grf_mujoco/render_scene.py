@@ -230,7 +230,8 @@ class StanceScene:
         r = self.renderer
         r.update_scene(self.data, self._camera(self.view), self._option)
         scn = r.scene
-        self._retouch_model_geoms(scn, el, leg_alpha=0.25)
+        # 5-DOF: the leg is a rotating body (I_shank), shown faintly; 4-DOF has no such body
+        self._retouch_model_geoms(scn, el, leg_alpha=0.25 if self.result.kind == "5dof" else 0.0)
         _backdrop(scn, self.view)
         for name in ("k1", "k2", "k3", "k45"):
             a, b = el[name]
@@ -301,19 +302,20 @@ class StanceScene:
                 g.rgba[3] = leg_alpha
 
     def _hinge(self, scn: mujoco.MjvScene, p1: np.ndarray) -> None:
-        _add(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([0.024, 0.075, 0.0]), _xyz(p1),
-             _Z_TO_Y, HINGE_RGBA)
+        # the pin in front of the foot block, so the block does not hide it
+        _add(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([0.026, 0.04, 0.0]),
+             _xyz(p1, -0.09), _Z_TO_Y, HINGE_RGBA)
         theta = float(self.data.qpos[1])
         # the torsional spring: an arc from its rest angle (leg vertical) to the leg
-        radius = 0.12
-        n_seg = max(2, int(abs(math.degrees(theta)) / 4.0))
+        radius = 0.17
+        n_seg = max(2, int(abs(math.degrees(theta)) / 3.0))
         phis = np.linspace(0.0, theta, n_seg + 1)
         pts = [p1 + radius * np.array([-math.sin(f), math.cos(f)]) for f in phis]
         for a, b in zip(pts[:-1], pts[1:]):
-            _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.006, _xyz(a, -0.06), _xyz(b, -0.06),
+            _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.007, _xyz(a, -0.1), _xyz(b, -0.1),
                        TORSION_RGBA)
-        _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.002, _xyz(p1, -0.06),
-                   _xyz(p1 + np.array([0.0, radius + 0.04]), -0.06), HINGE_RGBA)
+        _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0025, _xyz(p1, -0.1),
+                   _xyz(p1 + np.array([0.0, radius + 0.05]), -0.1), TORSION_RGBA)
 
     def _arrows(self, scn: mujoco.MjvScene, p1: np.ndarray, fz: float, fx: float | None) -> None:
         # the foot is a point mass: where along it the arrows start is a drawing choice

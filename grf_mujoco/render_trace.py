@@ -77,14 +77,12 @@ class TracePanel:
                  t_end: float, size: tuple[int, int]) -> None:
         width, height = size
         dpi = 100.0
-        fs = max(6.0, height / 38.0)  # points
-        fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+        fs = max(6.0, height / 30.0)  # points
+        # constrained layout fits the tick labels and titles whatever the panel's shape
+        fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi, layout="constrained")
+        fig.get_layout_engine().set(w_pad=2 / dpi, h_pad=2 / dpi)
         FigureCanvasAgg(fig)
-        # margins in px (tick labels and axis titles), whatever the panel's shape
-        pt = dpi / 72.0  # px per point: font sizes are in points
-        left, bottom, right, top = 4.4 * fs * pt, 3.3 * fs * pt, 1.0 * fs * pt, 0.8 * fs * pt
-        ax = fig.add_axes((left / width, bottom / height, 1 - (left + right) / width,
-                           1 - (bottom + top) / height))
+        ax = fig.add_subplot()
         annotate = len(results) == 1  # two runs' labels collide: their values go in the text
         self.curves: list[Curve] = []
         horizontal = any(r.grf_x_bw is not None for r in results)
@@ -113,7 +111,7 @@ class TracePanel:
         ax.set_ylabel("GRF (BW)" if horizontal else "vertical GRF (BW)", fontsize=fs)
         ax.tick_params(labelsize=fs * 0.9)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=fs * 0.85, loc="upper right", framealpha=0.8)
+        ax.legend(fontsize=fs * 0.8, loc="best", framealpha=0.8)
         fig.canvas.draw()
         self.image = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
         self.size = (width, height)
