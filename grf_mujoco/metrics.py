@@ -6,10 +6,16 @@ Two readings of the spec are fixed here (see models/README.md):
   the impact peak (as in Milner et al. 2006).  Over the whole rise it would
   not exist: with the Cole damping term F ∝ (−x1)^d and d < 1, dF/dt grows
   like t^(d−1) at touchdown, so the "maximum" would only measure the time step.
-* The stance end without liftoff is searched after the active peak when there
-  is one (after the trough, else the impact peak, else the highest sample):
-  the lowest GRF after the trough is the same point, but starting at the peak
-  cannot pick up the samples climbing out of the trough.
+* The stance end without liftoff is the end of the stance wave: the first
+  local minimum (after a maximum) that falls below half of the highest GRF
+  before it, else the lowest GRF after the active peak (after the trough,
+  else the impact peak; t_max when the GRF still falls there); the trough
+  and the active peak are searched before it.  A trough between impact and active peaks is far shallower (measured:
+  ~1.6 BW between 2.2 and 2.8 BW peaks; these models: 68-98 % of the impact
+  peak).  Read literally ("the first local maximum after the trough"), a
+  curve whose active peak has vanished (the 5-DOF model from 16 km/h) would
+  take the passive body's sinking back onto the ground, after the stance, as
+  its active peak, and the metrics would depend on t_max.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from scipy.signal import find_peaks
 PROMINENCE_BW = 0.005  # extrema with less prominence are wiggles
 IMPACT_WINDOW_S = 0.050  # the impact peak is the first maximum within this
 LOADING_RANGE = (0.2, 0.8)  # fractions of the impact peak for the loading rate
+STANCE_END_FRACTION = 0.5  # a minimum below this share of the peak so far ends the wave
 
 
 @dataclass(frozen=True)
@@ -67,6 +74,14 @@ def _first_after(indices: np.ndarray, after: int) -> int | None:
     return int(later[0]) if later.size else None
 
 
+def _deep_minimum(y: np.ndarray, maxima: np.ndarray, minima: np.ndarray) -> int | None:
+    """The first minimum after a maximum below half the GRF's peak so far, if any."""
+    for i in minima:
+        if maxima.size and i > maxima[0] and y[i] < STANCE_END_FRACTION * y[:i].max():
+            return int(i)
+    return None
+
+
 def compute_metrics(
     t: np.ndarray,
     grf_bw: np.ndarray,
@@ -89,6 +104,9 @@ def compute_metrics(
     maxima, _ = find_peaks(y, prominence=PROMINENCE_BW)
     minima, _ = find_peaks(-y, prominence=PROMINENCE_BW)
 
+    i_end = len(y) - 1 if liftoff_t_s is not None else _deep_minimum(y, maxima, minima)
+    if i_end is not None:
+        maxima, minima = maxima[maxima < i_end], minima[minima < i_end]
     early = maxima[t[maxima] <= IMPACT_WINDOW_S]
     i_imp = int(early[0]) if early.size else None
     i_tr = _first_after(minima, i_imp) if i_imp is not None else None
@@ -104,13 +122,10 @@ def compute_metrics(
         if window.sum() >= 2:
             lr_max = float(np.max(np.diff(rise_y[window]) / np.diff(rise_t[window])))
 
-    if liftoff_t_s is not None:
-        i_end = len(t) - 1
-        t_end = float(liftoff_t_s)
-    else:
+    if i_end is None:  # no deep minimum: the lowest GRF after the last wave feature
         start = next((i for i in (i_act, i_tr, i_imp) if i is not None), int(np.argmax(y)))
         i_end = start + int(np.argmin(y[start:]))
-        t_end = float(t[i_end])
+    t_end = float(liftoff_t_s) if liftoff_t_s is not None else float(t[i_end])
     impulse = float(np.trapezoid(y[: i_end + 1], t[: i_end + 1]))
     i_peak = int(np.argmax(y[: i_end + 1]))
 

@@ -9,9 +9,9 @@ T = np.linspace(0.0, 0.4, 4001)  # dt = 1e-4 s
 
 
 def two_hump(t):
-    """Impact hump at 20 ms (1.5 BW), active hump at 110 ms (2.5 BW), ending at 250 ms."""
+    """Impact hump at ~20 ms, active hump at ~125 ms (2.5 BW), ending at 250 ms."""
     impact = 1.5 * np.exp(-((t - 0.020) / 0.008) ** 2)
-    active = 2.5 * np.sin(np.pi * np.clip(t, 0, 0.25) / 0.25) ** 2 * (t <= 0.25)
+    active = 2.5 * np.sin(np.pi * np.clip(t, 0, 0.25) / 0.25) * (t <= 0.25)
     return impact + active
 
 
@@ -26,10 +26,25 @@ def test_peaks_trough_and_stance_end_of_a_two_hump_curve():
     assert m.trough_t_s == pytest.approx(T[i_tr]) and m.trough_bw == pytest.approx(y[i_tr])
     assert m.active_peak_t_s == pytest.approx(0.125, abs=0.01)
     assert m.active_peak_bw == pytest.approx(2.5, abs=0.02)
+    assert 0.5 * m.impact_peak_bw < m.trough_bw < m.impact_peak_bw
     # the curve is 0 from 250 ms on: the lowest point after the active peak is its first zero
     assert m.stance_end_t_s == pytest.approx(0.25, abs=2e-4)
     assert m.liftoff_t_s is None
     assert m.body_mass_kg == 70.0
+
+
+def test_the_body_sinking_back_after_the_stance_is_not_an_active_peak():
+    """One wave that ends at 0.4 BW at 180 ms, then a passive rise: no active peak, at any t_max."""
+    t = np.linspace(0.0, 0.6, 6001)
+    wave = 2.4 * np.exp(-((t - 0.012) / 0.006) ** 2) * (t < 0.012) + (t >= 0.012) * (
+        0.4 + 2.0 * np.cos(np.pi / 2 * np.clip((t - 0.012) / 0.168, 0, 1)) ** 2)
+    y = np.where(t <= 0.18, wave, 0.4 + 12.0 * (t - 0.18) ** 2)
+    y[t <= 0.012] = 2.4 * (t[t <= 0.012] / 0.012)
+    for n in (4001, 6001):  # t_max 0.4 s and 0.6 s
+        m = compute_metrics(t[:n], y[:n], body_mass_kg=70.0, liftoff_t_s=None)
+        assert m.impact_peak_bw == pytest.approx(2.4) and m.impact_peak_t_s == pytest.approx(0.012)
+        assert m.trough_bw is None and m.active_peak_bw is None
+        assert m.stance_end_t_s == pytest.approx(0.18, abs=1e-3)
 
 
 def test_impulse_of_a_half_sine_is_2AT_over_pi():
