@@ -106,7 +106,7 @@ def mjcf_string(
     _check_kind(kind)
     _check_ground(ground)
     p = params
-    m4 = _point_body("upper_wobble", "r4", p.R4 if kind == "5dof" else 0.0, p.m4, p.k45, p.c4,
+    m4 = _point_body("upper_wobble", "r4", p.R4, p.m4, p.k45, p.c4,
                      "0.85 0.55 0.35 1")
     m3 = _point_body("upper_rigid", "r3", p.R3, p.m3, p.k1, p.c1, "0.75 0.3 0.3 1",
                      _indent(m4, 2))
