@@ -37,11 +37,11 @@ import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator, Sequence
+from typing import Callable, Iterator, Sequence
 
 import mujoco
 import numpy as np
-from PIL import Image, ImageDraw
+from PIL import Image, ImageDraw, ImageFont
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.outputs import check_out_dir, write_files
@@ -58,8 +58,9 @@ from grf_mujoco.render_scene import (
     StanceScene,
     View,
     drawn_points,
+    mass_radius,
 )
-from grf_mujoco.render_trace import RUN_COLORS, CURSOR_RGB, TracePanel, font, hex_rgb, wrap
+from grf_mujoco.render_trace import CURSOR_RGB, RUN_COLORS, Cursor, TracePanel, font, hex_rgb, wrap
 from grf_mujoco.result import StanceResult
 
 DEFAULT_SLOWMO = 20.0  # a ~0.3 s stance becomes ~6 s
@@ -133,7 +134,8 @@ def _interp(t: np.ndarray, ts: np.ndarray, values: np.ndarray) -> np.ndarray:
     return np.stack([np.interp(t, ts, values[:, j]) for j in range(values.shape[1])], axis=1)
 
 
-def _check_number(name: str, value, unit: str, *, upper: float | None = None) -> float:
+def _check_number(name: str, value: object, unit: str, *, upper: float | None = None) -> float:
+    """``value`` as a float if it is a finite number > 0 (and <= upper), else a ParameterError."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
             or value <= 0:
         shown = f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else repr(value)
@@ -195,7 +197,7 @@ def plan_frames(
     )
 
 
-def _as_runs(results) -> tuple[StanceResult, ...]:
+def _as_runs(results: StanceResult | Sequence[StanceResult]) -> tuple[StanceResult, ...]:
     runs = (results,) if isinstance(results, StanceResult) else tuple(results)
     if not 1 <= len(runs) <= 2 or not all(isinstance(r, StanceResult) for r in runs):
         raise ParameterError(f"results: give one or two StanceResult objects, not {len(runs)}")
@@ -323,8 +325,7 @@ def _frame_view(plan: FramePlan, layout: Layout) -> View:
     xs, ys = [], []  # image-plane coordinates (m) of everything drawn
     for res, q, fz, fx in zip(plan.results, plan.q, plan.grf_bw, plan.grf_x_bw):
         pts = drawn_points(res, q)
-        radius = {"m2": 0.03 * res.params.m2 ** (1 / 3), "m3": 0.03 * res.params.m3 ** (1 / 3),
-                  "m4": 0.03 * res.params.m4 ** (1 / 3)}
+        radius = {name: mass_radius(getattr(res.params, name)) for name in ("m2", "m3", "m4")}
         for name, r in radius.items():
             xs += [pts[name][:, 0] - r - 0.02, pts[name][:, 0] + r + 0.02]
             ys += [pts[name][:, 1] * up_z - r, pts[name][:, 1] * up_z + r + 0.02]
@@ -399,7 +400,7 @@ class FrameRenderer:
             s.close()
         self.scenes = []
 
-    def cursor(self, k: int):
+    def cursor(self, k: int) -> Cursor:
         """The trace cursor of frame k (:class:`~grf_mujoco.render_trace.Cursor`), in
         trace-panel px; add ``layout.trace.x``/``.y`` for frame px."""
         return self.trace.cursor(float(self.plan.t[k]), self.plan.grf_bw[:, k])
@@ -431,7 +432,7 @@ class FrameRenderer:
             yield self.frame(k)
 
     # ---- 2D overlays ----------------------------------------------------------
-    def _draw_cursor(self, draw: ImageDraw.ImageDraw, cur) -> None:
+    def _draw_cursor(self, draw: ImageDraw.ImageDraw, cur: Cursor) -> None:
         tb = self.layout.trace
         top, bottom = self.trace.axes_rows
         x = tb.x + cur.x
@@ -444,7 +445,7 @@ class FrameRenderer:
 
     def _draw_scene_text(self, draw: ImageDraw.ImageDraw, i: int, k: int) -> None:
         lay, plan = self.layout, self.plan
-        box, res, scene = lay.scenes[i], plan.results[i], self.scenes[i]
+        box, res = lay.scenes[i], plan.results[i]
         fp = lay.font_px
         color = hex_rgb(RUN_COLORS[i])
         title, details = caption_lines(res, self.extras[i])
@@ -528,7 +529,7 @@ def peaks_text(result: StanceResult) -> str:
     return ", ".join(parts)
 
 
-def legend_lines(width: int, fnt, *, two_columns: bool = False) -> list[str]:
+def legend_lines(width: int, fnt: ImageFont.FreeTypeFont, *, two_columns: bool = False) -> list[str]:
     """The drawing conventions, wrapped to ``width`` px."""
     items = [
         "m1 foot, m2 shank, m3 hip, m4 trunk (m2, m4: wobbling masses)",
@@ -782,7 +783,7 @@ def render_video(
     counts: dict[str, int] = {}
     t0 = time.perf_counter()
 
-    def writer(plan: FramePlan, size_px: tuple[int, int], name: str):
+    def writer(plan: FramePlan, size_px: tuple[int, int], name: str) -> Callable[[Path], None]:
         def write(path: Path) -> None:
             with FrameRenderer(plan, size=size_px, shadows=shadows, extras=extras) as fr:
                 counts[name] = encode(path, fr.frames(), size=size_px, fps=plan.fps)
@@ -920,7 +921,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register ``grf-mujoco render``."""
     from grf_mujoco.cli import add_simulate_options
 

@@ -24,6 +24,7 @@ import mujoco
 import numpy as np
 
 from grf_mujoco.callback import compiling
+from grf_mujoco.model import _radius as _model_radius
 from grf_mujoco.model import mjcf_string
 from grf_mujoco.result import StanceResult
 
@@ -93,6 +94,11 @@ class View:
         return np.stack([col, row], axis=-1)
 
 
+def mass_radius(mass: float) -> float:
+    """Radius (m) of a mass's sphere: the model's own sizing (model.py), not a copy."""
+    return float(_model_radius(mass))
+
+
 def _leg_frame(kind: str, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Leg axis e and its forward normal n per sample, shapes (n, 2) (x, z)."""
     th = q[:, 1] if kind == "5dof" else np.zeros(len(q))
@@ -156,13 +162,14 @@ class StanceScene:
         self._radius = {k: float(m.geom_size[g][0]) for k, g in
                         (("m2", self._geom_m2), ("m3", gid("upper_rigid_geom")),
                          ("m4", self._geom_m4))}
-        self._rest = None
         self._option = mujoco.MjvOption()
         self._option.sitegroup[:] = 0  # sites sit inside the spheres; they only add specks
         self._renderers: list[mujoco.Renderer] = []
         self.renderer = self._new_renderer(size[1], size[0], shadows)
         self.inset = self._new_renderer(inset_size, inset_size, shadows)
-        self._rest = self._elements(_touchdown(result))  # springs are at rest at touchdown
+        # every spring is at its rest length at touchdown (model-spec: t = 0)
+        self._rest = {name: float(np.linalg.norm(b - a))
+                      for name, (a, b) in self._elements(np.asarray(result.q[0], float)).items()}
 
     def _new_renderer(self, height: int, width: int, shadows: bool) -> mujoco.Renderer:
         r = mujoco.Renderer(self.model, height, width)
@@ -235,10 +242,10 @@ class StanceScene:
         _backdrop(scn, self.view)
         for name in ("k1", "k2", "k3", "k45"):
             a, b = el[name]
-            _spring(scn, _xyz(a), _xyz(b), float(np.linalg.norm(self._rest[name][1] - self._rest[name][0])))
+            _spring(scn, _xyz(a), _xyz(b))
         for name in ("c1", "c2", "c4"):
             a, b = el[name]
-            _damper(scn, _xyz(a), _xyz(b), float(np.linalg.norm(self._rest[name][1] - self._rest[name][0])))
+            _damper(scn, _xyz(a), _xyz(b), self._rest[name])
         for name in ("bar_foot", "bar_hip", "bar_m2", "bar_hip_hi", "bar_m4"):
             a, b = el[name]
             _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.007, _xyz(a), _xyz(b), BAR_RGBA)
@@ -289,7 +296,10 @@ class StanceScene:
             cam.frustum_bottom = -height / 2.0
             cam.frustum_top = height / 2.0
 
-    def _retouch_model_geoms(self, scn: mujoco.MjvScene, el, *, leg_alpha: float) -> None:
+    def _retouch_model_geoms(self, scn: mujoco.MjvScene,
+                             el: dict[str, tuple[np.ndarray, np.ndarray]], *,
+                             leg_alpha: float) -> None:
+        """Move m2's and m4's spheres to their drawn places; fade (or hide) the leg."""
         for i in range(scn.ngeom):
             g = scn.geoms[i]
             if g.objtype != mujoco.mjtObj.mjOBJ_GEOM:
@@ -327,11 +337,6 @@ class StanceScene:
             _arrow(scn, lifted, lifted + np.array([fx * ARROW_M_PER_BW, 0.0, 0.0]), FX_RGBA)
 
 
-def _touchdown(result: StanceResult) -> np.ndarray:
-    """The touchdown state (springs at rest), shape (nq,)."""
-    return np.asarray(result.q[0], float)
-
-
 def _render_model(result: StanceResult, width: int, height: int, *, samples: int = 0,
                   slices: int = 16) -> mujoco.MjModel:
     """The run's own MJCF, with an off-screen buffer large enough for the panels.
@@ -359,7 +364,9 @@ def _backdrop(scn: mujoco.MjvScene, view: View) -> None:
     back.castshadow = 0
 
 
-def _add(scn: mujoco.MjvScene, gtype, size, pos, mat, rgba) -> mujoco.MjvGeom:
+def _add(scn: mujoco.MjvScene, gtype: int, size: np.ndarray, pos: np.ndarray, mat: np.ndarray,
+         rgba: np.ndarray) -> mujoco.MjvGeom:
+    """Append one geom to the scene (MuJoCo's own geoms come first)."""
     if scn.ngeom >= scn.maxgeom:
         raise RuntimeError(f"scene full: {scn.maxgeom} geoms")
     g = scn.geoms[scn.ngeom]
@@ -368,12 +375,14 @@ def _add(scn: mujoco.MjvScene, gtype, size, pos, mat, rgba) -> mujoco.MjvGeom:
     return g
 
 
-def _connector(scn, gtype, width: float, a: np.ndarray, b: np.ndarray, rgba) -> None:
+def _connector(scn: mujoco.MjvScene, gtype: int, width: float, a: np.ndarray, b: np.ndarray,
+               rgba: np.ndarray) -> None:
     g = _add(scn, gtype, _ZERO3, _ZERO3, _EYE, rgba)
     mujoco.mjv_connector(g, gtype, width, a, b)
 
 
-def _arrow(scn, a: np.ndarray, b: np.ndarray, rgba, width: float = 0.016) -> None:
+def _arrow(scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, rgba: np.ndarray,
+           width: float = 0.016) -> None:
     g = _add(scn, mujoco.mjtGeom.mjGEOM_ARROW, _ZERO3, _ZERO3, _EYE, rgba)
     mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_ARROW, width, a, b)
     # MuJoCo 4.0.1 draws an arrow geom half as long as mjv_connector's size[2]
@@ -381,7 +390,7 @@ def _arrow(scn, a: np.ndarray, b: np.ndarray, rgba, width: float = 0.016) -> Non
     g.size[2] *= 2.0
 
 
-def _spring(scn, a: np.ndarray, b: np.ndarray, rest: float, *, coils: int = 7,
+def _spring(scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, *, coils: int = 7,
             amplitude: float = 0.016) -> None:
     """A zigzag coil from a to b: the coil count is fixed, so its pitch shows the strain."""
     axis = b - a
@@ -401,8 +410,9 @@ def _spring(scn, a: np.ndarray, b: np.ndarray, rest: float, *, coils: int = 7,
         _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0045, p, q, SPRING_RGBA)
 
 
-def _damper(scn, a: np.ndarray, b: np.ndarray, rest: float) -> None:
-    """A dashpot: housing fixed to a, rod fixed to b sliding into it."""
+def _damper(scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, rest: float) -> None:
+    """A dashpot: housing fixed to a, rod fixed to b sliding into it; sized by
+    its length at rest, so the rod's travel shows the damper's stroke."""
     axis = b - a
     length = float(np.linalg.norm(axis))
     if length < 1e-6:

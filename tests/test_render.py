@@ -221,7 +221,7 @@ def test_compare_puts_two_runs_side_by_side_on_one_time_base(run4, run5):
         a, b = fr.layout.scenes
         assert a.x + a.w == b.x and a.w == b.w and fr.view is not None
         img = fr.frame(12)
-        for k, box in enumerate(fr.layout.scenes):
+        for box in fr.layout.scenes:
             assert img[box.slices].std() > 20
         cur = fr.cursor(12)
         assert cur.dots.shape == (2, 2) and cur.dots[0, 0] == cur.dots[1, 0]
