@@ -88,10 +88,9 @@ ID_COLUMNS = ("engine", "model", "sole", "series", "ka", "kk", "speed_kmh", "ome
               "t_max_s")
 # t_max per engine.  The printed equations' stance wave ends at 0.40-0.44 s
 # (8-24 km/h), past simulate's 0.4 s, and a stance cut off by t_max leaves
-# claim 3 untestable: they get 0.5 s.  The consistent 5-DOF model keeps 0.4 s:
-# at 16-20 km/h its GRF reaches the stance minimum at 0.16-0.19 s and the
-# passive body's rebound peaks at ~0.44 s, which the metrics would then call
-# an "active peak" (model-spec.md takes the first maximum after the trough).
+# claim 3 untestable: they get 0.5 s.  The consistent models' stance waves end
+# by 0.3 s, so 0.4 s suffices (the metrics do not depend on t_max beyond the
+# stance end: the body sinking back afterwards is never an active peak).
 REPRODUCE_T_MAX: dict[str, float] = {"mujoco": 0.4, "reference": 0.4, "printed": 0.5}
 FALLBACK_T_MAX = 0.4
 MD_COLUMNS = ("engine", "model", "sole", "series", "ka", "kk", "speed_kmh", "omega0_deg_s",
@@ -601,10 +600,8 @@ def _preamble(*, preset: str, soles: Sequence[str], speeds: Sequence[float],
         f"(ω0 = −v0/R3); the 4-DOF model on each sole; t_max = {t_text}, dt = {dt_text}.",
         "",
         "Why t_max differs: the printed equations' stance wave ends at 0.40–0.44 s, past 0.4 s "
-        "(a stance cut off by t_max cannot be ordered for claim 3). The consistent model keeps "
-        "0.4 s: at 16–20 km/h its passive rebound after the stance wave peaks at ~0.44 s, and "
-        "model-spec.md's rule (the first maximum after the trough) would call that rebound an "
-        "active peak.",
+        "(a stance cut off by t_max cannot be ordered for claim 3). The consistent models' "
+        "stance waves end by 0.3 s, so they keep 0.4 s.",
         "",
         "Engines: " + "; ".join(f"`{e}` = {ENGINE_LABELS.get(e, e)}" for e in engines) + ". "
         "The 4-DOF curve is the same for both (the printed equations reduce to it at θ = 0).",
