@@ -95,11 +95,12 @@ class FramePlan:
         t[k] = k / (fps · slowmo), from 0 (touchdown) to ``t_end``.
       q: per run, the generalized positions at ``t``, shape (n_frames, nq),
         interpolated linearly between the result's samples and held at the
-        last sample after a run's end (liftoff).
+        last sample after a run's end (liftoff, when another run goes on).
       grf_bw: vertical GRF at ``t`` (BW), shape (n_runs, n_frames),
-        interpolated like ``q`` (the trace's cursor dots mark these values).
+        interpolated like ``q`` (the trace's cursor dots mark these values);
+        NaN after a run's end, where the result has no data.
       grf_x_bw: per run, horizontal GRF at ``t`` (BW), shape (n_frames,), or
-        None for a 4-DOF run.
+        None for a 4-DOF run; NaN after the run's end.
       ended: per run and frame, whether ``t`` is past the run's last sample,
         shape (n_runs, n_frames).
       results, labels: the runs and their short labels.
@@ -183,16 +184,21 @@ def plan_frames(
             "lower --slowmo, --fps or --t-end"
         )
     t = np.arange(n) * step
+    ended = np.stack([t > r.t[-1] + 1e-12 for r in results])
+
+    def sampled(i: int, values: np.ndarray) -> np.ndarray:
+        return np.where(ended[i], np.nan, np.interp(t, results[i].t, values))
+
     labels = tuple(labels) if labels is not None else tuple(short_label(r) for r in results)
     if len(labels) != len(results):
         raise ParameterError(f"labels: {len(labels)} given for {len(results)} runs")
     return FramePlan(
         t=t,
         q=tuple(_interp(t, r.t, np.asarray(r.q, float)) for r in results),
-        grf_bw=np.stack([np.interp(t, r.t, r.grf_bw) for r in results]),
-        grf_x_bw=tuple(None if r.grf_x_bw is None else np.interp(t, r.t, r.grf_x_bw)
-                       for r in results),
-        ended=np.stack([t > r.t[-1] + 1e-12 for r in results]),
+        grf_bw=np.stack([sampled(i, r.grf_bw) for i, r in enumerate(results)]),
+        grf_x_bw=tuple(None if r.grf_x_bw is None else sampled(i, r.grf_x_bw)
+                       for i, r in enumerate(results)),
+        ended=ended,
         results=results, labels=labels, fps=fps, slowmo=slowmo, t_end=float(t_end),
     )
 
@@ -324,6 +330,8 @@ def _frame_view(plan: FramePlan, layout: Layout) -> View:
     up_y, up_z = -math.sin(el), math.cos(el)
     xs, ys = [], []  # image-plane coordinates (m) of everything drawn
     for res, q, fz, fx in zip(plan.results, plan.q, plan.grf_bw, plan.grf_x_bw):
+        fz = np.nan_to_num(fz)  # NaN after a run's end: no arrow there
+        fx = None if fx is None else np.nan_to_num(fx)
         pts = drawn_points(res, q)
         radius = {name: mass_radius(getattr(res.params, name)) for name in ("m2", "m3", "m4")}
         for name, r in radius.items():
@@ -412,8 +420,11 @@ class FrameRenderer:
         img = np.empty((h, w, 3), np.uint8)
         img[:] = BACKGROUND
         for i, scene in enumerate(self.scenes):
+            fz = float(plan.grf_bw[i, k])
             fx = None if plan.grf_x_bw[i] is None else float(plan.grf_x_bw[i][k])
-            scene.render_main(plan.q[i][k], float(plan.grf_bw[i, k]), fx, self._buffers[i])
+            if plan.ended[i, k]:  # no data after the run's end: no arrows
+                fz, fx = 0.0, None
+            scene.render_main(plan.q[i][k], fz, fx, self._buffers[i])
             img[lay.scenes[i].slices] = self._buffers[i]
             scene.render_inset(plan.q[i][k], self._inset_buffers[i])
             img[lay.insets[i].slices] = self._inset_buffers[i]
@@ -439,6 +450,8 @@ class FrameRenderer:
         draw.line([(x, tb.y + top), (x, tb.y + bottom)], fill=CURSOR_RGB, width=max(1, tb.h // 160))
         r = max(3, tb.h // 60)
         for i, (col, row) in enumerate(cur.dots):
+            if not np.isfinite(row):
+                continue  # this run has ended
             cx, cy = tb.x + col, tb.y + row
             draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=hex_rgb(RUN_COLORS[i]),
                          outline=(0, 0, 0))
@@ -469,8 +482,9 @@ class FrameRenderer:
             draw.text((box.x + col, box.y + row), text, fill=(255, 255, 255), font=label_font,
                       anchor="mm", stroke_width=max(1, fp // 10), stroke_fill=(40, 40, 40))
         if plan.ended[i, k]:
-            draw.text((box.x + box.w / 2, box.y + box.h - fp), "after liftoff: last state held",
-                      fill=(150, 0, 0), font=small, anchor="mm")
+            draw.text((box.x + 6, box.y + lay.caption_h + fp // 2), f"run ended at {res.t[-1] * 1e3:.0f} ms "
+                      f"({'liftoff' if res.liftoff else 't_max'}): last state held",
+                      fill=(170, 0, 0), font=small)
         # the close-up: border, zoom, depth; and where it looks in the main view
         ib = lay.insets[i]
         draw.rectangle([ib.x, ib.y, ib.x + ib.w - 1, ib.y + ib.h - 1], outline=color, width=2)
@@ -500,6 +514,8 @@ class FrameRenderer:
             fz = plan.grf_bw[i, k]
             fx = plan.grf_x_bw[i]
             value = f"{plan.labels[i]}: Fz {fz:.2f} BW" + ("" if fx is None else f", Fx {fx[k]:+.2f} BW")
+            if plan.ended[i, k]:
+                value = f"{plan.labels[i]}: ended at {plan.results[i].t[-1] * 1e3:.0f} ms"
             draw.text((tb.x, y), value, fill=hex_rgb(RUN_COLORS[i]), font=font(fp, bold=True))
             y += int(fp * 1.2)
             if len(plan.results) > 1:  # the trace has no room to label both runs' peaks

@@ -228,6 +228,24 @@ def test_compare_puts_two_runs_side_by_side_on_one_time_base(run4, run5):
         assert cur.values == pytest.approx([run4.grf_bw[120], run5.grf_bw[120]])
 
 
+def test_a_run_that_ended_holds_its_last_state_without_grf(run4):
+    lifted = simulate(make_params(k1=20000.0), model="5dof", t_max=0.3)
+    assert lifted.liftoff and lifted.t[-1] < 0.25
+    plan = rd.plan_frames([lifted, run4], t_end=0.05, **EXACT)
+    assert not plan.ended.any()
+    longer = simulate(make_params(), model="4dof", t_max=0.3)
+    plan = rd.plan_frames([lifted, longer], t_end=0.26, fps=10.0, slowmo=10.0)
+    after = plan.t > lifted.t[-1]
+    assert after.any() and (plan.ended[0] == after).all() and not plan.ended[1].any()
+    assert np.isnan(plan.grf_bw[0, after]).all() and np.isnan(plan.grf_x_bw[0][after]).all()
+    assert plan.q[0][-1] == pytest.approx(lifted.q[-1])  # the last state, held
+    with rd.FrameRenderer(plan, size=SMALL) as fr:
+        img = fr.frame(plan.n_frames - 1)
+        cur = fr.cursor(plan.n_frames - 1)
+        assert np.isnan(cur.dots[0, 1]) and np.isfinite(cur.dots[1, 1])
+        assert img.std() > 20
+
+
 def test_shadows_are_off_unless_asked(run5):
     plan = rd.plan_frames(run5, t_end=0.002, **EXACT)
     for shadows in (False, True):
