@@ -2,12 +2,16 @@
 
 A frame shows, for each run (one, or two side by side with ``--compare``):
 
-* MuJoCo's model of the run posed at the frame's time: the foot block (m1),
-  the wobbling shank mass (m2), the hip (m3) and the wobbling trunk mass (m4)
-  as spheres sized by mass; every spring as a coil and every damper as a
-  dashpot between the masses they join; for the 5-DOF model the leg hinge and
-  its torsional spring (an arc from the rest angle, the vertical); the GRF as
-  arrows at the foot, 0.15 m per body weight (vertical red, horizontal green).
+* MuJoCo's model of the run posed at the frame's time, in an orthographic
+  side view (one scale over the whole panel, shared by compared runs): the
+  foot block (m1), the wobbling shank mass (m2), the hip (m3) and the
+  wobbling trunk mass (m4) as spheres sized by mass; every spring as a coil
+  and every damper as a dashpot between the masses they join; for the 5-DOF
+  model the leg hinge, the leg body (faint) and its torsional spring (an arc
+  from the rest angle, the vertical, to the leg); the GRF as arrows starting
+  under the heel, 0.15 m per body weight (vertical red, horizontal green).
+  The foot is a point mass, so where along it the arrows start is a drawing
+  choice: under the heel they hide none of the 4-DOF leg's springs.
 * A close-up of the contact at true scale (the main view's scale times the
   zoom written on it), the ground drawn translucent, so the sole's
   penetration x1 is visible; it is ~1.5 cm, a few pixels in the main view.
@@ -18,9 +22,14 @@ A frame shows, for each run (one, or two side by side with ``--compare``):
 Frames come from the run's own result: the state at a frame's time is
 interpolated linearly between the result's samples (dt = 0.1 ms against
 ~1.7 ms between frames at the defaults) and put into ``qpos``; MuJoCo's
-kinematics places the bodies.  Nothing is simulated again.  Drawing offsets
-(m2 beside the leg, m4 above the hip) are described in
-:mod:`grf_mujoco.render_scene` and in every video's legend.
+kinematics places the bodies.  Nothing is simulated again.  When compared
+runs end at different times (a liftoff), the one that ended keeps its last
+state, shows no GRF and says so.  Drawing offsets (m2 beside the leg, m4
+above the hip) are described in :mod:`grf_mujoco.render_scene` and in every
+video's legend.
+
+Speed: shadows and reflections are off unless asked (``--shadows``: with
+software OpenGL they cost 5-10x); ``benchmarks/bench_render.py`` measures.
 
 Rendering needs an off-screen OpenGL context: ``MUJOCO_GL=egl`` (the package
 default on Linux without a display) or ``osmesa``.  Without one,
