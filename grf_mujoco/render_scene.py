@@ -118,12 +118,11 @@ def drawn_points(result: StanceResult, q: np.ndarray) -> dict[str, np.ndarray]:
     x1, r2, r3, r4 = cols["x1"], cols["r2"], cols["r3"], cols["r4"]
     e, n = _leg_frame(result.kind, q)
     foot = np.stack([np.zeros_like(x1), x1], axis=1)
-    r4_len = p.R4 if result.kind == "5dof" else 0.0
     return {
         "foot": foot,
         "m2": foot + (p.R2 + r2)[:, None] * e + M2_SIDE * n,
         "m3": foot + (p.R3 + r3)[:, None] * e,
-        "m4": foot + (p.R3 + r4_len + M4_ABOVE + r3 + r4)[:, None] * e,
+        "m4": foot + (p.R3 + p.R4 + M4_ABOVE + r3 + r4)[:, None] * e,
     }
 
 

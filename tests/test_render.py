@@ -214,6 +214,25 @@ def test_frames_come_from_the_result_not_a_new_simulation(renderer5, run5, monke
         assert positions[name] == pytest.approx(expected[i], abs=1e-9)
 
 
+@pytest.mark.parametrize("kind", ["4dof", "5dof"])
+def test_drawn_positions_agree_with_mujoco_kinematics(kind):
+    # R4 > 0 and a leaning leg: the NumPy drawing positions (labels, framing)
+    # and the ones MuJoCo's kinematics gives the scene must be the same
+    res = simulate(make_params(R4=0.1, theta0=25.0), model=kind, t_max=0.03)
+    plan = rd.plan_frames(res, t_end=0.03, **EXACT)
+    with rd.FrameRenderer(plan, size=SMALL) as fr:
+        scene = fr.scenes[0]
+        for k in (0, 15, 30):
+            q = plan.q[0][k]
+            drawn = rd.drawn_points(res, q[None, :])
+            elements = scene._elements(q)
+            for name in ("foot", "m2", "m4"):
+                assert elements[name][0] == pytest.approx(drawn[name][0], abs=1e-9)
+            true = scene.pose(q)
+            assert true["m4"] == pytest.approx(res.mass_positions()[10 * k][3], abs=1e-9)
+            assert true["m3"] == pytest.approx(drawn["m3"][0], abs=1e-9)
+
+
 def test_compare_puts_two_runs_side_by_side_on_one_time_base(run4, run5):
     plan = rd.plan_frames([run4, run5], t_end=0.02, **EXACT)
     assert plan.grf_bw.shape == (2, plan.n_frames) and plan.grf_x_bw[0] is None
