@@ -7,7 +7,7 @@ Two readings of the spec are fixed here (see models/README.md):
   not exist: with the Cole damping term F ∝ (−x1)^d and d < 1, dF/dt grows
   like t^(d−1) at touchdown, so the "maximum" would only measure the time step.
 * The stance end without liftoff is the end of the stance wave: the first
-  local minimum (after a maximum) that falls below half of the highest GRF
+  local minimum at or after 80 ms that falls below half of the highest GRF
   before it, else the lowest GRF after the active peak (after the trough,
   else the impact peak; t_max when the GRF still falls there); the trough
   and the active peak are searched before it.  A trough between impact and active peaks is far shallower (measured:
@@ -30,7 +30,12 @@ from scipy.signal import find_peaks
 PROMINENCE_BW = 0.005  # extrema with less prominence are wiggles
 IMPACT_WINDOW_S = 0.050  # the impact peak is the first maximum within this
 LOADING_RANGE = (0.2, 0.8)  # fractions of the impact peak for the loading rate
-STANCE_END_FRACTION = 0.5  # a minimum below this share of the peak so far ends the wave
+STANCE_END_FRACTION = 0.5  # a minimum below this share of the peak so far ends the wave ...
+STANCE_END_EARLIEST_S = 0.080  # ... if it is no earlier than this (troughs come before)
+# |Fx|/Fz is meaningless as Fz -> 0 (at touchdown, or where the model's rigid
+# foot holds a horizontal force with little load): count loaded samples only,
+# as gait studies of the required coefficient of friction do.
+FRICTION_MIN_LOAD_BW = 0.2
 
 
 @dataclass(frozen=True)
@@ -74,10 +79,11 @@ def _first_after(indices: np.ndarray, after: int) -> int | None:
     return int(later[0]) if later.size else None
 
 
-def _deep_minimum(y: np.ndarray, maxima: np.ndarray, minima: np.ndarray) -> int | None:
-    """The first minimum after a maximum below half the GRF's peak so far, if any."""
+def _deep_minimum(t: np.ndarray, y: np.ndarray, maxima: np.ndarray, minima: np.ndarray) -> int | None:
+    """The first late minimum after a maximum below half the GRF's peak so far, if any."""
     for i in minima:
-        if maxima.size and i > maxima[0] and y[i] < STANCE_END_FRACTION * y[:i].max():
+        if (maxima.size and i > maxima[0] and t[i] >= STANCE_END_EARLIEST_S
+                and y[i] < STANCE_END_FRACTION * y[:i].max()):
             return int(i)
     return None
 
@@ -104,7 +110,7 @@ def compute_metrics(
     maxima, _ = find_peaks(y, prominence=PROMINENCE_BW)
     minima, _ = find_peaks(-y, prominence=PROMINENCE_BW)
 
-    i_end = len(y) - 1 if liftoff_t_s is not None else _deep_minimum(y, maxima, minima)
+    i_end = len(y) - 1 if liftoff_t_s is not None else _deep_minimum(t, y, maxima, minima)
     if i_end is not None:
         maxima, minima = maxima[maxima < i_end], minima[minima < i_end]
     early = maxima[t[maxima] <= IMPACT_WINDOW_S]
@@ -132,7 +138,7 @@ def compute_metrics(
     fx = {}
     if grf_x_bw is not None:
         x = np.asarray(grf_x_bw, dtype=float)[: i_end + 1]
-        loaded = y[: i_end + 1] > 0.05  # |Fx|/Fz is meaningless as Fz -> 0
+        loaded = y[: i_end + 1] > FRICTION_MIN_LOAD_BW
         fx = dict(
             min_grf_x_bw=float(x.min()),
             max_grf_x_bw=float(x.max()),

@@ -47,6 +47,18 @@ def test_the_body_sinking_back_after_the_stance_is_not_an_active_peak():
         assert m.stance_end_t_s == pytest.approx(0.18, abs=1e-3)
 
 
+def test_a_deep_early_trough_stays_a_trough():
+    """A hard, fast foot: 1.2 BW at 12 ms, down to 0.5 BW at 33 ms, active 1.6 BW at 150 ms."""
+    impact = 1.2 * np.exp(-((T - 0.012) / 0.009) ** 2)
+    active = 1.6 * np.sin(np.pi * np.clip((T - 0.015) / 0.27, 0, 1)) ** 1.5
+    y = impact + active
+    m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=None)
+    assert m.trough_t_s is not None and m.trough_t_s < 0.06
+    assert m.trough_bw < 0.5 * m.impact_peak_bw
+    assert m.active_peak_t_s == pytest.approx(0.15, abs=0.01)
+    assert m.stance_end_t_s > 0.25
+
+
 def test_impulse_of_a_half_sine_is_2AT_over_pi():
     A, Tc = 2.0, 0.25
     y = np.where(T <= Tc, A * np.sin(np.pi * T / Tc), 0.0)
