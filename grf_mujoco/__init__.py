@@ -18,6 +18,22 @@ if _sys.platform.startswith("linux") and not (
 ):
     _os.environ.setdefault("MUJOCO_GL", "egl")
 
+# A MUJOCO_GL this machine cannot honour (a typo, osmesa without libOSMesa)
+# makes `import mujoco` itself raise, which would break every command, not
+# only rendering.  Import mujoco without a GL backend then; the renderer
+# reports the reason in one line (grf_mujoco.render.check_gl).
+GL_IMPORT_ERROR: str | None = None
+try:
+    import mujoco as _mujoco  # noqa: F401
+except Exception as _exc:  # noqa: BLE001 - whatever the GL backend raised
+    _gl = _os.environ.pop("MUJOCO_GL", None)
+    if _gl is None:
+        raise
+    GL_IMPORT_ERROR = f"MUJOCO_GL = {_gl}: mujoco cannot use it ({str(_exc).strip().splitlines()[-1]})"
+    for _name in [n for n in _sys.modules if n == "mujoco" or n.startswith("mujoco.")]:
+        del _sys.modules[_name]
+    import mujoco as _mujoco  # noqa: F401
+
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import Metrics, compute_metrics

@@ -600,6 +600,11 @@ def check_gl() -> None:
     The backend is fixed when mujoco is first imported; a GLFW backend without
     a display would otherwise fail inside MuJoCo's context creation.
     """
+    import grf_mujoco
+
+    if grf_mujoco.GL_IMPORT_ERROR:
+        raise RenderError(f"{grf_mujoco.GL_IMPORT_ERROR}; set MUJOCO_GL=egl (or osmesa) "
+                          "before starting Python")
     backend = gl_backend()
     if backend in _DISABLED_BACKENDS:
         raise RenderError(f"MUJOCO_GL = {backend}: rendering is disabled; "

@@ -198,3 +198,22 @@ def test_a_spring_stretched_beyond_anything_physical_is_caught():
     with pytest.raises(SimulationError, match=r"a spring is stretched beyond 1 m") as info:
         simulate(make_params(**soft), model="4dof", t_max=1.0)
     assert 0.2 < info.value.time < 1.0
+
+
+def test_an_unusable_mujoco_gl_breaks_only_rendering(tmp_path):
+    """MUJOCO_GL=bogus makes `import mujoco` raise: simulation still works, render says why."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, MUJOCO_GL="bogus")
+    base = [sys.executable, "-m", "grf_mujoco.cli"]
+    sim = subprocess.run(base + ["simulate", "--model", "4dof", "--t-max", "0.05", "--out", str(tmp_path / "s")],
+                         capture_output=True, text=True, env=env)
+    assert sim.returncode == 0, sim.stderr
+    assert json.loads((tmp_path / "s" / "metrics.json").read_text())["body_mass_kg"] == pytest.approx(75.07)
+    ren = subprocess.run(base + ["render", "--t-max", "0.05", "--out", str(tmp_path / "v.mp4")],
+                         capture_output=True, text=True, env=env)
+    assert ren.returncode == 2
+    assert ren.stderr.count("\n") == 1 and "MUJOCO_GL = bogus: mujoco cannot use it" in ren.stderr
+    assert "Traceback" not in ren.stderr and not (tmp_path / "v.mp4").exists()
