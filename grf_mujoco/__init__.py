@@ -2,8 +2,12 @@
 mass-spring-damper models (Nigg & Liu 4-DOF, Andrade et al. 5-DOF) in MuJoCo.
 
 Pipeline, one module per stage: :mod:`params` → :mod:`model` (MJCF) →
-:mod:`ground` (Cole force) + :mod:`callback` → :mod:`stance` (the run) →
-:mod:`result` and :mod:`metrics` → :mod:`plots` → :mod:`cli`.
+:mod:`ground` (Cole force) + :mod:`callback` or :mod:`plugin` →
+:mod:`stance` (one run; ``engine="reference"``/``"printed"`` via
+:mod:`reference`), :mod:`batch` (many runs) → :mod:`result` and
+:mod:`metrics` → :mod:`plots`, :mod:`render` → :mod:`cli`; the study on
+top: :mod:`sweep`, :mod:`reproduce`, :mod:`claims`, :mod:`measured`,
+:mod:`validate`.
 """
 
 import os as _os
