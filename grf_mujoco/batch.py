@@ -12,7 +12,6 @@ that the failing one reports its own time and state.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
 from typing import Sequence
@@ -22,6 +21,7 @@ import numpy as np
 from mujoco import rollout
 
 from grf_mujoco import stance
+from grf_mujoco.callback import exclusive
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.model import KINDS
 from grf_mujoco.params import Params
@@ -114,7 +114,7 @@ def _rollout(models: list[mujoco.MjModel], n_steps: int, nthread: int | None) ->
     nthread = max(1, nthread or os.cpu_count() or 1)
     init = np.stack([_initial_state(m) for m in models])
     datas = [mujoco.MjData(models[0]) for _ in range(min(nthread, len(models)))]
-    with rollout.Rollout(nthread=len(datas) if len(datas) > 1 else 0) as pool:
+    with exclusive(), rollout.Rollout(nthread=len(datas) if len(datas) > 1 else 0) as pool:
         states, _ = pool.rollout(models, datas, init, nstep=n_steps)
     if any(stance._warning_names(d) for d in datas):
         return None
@@ -158,7 +158,7 @@ def _finish(prep, state: np.ndarray, step: float, stop_at_liftoff: bool, errors:
     result = stance.assemble_result(
         p, kind, q, qd, step * np.arange(len(q)), liftoff_t,
         engine="mujoco", integrator=_name(m), dt=step, clamp=clamp,
-        grf_x_n=stance._horizontal_grf(m, contextlib.nullcontext, q, qd) if kind == "5dof" else None,
+        grf_x_n=stance._horizontal_grf(m, exclusive, q, qd) if kind == "5dof" else None,
     )
     result.extra["ground"] = "plugin"
     return result

@@ -115,6 +115,16 @@ def compiling() -> Iterator[None]:
                 mujoco.set_mjcb_passive(current)
 
 
+def exclusive() -> threading.RLock:
+    """Hold while stepping without our callback (native plugin, rollout threads).
+
+    Installing or removing a Python ``mjcb_passive`` while another thread is
+    inside ``mj_step`` races in MuJoCo 4.0.1's trampoline ("py_mjcb_passive is
+    null"), so every stepping in this package holds the same lock.
+    """
+    return _run_lock
+
+
 def installed_models() -> int:
     """How many models currently have a ground force (for tests and checks)."""
     return len(_registry)

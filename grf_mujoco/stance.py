@@ -8,7 +8,6 @@ suggestion, and never returns NaN curves.
 
 from __future__ import annotations
 
-import contextlib
 import copy
 import math
 from pathlib import Path
@@ -18,7 +17,7 @@ import numpy as np
 
 from grf_mujoco import model as mjcf
 from grf_mujoco import plugin
-from grf_mujoco.callback import compiling, ground_force
+from grf_mujoco.callback import compiling, exclusive, ground_force
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import compute_metrics
@@ -167,7 +166,7 @@ def simulate(
 def _ground_context(m, params, clamp, ground):
     """A factory of the context under which ``m`` feels the ground force."""
     if ground == "plugin":
-        return contextlib.nullcontext
+        return exclusive
     return lambda: ground_force(m, params.cole, clamp=clamp)
 
 

@@ -217,3 +217,27 @@ def test_an_unusable_mujoco_gl_breaks_only_rendering(tmp_path):
     assert ren.returncode == 2
     assert ren.stderr.count("\n") == 1 and "MUJOCO_GL = bogus: mujoco cannot use it" in ren.stderr
     assert "Traceback" not in ren.stderr and not (tmp_path / "v.mp4").exists()
+
+
+def test_plugin_and_callback_runs_in_threads_do_not_disturb_each_other():
+    """Installing the Python callback while a plugin run steps raced in MuJoCo ('py_mjcb_passive is null')."""
+    soft, hard = make_params(sole="soft"), make_params(sole="hard")
+    ref = {"plugin": simulate(soft, t_max=0.1, ground="plugin"), "callback": simulate(hard, t_max=0.1)}
+    out, errors = {}, []
+
+    def run(ground, params):
+        try:
+            for i in range(3):
+                out[ground, i] = simulate(params, t_max=0.1, ground=ground)
+        except Exception as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=run, args=a) for a in (("plugin", soft), ("callback", hard))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors
+    for (ground, _), res in out.items():
+        np.testing.assert_array_equal(res.grf_n, ref[ground].grf_n)
+    assert len(out) == 6
