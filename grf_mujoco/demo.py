@@ -15,7 +15,6 @@ import io
 from pathlib import Path
 from typing import Callable
 
-from grf_mujoco.metrics import Metrics
 from grf_mujoco.outputs import write_files
 from grf_mujoco.params import make_params
 from grf_mujoco.plots import grf_figure
