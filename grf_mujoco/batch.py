@@ -155,10 +155,9 @@ def _finish(prep, state: np.ndarray, step: float, stop_at_liftoff: bool, errors:
         except SimulationError as exc:
             return _fail(exc, errors)
     q, qd = q[:end + 1].copy(), qd[:end + 1].copy()
-    result = stance.assemble_result(
+    return stance.assemble_result(
         p, kind, q, qd, step * np.arange(len(q)), liftoff_t,
         engine="mujoco", integrator=_name(m), dt=step, clamp=clamp,
         grf_x_n=stance._horizontal_grf(m, exclusive, q, qd) if kind == "5dof" else None,
+        extra={"ground": "plugin"},
     )
-    result.extra["ground"] = "plugin"
-    return result

@@ -460,10 +460,10 @@ def simulate_reference(
         force = cole_force(q[:, 0], qd[:, 0], *params.cole, clamp=clamp)
         grf_x_n = horizontal_grf(params, q, qd, force)
     engine = next(e for e, eq in ENGINE_EQUATIONS.items() if eq == equations)
-    result = assemble_result(params, kind, q, qd, t, liftoff_t, engine=engine,
-                             integrator=METHOD, dt=dt, clamp=clamp, grf_x_n=grf_x_n)
-    result.extra.update(dense=dense, nfev=nfev, rtol=rtol, atol=atol, equations=equations)
-    return result
+    return assemble_result(params, kind, q, qd, t, liftoff_t, engine=engine,
+                           integrator=METHOD, dt=dt, clamp=clamp, grf_x_n=grf_x_n,
+                           extra=dict(dense=dense, nfev=nfev, rtol=rtol, atol=atol,
+                                      equations=equations))
 
 
 def simulate_engine(

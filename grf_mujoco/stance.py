@@ -154,13 +154,12 @@ def simulate(
         )
     force = _ground_context(m, params, clamp, ground)
     q, qd, liftoff_t = _run(m, force, kind, n_steps, dt, stop_at_liftoff)
-    result = assemble_result(
+    return assemble_result(
         params, kind, q, qd, dt * np.arange(len(q)), liftoff_t,
         engine="mujoco", integrator=name, dt=dt, clamp=clamp,
         grf_x_n=_horizontal_grf(m, force, q, qd) if kind == "5dof" else None,
+        extra={"ground": ground},
     )
-    result.extra["ground"] = ground
-    return result
 
 
 def _ground_context(m, params, clamp, ground):
@@ -306,7 +305,7 @@ def _horizontal_grf(m, force, q, qd) -> np.ndarray:
 
 
 def assemble_result(params, kind, q, qd, t, liftoff_t, *, engine, integrator, dt, clamp,
-                    grf_x_n=None) -> StanceResult:
+                    grf_x_n=None, extra: dict | None = None) -> StanceResult:
     """Build the :class:`StanceResult` of a run (shared by every engine)."""
     grf_n = cole_force(q[:, 0], qd[:, 0], *params.cole, clamp=clamp)
     bw = params.body_weight
@@ -322,5 +321,5 @@ def assemble_result(params, kind, q, qd, t, liftoff_t, *, engine, integrator, dt
         t=t, q=q, qd=qd, coords=mjcf.JOINTS[kind], grf_n=grf_n, grf_bw=grf_bw,
         grf_x_n=grf_x_n, grf_x_bw=grf_x_bw, metrics=metrics, status=status,
         message=STATUS_MESSAGES[status], params=params, kind=kind, engine=engine,
-        integrator=integrator, dt=dt, clamp=clamp,
+        integrator=integrator, dt=dt, clamp=clamp, extra=dict(extra or {}),
     )
