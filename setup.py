@@ -19,8 +19,8 @@ _MJ = os.path.dirname(_spec.origin)
 setup(
     ext_modules=[
         Extension(
-            "grf_mujoco.plugin._cole",
-            sources=["grf_mujoco/plugin/cole_plugin.c"],
+            "grf_mujoco.engine.plugin._cole",
+            sources=["grf_mujoco/engine/plugin/cole_plugin.c"],
             include_dirs=[os.path.join(_MJ, "include")],
             library_dirs=[_MJ],
             extra_compile_args=["-O2", "-std=c11"],

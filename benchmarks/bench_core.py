@@ -16,8 +16,8 @@ import time
 import mujoco
 
 from grf_mujoco import build_model, make_params, simulate
-from grf_mujoco.batch import simulate_many
-from grf_mujoco.callback import ground_force
+from grf_mujoco.engine.batch import simulate_many
+from grf_mujoco.engine.callback import ground_force
 
 N_STEPS = 4000  # 0.4 s at the default dt
 

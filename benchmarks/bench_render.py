@@ -27,7 +27,7 @@ from pathlib import Path
 
 import grf_mujoco  # noqa: F401  (sets MUJOCO_GL=egl without a display, before mujoco loads)
 from grf_mujoco import make_params, simulate
-from grf_mujoco.render import FrameRenderer, parse_size, plan_frames, render_video
+from grf_mujoco.video.render import FrameRenderer, parse_size, plan_frames, render_video
 
 REPEATS = 3
 

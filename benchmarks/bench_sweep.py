@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from grf_mujoco.sweep import CaseSpec, run_sweep
+from grf_mujoco.study.sweep import CaseSpec, run_sweep
 
 
 def main() -> None:

@@ -25,7 +25,7 @@ if _sys.platform.startswith("linux") and not (
 # A MUJOCO_GL this machine cannot honour (a typo, osmesa without libOSMesa)
 # makes `import mujoco` itself raise, which would break every command, not
 # only rendering.  Import mujoco without a GL backend then; the renderer
-# reports the reason in one line (grf_mujoco.render.check_gl).
+# reports the reason in one line (grf_mujoco.video.render.check_gl).
 GL_IMPORT_ERROR: str | None = None
 try:
     import mujoco as _mujoco  # noqa: F401
@@ -44,7 +44,7 @@ from grf_mujoco.metrics import Metrics, compute_metrics
 from grf_mujoco.model import build_model, mjcf_string, model_path, params_from_model
 from grf_mujoco.params import PARAMETERS, PRESETS, SOLES, Params, make_params
 from grf_mujoco.result import StanceResult
-from grf_mujoco.stance import simulate
+from grf_mujoco.engine.stance import simulate
 
 __version__ = "0.1.0"
 

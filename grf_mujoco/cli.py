@@ -25,10 +25,10 @@ from grf_mujoco.params import (
     make_params,
     parse_assignment,
 )
-from grf_mujoco.stance import DEFAULT_T_MAX, ENGINES, INTEGRATORS
+from grf_mujoco.engine.stance import DEFAULT_T_MAX, ENGINES, INTEGRATORS
 
 #: modules adding subcommands (each defines ``add_parser(subparsers)``)
-SUBCOMMANDS: list[str] = ["grf_mujoco.demo", "grf_mujoco.validate", "grf_mujoco.sweep", "grf_mujoco.reproduce", "grf_mujoco.render"]
+SUBCOMMANDS: list[str] = ["grf_mujoco.demo", "grf_mujoco.study.validate", "grf_mujoco.study.sweep", "grf_mujoco.study.reproduce", "grf_mujoco.video.render"]
 
 
 def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> None:
@@ -88,9 +88,9 @@ def simulate_kwargs(args: argparse.Namespace) -> dict:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from grf_mujoco.outputs import check_out_dir, write_files
+    from grf_mujoco.io.outputs import check_out_dir, write_files
     from grf_mujoco.plots import grf_figure
-    from grf_mujoco.stance import simulate
+    from grf_mujoco.engine.stance import simulate
 
     names = ("grf.csv", "metrics.json", "grf.png")
     check_out_dir(args.out, names, overwrite=args.overwrite)  # refuse before working

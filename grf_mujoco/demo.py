@@ -15,12 +15,12 @@ import io
 from pathlib import Path
 from typing import Callable
 
-from grf_mujoco.outputs import write_files
+from grf_mujoco.io.outputs import write_files
 from grf_mujoco.params import make_params
 from grf_mujoco.plots import grf_figure
-from grf_mujoco.render import demo_stage as render_stage
-from grf_mujoco.reproduce import reproduce_stage
-from grf_mujoco.stance import simulate
+from grf_mujoco.video.render import demo_stage as render_stage
+from grf_mujoco.study.reproduce import reproduce_stage
+from grf_mujoco.engine.stance import simulate
 
 DEFAULT_OUT = Path("renders")
 CASES = [(kind, sole) for kind in ("4dof", "5dof") for sole in ("soft", "hard")]

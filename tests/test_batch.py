@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from grf_mujoco import simulate
-from grf_mujoco.batch import simulate_many
+from grf_mujoco.engine.batch import simulate_many
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.params import make_params
 

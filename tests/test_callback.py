@@ -4,8 +4,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from grf_mujoco import callback
-from grf_mujoco.callback import ground_force
+from grf_mujoco.engine import callback
+from grf_mujoco.engine.callback import ground_force
 from grf_mujoco.errors import SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.model import build_model

@@ -6,7 +6,7 @@ import copy
 
 import pytest
 
-from grf_mujoco.claims import (
+from grf_mujoco.study.claims import (
     FAILS,
     HOLDS,
     LITTLE_BW,

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.measured import (
+from grf_mujoco.study.measured import (
     CAVANAGH_LAFORTUNE_1980,
     FUKUCHI_MASS_KG,
     G,

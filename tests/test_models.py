@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from grf_mujoco import model as mjcf
-from grf_mujoco.callback import ground_force
+from grf_mujoco.engine.callback import ground_force
 from grf_mujoco.params import PARAMETERS, make_params
 
 MODELS = sorted(Path(mjcf.MODELS_DIR).glob("*.xml"))

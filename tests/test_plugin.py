@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 from mujoco import rollout
 
-from grf_mujoco import plugin, simulate
+from grf_mujoco import simulate
+from grf_mujoco.engine import plugin
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.model import build_model, mjcf_string
 from grf_mujoco.params import make_params

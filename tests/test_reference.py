@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson
 
-from grf_mujoco import _eom_generated as eom
+from grf_mujoco.reference import _eom_generated as eom
 from grf_mujoco import reference
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import PAPER_SPEEDS_KMH, PRESETS, make_params
-from grf_mujoco.stance import simulate
-from grf_mujoco.validate import observed_order, smooth_window_error, smooth_window_reference
+from grf_mujoco.engine.stance import simulate
+from grf_mujoco.study.validate import observed_order, smooth_window_error, smooth_window_reference
 
 T_MAX = 0.25  # s: the impact, the trough and the active peak all lie before it
 RNG = np.random.default_rng(20150601)
@@ -36,11 +36,11 @@ def _max_dgrf_bw(engine, ref):
 def test_generated_module_is_what_the_derivation_produces():
     from pathlib import Path
 
-    from grf_mujoco import derive_eom  # needs sympy (a test extra)
+    from grf_mujoco.reference import derive_eom  # needs sympy (a test extra)
 
     current = Path(eom.__file__).read_text()
     assert derive_eom.generate_source() == current, (
-        "grf_mujoco/_eom_generated.py is stale: run python -m grf_mujoco.derive_eom")
+        "grf_mujoco/reference/_eom_generated.py is stale: run python -m grf_mujoco.reference.derive_eom")
 
 
 def _random_state(n, size=7):

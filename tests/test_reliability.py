@@ -13,7 +13,7 @@ from grf_mujoco import simulate
 from grf_mujoco.cli import main
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.params import PARAMETERS, make_params
-from grf_mujoco.stance import MAX_STEPS
+from grf_mujoco.engine.stance import MAX_STEPS
 
 # one or more bad values for each rule of params.PARAMETERS
 BAD_BY_RULE = {
@@ -180,7 +180,7 @@ def test_any_physical_parameter_set_gives_a_sane_result_or_a_clear_error(
 
 def test_a_non_finite_force_mid_run_is_caught_not_returned(monkeypatch):
     """A NaN reaching MuJoCo makes it warn (and reset the state): we raise instead."""
-    from grf_mujoco import callback
+    from grf_mujoco.engine import callback
     from grf_mujoco.ground import cole_force
 
     def poisoned(x1, xdot1, *coeffs, clamp=True):

@@ -18,16 +18,16 @@ import numpy as np
 import pytest
 
 from grf_mujoco import cli, demo, make_params, simulate
-from grf_mujoco import render as rd
+from grf_mujoco.video import render as rd
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.render_scene import (
+from grf_mujoco.video.scene import (
     ARROW_M_PER_BW,
     ARROW_X,
     ARROW_Y,
     INSET_CENTER,
     INSET_HEIGHT,
 )
-from grf_mujoco.render_trace import RUN_COLORS, hex_rgb
+from grf_mujoco.video.trace import RUN_COLORS, hex_rgb
 
 SMALL = (320, 180)
 MEDIUM = (480, 270)
@@ -203,7 +203,7 @@ def test_frames_come_from_the_result_not_a_new_simulation(renderer5, run5, monke
         raise AssertionError("rendering must not step or re-simulate")
 
     monkeypatch.setattr(mujoco, "mj_step", forbidden)
-    monkeypatch.setattr("grf_mujoco.stance.simulate", forbidden)
+    monkeypatch.setattr("grf_mujoco.engine.stance.simulate", forbidden)
     fr = renderer5
     fr.frame(20)
     scene = fr.scenes[0]
@@ -280,7 +280,7 @@ def test_shadows_are_off_unless_asked(run5):
 _API_SCRIPT = """
 import sys
 from grf_mujoco import simulate, make_params
-from grf_mujoco.render import RenderError, render_video
+from grf_mujoco.video.render import RenderError, render_video
 res = simulate(make_params(), model="4dof", t_max=0.02)
 try:
     render_video(res, sys.argv[1], t_end=0.01, size=(320, 180))

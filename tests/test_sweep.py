@@ -15,7 +15,7 @@ import pytest
 from grf_mujoco.cli import main
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import make_params
-from grf_mujoco.sweep import (
+from grf_mujoco.study.sweep import (
     METRIC_NAMES,
     CaseSpec,
     Progress,

@@ -7,11 +7,11 @@ import csv
 import numpy as np
 import pytest
 
-from grf_mujoco import validate
+from grf_mujoco.study import validate
 from grf_mujoco.cli import main
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import make_params
-from grf_mujoco.stance import simulate
+from grf_mujoco.engine.stance import simulate
 
 SMALL = ["--preset", "andrade2015", "--model", "5dof", "--sole", "hard", "--speeds", "12",
          "--dts", "2e-4", "--t-max", "0.06", "--jobs", "1"]

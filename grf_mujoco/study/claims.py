@@ -11,7 +11,7 @@ Andrade, Zanetti & Ghoneim (2015) state, from their Figures 3 and 4:
    the 4-DOF model ("for all the simulations").
 
 :func:`evaluate_claims` turns each into a numerical test on rows of metrics
-(the reproduction's table, :mod:`grf_mujoco.reproduce`) and returns a
+(the reproduction's table, :mod:`grf_mujoco.study.reproduce`) and returns a
 :class:`ClaimVerdict` with the numbers behind it; :func:`claims_markdown`
 writes the report.  Nothing here simulates: the verdicts are functions of the
 table, so a test can feed constructed numbers and watch each verdict flip.

@@ -1,13 +1,13 @@
 """The reference integrator: the same stance, without MuJoCo.
 
 The mechanics come from Lagrange's equations of model-spec.md's mechanisms,
-derived once with sympy (:mod:`grf_mujoco.derive_eom`) into plain NumPy
-(:mod:`grf_mujoco._eom_generated`); only the Cole law is shared with the
+derived once with sympy (:mod:`grf_mujoco.reference.derive_eom`) into plain NumPy
+(:mod:`grf_mujoco.reference._eom_generated`); only the Cole law is shared with the
 engine (:func:`grf_mujoco.ground.cole_force`).  The equations are integrated
 with ``scipy.integrate.solve_ivp`` (DOP853, rtol 1e-10) and sampled on the
 engine's time grid from the dense output, so the result is a
 :class:`~grf_mujoco.result.StanceResult` built by the same
-:func:`~grf_mujoco.stance.assemble_result` as the engine's.
+:func:`~grf_mujoco.engine.stance.assemble_result` as the engine's.
 
 ``equations="printed"`` integrates instead the seed paper's equations exactly
 as model-spec.md quotes them (docs/printed-equations.md lists how they differ
@@ -31,14 +31,14 @@ import mujoco
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from grf_mujoco import _eom_generated as eom
+from grf_mujoco.reference import _eom_generated as eom
 from grf_mujoco import model as mjcf
-from grf_mujoco import stance
+from grf_mujoco.engine import stance
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.params import Params, make_params, touchdown_positions, touchdown_velocities
 from grf_mujoco.result import StanceResult
-from grf_mujoco.stance import assemble_result
+from grf_mujoco.engine.stance import assemble_result
 
 EQUATIONS = ("lagrange", "printed")
 #: the engine names simulate() accepts for this module, and their equations
@@ -51,7 +51,7 @@ MAX_STEP = 1e-3  # s: no contact transient is skipped between two steps
 MAX_NFEV = 20_000_000  # right-hand side calls: bounds every run
 DEFAULT_T_MAX = 0.4  # s, as the engine
 MAX_SAMPLES = 10_000_000  # output samples: bounds the memory of a run
-# The engine's sanity limits (grf_mujoco.stance), so both fail alike.
+# The engine's sanity limits (grf_mujoco.engine.stance), so both fail alike.
 MAX_PENETRATION = 0.15  # m
 MAX_STRETCH = 1.0  # m
 MAX_LEG_ANGLE = math.radians(89.0)
@@ -478,7 +478,7 @@ def simulate_engine(
     ground: str | None = None,
     stop_at_liftoff: bool = True,
 ) -> StanceResult:
-    """:func:`grf_mujoco.stance.simulate`'s arguments, for ``engine`` "reference" or "printed".
+    """:func:`grf_mujoco.engine.stance.simulate`'s arguments, for ``engine`` "reference" or "printed".
 
     ``integrator`` names a MuJoCo integrator and must be None (or "DOP853"):
     the reference picks its own steps and ``dt`` only spaces the samples.

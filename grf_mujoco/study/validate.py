@@ -49,13 +49,13 @@ import numpy as np
 
 from grf_mujoco import model as mjcf
 from grf_mujoco import reference
-from grf_mujoco.callback import ground_force
+from grf_mujoco.engine.callback import ground_force
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import compute_metrics
 from grf_mujoco.params import PAPER_SPEEDS_KMH, PRESETS, SOLES, Params, make_params
 from grf_mujoco.result import StanceResult
-from grf_mujoco.stance import DEFAULT_T_MAX, INTEGRATORS, simulate
+from grf_mujoco.engine.stance import DEFAULT_T_MAX, INTEGRATORS, simulate
 
 DEFAULT_DTS = (4e-4, 2e-4, 1e-4, 5e-5, 2.5e-5)  # s
 DEFAULT_INTEGRATORS = ("Euler", "RK4")
@@ -177,7 +177,7 @@ def engine_from_state(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The MuJoCo engine (the project's MJCF and ground force) from any state.
 
-    :func:`~grf_mujoco.stance.simulate` always starts at touchdown; a
+    :func:`~grf_mujoco.engine.stance.simulate` always starts at touchdown; a
     convergence measurement on a smooth part of the stance needs to start
     inside it.  q0, qd0: shape (n,).  ``ground``: "callback" (Python
     mjcb_passive) or "plugin" (the native plugin).  Returns (q, qd), each
@@ -539,7 +539,7 @@ def add_parser(subparsers) -> None:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from grf_mujoco.outputs import check_out_dir, write_files
+    from grf_mujoco.io.outputs import check_out_dir, write_files
 
     if not (math.isfinite(args.tolerance) and args.tolerance > 0):
         raise ParameterError(f"--tolerance = {args.tolerance} BW: must be finite and > 0")

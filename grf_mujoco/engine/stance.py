@@ -16,8 +16,8 @@ import mujoco
 import numpy as np
 
 from grf_mujoco import model as mjcf
-from grf_mujoco import plugin
-from grf_mujoco.callback import compiling, exclusive, ground_force
+from grf_mujoco.engine import plugin
+from grf_mujoco.engine.callback import compiling, exclusive, ground_force
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import compute_metrics

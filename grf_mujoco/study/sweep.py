@@ -19,7 +19,7 @@ Executors:
 * any other :class:`~concurrent.futures.Executor`, e.g. a Dask cluster's::
 
       from distributed import Client, LocalCluster
-      from grf_mujoco.sweep import run_sweep
+      from grf_mujoco.study.sweep import run_sweep
 
       with LocalCluster(n_workers=4, threads_per_worker=1) as cluster, \\
               Client(cluster) as client:
@@ -70,7 +70,7 @@ from grf_mujoco.params import (
     make_params,
     parse_assignment,
 )
-from grf_mujoco.stance import DEFAULT_T_MAX
+from grf_mujoco.engine.stance import DEFAULT_T_MAX
 
 #: metric column names, in the order of ``metrics.json``
 METRIC_NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Metrics))
@@ -83,7 +83,7 @@ STATUS_COLUMNS = ("status", "error")
 
 def _engines() -> tuple[str, ...]:
     # read at call time: other engines register themselves in stance.ENGINES
-    from grf_mujoco import stance
+    from grf_mujoco.engine import stance
 
     return tuple(stance.ENGINES)
 
@@ -117,7 +117,7 @@ class CaseSpec:
     ``overrides`` holds (name, value) pairs in the units of
     :data:`~grf_mujoco.params.PARAMETERS` (theta0 in deg, omega0 in deg/s,
     ka/kk in N·m/rad/kg, ...), sorted by name; ``speed_kmh`` is the running
-    speed.  The rest are :func:`~grf_mujoco.stance.simulate`'s arguments.
+    speed.  The rest are :func:`~grf_mujoco.engine.stance.simulate`'s arguments.
     """
 
     preset: str = DEFAULT_PRESET
@@ -163,7 +163,7 @@ class CaseSpec:
         return dict(self.overrides).get(name)
 
     def simulate_kwargs(self) -> dict[str, Any]:
-        """Keyword arguments of :func:`grf_mujoco.stance.simulate` (Params rebuilt)."""
+        """Keyword arguments of :func:`grf_mujoco.engine.stance.simulate` (Params rebuilt)."""
         kwargs: dict[str, Any] = dict(params=self.params(), model=self.model, dt=self.dt,
                                       t_max=self.t_max, integrator=self.integrator,
                                       clamp=self.clamp)
@@ -216,7 +216,7 @@ def run_case(spec: CaseSpec, keep_curves: bool = False) -> CaseOutcome:
     (ParameterError, e.g. a time step too large for the contact) propagates
     with the case named: it is the user's to fix, and exits with code 2.
     """
-    from grf_mujoco.stance import simulate
+    from grf_mujoco.engine.stance import simulate
 
     start = time.perf_counter()
     try:
@@ -529,7 +529,7 @@ class SweepTable:
         pq.write_table(pa.table(cols), path)
 
     def files(self) -> dict[str, Any]:
-        """File name -> content for :func:`~grf_mujoco.outputs.write_files`."""
+        """File name -> content for :func:`~grf_mujoco.io.outputs.write_files`."""
         files: dict[str, Any] = {
             "sweep.csv": self.csv_text(),
             "sweep.json": json.dumps(self.metadata(), indent=2) + "\n",
@@ -540,7 +540,7 @@ class SweepTable:
 
     def write(self, out_dir: Path, *, overwrite: bool = False) -> list[Path]:
         """Write sweep.csv, sweep.json (and sweep.parquet) atomically into ``out_dir``."""
-        from grf_mujoco.outputs import write_files
+        from grf_mujoco.io.outputs import write_files
 
         return write_files(Path(out_dir), self.files(), overwrite=overwrite)
 
@@ -636,7 +636,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     base = base_from_args(args, grid)
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"--workers = {args.workers}: must be >= 1")
-    from grf_mujoco.outputs import check_out_dir
+    from grf_mujoco.io.outputs import check_out_dir
 
     check_out_dir(args.out, _SWEEP_FILES, overwrite=args.overwrite)  # refuse before working
     cases = grid_cases(grid, base=base)

@@ -17,7 +17,7 @@ equations as printed, from :mod:`grf_mujoco.reference`) and per sole:
   Fukuchi et al. 2017 trial) and 16.2 km/h (4.5 m/s, Cavanagh & Lafortune 1980).
 
 Identical runs (the Table-3 case is also the middle of the ka and kk series)
-are run once.  All runs go through :func:`grf_mujoco.sweep.run_cases`, on a
+are run once.  All runs go through :func:`grf_mujoco.study.sweep.run_cases`, on a
 process pool by default.  t_max is 0.4 s, 0.5 s for the printed equations
 (see :data:`REPRODUCE_T_MAX` for why).
 
@@ -32,7 +32,7 @@ Written to ``renders/`` (or ``--out``), replacing this command's own files:
 * ``reproduce_measured.png``: the models at the measured speeds against the
   measured data;
 * ``reproduce_metrics.csv`` / ``.md``: the metrics of every curve;
-* ``reproduce_claims.md``: the six claims tested (:mod:`grf_mujoco.claims`);
+* ``reproduce_claims.md``: the six claims tested (:mod:`grf_mujoco.study.claims`);
 * ``reproduce_fukuchi2017_mean_sd.csv``: the measured mean ± SD curve.
 
 Curves are drawn solid up to the stance end (model-spec.md) and faint after
@@ -59,10 +59,10 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from grf_mujoco import claims as claims_mod
-from grf_mujoco import measured as meas
+from grf_mujoco.study import claims as claims_mod
+from grf_mujoco.study import measured as meas
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.outputs import write_files
+from grf_mujoco.io.outputs import write_files
 from grf_mujoco.params import (
     DEFAULT_PRESET,
     DEG,
@@ -71,7 +71,7 @@ from grf_mujoco.params import (
     PAPER_SPEEDS_KMH,
     PRESETS,
 )
-from grf_mujoco.sweep import METRIC_NAMES, CaseOutcome, CaseSpec, run_cases, validate_case
+from grf_mujoco.study.sweep import METRIC_NAMES, CaseOutcome, CaseSpec, run_cases, validate_case
 
 DEFAULT_OUT = Path("renders")
 DEFAULT_ENGINES = ("mujoco", "printed")
@@ -99,7 +99,7 @@ MD_COLUMNS = ("engine", "model", "sole", "series", "ka", "kk", "speed_kmh", "ome
 
 
 def available_engines() -> tuple[str, ...]:
-    from grf_mujoco import stance
+    from grf_mujoco.engine import stance
 
     return tuple(stance.ENGINES)
 
@@ -647,9 +647,9 @@ def reproduce(
       t_max (s): one value, or engine -> value; default :data:`REPRODUCE_T_MAX`
         (0.4 s, 0.5 s for the printed equations, whose stance wave ends later).
       measured: draw and tabulate the measured data; ``trial``: a
-        :class:`~grf_mujoco.measured.Trial` or a path (default: the shipped
+        :class:`~grf_mujoco.study.measured.Trial` or a path (default: the shipped
         Fukuchi et al. 2017 trial).
-      executor, workers, progress: as for :func:`grf_mujoco.sweep.run_cases`.
+      executor, workers, progress: as for :func:`grf_mujoco.study.sweep.run_cases`.
       write: False builds everything but writes nothing (``paths`` empty).
     """
     start = time.perf_counter()
@@ -660,7 +660,7 @@ def reproduce(
         missing = [e for e in DEFAULT_ENGINES if e not in have]
         if missing:
             notes.append(f"engine(s) {', '.join(missing)} not available in this installation "
-                         f"(grf_mujoco.stance.ENGINES = {', '.join(have)}); their figures are missing")
+                         f"(grf_mujoco.engine.stance.ENGINES = {', '.join(have)}); their figures are missing")
     else:
         engines = list(dict.fromkeys(engines))
         for e in engines:
@@ -741,7 +741,7 @@ def _floats(text: str, name: str) -> tuple[float, ...]:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from grf_mujoco.sweep import _dask_executor
+    from grf_mujoco.study.sweep import _dask_executor
 
     executor, close = (None, lambda: None)
     kwargs = dict(

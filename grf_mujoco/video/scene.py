@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from grf_mujoco.callback import compiling
+from grf_mujoco.engine.callback import compiling
 from grf_mujoco.model import _radius as _model_radius
 from grf_mujoco.model import mjcf_string
 from grf_mujoco.result import StanceResult

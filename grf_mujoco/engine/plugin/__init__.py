@@ -29,7 +29,7 @@ def library_path() -> str:
     if not found:
         raise SimulationError(
             "the native ground-force plugin is not built: reinstall grf_mujoco "
-            "(pip install -e .), which compiles grf_mujoco/plugin/cole_plugin.c"
+            "(pip install -e .), which compiles grf_mujoco/engine/plugin/cole_plugin.c"
         )
     return found[0]
 

@@ -11,7 +11,7 @@ Both mechanisms of model-spec.md as MuJoCo bodies on joints:
   e(θ) = (−sin θ, cos θ).
 
 MuJoCo's native contact is disabled; the Cole force is added by
-:mod:`grf_mujoco.callback`.  The Cole coefficients, ka and kk are declared as
+:mod:`grf_mujoco.engine.callback`.  The Cole coefficients, ka and kk are declared as
 ``<custom>`` numerics so that the file alone says everything.
 
 ``models/*.xml`` are the output of :func:`write_models` for the default
@@ -27,7 +27,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from grf_mujoco import plugin
+from grf_mujoco.engine import plugin
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import (
     DEFAULT_PRESET,
@@ -41,7 +41,7 @@ from grf_mujoco.params import (
 KINDS = ("4dof", "5dof")
 DEFAULT_DT = 1e-4  # s; with RK4 the GRF is within 1e-4 BW of a converged run
 DEFAULT_INTEGRATOR = "RK4"
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 MODEL_FILES = {"4dof": "nigg_liu_4dof.xml", "5dof": "andrade2015_5dof.xml"}
 
 #: joint names, in qpos order, per model kind (the runner's contract)
@@ -101,7 +101,7 @@ def mjcf_string(
       clamp: written as the ``cole_clamp`` numeric (1 or 0).
       ground: ``"callback"`` (the file loads in plain MuJoCo; grf_mujoco adds
         the force) or ``"plugin"`` (declares the native ``grf_mujoco.cole``
-        plugin, which must be loaded first: :func:`grf_mujoco.plugin.load`).
+        plugin, which must be loaded first: :func:`grf_mujoco.engine.plugin.load`).
     """
     _check_kind(kind)
     _check_ground(ground)
@@ -205,7 +205,7 @@ def _check_kind(kind: str) -> None:
 
 def build_model(params: Params, kind: str = "5dof", **kwargs) -> mujoco.MjModel:
     """Compile :func:`mjcf_string` into an ``MjModel`` (thread-safe, see callback.compiling)."""
-    from grf_mujoco.callback import compiling
+    from grf_mujoco.engine.callback import compiling
 
     text = mjcf_string(params, kind, **kwargs)
     if kwargs.get("ground") == "plugin":

@@ -3,7 +3,7 @@
 :func:`simulate_many` runs every parameter set with the native ground-force
 plugin (no Python inside a step, so the threads really run in parallel) and
 returns, for each, exactly the :class:`~grf_mujoco.result.StanceResult` that
-:func:`~grf_mujoco.stance.simulate` gives with ``ground="plugin"``: the
+:func:`~grf_mujoco.engine.stance.simulate` gives with ``ground="plugin"``: the
 same steps, the same liftoff cut, the same checks (a test compares them
 bit for bit).  Failures are found after the rollout from the recorded
 states; if MuJoCo warned during the batch, the cases are rerun one by one so
@@ -20,8 +20,8 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from grf_mujoco import stance
-from grf_mujoco.callback import exclusive
+from grf_mujoco.engine import stance
+from grf_mujoco.engine.callback import exclusive
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.model import KINDS
 from grf_mujoco.params import Params
@@ -62,7 +62,7 @@ def simulate_many(
       model: ``"4dof"`` or ``"5dof"`` (one kind per batch: rollout needs
         models of one size).
       dt, t_max, integrator, clamp, stop_at_liftoff: as in
-        :func:`~grf_mujoco.stance.simulate`, shared by every case.
+        :func:`~grf_mujoco.engine.stance.simulate`, shared by every case.
       nthread: rollout threads (default: the number of CPUs).
       errors: ``"raise"`` the first failure, or ``"return"`` it in its place
         in the list.

@@ -25,7 +25,7 @@ interpolated linearly between the result's samples (dt = 0.1 ms against
 kinematics places the bodies.  Nothing is simulated again.  When compared
 runs end at different times (a liftoff), the one that ended keeps its last
 state, shows no GRF and says so.  Drawing offsets (m2 beside the leg, m4
-above the hip) are described in :mod:`grf_mujoco.render_scene` and in every
+above the hip) are described in :mod:`grf_mujoco.video.scene` and in every
 video's legend.
 
 Speed: shadows and reflections are off unless asked (``--shadows``: with
@@ -53,8 +53,8 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.outputs import check_out_dir, write_files
-from grf_mujoco.render_scene import (
+from grf_mujoco.io.outputs import check_out_dir, write_files
+from grf_mujoco.video.scene import (
     ARROW_M_PER_BW,
     ARROW_X,
     ARROW_Y,
@@ -69,7 +69,7 @@ from grf_mujoco.render_scene import (
     drawn_points,
     mass_radius,
 )
-from grf_mujoco.render_trace import CURSOR_RGB, RUN_COLORS, Cursor, TracePanel, font, hex_rgb, wrap
+from grf_mujoco.video.trace import CURSOR_RGB, RUN_COLORS, Cursor, TracePanel, font, hex_rgb, wrap
 from grf_mujoco.result import StanceResult
 
 DEFAULT_SLOWMO = 20.0  # a ~0.3 s stance becomes ~6 s
@@ -418,7 +418,7 @@ class FrameRenderer:
         self.scenes = []
 
     def cursor(self, k: int) -> Cursor:
-        """The trace cursor of frame k (:class:`~grf_mujoco.render_trace.Cursor`), in
+        """The trace cursor of frame k (:class:`~grf_mujoco.video.trace.Cursor`), in
         trace-panel px; add ``layout.trace.x``/``.y`` for frame px."""
         return self.trace.cursor(float(self.plan.t[k]), self.plan.grf_bw[:, k])
 
@@ -624,7 +624,7 @@ _PROBE_XML = '<mujoco><worldbody><geom type="sphere" size="0.1"/></worldbody></m
 def probe_gl() -> None:
     """Create and free a tiny off-screen context: RenderError now, not after a simulation."""
     check_gl()
-    from grf_mujoco.callback import compiling
+    from grf_mujoco.engine.callback import compiling
 
     with compiling():
         model = mujoco.MjModel.from_xml_string(_PROBE_XML)
@@ -842,7 +842,7 @@ def demo_stage(out: Path, *, size: tuple[int, int] = DEFAULT_SIZE["mp4"],
     """``grf-mujoco demo``'s video: 4-DOF vs 5-DOF, default preset, soft sole,
     side by side, as MP4 and as GIF (a few hundred kB)."""
     from grf_mujoco.params import make_params
-    from grf_mujoco.stance import simulate
+    from grf_mujoco.engine.stance import simulate
 
     runs = [simulate(make_params(), model=kind) for kind in ("4dof", "5dof")]
     info = render_video(runs, Path(out) / DEMO_VIDEO, slowmo=slowmo, size=size, gif=True,
@@ -916,7 +916,7 @@ def compare_run(args: argparse.Namespace, what: str) -> tuple[dict, tuple[str, s
 
 def _cmd_render(args: argparse.Namespace) -> int:
     from grf_mujoco.cli import simulate_kwargs
-    from grf_mujoco.stance import simulate
+    from grf_mujoco.engine.stance import simulate
 
     out = Path(args.out)
     fmt = video_format(out)
