@@ -61,7 +61,7 @@ def _f(x: float) -> str:
     return repr(float(x))
 
 
-def _radius(mass: float) -> float:
+def mass_radius(mass: float) -> float:
     """Sphere radius (m) growing with mass, for rendering only."""
     return 0.03 * mass ** (1.0 / 3.0)
 
@@ -72,7 +72,7 @@ def _point_body(name: str, joint: str, pos_z: float, mass: float, stiffness: flo
 <body name="{name}" pos="0 0 {_f(pos_z)}">
   <joint name="{joint}" type="slide" axis="0 0 1" stiffness="{_f(stiffness)}" damping="{_f(damping)}"/>
   <inertial pos="0 0 0" mass="{_f(mass)}" diaginertia="{_EPS_INERTIA} {_EPS_INERTIA} {_EPS_INERTIA}"/>
-  <geom name="{name}_geom" type="sphere" size="{_radius(mass):.4f}" rgba="{rgba}"/>
+  <geom name="{name}_geom" type="sphere" size="{mass_radius(mass):.4f}" rgba="{rgba}"/>
   <site name="{name}_site"/>{inner}
 </body>"""
 
@@ -214,6 +214,23 @@ def build_model(params: Params, kind: str = "5dof", **kwargs) -> mujoco.MjModel:
         return mujoco.MjModel.from_xml_string(text)
 
 
+def load_model(path: str | Path) -> mujoco.MjModel:
+    """Compile an MJCF file, registering the native plugin first if it declares it."""
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError(f"model = {str(path)!r}: no such file (or use 4dof / 5dof)")
+    if plugin.PLUGIN_NAME in path.read_text(errors="replace"):
+        plugin.load()  # the file declares the native ground force
+    from grf_mujoco.engine.callback import compiling
+
+    try:
+        with compiling():
+            return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as exc:
+        detail = " ".join(str(exc).split()) or "cannot compile"
+        raise ParameterError(f"model = {str(path)!r}: malformed MJCF: {detail}") from None
+
+
 def model_path(kind: str) -> Path:
     """Path of the shipped MJCF file of ``kind``."""
     _check_kind(kind)
@@ -234,7 +251,8 @@ def write_models(directory: Path = MODELS_DIR) -> list[Path]:
 # ---- reading a model back ----------------------------------------------------
 
 
-def _numeric(model: mujoco.MjModel, name: str) -> float | None:
+def numeric(model: mujoco.MjModel, name: str) -> float | None:
+    """The value of the ``<custom>`` numeric ``name``, or None if the model has none."""
     i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, name)
     if i < 0:
         return None
@@ -287,7 +305,7 @@ def params_from_model(model: mujoco.MjModel) -> tuple[Params, str]:
     mass = lambda n: float(model.body_mass[body(n)])  # noqa: E731
     values: dict = {}
     for name in COLE_NAMES:
-        v = _numeric(model, f"cole_{name}")
+        v = numeric(model, f"cole_{name}")
         if v is None:
             raise ParameterError(f"MJCF: no <custom> numeric 'cole_{name}' (the Cole coefficient {name})")
         values[name] = v
@@ -303,7 +321,7 @@ def params_from_model(model: mujoco.MjModel) -> tuple[Params, str]:
     )
     # k4 and k5 are in parallel: the file holds their sum, we report it as k4.
     values.update(k4=stiff("r4"), k5=0.0)
-    ka, kk = _numeric(model, "ka"), _numeric(model, "kk")
+    ka, kk = numeric(model, "ka"), numeric(model, "kk")
     if kind == "5dof":
         leg = body("leg")
         values["m1"] += float(model.body_mass[leg])

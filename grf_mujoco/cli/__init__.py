@@ -1,0 +1,53 @@
+"""The ``grf-mujoco`` command line.
+
+Every subcommand reads the same simulation options (:func:`add_simulate_options`,
+:func:`simulate_kwargs`).  Bad input exits with code 2 and one line on
+stderr; a failed simulation exits with code 1; neither prints a traceback.
+Subcommands living in other modules register through :data:`SUBCOMMANDS`:
+each module has ``add_parser(subparsers)`` that sets ``func`` on its parser.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from grf_mujoco import __version__
+from grf_mujoco.cli.options import add_simulate_options, params_from_args, simulate_kwargs  # noqa: F401
+from grf_mujoco.errors import ParameterError, SimulationError
+
+#: modules adding subcommands (each defines ``add_parser(subparsers)``)
+SUBCOMMANDS: list[str] = [
+    "grf_mujoco.cli.simulate", "grf_mujoco.demo", "grf_mujoco.study.validate",
+    "grf_mujoco.study.sweep", "grf_mujoco.study.reproduce", "grf_mujoco.video.render",
+]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="grf-mujoco",
+        description="Running GRF from lumped mass-spring-damper models in MuJoCo.",
+    )
+    parser.add_argument("--version", action="version", version=f"grf_mujoco {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for module in SUBCOMMANDS:
+        importlib.import_module(module).add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ParameterError as exc:
+        print(f"grf-mujoco: error: {exc}", file=sys.stderr)
+        return 2
+    except SimulationError as exc:
+        print(f"grf-mujoco: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

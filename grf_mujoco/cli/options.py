@@ -1,0 +1,73 @@
+"""The simulation options every simulating subcommand shares, and their reading."""
+
+from __future__ import annotations
+
+import argparse
+
+from grf_mujoco.engine.stance import DEFAULT_T_MAX, INTEGRATORS
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.model import KINDS
+from grf_mujoco.params import (
+    DEFAULT_PRESET,
+    DEFAULT_SOLE,
+    PARAMETERS,
+    PRESETS,
+    make_params,
+    parse_assignment,
+)
+
+
+def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> None:
+    """The options every simulating subcommand shares."""
+    if model:
+        p.add_argument("--model", default="5dof",
+                       help="4dof, 5dof, or a path to an MJCF file (default 5dof)")
+    p.add_argument("--preset", default=DEFAULT_PRESET, help=f"{', '.join(PRESETS)} (default {DEFAULT_PRESET})")
+    p.add_argument("--sole", default=DEFAULT_SOLE, help=f"soft or hard (default {DEFAULT_SOLE})")
+    p.add_argument("--speed", type=float, default=None, metavar="KMH",
+                   help="running speed in km/h; sets omega0 = -v0/R3 for the 5-DOF model")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a parameter (repeatable); names: " + " ".join(PARAMETERS)
+                   + " (theta0 in deg, omega0 in deg/s, v0 in m/s, ka/kk in N*m/rad/kg, rest SI)")
+    p.add_argument("--dt", type=float, default=None, metavar="SECONDS", help="time step (default 1e-4 s)")
+    p.add_argument("--t-max", type=float, default=DEFAULT_T_MAX, metavar="SECONDS",
+                   help=f"end of the run without liftoff (default {DEFAULT_T_MAX} s)")
+    p.add_argument("--integrator", default=None, choices=list(INTEGRATORS),
+                   help="MuJoCo integrator (default RK4)")
+    p.add_argument("--no-clamp", action="store_true", help="do not clip the ground force at F >= 0")
+    p.add_argument("--ground", default=None, choices=["callback", "plugin"],
+                   help="apply the Cole force by a Python callback (default) or the native plugin")
+
+
+def params_from_args(args: argparse.Namespace):
+    """The Params an argparse namespace describes (None for an MJCF --model)."""
+    if not _is_builtin(args.model):
+        if args.set or args.speed is not None or args.preset != DEFAULT_PRESET or args.sole != DEFAULT_SOLE:
+            raise ParameterError(
+                f"--model = {args.model!r}: an MJCF file holds its own parameters; "
+                "drop --preset/--sole/--speed/--set"
+            )
+        return None
+    overrides = dict(parse_assignment(text) for text in args.set)
+    return make_params(args.preset, args.sole, speed_kmh=args.speed, overrides=overrides)
+
+
+def _is_builtin(model: str) -> bool:
+    return model in KINDS
+
+
+def simulate_kwargs(args: argparse.Namespace) -> dict:
+    """Keyword arguments of :func:`grf_mujoco.simulate` from the namespace."""
+    kwargs = dict(
+        params=params_from_args(args),
+        model=args.model,
+        dt=args.dt,
+        t_max=args.t_max,
+        integrator=args.integrator,
+        clamp=False if args.no_clamp else None,
+    )
+    if getattr(args, "engine", None) is not None:
+        kwargs["engine"] = args.engine
+    if args.ground is not None:
+        kwargs["ground"] = args.ground
+    return kwargs
