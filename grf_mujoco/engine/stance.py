@@ -181,10 +181,10 @@ def _prepare_model(params, model, dt, integrator, clamp, ground):
         if params is not None:
             raise ParameterError("params given with an MJCF model: the MJCF holds its own")
         # a copy: setting dt or the integrator must not change the caller's model
-        m = copy.copy(model) if isinstance(model, mujoco.MjModel) else _load(model)
+        m = copy.copy(model) if isinstance(model, mujoco.MjModel) else mjcf.load_model(model)
         params, kind = mjcf.params_from_model(m)
         if clamp is None:
-            clamp = mjcf._numeric(m, "cole_clamp") != 0.0
+            clamp = mjcf.numeric(m, "cole_clamp") != 0.0
         declared = "plugin" if mjcf.uses_plugin(m) else "callback"
         if ground not in (None, declared):
             raise ParameterError(
@@ -198,20 +198,6 @@ def _prepare_model(params, model, dt, integrator, clamp, ground):
         _check_integrator(integrator)
         m.opt.integrator = INTEGRATORS[integrator]
     return m, params, kind, clamp, ground
-
-
-def _load(path) -> mujoco.MjModel:
-    path = Path(path)
-    if not path.is_file():
-        raise ParameterError(f"model = {str(path)!r}: no such file (or use 4dof / 5dof)")
-    if plugin.PLUGIN_NAME in path.read_text(errors="replace"):
-        plugin.load()  # the file declares the native ground force
-    try:
-        with compiling():
-            return mujoco.MjModel.from_xml_path(str(path))
-    except ValueError as exc:
-        detail = " ".join(str(exc).split()) or "cannot compile"
-        raise ParameterError(f"model = {str(path)!r}: malformed MJCF: {detail}") from None
 
 
 def _warning_names(d: mujoco.MjData) -> list[str]:

@@ -230,10 +230,10 @@ def _resolve_model(params, model, clamp) -> tuple[Params, str, float | None, boo
     if params is not None:
         raise ParameterError("params given with an MJCF model: the MJCF holds its own")
     # the engine's loader: its errors, and the native plugin a file may declare
-    m = model if isinstance(model, mujoco.MjModel) else stance._load(model)
+    m = model if isinstance(model, mujoco.MjModel) else mjcf.load_model(model)
     params, kind = mjcf.params_from_model(m)
     if clamp is None:
-        clamp = mjcf._numeric(m, "cole_clamp") != 0.0
+        clamp = mjcf.numeric(m, "cole_clamp") != 0.0
     return params, kind, float(m.opt.timestep), bool(clamp)
 
 

@@ -24,7 +24,7 @@ import mujoco
 import numpy as np
 
 from grf_mujoco.engine.callback import compiling
-from grf_mujoco.model import _radius as _model_radius
+from grf_mujoco.model import mass_radius as _model_radius
 from grf_mujoco.model import mjcf_string
 from grf_mujoco.result import StanceResult
 
