@@ -1,0 +1,7 @@
+"""``python -m grf_mujoco.cli``: the same as the ``grf-mujoco`` command."""
+
+import sys
+
+from grf_mujoco.cli import main
+
+sys.exit(main())
