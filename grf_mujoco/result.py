@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import math
+import enum
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -13,11 +14,22 @@ import numpy as np
 from grf_mujoco.metrics import Metrics
 from grf_mujoco.params import Params
 
-STATUS_LIFTOFF = 0
-STATUS_T_MAX = 1
+class Status(enum.StrEnum):
+    """How a stance ended; results, sweep tables and JSON carry its value (its name in lower case)."""
+
+    LIFTOFF = "liftoff"  # the foot left the ground
+    T_MAX = "t_max"  # the run reached t_max without liftoff
+    FAILED = "failed"  # the run raised (sweeps and batches report it in the case's place)
+
+    @property
+    def message(self) -> str:
+        return STATUS_MESSAGES[self]
+
+
 STATUS_MESSAGES = {
-    STATUS_LIFTOFF: "liftoff: the foot left the ground",
-    STATUS_T_MAX: "reached t_max without liftoff",
+    Status.LIFTOFF: "liftoff: the foot left the ground",
+    Status.T_MAX: "reached t_max without liftoff",
+    Status.FAILED: "the run failed",
 }
 
 
@@ -33,7 +45,7 @@ class StanceResult:
       grf_x_n, grf_x_bw: horizontal GRF on the foot (+x forward), shape (n,),
         5-DOF only (None for 4-DOF).
       metrics: :class:`~grf_mujoco.metrics.Metrics` of the curve.
-      status: 0 liftoff, 1 t_max reached; ``message`` says it in words.
+      status: :class:`Status` (liftoff or t_max); ``message`` says it in words.
       params, kind, engine, integrator, dt, clamp: how it was made.
     """
 
@@ -46,7 +58,7 @@ class StanceResult:
     grf_x_n: np.ndarray | None
     grf_x_bw: np.ndarray | None
     metrics: Metrics
-    status: int
+    status: Status
     message: str
     params: Params
     kind: str
@@ -58,7 +70,12 @@ class StanceResult:
 
     @property
     def liftoff(self) -> bool:
-        return self.status == STATUS_LIFTOFF
+        return self.status is Status.LIFTOFF
+
+    @property
+    def success(self) -> bool:
+        """True when the stance ran to its end (liftoff or t_max), as scipy's ``success``."""
+        return self.status in (Status.LIFTOFF, Status.T_MAX)
 
     def coord(self, name: str) -> np.ndarray:
         """The time series of one generalized coordinate, shape (n,)."""
@@ -117,7 +134,7 @@ class StanceResult:
         """How the run was made (for reports and metadata files)."""
         return {
             "model": self.kind, "engine": self.engine, "integrator": self.integrator,
-            "dt_s": self.dt, "clamp": self.clamp, "status": self.status,
+            "dt_s": self.dt, "clamp": self.clamp, "status": str(self.status),
             "message": self.message, "preset": self.params.preset, "sole": self.params.sole,
             "params": self.params.user_values(),
         }

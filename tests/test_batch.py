@@ -7,6 +7,7 @@ from grf_mujoco import simulate
 from grf_mujoco.engine.batch import simulate_many
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.params import make_params
+from grf_mujoco.result import Status
 
 
 def _same(a, b):
@@ -27,7 +28,7 @@ def test_batch_equals_one_by_one_including_liftoff(kind):
     for p, got in zip(params, batch):
         _same(got, simulate(p, model=kind, t_max=0.3, ground="plugin"))
     if kind == "5dof":
-        assert {r.status for r in batch} == {0, 1}  # 24 km/h lifts off, 8 km/h does not
+        assert {r.status for r in batch} == {Status.LIFTOFF, Status.T_MAX}  # 24 km/h lifts off, 8 km/h does not
     np.testing.assert_array_equal(batch[0].grf_n, simulate(params[0], model=kind, t_max=0.3).grf_n)
 
 
@@ -36,7 +37,7 @@ def test_a_failing_case_reports_like_simulate():
     with pytest.raises(SimulationError) as one:
         simulate(sinking, model="4dof")
     got = simulate_many([make_params(), sinking], model="4dof", errors="return")
-    assert got[0].status == 1
+    assert got[0].status is Status.T_MAX
     assert isinstance(got[1], SimulationError) and str(got[1]) == str(one.value)
     assert got[1].time == one.value.time
     with pytest.raises(SimulationError, match="the foot is 15.0 cm in the ground"):

@@ -6,6 +6,7 @@ import pytest
 
 from grf_mujoco import model_path, simulate
 from grf_mujoco.params import make_params
+from grf_mujoco.result import Status
 
 T_MAX = 0.3
 
@@ -53,7 +54,7 @@ def test_error_shrinks_at_the_expected_order_when_dt_halves(converged):
 
 def test_liftoff_stops_the_run_between_samples():
     r = simulate(make_params(speed_kmh=24.0), model="5dof")
-    assert r.status == 0 and r.liftoff
+    assert r.status is Status.LIFTOFF and r.liftoff
     lo = r.metrics.liftoff_t_s
     assert r.t[-2] < lo <= r.t[-1]
     x1 = r.coord("x1")
@@ -63,13 +64,13 @@ def test_liftoff_stops_the_run_between_samples():
     assert r.metrics.stance_end_t_s == lo
     assert 0.10 < lo < 0.20
     on = simulate(make_params(speed_kmh=24.0), model="5dof", stop_at_liftoff=False, t_max=0.2)
-    assert on.status == 1 and on.t[-1] == pytest.approx(0.2)
+    assert on.status is Status.T_MAX and on.t[-1] == pytest.approx(0.2)
     np.testing.assert_array_equal(on.grf_bw[: len(r.t) - 1], r.grf_bw[:-1])
 
 
 def test_without_liftoff_the_run_reaches_t_max():
     r = simulate(make_params(), model="4dof", t_max=0.25)
-    assert r.status == 1 and r.metrics.liftoff_t_s is None
+    assert r.status is Status.T_MAX and r.metrics.liftoff_t_s is None
     assert r.t[-1] == pytest.approx(0.25) and len(r.t) == 2501
 
 

@@ -22,7 +22,7 @@ from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import compute_metrics
 from grf_mujoco.params import Params, make_params, touchdown_positions, touchdown_velocities
-from grf_mujoco.result import STATUS_LIFTOFF, STATUS_MESSAGES, STATUS_T_MAX, StanceResult
+from grf_mujoco.result import STATUS_MESSAGES, StanceResult, Status
 
 DEFAULT_T_MAX = 0.4  # s
 MAX_STEPS = 5_000_000  # bounds every run
@@ -300,7 +300,7 @@ def assemble_result(params, kind, q, qd, t, liftoff_t, *, engine, integrator, dt
     for name, arr in (("grf", grf_n), ("horizontal grf", grf_x_n)):
         if arr is not None and not np.all(np.isfinite(arr)):
             raise SimulationError(f"the {name} is not finite; the run cannot be trusted")
-    status = STATUS_LIFTOFF if liftoff_t is not None else STATUS_T_MAX
+    status = Status.LIFTOFF if liftoff_t is not None else Status.T_MAX
     metrics = compute_metrics(t, grf_bw, body_mass_kg=params.body_mass,
                               liftoff_t_s=liftoff_t, grf_x_bw=grf_x_bw)
     return StanceResult(
