@@ -35,7 +35,7 @@ def main() -> None:
         t_ref, ref = _best(lambda: simulate(params, model=kind, engine="reference",
                                             stop_at_liftoff=False))
         diff = float(np.max(np.abs(eng.grf_bw - ref.grf_bw)))
-        print(f"{kind:6} {t_eng:9.3f} {t_ref:12.3f} {ref.extra['nfev']:9d} "
+        print(f"{kind:6} {t_eng:9.3f} {t_ref:12.3f} {ref.reference.nfev:9d} "
               f"{t_ref / t_eng:7.2f} {diff:13.2e}")
 
 

@@ -238,6 +238,7 @@ PRESETS: dict[str, dict[str, float | None]] = {
 
 DEFAULT_PRESET = "andrade2015"
 DEFAULT_SOLE = "soft"
+DEFAULT_T_MAX = 0.4  # s: end of a run without liftoff (every engine)
 PAPER_SPEEDS_KMH = (8.0, 12.0, 16.0, 20.0, 24.0)
 PAPER_KA = (7.03, 11.54, 18.66)  # N·m/rad/kg
 PAPER_KK = (6.06, 8.46, 13.86)  # N·m/rad/kg

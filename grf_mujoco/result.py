@@ -7,11 +7,15 @@ import io
 import json
 import math
 import enum
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
-from grf_mujoco.metrics import Metrics
+from grf_mujoco.errors import SimulationError
+from grf_mujoco.ground import cole_force
+from grf_mujoco.metrics import Metrics, compute_metrics
+from grf_mujoco.model import JOINTS
 from grf_mujoco.params import Params
 
 class Status(enum.StrEnum):
@@ -33,6 +37,21 @@ STATUS_MESSAGES = {
 }
 
 
+#: the continuous solution of a reference run: t (m,) -> (q, qd), each (m, n)
+DenseSolution = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+@dataclass(frozen=True)
+class ReferenceInfo:
+    """How the reference integrator (engine "reference" or "printed") made a result."""
+
+    equations: str  # "lagrange" or "printed"
+    rtol: float
+    atol: float
+    nfev: int  # right-hand side evaluations
+    dense: DenseSolution  # the continuous solution (grf_mujoco.reference.DenseState)
+
+
 @dataclass(frozen=True, eq=False)
 class StanceResult:
     """One simulated stance, from touchdown to liftoff or t_max.
@@ -47,6 +66,10 @@ class StanceResult:
       metrics: :class:`~grf_mujoco.metrics.Metrics` of the curve.
       status: :class:`Status` (liftoff or t_max); ``message`` says it in words.
       params, kind, engine, integrator, dt, clamp: how it was made.
+      ground: how MuJoCo applied the Cole force ("callback" or "plugin");
+        None for the reference engines, which evaluate it themselves.
+      reference: the reference integrator's settings and dense solution
+        (engines "reference" and "printed"); None for MuJoCo runs.
     """
 
     t: np.ndarray
@@ -66,7 +89,8 @@ class StanceResult:
     integrator: str
     dt: float | None
     clamp: bool
-    extra: dict = field(default_factory=dict)
+    ground: str | None = None
+    reference: ReferenceInfo | None = None
 
     @property
     def liftoff(self) -> bool:
@@ -134,7 +158,7 @@ class StanceResult:
         """How the run was made (for reports and metadata files)."""
         return {
             "model": self.kind, "engine": self.engine, "integrator": self.integrator,
-            "dt_s": self.dt, "clamp": self.clamp, "status": str(self.status),
+            "dt_s": self.dt, "clamp": self.clamp, "ground": self.ground, "status": str(self.status),
             "message": self.message, "preset": self.params.preset, "sole": self.params.sole,
             "params": self.params.user_values(),
         }
@@ -165,3 +189,30 @@ class StanceResult:
             lines.append(f"  horizontal GRF {m.min_grf_x_bw:.3f}..{m.max_grf_x_bw:.3f} BW, "
                          f"required friction {m.required_friction:.3f}")
         return "\n".join(lines)
+
+
+def assemble_result(params: Params, kind: str, q: np.ndarray, qd: np.ndarray, t: np.ndarray,
+                    liftoff_t: float | None, *, engine: str, integrator: str, dt: float | None,
+                    clamp: bool, grf_x_n: np.ndarray | None = None, ground: str | None = None,
+                    reference: ReferenceInfo | None = None) -> StanceResult:
+    """Build the :class:`StanceResult` of a run (shared by every engine).
+
+    q, qd: (n, nq) in the coordinates of ``JOINTS[kind]``; t: (n,);
+    grf_x_n: (n,) or None.  The vertical GRF is the Cole law of the states.
+    """
+    grf_n = cole_force(q[:, 0], qd[:, 0], *params.cole, clamp=clamp)
+    bw = params.body_weight
+    grf_bw = grf_n / bw
+    grf_x_bw = None if grf_x_n is None else grf_x_n / bw
+    for name, arr in (("grf", grf_n), ("horizontal grf", grf_x_n)):
+        if arr is not None and not np.all(np.isfinite(arr)):
+            raise SimulationError(f"the {name} is not finite; the run cannot be trusted")
+    status = Status.LIFTOFF if liftoff_t is not None else Status.T_MAX
+    metrics = compute_metrics(t, grf_bw, body_mass_kg=params.body_mass,
+                              liftoff_t_s=liftoff_t, grf_x_bw=grf_x_bw)
+    return StanceResult(
+        t=t, q=q, qd=qd, coords=JOINTS[kind], grf_n=grf_n, grf_bw=grf_bw,
+        grf_x_n=grf_x_n, grf_x_bw=grf_x_bw, metrics=metrics, status=status,
+        message=status.message, params=params, kind=kind, engine=engine,
+        integrator=integrator, dt=dt, clamp=clamp, ground=ground, reference=reference,
+    )

@@ -18,7 +18,7 @@ def test_plugin_and_callback_give_the_same_stance(kind, sole, clamp):
     p = make_params(sole=sole, speed_kmh=20.0)
     cb = simulate(p, model=kind, clamp=clamp)
     pl = simulate(p, model=kind, clamp=clamp, ground="plugin")
-    assert pl.extra["ground"] == "plugin" and cb.extra["ground"] == "callback"
+    assert pl.ground == "plugin" and cb.ground == "callback"
     assert len(pl.t) == len(cb.t)
     np.testing.assert_array_equal(pl.q, cb.q)
     np.testing.assert_array_equal(pl.grf_n, cb.grf_n)
@@ -53,7 +53,7 @@ def test_an_mjcf_file_declaring_the_plugin_uses_it(tmp_path):
     path = tmp_path / "with_plugin.xml"
     path.write_text(mjcf_string(make_params(sole="hard"), "5dof", ground="plugin"))
     r = simulate(model=path, t_max=0.1)
-    assert r.extra["ground"] == "plugin"
+    assert r.ground == "plugin"
     ref = simulate(make_params(sole="hard"), model="5dof", t_max=0.1)
     np.testing.assert_array_equal(r.grf_n, ref.grf_n)
     with pytest.raises(ParameterError, match="this MJCF declares the grf_mujoco.cole plugin"):

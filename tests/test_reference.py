@@ -140,7 +140,7 @@ def test_horizontal_grf_is_the_rate_of_horizontal_momentum():
     ref = simulate(p, model="5dof", t_max=0.06, engine="reference")
 
     def px(t):
-        q, qd = ref.extra["dense"](t)
+        q, qd = ref.reference.dense(t)
         th, thd = q[:, 1], qd[:, 1]
         rho = [(p.R2 + q[:, 2], qd[:, 2]), (p.R3 + q[:, 3], qd[:, 3]),
                (p.R3 + p.R4 + q[:, 3] + q[:, 4], qd[:, 3] + qd[:, 4])]
@@ -392,7 +392,7 @@ def test_printed_differs_away_from_theta_zero():
 def test_engine_selection_and_bad_arguments():
     r = simulate(make_params(), model="4dof", t_max=0.01, engine="reference")
     assert (r.engine, r.integrator, r.kind) == ("reference", "DOP853", "4dof")
-    assert r.extra["nfev"] > 0 and r.extra["rtol"] == reference.DEFAULT_RTOL
+    assert r.reference.nfev > 0 and r.reference.rtol == reference.DEFAULT_RTOL
     with pytest.raises(ParameterError, match="integrator = 'Euler'"):
         simulate(make_params(), engine="reference", integrator="Euler")
     with pytest.raises(ParameterError, match="ground = 'plugin'"):
@@ -420,7 +420,7 @@ def test_mjcf_model_gives_the_same_reference_run(tmp_path, ground):
     np.testing.assert_allclose(a.grf_bw, b.grf_bw, rtol=0, atol=1e-9)
     # the same file in the engine: the reference judges it
     e = simulate(model=path, t_max=0.05)
-    assert e.extra["ground"] == ground
+    assert e.ground == ground
     assert np.max(np.abs(e.grf_bw - a.grf_bw)) <= 1e-4  # RK4 at 2e-4 s: measured 3e-6 BW
 
 

@@ -12,7 +12,6 @@ that the failing one reports its own time and state.
 
 from __future__ import annotations
 
-import math
 import os
 from typing import Sequence
 
@@ -20,9 +19,21 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from grf_mujoco.engine import stance
+from grf_mujoco.checks import check_choice, check_number
 from grf_mujoco.engine.callback import exclusive
+from grf_mujoco.engine.stance import (
+    DEFAULT_T_MAX,
+    PreparedModel,
+    liftoff_time,
+    n_steps_of,
+    prepare_model,
+    result_of,
+    simulate,
+    warning_names,
+)
+from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.limits import check_state, unphysical_rows
 from grf_mujoco.model import KINDS
 from grf_mujoco.params import Params
 from grf_mujoco.result import StanceResult
@@ -32,15 +43,10 @@ _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 def _initial_state(m: mujoco.MjModel) -> np.ndarray:
     d = mujoco.MjData(m)
-    mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "touchdown"))
+    mujoco.mj_resetDataKeyframe(m, d, m.key("touchdown").id)
     state = np.empty(mujoco.mj_stateSize(m, _FULL))
     mujoco.mj_getState(m, d, state, _FULL)
     return state
-
-
-def _check_errors_mode(errors: str) -> None:
-    if errors not in ("raise", "return"):
-        raise ParameterError(f"errors = {errors!r}: unknown; valid: raise, return")
 
 
 def simulate_many(
@@ -48,7 +54,7 @@ def simulate_many(
     *,
     model: str = "5dof",
     dt: float | None = None,
-    t_max: float = stance.DEFAULT_T_MAX,
+    t_max: float = DEFAULT_T_MAX,
     integrator: str | None = None,
     clamp: bool | None = None,
     stop_at_liftoff: bool = True,
@@ -70,36 +76,28 @@ def simulate_many(
     Returns:
       A list of length nbatch of results (or errors, with ``errors="return"``).
     """
-    _check_errors_mode(errors)
+    check_choice("errors", errors, ("raise", "return"))
     if model not in KINDS:
         raise ParameterError(f"model = {model!r}: simulate_many takes {' or '.join(KINDS)}")
-    t_max = stance._check_positive("t_max", t_max, "s")
-    prepared = [stance._prepare_model(p, model, dt, integrator, clamp, "plugin") for p in params]
+    t_max = check_number("t_max", t_max, "s")
+    prepared = [prepare_model(p, model, dt=dt, integrator=integrator, clamp=clamp, ground="plugin")
+                for p in params]
     if not prepared:
         return []
-    m0 = prepared[0][0]
-    step = float(m0.opt.timestep)
-    n_steps = int(math.ceil(t_max / step - 1e-9))
-    if n_steps > stance.MAX_STEPS:
-        raise ParameterError(
-            f"t_max = {t_max:g} s: {n_steps} steps of dt = {step:g} s exceed {stance.MAX_STEPS}"
-        )
+    n_steps = n_steps_of(t_max, prepared[0].dt)
     out: list = [None] * len(prepared)
     runnable = []
-    for i, (m, p, kind, _, _) in enumerate(prepared):
+    for i, prep in enumerate(prepared):
         try:
-            stance.check_time_step(p, step, kind)
+            check_time_step(prep.params, prep.dt, prep.kind)
             runnable.append(i)
         except SimulationError as exc:
             out[i] = _fail(exc, errors)
     if runnable:
-        states = _rollout([prepared[i][0] for i in runnable], n_steps, nthread)
-        if states is None:  # MuJoCo warned: let each case report for itself
-            for i in runnable:
-                out[i] = _serial(prepared[i], step, t_max, stop_at_liftoff, errors)
-        else:
-            for i, st in zip(runnable, states):
-                out[i] = _finish(prepared[i], st, step, stop_at_liftoff, errors)
+        states = _rollout([prepared[i].model for i in runnable], n_steps, nthread)
+        for k, i in enumerate(runnable):  # None: MuJoCo warned, let each case report for itself
+            out[i] = (_serial(prepared[i], t_max, stop_at_liftoff, errors) if states is None
+                      else _finish(prepared[i], states[k], stop_at_liftoff, errors))
     return out
 
 
@@ -116,27 +114,23 @@ def _rollout(models: list[mujoco.MjModel], n_steps: int, nthread: int | None) ->
     datas = [mujoco.MjData(models[0]) for _ in range(min(nthread, len(models)))]
     with exclusive(), rollout.Rollout(nthread=len(datas) if len(datas) > 1 else 0) as pool:
         states, _ = pool.rollout(models, datas, init, nstep=n_steps)
-    if any(stance._warning_names(d) for d in datas):
+    if any(warning_names(d) for d in datas):
         return None
     return np.concatenate([init[:, None, :], states], axis=1)
 
 
-def _serial(prep, step, t_max, stop_at_liftoff, errors):
-    m, p, kind, clamp, _ = prep
+def _serial(prep: PreparedModel, t_max: float, stop_at_liftoff: bool, errors: str):
     try:
-        return stance.simulate(p, model=kind, dt=step, t_max=t_max, integrator=_name(m),
-                               clamp=clamp, ground="plugin", stop_at_liftoff=stop_at_liftoff)
+        return simulate(prep.params, model=prep.kind, dt=prep.dt, t_max=t_max,
+                        integrator=prep.integrator, clamp=prep.clamp, ground="plugin",
+                        stop_at_liftoff=stop_at_liftoff)
     except SimulationError as exc:
         return _fail(exc, errors)
 
 
-def _name(m: mujoco.MjModel) -> str:
-    return next(k for k, v in stance.INTEGRATORS.items() if v == m.opt.integrator)
-
-
-def _finish(prep, state: np.ndarray, step: float, stop_at_liftoff: bool, errors: str):
+def _finish(prep: PreparedModel, state: np.ndarray, stop_at_liftoff: bool, errors: str):
     """One case's result from its recorded states, (n_steps + 1, nstate)."""
-    m, p, kind, clamp, _ = prep
+    m, step = prep.model, prep.dt
     q = state[:, 1:1 + m.nq]
     qd = state[:, 1 + m.nq:1 + m.nq + m.nv]
     end = len(q) - 1
@@ -146,18 +140,12 @@ def _finish(prep, state: np.ndarray, step: float, stop_at_liftoff: bool, errors:
         up = np.nonzero((x1[1:] >= 0.0) & (x1[:-1] < 0.0))[0]
         if up.size:
             end = int(up[0]) + 1
-            liftoff_t = stance.liftoff_time(end, x1[end - 1], x1[end], step)
-    bad = np.nonzero(stance.unphysical_rows(q[1:end + 1], qd[1:end + 1], kind))[0]
+            liftoff_t = liftoff_time(end, x1[end - 1], x1[end], step)
+    bad = np.nonzero(unphysical_rows(q[1:end + 1], qd[1:end + 1], prep.kind))[0]
     if bad.size:
         j = int(bad[0]) + 1
         try:
-            stance.check_state(q[j], qd[j], j * step, kind)
+            check_state(q[j], qd[j], j * step, prep.kind)
         except SimulationError as exc:
             return _fail(exc, errors)
-    q, qd = q[:end + 1].copy(), qd[:end + 1].copy()
-    return stance.assemble_result(
-        p, kind, q, qd, step * np.arange(len(q)), liftoff_t,
-        engine="mujoco", integrator=_name(m), dt=step, clamp=clamp,
-        grf_x_n=stance._horizontal_grf(m, exclusive, q, qd) if kind == "5dof" else None,
-        extra={"ground": "plugin"},
-    )
+    return result_of(prep, q[:end + 1].copy(), qd[:end + 1].copy(), liftoff_t)

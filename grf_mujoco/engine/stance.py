@@ -1,9 +1,11 @@
 """One stance in MuJoCo: touchdown keyframe → steps with the Cole force → result.
 
 The run stops at liftoff (the foot back at x1 ≥ 0 after penetrating) or at
-t_max.  Every step is checked; a run that goes wrong raises
-:class:`~grf_mujoco.errors.SimulationError` with the time, the state and a
-suggestion, and never returns NaN curves.
+t_max.  Every step is checked (:mod:`grf_mujoco.limits`); a run that goes
+wrong raises :class:`~grf_mujoco.errors.SimulationError` with the time, the
+state and a suggestion, and never returns NaN curves.  :func:`step_states`
+is the one stepping loop: :func:`simulate` and :func:`run_from_state` (a
+run from any state, for convergence studies) both go through it.
 """
 
 from __future__ import annotations
@@ -11,26 +13,24 @@ from __future__ import annotations
 import copy
 import math
 from pathlib import Path
+from typing import Callable, ContextManager, NamedTuple
 
 import mujoco
 import numpy as np
 
 from grf_mujoco import model as mjcf
-from grf_mujoco.engine import plugin
-from grf_mujoco.engine.callback import compiling, exclusive, ground_force
-from grf_mujoco.errors import ParameterError, SimulationError
-from grf_mujoco.ground import cole_force
-from grf_mujoco.metrics import compute_metrics
-from grf_mujoco.params import Params, make_params, touchdown_positions, touchdown_velocities
-from grf_mujoco.result import STATUS_MESSAGES, StanceResult, Status
+from grf_mujoco.checks import check_choice, check_number
+from grf_mujoco.engine.callback import exclusive, ground_force
+from grf_mujoco.engine.timestep import check_time_step
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.limits import check_state
+from grf_mujoco.params import DEFAULT_T_MAX, Params, make_params
+from grf_mujoco.result import StanceResult, assemble_result
 
-DEFAULT_T_MAX = 0.4  # s
+__all__ = ["DEFAULT_T_MAX", "ENGINES", "INTEGRATORS", "PreparedModel", "prepare_model",
+           "run_from_state", "simulate", "step_states"]
+
 MAX_STEPS = 5_000_000  # bounds every run
-MAX_PENETRATION = 0.15  # m: a sole compressed this far is not physical
-MAX_STRETCH = 1.0  # m: a spring stretched this far is not physical
-MAX_LEG_ANGLE = math.radians(89.0)  # the leg lies flat on the ground
-STIFFNESS_LOAD_BW = 5.0  # linearise the contact where it carries this load
-MAX_LAMBDA_DT = 1.0  # |λ|·dt above this: the step is too large for the contact
 INTEGRATORS = {
     "Euler": mujoco.mjtIntegrator.mjINT_EULER,
     "RK4": mujoco.mjtIntegrator.mjINT_RK4,
@@ -39,58 +39,114 @@ INTEGRATORS = {
 }
 ENGINES = ("mujoco", "reference", "printed")  # the last two: grf_mujoco.reference
 
-
-def _check_positive(name: str, value, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-        math.isfinite(value) and value > 0
-    ):
-        raise ParameterError(f"{name} = {value} {unit}: must be finite and > 0")
-    return float(value)
+ForceContext = Callable[[], ContextManager]
 
 
-def _check_integrator(name: str) -> None:
-    if name not in INTEGRATORS:
-        raise ParameterError(f"integrator = {name!r}: unknown; valid: {', '.join(INTEGRATORS)}")
+class PreparedModel(NamedTuple):
+    """A compiled model ready to run, with what it was made from."""
+
+    model: mujoco.MjModel
+    params: Params
+    kind: str  # "4dof" or "5dof"
+    clamp: bool
+    ground: str  # "callback" or "plugin"
+
+    @property
+    def dt(self) -> float:
+        return float(self.model.opt.timestep)
+
+    @property
+    def integrator(self) -> str:
+        return integrator_name(self.model)
+
+    def force(self) -> ForceContext:
+        """A factory of the context under which the model feels the ground force."""
+        if self.ground == "plugin":
+            return exclusive  # the force is in the model; hold the engine lock
+        return lambda: ground_force(self.model, self.params.cole, clamp=self.clamp)
 
 
-def fastest_rate(params: Params) -> float:
-    """Largest |eigenvalue| (1/s) of the vertical chain linearised at a 5 BW contact.
-
-    The contact's tangent stiffness and damping at the penetration where the
-    spring part carries STIFFNESS_LOAD_BW body weights, added to the 4-DOF
-    chain's own springs and dampers; an explicit step needs |λ|·dt ≲ 1.
-    """
-    p = params
-    pen = (STIFFNESS_LOAD_BW * p.body_weight / (p.Ac * p.a)) ** (1.0 / p.b) if p.a > 0 else 0.02
-    k_c = p.Ac * p.a * p.b * pen ** (p.b - 1.0)
-    c_c = p.Ac * p.c * pen**p.d
-    # absolute coordinates x1..x4; springs (i, j, k) and dampers (i, j, c)
-    K = np.zeros((4, 4))
-    C = np.zeros((4, 4))
-    for (i, j, k, c) in ((0, 2, p.k1, p.c1), (0, 1, p.k2, p.c2), (1, 2, p.k3, 0.0),
-                         (2, 3, p.k45, p.c4)):
-        for mat, v in ((K, k), (C, c)):
-            mat[i, i] += v
-            mat[j, j] += v
-            mat[i, j] -= v
-            mat[j, i] -= v
-    K[0, 0] += k_c
-    C[0, 0] += c_c
-    minv = np.diag(1.0 / np.array([p.m1, p.m2, p.m3, p.m4]))
-    A = np.block([[np.zeros((4, 4)), np.eye(4)], [-minv @ K, -minv @ C]])
-    return float(np.max(np.abs(np.linalg.eigvals(A))))
+def integrator_name(m: mujoco.MjModel) -> str:
+    return next(k for k, v in INTEGRATORS.items() if v == m.opt.integrator)
 
 
-def check_time_step(params: Params, dt: float, kind: str) -> None:
-    """Refuse, before running, a time step too large for the ground's stiffness."""
-    rate = fastest_rate(params)
-    if rate * dt > MAX_LAMBDA_DT:
-        state = np.concatenate([touchdown_positions(params, kind), touchdown_velocities(params, kind)])
-        raise SimulationError(
-            f"dt = {dt:g} s is too large for this contact (fastest rate {rate:.0f} 1/s "
-            f"at a {STIFFNESS_LOAD_BW:g} BW load): use dt <= {MAX_LAMBDA_DT / rate:.2g} s",
-            time=0.0, state=state,
+def prepare_model(params: Params | None, model: str | Path | mujoco.MjModel, *,
+                  dt: float | None = None, integrator: str | None = None,
+                  clamp: bool | None = None, ground: str | None = None) -> PreparedModel:
+    """The model of a run: built from ``params`` for "4dof"/"5dof", or an MJCF's own (a copy)."""
+    if isinstance(model, (str, Path)) and str(model) in mjcf.KINDS:
+        params = make_params() if params is None else params
+        clamp = True if clamp is None else bool(clamp)
+        ground = check_choice("ground", ground or "callback", mjcf.GROUNDS)
+        prep = PreparedModel(mjcf.build_model(params, str(model), clamp=clamp, ground=ground),
+                             params, str(model), clamp, ground)
+    else:
+        prep = _prepare_mjcf(params, model, clamp, ground)
+    if dt is not None:
+        prep.model.opt.timestep = check_number("dt", dt, "s")
+    if integrator is not None:
+        prep.model.opt.integrator = INTEGRATORS[check_choice("integrator", integrator, INTEGRATORS)]
+    return prep
+
+
+def _prepare_mjcf(params, model, clamp, ground) -> PreparedModel:
+    if params is not None:
+        raise ParameterError("params given with an MJCF model: the MJCF holds its own")
+    # a copy: setting dt or the integrator must not change the caller's model
+    m = copy.copy(model) if isinstance(model, mujoco.MjModel) else mjcf.load_model(model)
+    params, kind = mjcf.params_from_model(m)
+    if clamp is None:
+        clamp = mjcf.numeric(m, "cole_clamp") != 0.0
+    declared = "plugin" if mjcf.uses_plugin(m) else "callback"
+    if ground not in (None, declared):
+        raise ParameterError(
+            f"ground = {ground!r}: this MJCF {'declares' if declared == 'plugin' else 'lacks'} "
+            "the grf_mujoco.cole plugin"
         )
+    return PreparedModel(m, params, kind, bool(clamp), declared)
+
+
+def warning_names(d: mujoco.MjData) -> list[str]:
+    """Names of the MuJoCo warnings raised on ``d`` (mjtWarning is not iterable in pybind)."""
+    return [mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number]
+
+
+def liftoff_time(i: int, x_before: float, x_at: float, dt: float) -> float:
+    """Liftoff between samples i − 1 (x1 < 0) and i (x1 ≥ 0), linearly interpolated."""
+    return (i - 1 + (-x_before) / (x_at - x_before)) * dt
+
+
+def step_states(prep: PreparedModel, d: mujoco.MjData, n_steps: int, *, t0: float = 0.0,
+                stop_at_liftoff: bool = False) -> tuple[np.ndarray, np.ndarray, float | None]:
+    """Step ``d`` n_steps times, checking every state; (q, qd, liftoff time or None).
+
+    q, qd: shape (n + 1, nq), from d's state on; n = n_steps, or fewer at liftoff.
+    """
+    m, dt = prep.model, prep.dt
+    q = np.empty((n_steps + 1, m.nq))
+    qd = np.empty((n_steps + 1, m.nv))
+    q[0], qd[0] = d.qpos, d.qvel
+    liftoff_t, n = None, n_steps
+    with prep.force()():
+        for i in range(1, n_steps + 1):
+            mujoco.mj_step(m, d)
+            q[i], qd[i] = d.qpos, d.qvel
+            check_state(q[i], qd[i], t0 + i * dt, prep.kind, warning_names(d))
+            if stop_at_liftoff and q[i, 0] >= 0.0 and q[i - 1, 0] < 0.0:
+                liftoff_t, n = liftoff_time(i, q[i - 1, 0], q[i, 0], dt), i
+                break
+    return q[: n + 1], qd[: n + 1], liftoff_t
+
+
+def n_steps_of(t_max: float, dt: float) -> int:
+    """Steps of ``dt`` that reach ``t_max``, bounded by MAX_STEPS."""
+    n_steps = int(math.ceil(t_max / dt - 1e-9))
+    if n_steps > MAX_STEPS:
+        raise ParameterError(
+            f"t_max = {t_max:g} s: {n_steps} steps of dt = {dt:g} s exceed {MAX_STEPS}; "
+            "use a larger dt or a shorter t_max"
+        )
+    return n_steps
 
 
 def simulate(
@@ -132,8 +188,7 @@ def simulate(
       ParameterError: a bad argument (one line naming it, its value, unit).
       SimulationError: the run failed (time, state and a suggestion).
     """
-    if engine not in ENGINES:
-        raise ParameterError(f"engine = {engine!r}: unknown; valid: {', '.join(ENGINES)}")
+    check_choice("engine", engine, ENGINES)
     if engine != "mujoco":
         from grf_mujoco import reference  # lazy: scipy's ODE solvers load only when used
 
@@ -141,171 +196,59 @@ def simulate(
             engine, params, model=model, dt=dt, t_max=t_max, integrator=integrator,
             clamp=clamp, ground=ground, stop_at_liftoff=stop_at_liftoff,
         )
-    t_max = _check_positive("t_max", t_max, "s")
-    m, params, kind, clamp, ground = _prepare_model(params, model, dt, integrator, clamp, ground)
-    dt = float(m.opt.timestep)
-    name = next(k for k, v in INTEGRATORS.items() if v == m.opt.integrator)
-    check_time_step(params, dt, kind)
-    n_steps = int(math.ceil(t_max / dt - 1e-9))
-    if n_steps > MAX_STEPS:
-        raise ParameterError(
-            f"t_max = {t_max:g} s: {n_steps} steps of dt = {dt:g} s exceed {MAX_STEPS}; "
-            "use a larger dt or a shorter t_max"
-        )
-    force = _ground_context(m, params, clamp, ground)
-    q, qd, liftoff_t = _run(m, force, kind, n_steps, dt, stop_at_liftoff)
+    t_max = check_number("t_max", t_max, "s")
+    prep = prepare_model(params, model, dt=dt, integrator=integrator, clamp=clamp, ground=ground)
+    check_time_step(prep.params, prep.dt, prep.kind)
+    n_steps = n_steps_of(t_max, prep.dt)
+    d = mujoco.MjData(prep.model)
+    mujoco.mj_resetDataKeyframe(prep.model, d, prep.model.key("touchdown").id)
+    q, qd, liftoff_t = step_states(prep, d, n_steps, stop_at_liftoff=stop_at_liftoff)
+    return result_of(prep, q, qd, liftoff_t)
+
+
+def result_of(prep: PreparedModel, q: np.ndarray, qd: np.ndarray,
+              liftoff_t: float | None) -> StanceResult:
+    """The StanceResult of states q, qd (n, nq) sampled every dt from touchdown."""
     return assemble_result(
-        params, kind, q, qd, dt * np.arange(len(q)), liftoff_t,
-        engine="mujoco", integrator=name, dt=dt, clamp=clamp,
-        grf_x_n=_horizontal_grf(m, force, q, qd) if kind == "5dof" else None,
-        extra={"ground": ground},
+        prep.params, prep.kind, q, qd, prep.dt * np.arange(len(q)), liftoff_t,
+        engine="mujoco", integrator=prep.integrator, dt=prep.dt, clamp=prep.clamp,
+        grf_x_n=horizontal_grf(prep, q, qd) if prep.kind == "5dof" else None,
+        ground=prep.ground,
     )
 
 
-def _ground_context(m, params, clamp, ground):
-    """A factory of the context under which ``m`` feels the ground force."""
-    if ground == "plugin":
-        return exclusive
-    return lambda: ground_force(m, params.cole, clamp=clamp)
+def run_from_state(params: Params, kind: str, q0: np.ndarray, qd0: np.ndarray, *, dt: float,
+                   n_steps: int, integrator: str, clamp: bool = True, ground: str = "callback",
+                   t0: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The engine from any state (q0, qd0, shape (n,)) at time t0, through the stance's loop.
+
+    :func:`simulate` always starts at touchdown; a convergence measurement on
+    a smooth part of the stance needs to start inside it.  Returns (q, qd),
+    each shape (n_steps + 1, n), sampled every ``dt`` from the start.
+    """
+    check_choice("model", kind, mjcf.KINDS)
+    prep = prepare_model(params, kind, dt=dt, integrator=integrator, clamp=clamp, ground=ground)
+    d = mujoco.MjData(prep.model)
+    d.qpos[:], d.qvel[:] = q0, qd0
+    d.time = t0
+    q, qd, _ = step_states(prep, d, int(n_steps), t0=t0)
+    return q, qd
 
 
-def _prepare_model(params, model, dt, integrator, clamp, ground):
-    """(MjModel, Params, kind, clamp, ground) for the run, with dt and integrator set."""
-    if isinstance(model, (str, Path)) and str(model) in mjcf.KINDS:
-        kind = str(model)
-        params = make_params() if params is None else params
-        clamp = True if clamp is None else bool(clamp)
-        ground = ground or "callback"
-        m = mjcf.build_model(params, kind, clamp=clamp, ground=ground)
-    else:
-        if params is not None:
-            raise ParameterError("params given with an MJCF model: the MJCF holds its own")
-        # a copy: setting dt or the integrator must not change the caller's model
-        m = copy.copy(model) if isinstance(model, mujoco.MjModel) else mjcf.load_model(model)
-        params, kind = mjcf.params_from_model(m)
-        if clamp is None:
-            clamp = mjcf.numeric(m, "cole_clamp") != 0.0
-        declared = "plugin" if mjcf.uses_plugin(m) else "callback"
-        if ground not in (None, declared):
-            raise ParameterError(
-                f"ground = {ground!r}: this MJCF {'declares' if declared == 'plugin' else 'lacks'} "
-                "the grf_mujoco.cole plugin"
-            )
-        ground = declared
-    if dt is not None:
-        m.opt.timestep = _check_positive("dt", dt, "s")
-    if integrator is not None:
-        _check_integrator(integrator)
-        m.opt.integrator = INTEGRATORS[integrator]
-    return m, params, kind, clamp, ground
-
-
-def _warning_names(d: mujoco.MjData) -> list[str]:
-    if not np.any(d.warning.number):
-        return []
-    return [w.name for w in mujoco.mjtWarning if w.value < len(d.warning) and d.warning[w.value].number]
-
-
-def liftoff_time(i: int, x_before: float, x_at: float, dt: float) -> float:
-    """Liftoff between samples i − 1 (x1 < 0) and i (x1 ≥ 0), linearly interpolated."""
-    return (i - 1 + (-x_before) / (x_at - x_before)) * dt
-
-
-def _run(m, force, kind, n_steps, dt, stop_at_liftoff):
-    """Step from the touchdown keyframe; returns (q, qd, liftoff time or None)."""
-    d = mujoco.MjData(m)
-    key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "touchdown")
-    mujoco.mj_resetDataKeyframe(m, d, key)
-    q = np.empty((n_steps + 1, m.nq))
-    qd = np.empty((n_steps + 1, m.nv))
-    q[0], qd[0] = d.qpos, d.qvel
-    liftoff_t = None
-    n = n_steps
-    with force():
-        for i in range(1, n_steps + 1):
-            mujoco.mj_step(m, d)
-            q[i], qd[i] = d.qpos, d.qvel
-            check_state(q[i], qd[i], i * dt, kind, _warning_names(d))
-            if stop_at_liftoff and q[i, 0] >= 0.0 and q[i - 1, 0] < 0.0:
-                liftoff_t = liftoff_time(i, q[i - 1, 0], q[i, 0], dt)
-                n = i
-                break
-    return q[: n + 1], qd[: n + 1], liftoff_t
-
-
-_SOFTER_DT = "try a smaller dt"
-_CHECK_PARAMS = "check the parameters (a ground or a spring too soft for these masses?)"
-
-
-def unphysical_rows(q: np.ndarray, qd: np.ndarray, kind: str) -> np.ndarray:
-    """Which samples :func:`check_state` rejects (warnings aside); q, qd (n, nq) -> (n,) bool."""
-    springs = q[:, 1:] if kind == "4dof" else q[:, 2:]
-    bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(qd).all(axis=1))
-    with np.errstate(invalid="ignore"):
-        bad |= q[:, 0] < -MAX_PENETRATION
-        bad |= np.abs(springs).max(axis=1) > MAX_STRETCH
-        if kind == "5dof":
-            bad |= np.abs(q[:, 1]) > MAX_LEG_ANGLE
-    return bad
-
-
-def check_state(q, qd, t: float, kind: str, warnings: list[str] = ()) -> None:
-    """Raise SimulationError (time, state, suggestion) if this state is not trustworthy."""
-    problem = None
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
-        problem, fix = "the state is not finite", _SOFTER_DT
-    elif warnings:
-        problem, fix = f"MuJoCo warned: {', '.join(warnings)}", _SOFTER_DT
-    elif q[0] < -MAX_PENETRATION:
-        problem = f"the foot is {-q[0] * 100:.1f} cm in the ground (limit {MAX_PENETRATION * 100:g} cm)"
-        fix = "check the Cole coefficients Ac, a, b (the sole is too soft to hold the body)"
-    elif np.max(np.abs(q[1:] if kind == "4dof" else q[2:])) > MAX_STRETCH:
-        problem, fix = f"a spring is stretched beyond {MAX_STRETCH:g} m", _CHECK_PARAMS
-    elif kind == "5dof" and abs(q[1]) > MAX_LEG_ANGLE:
-        problem = f"the leg angle is {math.degrees(q[1]):.1f} deg (the leg fell over)"
-        fix = "check ka, kk, theta0 and omega0 (the hinge is too soft or spun too fast)"
-    if problem:
-        state = ", ".join(f"{v:.4g}" for v in np.concatenate([q, qd]))
-        raise SimulationError(
-            f"simulation failed at t = {t:.5f} s: {problem}; state (q, qd) = [{state}]; {fix}",
-            time=t, state=np.concatenate([q, qd]),
-        )
-
-
-def _horizontal_grf(m, force, q, qd) -> np.ndarray:
-    """Horizontal force of the world on the foot (N, +x forward), per sample.
+def horizontal_grf(prep: PreparedModel, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """Horizontal force of the world on the foot (N, +x forward), per sample, shape (n,).
 
     The foot's slide transmits it; MuJoCo reports it as the translational part
     of the foot's interaction force with the world, ``cfrc_int``.
     """
+    m = prep.model
     d = mujoco.MjData(m)
-    foot = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, mjcf.FOOT_BODY)
+    foot = m.body(mjcf.FOOT_BODY).id
     out = np.empty(len(q))
-    with force():
+    with prep.force()():
         for i in range(len(q)):
             d.qpos[:], d.qvel[:] = q[i], qd[i]
             mujoco.mj_forward(m, d)
             mujoco.mj_rnePostConstraint(m, d)
             out[i] = d.cfrc_int[foot][3]
     return out
-
-
-def assemble_result(params, kind, q, qd, t, liftoff_t, *, engine, integrator, dt, clamp,
-                    grf_x_n=None, extra: dict | None = None) -> StanceResult:
-    """Build the :class:`StanceResult` of a run (shared by every engine)."""
-    grf_n = cole_force(q[:, 0], qd[:, 0], *params.cole, clamp=clamp)
-    bw = params.body_weight
-    grf_bw = grf_n / bw
-    grf_x_bw = None if grf_x_n is None else grf_x_n / bw
-    for name, arr in (("grf", grf_n), ("horizontal grf", grf_x_n)):
-        if arr is not None and not np.all(np.isfinite(arr)):
-            raise SimulationError(f"the {name} is not finite; the run cannot be trusted")
-    status = Status.LIFTOFF if liftoff_t is not None else Status.T_MAX
-    metrics = compute_metrics(t, grf_bw, body_mass_kg=params.body_mass,
-                              liftoff_t_s=liftoff_t, grf_x_bw=grf_x_bw)
-    return StanceResult(
-        t=t, q=q, qd=qd, coords=mjcf.JOINTS[kind], grf_n=grf_n, grf_bw=grf_bw,
-        grf_x_n=grf_x_n, grf_x_bw=grf_x_bw, metrics=metrics, status=status,
-        message=STATUS_MESSAGES[status], params=params, kind=kind, engine=engine,
-        integrator=integrator, dt=dt, clamp=clamp, extra=dict(extra or {}),
-    )

@@ -214,7 +214,7 @@ def smooth_window_reference(params: Params, kind: str, ref: StanceResult,
     stays positive, so the right-hand side is analytic over the window.
     """
     t0, length = window
-    q0, qd0 = (a[0] for a in ref.extra["dense"](np.array([t0])))
+    q0, qd0 = (a[0] for a in ref.reference.dense(np.array([t0])))
     dense, liftoff_t, _ = reference.integrate(
         params, kind, np.concatenate((q0, qd0)), (t0, t0 + length), clamp=ref.clamp,
         stop_at_liftoff=True, rtol=SMOOTH_RTOL, atol=SMOOTH_ATOL)

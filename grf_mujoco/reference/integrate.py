@@ -1,0 +1,357 @@
+"""The reference run: ``solve_ivp`` on the Lagrange or the printed equations.
+
+Why the solver is set up as it is: the Cole law is not smooth at x1 = 0
+(F ∝ (−x1)^d with d < 1 just after touchdown, a kink where the clamp sets
+in), so the run starts with a tiny first step and lets the error control
+shrink the steps there; liftoff (x1 back to 0 from below) is a terminal event
+located by root finding on the dense output, not a sample test.  The state
+limits are the engine's (:mod:`grf_mujoco.limits`), as a terminal event.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Callable
+
+import mujoco
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from grf_mujoco import model as mjcf
+from grf_mujoco.checks import check_choice, check_number
+from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.ground import cole_force
+from grf_mujoco.limits import MAX_LEG_ANGLE, MAX_PENETRATION, MAX_STRETCH
+from grf_mujoco.params import DEFAULT_T_MAX, Params, make_params, touchdown_positions, touchdown_velocities
+from grf_mujoco.reference import lagrange, printed
+from grf_mujoco.result import ReferenceInfo, StanceResult, assemble_result
+
+EQUATIONS = ("lagrange", "printed")
+#: the engine names simulate() accepts for this module, and their equations
+ENGINE_EQUATIONS = {"reference": "lagrange", "printed": "printed"}
+METHOD = "DOP853"
+DEFAULT_RTOL = 1e-10
+DEFAULT_ATOL = 1e-12  # m, m/s, rad, rad/s: states are O(1e-2..1)
+FIRST_STEP = 1e-8  # s: F grows like t^d (d < 1) from touchdown
+MAX_STEP = 1e-3  # s: no contact transient is skipped between two steps
+MAX_NFEV = 20_000_000  # right-hand side calls: bounds every run
+MAX_SAMPLES = 10_000_000  # output samples: bounds the memory of a run
+
+
+class DenseState:
+    """The continuous solution of a reference run, in the result's coordinates.
+
+    ``state(t)`` with t of shape (m,) returns (q, qd), each shape (m, n).
+    Picklable (it holds scipy's OdeSolution), so results can cross processes.
+    """
+
+    def __init__(self, solution, kind: str, equations: str, t_start: float, t_end: float):
+        self.solution = solution
+        self.kind = kind
+        self.equations = equations
+        self.t_start = float(t_start)
+        self.t_end = float(t_end)
+
+    def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        slack = 1e-12 * max(1.0, abs(self.t_end))  # grid times k·dt carry round-off
+        if t.size and (t.min() < self.t_start - slack or t.max() > self.t_end + slack):
+            raise ParameterError(
+                f"t = {t.min():g}..{t.max():g} s: outside the solution's "
+                f"{self.t_start:g}..{self.t_end:g} s"
+            )
+        Y = self.solution(np.clip(t, self.t_start, self.t_end)).T  # (m, 2·ndof)
+        ndof = Y.shape[1] // 2
+        y, yd = Y[:, :ndof], Y[:, ndof:]
+        if self.equations == "printed":
+            return printed.to_result_coords(self.kind, y, yd)
+        return y, yd
+
+
+def _resolve_model(params, model, clamp) -> tuple[Params, str, float | None, bool]:
+    """(params, kind, dt from an MJCF or None, clamp) for the run."""
+    if isinstance(model, (str, Path)) and str(model) in mjcf.KINDS:
+        return (make_params() if params is None else params), str(model), None, (
+            True if clamp is None else bool(clamp))
+    if params is not None:
+        raise ParameterError("params given with an MJCF model: the MJCF holds its own")
+    # the engine's loader: its errors, and the native plugin a file may declare
+    m = model if isinstance(model, mujoco.MjModel) else mjcf.load_model(model)
+    params, kind = mjcf.params_from_model(m)
+    if clamp is None:
+        clamp = mjcf.numeric(m, "cole_clamp") != 0.0
+    return params, kind, float(m.opt.timestep), bool(clamp)
+
+
+def _right_hand_side(params: Params, kind: str, equations: str, clamp: bool
+                     ) -> tuple[Callable[[float, np.ndarray], np.ndarray], list[int]]:
+    """f(t, y) for solve_ivp and a one-element call counter."""
+    cole = tuple(float(v) for v in params.cole)
+    calls = [0]
+    if equations == "printed":
+        def rhs(t: float, y: np.ndarray) -> np.ndarray:
+            calls[0] += 1
+            if calls[0] > MAX_NFEV:
+                raise _TooManyCalls(t, y)
+            F = cole_force(float(y[0]), float(y[5]), *cole, clamp=clamp)
+            acc = printed.printed_accelerations(params, y[:5], y[5:], F)
+            if kind == "4dof":
+                acc[4] = 0.0  # hinge locked (it stays at 0 anyway)
+            return np.concatenate((y[5:], acc))
+        return rhs, calls
+
+    p = lagrange.param_vector(params)
+    mass, forces = lagrange.mass_matrix_fn(kind), lagrange.forces_fn(kind)
+    n = len(mjcf.JOINTS[kind])
+    M4 = mass(np.zeros(n), p) if kind == "4dof" else None  # constant in these coordinates
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        calls[0] += 1
+        if calls[0] > MAX_NFEV:
+            raise _TooManyCalls(t, y)
+        q, qd = y[:n], y[n:]
+        F = cole_force(float(y[0]), float(y[n]), *cole, clamp=clamp)
+        M = M4 if M4 is not None else mass(q, p)
+        return np.concatenate((qd, np.linalg.solve(M, forces(q, qd, F, p))))
+    return rhs, calls
+
+
+class _TooManyCalls(Exception):
+    def __init__(self, t, y):
+        super().__init__()
+        self.t, self.y = t, np.array(y)
+
+
+def _failure_event(kind: str, equations: str):
+    """A terminal event at the engine's sanity limits (≤ 0 means failed)."""
+    def failed(t: float, y: np.ndarray) -> float:
+        if equations == "printed":
+            # r2, r3 = x3 − x1, r4 = x4 − x3; θ is y[4]
+            stretch = max(abs(y[1]), abs(y[2] - y[0]), abs(y[3] - y[2]))
+            angle = abs(y[4])
+        elif kind == "5dof":
+            stretch, angle = float(np.max(np.abs(y[2:5]))), abs(y[1])
+        else:
+            stretch, angle = float(np.max(np.abs(y[1:4]))), 0.0
+        return min(MAX_PENETRATION + y[0], MAX_STRETCH - stretch, MAX_LEG_ANGLE - angle)
+
+    failed.terminal = True
+    failed.direction = -1
+    return failed
+
+
+def initial_state(params: Params, kind: str, equations: str = "lagrange") -> np.ndarray:
+    """The touchdown state y0 = (positions, velocities) the solver starts from, shape (2n,).
+
+    In the result's coordinates for ``"lagrange"``; in the printed system's
+    (x1, r2, x3, x4, θ) and rates for ``"printed"`` (shape (10,) for both kinds).
+    """
+    if equations == "printed":
+        return np.concatenate(printed.printed_touchdown(params, kind))
+    return np.concatenate((touchdown_positions(params, kind), touchdown_velocities(params, kind)))
+
+
+def integrate(
+    params: Params,
+    kind: str,
+    y0: np.ndarray,
+    t_span: tuple[float, float],
+    *,
+    equations: str = "lagrange",
+    clamp: bool = True,
+    stop_at_liftoff: bool = True,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
+) -> tuple[DenseState, float | None, int]:
+    """Integrate from any state; the low-level half of :func:`simulate_reference`.
+
+    Args:
+      params, kind: the mechanism.
+      y0: the state at ``t_span[0]``, shape (2n,) (see :func:`initial_state`
+        for its coordinates).
+      t_span: (t0, t1) in s.
+      equations, clamp: as :func:`simulate_reference`.
+      stop_at_liftoff: end at the first upward crossing of x1 = 0.
+      rtol, atol: solve_ivp tolerances.
+
+    Returns:
+      (dense solution on [t0, t_stop], liftoff time or None, number of
+      right-hand-side calls).
+
+    Raises:
+      ParameterError: a bad argument.  SimulationError: the solver failed or
+      the state left the sane range.
+    """
+    check_choice("equations", equations, EQUATIONS)
+    check_choice("model", kind, mjcf.KINDS)
+    rtol = check_number("rtol", rtol)
+    atol = check_number("atol", atol)
+    t0, t1 = (float(v) for v in t_span)
+    if not t1 > t0:
+        raise ParameterError(f"t_span = ({t0:g}, {t1:g}) s: the end must be after the start")
+    y0 = np.asarray(y0, dtype=float)
+    ndof = 5 if equations == "printed" else len(mjcf.JOINTS[kind])
+    if y0.shape != (2 * ndof,):
+        raise ParameterError(f"y0: shape {y0.shape}, expected ({2 * ndof},) for {kind}, {equations}")
+    rhs, calls = _right_hand_side(params, kind, equations, clamp)
+
+    def liftoff(t: float, y: np.ndarray) -> float:
+        return y[0]
+
+    # Upward crossings only: at touchdown x1 = 0 and heads down.
+    liftoff.terminal = bool(stop_at_liftoff)
+    liftoff.direction = 1
+    failure = _failure_event(kind, equations)
+    try:
+        sol = solve_ivp(rhs, (t0, t1), y0, method=METHOD, rtol=rtol, atol=atol,
+                        first_step=min(FIRST_STEP, t1 - t0), max_step=MAX_STEP,
+                        dense_output=True, events=(liftoff, failure))
+    except _TooManyCalls as exc:
+        raise SimulationError(
+            f"reference integration stopped at t = {exc.t:.5f} s after {MAX_NFEV} "
+            "right-hand-side calls; loosen rtol/atol or check the parameters",
+            time=float(exc.t), state=exc.y,
+        ) from None
+    if sol.status < 0:
+        raise SimulationError(f"reference integration failed: {sol.message}; "
+                              "check the parameters or loosen rtol", time=float(sol.t[-1]),
+                              state=sol.y[:, -1])
+    if sol.t_events[1].size:
+        tf, yf = float(sol.t_events[1][0]), sol.y_events[1][0]
+        state = ", ".join(f"{v:.4g}" for v in yf)
+        raise SimulationError(
+            f"reference run failed at t = {tf:.5f} s: the state left the sane range "
+            f"(penetration {MAX_PENETRATION * 100:g} cm, stretch {MAX_STRETCH:g} m or leg angle "
+            f"{math.degrees(MAX_LEG_ANGLE):g} deg); state = [{state}]; check the parameters",
+            time=tf, state=yf,
+        )
+    liftoff_t = None
+    t_stop = t1
+    if stop_at_liftoff and sol.t_events[0].size:
+        liftoff_t = t_stop = float(sol.t_events[0][0])
+    return DenseState(sol.sol, kind, equations, t0, t_stop), liftoff_t, int(calls[0])
+
+
+def simulate_reference(
+    params: Params | None = None,
+    *,
+    model: str | Path | mujoco.MjModel = "5dof",
+    equations: str = "lagrange",
+    dt: float | None = None,
+    t_max: float = DEFAULT_T_MAX,
+    clamp: bool | None = None,
+    stop_at_liftoff: bool = True,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
+) -> StanceResult:
+    """One stance from touchdown with the reference integrator.
+
+    Args:
+      params: the parameters; the default preset when None (None with an MJCF).
+      model: ``"4dof"``, ``"5dof"`` or an MJCF (path or MjModel) whose
+        parameters, Cole numerics and time step are used; its mechanics are not.
+      equations: ``"lagrange"`` (the consistent mechanism) or ``"printed"``
+        (the seed's equations as printed; for ``"4dof"`` with the hinge
+        locked at θ ≡ 0, where they are the 4-DOF model's).
+      dt: spacing of the output samples (s), default 1e-4 s or the MJCF's;
+        the solver picks its own steps.  Samples are k·dt, as the engine's.
+      t_max: end of the run without liftoff (s); the last sample is at the
+        first k·dt ≥ t_max, as the engine's.
+      clamp: clip the ground force at F ≥ 0 (default True, or the MJCF's).
+      stop_at_liftoff: stop at liftoff (a terminal event; the last sample is
+        at the liftoff time itself) or run on to t_max.
+      rtol, atol: solve_ivp tolerances.
+
+    Returns:
+      A StanceResult with ``engine`` "reference" or "printed", ``integrator``
+      "DOP853", and ``reference`` (:class:`~grf_mujoco.result.ReferenceInfo`:
+      the settings, ``nfev`` and ``dense``, a :class:`DenseState`).
+
+    Raises:
+      ParameterError: a bad argument.
+      SimulationError: the solver failed or the state left the sane range.
+    """
+    check_choice("equations", equations, EQUATIONS)
+    t_max = check_number("t_max", t_max, "s")
+    params, kind, mjcf_dt, clamp = _resolve_model(params, model, clamp)
+    if dt is None:
+        dt = mjcf_dt if mjcf_dt is not None else mjcf.DEFAULT_DT
+    dt = check_number("dt", dt, "s")
+    n_samples = int(math.ceil(t_max / dt - 1e-9))
+    if n_samples > MAX_SAMPLES:
+        raise ParameterError(f"t_max = {t_max:g} s with dt = {dt:g} s: {n_samples} samples "
+                             f"exceed {MAX_SAMPLES}; use a larger dt or a shorter t_max")
+    dense, liftoff_t, nfev = integrate(
+        params, kind, initial_state(params, kind, equations), (0.0, n_samples * dt),
+        equations=equations, clamp=clamp, stop_at_liftoff=stop_at_liftoff, rtol=rtol, atol=atol)
+    t = dt * np.arange(n_samples + 1)
+    if liftoff_t is not None:
+        t = np.append(t[t < liftoff_t], liftoff_t)
+    q, qd = dense(t)
+    if liftoff_t is not None:
+        q[-1, 0] = 0.0  # the event's root up to its tolerance: the foot is at the ground
+    grf_x_n = None
+    if kind == "5dof" and equations == "lagrange":
+        force = cole_force(q[:, 0], qd[:, 0], *params.cole, clamp=clamp)
+        grf_x_n = lagrange.horizontal_grf(params, q, qd, force)
+    engine = next(e for e, eq in ENGINE_EQUATIONS.items() if eq == equations)
+    return assemble_result(params, kind, q, qd, t, liftoff_t, engine=engine,
+                           integrator=METHOD, dt=dt, clamp=clamp, grf_x_n=grf_x_n,
+                           reference=ReferenceInfo(equations=equations, rtol=rtol, atol=atol,
+                                                   nfev=nfev, dense=dense))
+
+
+def simulate_engine(
+    engine: str,
+    params: Params | None = None,
+    *,
+    model: str | Path | mujoco.MjModel = "5dof",
+    dt: float | None = None,
+    t_max: float = DEFAULT_T_MAX,
+    integrator: str | None = None,
+    clamp: bool | None = None,
+    ground: str | None = None,
+    stop_at_liftoff: bool = True,
+) -> StanceResult:
+    """:func:`grf_mujoco.engine.stance.simulate`'s arguments, for ``engine`` "reference" or "printed".
+
+    ``integrator`` names a MuJoCo integrator and must be None (or "DOP853"):
+    the reference picks its own steps and ``dt`` only spaces the samples.
+    ``ground`` picks how MuJoCo applies the Cole force and must be None: the
+    reference evaluates :func:`~grf_mujoco.ground.cole_force` itself.
+    """
+    if ground is not None:
+        raise ParameterError(
+            f"ground = {ground!r}: engine {engine!r} evaluates the Cole force itself; "
+            "drop --ground (it selects how MuJoCo applies it)"
+        )
+    if engine not in ENGINE_EQUATIONS:
+        raise ParameterError(f"engine = {engine!r}: not a reference engine; valid: "
+                             f"{', '.join(ENGINE_EQUATIONS)}")
+    if integrator not in (None, METHOD):
+        raise ParameterError(
+            f"integrator = {integrator!r}: engine {engine!r} integrates with {METHOD} at "
+            f"rtol {DEFAULT_RTOL:g}; drop --integrator (it selects MuJoCo's integrator)"
+        )
+    return simulate_reference(params, model=model, equations=ENGINE_EQUATIONS[engine], dt=dt,
+                              t_max=t_max, clamp=clamp, stop_at_liftoff=stop_at_liftoff)
+
+
+def grf_at(reference: StanceResult, t: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """Vertical and horizontal GRF (N) of a reference result at any times.
+
+    From the dense solution, so a reference run can be compared with engine
+    runs on any grid.  t: shape (m,), within the run.  Returns shape (m,)
+    arrays (the horizontal one None where the result has none).
+    """
+    dense = None if reference.reference is None else reference.reference.dense
+    if dense is None:
+        raise ParameterError(f"engine = {reference.engine!r}: the result has no dense solution")
+    q, qd = dense(t)
+    p = reference.params
+    force = cole_force(q[:, 0], qd[:, 0], *p.cole, clamp=reference.clamp)
+    fx = None
+    if reference.grf_x_n is not None:
+        fx = lagrange.horizontal_grf(p, q, qd, force)
+    return force, fx
