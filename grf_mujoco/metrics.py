@@ -88,6 +88,33 @@ def _deep_minimum(t: np.ndarray, y: np.ndarray, maxima: np.ndarray, minima: np.n
     return None
 
 
+def _loading_rates(t: np.ndarray, y: np.ndarray, i_imp: int | None
+                   ) -> tuple[float | None, float | None]:
+    """(mean, max) loading rate (BW/s) over the 20-80 % rise to the impact peak."""
+    if i_imp is None:
+        return None, None
+    lo, hi = (f * y[i_imp] for f in LOADING_RANGE)
+    rise_t, rise_y = t[: i_imp + 1], y[: i_imp + 1]
+    t_lo, t_hi = _interp_crossing(rise_t, rise_y, lo), _interp_crossing(rise_t, rise_y, hi)
+    lr = (hi - lo) / (t_hi - t_lo) if t_hi > t_lo else None
+    window = (rise_t >= t_lo) & (rise_t <= t_hi)
+    lr_max = None
+    if window.sum() >= 2:
+        lr_max = float(np.max(np.diff(rise_y[window]) / np.diff(rise_t[window])))
+    return lr, lr_max
+
+
+def _horizontal(x: np.ndarray, y: np.ndarray, i_end: int) -> dict[str, float | None]:
+    """Horizontal GRF range and required friction over the stance (samples 0..i_end)."""
+    x, y = x[: i_end + 1], y[: i_end + 1]
+    loaded = y > FRICTION_MIN_LOAD_BW  # |Fx|/Fz means nothing where Fz is ~0
+    return dict(
+        min_grf_x_bw=float(x.min()),
+        max_grf_x_bw=float(x.max()),
+        required_friction=float(np.max(np.abs(x[loaded]) / y[loaded])) if loaded.any() else None,
+    )
+
+
 def compute_metrics(
     t: np.ndarray,
     grf_bw: np.ndarray,
@@ -118,15 +145,7 @@ def compute_metrics(
     i_tr = _first_after(minima, i_imp) if i_imp is not None else None
     i_act = _first_after(maxima, i_tr) if i_tr is not None else None
 
-    lr = lr_max = None
-    if i_imp is not None:
-        lo, hi = (f * y[i_imp] for f in LOADING_RANGE)
-        rise_t, rise_y = t[: i_imp + 1], y[: i_imp + 1]
-        t_lo, t_hi = _interp_crossing(rise_t, rise_y, lo), _interp_crossing(rise_t, rise_y, hi)
-        lr = (hi - lo) / (t_hi - t_lo) if t_hi > t_lo else None
-        window = (rise_t >= t_lo) & (rise_t <= t_hi)
-        if window.sum() >= 2:
-            lr_max = float(np.max(np.diff(rise_y[window]) / np.diff(rise_t[window])))
+    lr, lr_max = _loading_rates(t, y, i_imp)
 
     if i_end is None:  # no deep minimum: the lowest GRF after the last wave feature
         start = next((i for i in (i_act, i_tr, i_imp) if i is not None), int(np.argmax(y)))
@@ -135,16 +154,7 @@ def compute_metrics(
     impulse = float(np.trapezoid(y[: i_end + 1], t[: i_end + 1]))
     i_peak = int(np.argmax(y[: i_end + 1]))
 
-    fx = {}
-    if grf_x_bw is not None:
-        x = np.asarray(grf_x_bw, dtype=float)[: i_end + 1]
-        loaded = y[: i_end + 1] > FRICTION_MIN_LOAD_BW
-        fx = dict(
-            min_grf_x_bw=float(x.min()),
-            max_grf_x_bw=float(x.max()),
-            required_friction=float(np.max(np.abs(x[loaded]) / y[: i_end + 1][loaded]))
-            if loaded.any() else None,
-        )
+    fx = {} if grf_x_bw is None else _horizontal(np.asarray(grf_x_bw, dtype=float), y, i_end)
 
     def at(i: int | None) -> tuple[float | None, float | None]:
         return (None, None) if i is None else (float(y[i]), float(t[i]))

@@ -152,6 +152,46 @@ def initial_state(params: Params, kind: str, equations: str = "lagrange") -> np.
     return np.concatenate((touchdown_positions(params, kind), touchdown_velocities(params, kind)))
 
 
+def _check_start(kind: str, equations: str, y0, t_span) -> tuple[np.ndarray, tuple[float, float]]:
+    check_choice("equations", equations, EQUATIONS)
+    check_choice("model", kind, mjcf.KINDS)
+    t0, t1 = (float(v) for v in t_span)
+    if not t1 > t0:
+        raise ParameterError(f"t_span = ({t0:g}, {t1:g}) s: the end must be after the start")
+    y0 = np.asarray(y0, dtype=float)
+    ndof = 5 if equations == "printed" else len(mjcf.JOINTS[kind])
+    if y0.shape != (2 * ndof,):
+        raise ParameterError(f"y0: shape {y0.shape}, expected ({2 * ndof},) for {kind}, {equations}")
+    return y0, (t0, t1)
+
+
+def _liftoff_event(terminal: bool):
+    def liftoff(t: float, y: np.ndarray) -> float:
+        return y[0]
+
+    # Upward crossings only: at touchdown x1 = 0 and heads down.
+    liftoff.terminal = bool(terminal)
+    liftoff.direction = 1
+    return liftoff
+
+
+def _check_solution(sol) -> None:
+    """Raise SimulationError if solve_ivp failed or the state left the sane range."""
+    if sol.status < 0:
+        raise SimulationError(f"reference integration failed: {sol.message}; "
+                              "check the parameters or loosen rtol", time=float(sol.t[-1]),
+                              state=sol.y[:, -1])
+    if sol.t_events[1].size:
+        tf, yf = float(sol.t_events[1][0]), sol.y_events[1][0]
+        state = ", ".join(f"{v:.4g}" for v in yf)
+        raise SimulationError(
+            f"reference run failed at t = {tf:.5f} s: the state left the sane range "
+            f"(penetration {MAX_PENETRATION * 100:g} cm, stretch {MAX_STRETCH:g} m or leg angle "
+            f"{math.degrees(MAX_LEG_ANGLE):g} deg); state = [{state}]; check the parameters",
+            time=tf, state=yf,
+        )
+
+
 def integrate(
     params: Params,
     kind: str,
@@ -183,26 +223,10 @@ def integrate(
       ParameterError: a bad argument.  SimulationError: the solver failed or
       the state left the sane range.
     """
-    check_choice("equations", equations, EQUATIONS)
-    check_choice("model", kind, mjcf.KINDS)
-    rtol = check_number("rtol", rtol)
-    atol = check_number("atol", atol)
-    t0, t1 = (float(v) for v in t_span)
-    if not t1 > t0:
-        raise ParameterError(f"t_span = ({t0:g}, {t1:g}) s: the end must be after the start")
-    y0 = np.asarray(y0, dtype=float)
-    ndof = 5 if equations == "printed" else len(mjcf.JOINTS[kind])
-    if y0.shape != (2 * ndof,):
-        raise ParameterError(f"y0: shape {y0.shape}, expected ({2 * ndof},) for {kind}, {equations}")
+    y0, (t0, t1) = _check_start(kind, equations, y0, t_span)
+    rtol, atol = check_number("rtol", rtol), check_number("atol", atol)
     rhs, calls = _right_hand_side(params, kind, equations, clamp)
-
-    def liftoff(t: float, y: np.ndarray) -> float:
-        return y[0]
-
-    # Upward crossings only: at touchdown x1 = 0 and heads down.
-    liftoff.terminal = bool(stop_at_liftoff)
-    liftoff.direction = 1
-    failure = _failure_event(kind, equations)
+    liftoff, failure = _liftoff_event(stop_at_liftoff), _failure_event(kind, equations)
     try:
         sol = solve_ivp(rhs, (t0, t1), y0, method=METHOD, rtol=rtol, atol=atol,
                         first_step=min(FIRST_STEP, t1 - t0), max_step=MAX_STEP,
@@ -213,24 +237,31 @@ def integrate(
             "right-hand-side calls; loosen rtol/atol or check the parameters",
             time=float(exc.t), state=exc.y,
         ) from None
-    if sol.status < 0:
-        raise SimulationError(f"reference integration failed: {sol.message}; "
-                              "check the parameters or loosen rtol", time=float(sol.t[-1]),
-                              state=sol.y[:, -1])
-    if sol.t_events[1].size:
-        tf, yf = float(sol.t_events[1][0]), sol.y_events[1][0]
-        state = ", ".join(f"{v:.4g}" for v in yf)
-        raise SimulationError(
-            f"reference run failed at t = {tf:.5f} s: the state left the sane range "
-            f"(penetration {MAX_PENETRATION * 100:g} cm, stretch {MAX_STRETCH:g} m or leg angle "
-            f"{math.degrees(MAX_LEG_ANGLE):g} deg); state = [{state}]; check the parameters",
-            time=tf, state=yf,
-        )
+    _check_solution(sol)
     liftoff_t = None
     t_stop = t1
     if stop_at_liftoff and sol.t_events[0].size:
         liftoff_t = t_stop = float(sol.t_events[0][0])
     return DenseState(sol.sol, kind, equations, t0, t_stop), liftoff_t, int(calls[0])
+
+
+def _n_samples(t_max: float, dt: float) -> int:
+    n_samples = int(math.ceil(t_max / dt - 1e-9))
+    if n_samples > MAX_SAMPLES:
+        raise ParameterError(f"t_max = {t_max:g} s with dt = {dt:g} s: {n_samples} samples "
+                             f"exceed {MAX_SAMPLES}; use a larger dt or a shorter t_max")
+    return n_samples
+
+
+def _samples(dense: DenseState, dt: float, n_samples: int, liftoff_t: float | None):
+    """(t, q, qd) at k·dt, as the engine's, ending at liftoff itself when there is one."""
+    t = dt * np.arange(n_samples + 1)
+    if liftoff_t is not None:
+        t = np.append(t[t < liftoff_t], liftoff_t)
+    q, qd = dense(t)
+    if liftoff_t is not None:
+        q[-1, 0] = 0.0  # the event's root up to its tolerance: the foot is at the ground
+    return t, q, qd
 
 
 def simulate_reference(
@@ -278,19 +309,11 @@ def simulate_reference(
     if dt is None:
         dt = mjcf_dt if mjcf_dt is not None else mjcf.DEFAULT_DT
     dt = check_number("dt", dt, "s")
-    n_samples = int(math.ceil(t_max / dt - 1e-9))
-    if n_samples > MAX_SAMPLES:
-        raise ParameterError(f"t_max = {t_max:g} s with dt = {dt:g} s: {n_samples} samples "
-                             f"exceed {MAX_SAMPLES}; use a larger dt or a shorter t_max")
+    n_samples = _n_samples(t_max, dt)
     dense, liftoff_t, nfev = integrate(
         params, kind, initial_state(params, kind, equations), (0.0, n_samples * dt),
         equations=equations, clamp=clamp, stop_at_liftoff=stop_at_liftoff, rtol=rtol, atol=atol)
-    t = dt * np.arange(n_samples + 1)
-    if liftoff_t is not None:
-        t = np.append(t[t < liftoff_t], liftoff_t)
-    q, qd = dense(t)
-    if liftoff_t is not None:
-        q[-1, 0] = 0.0  # the event's root up to its tolerance: the foot is at the ground
+    t, q, qd = _samples(dense, dt, n_samples, liftoff_t)
     grf_x_n = None
     if kind == "5dof" and equations == "lagrange":
         force = cole_force(q[:, 0], qd[:, 0], *params.cole, clamp=clamp)
