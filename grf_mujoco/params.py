@@ -161,6 +161,18 @@ class Params:
         """A copy with fields replaced, values in SI (rad, rad/s)."""
         return dataclasses.replace(self, **si_values)
 
+    def changed(self) -> dict[str, float | None]:
+        """The parameters (user units) that differ from the preset and sole this set names.
+
+        Empty for a preset run; every parameter when the preset is not a
+        built-in one (e.g. read from an MJCF file).
+        """
+        mine = self.user_values()
+        if self.preset not in PRESETS or self.sole not in SOLES[self.preset]:
+            return mine
+        base = make_params(self.preset, self.sole).user_values()
+        return {k: v for k, v in mine.items() if v != base[k]}
+
     def user_values(self) -> dict[str, float | None]:
         """Every parameter in the units users write (deg, deg/s, ...)."""
         out: dict[str, float | None] = {}
@@ -351,3 +363,8 @@ def touchdown_positions(params: Params, kind: str) -> np.ndarray:
     if kind == "4dof":
         return np.zeros(4)
     return np.array([0.0, params.theta0, 0.0, 0.0, 0.0])
+
+
+#: inputs that act only through the 5-DOF model's leg rotation (the 4-DOF model ignores them)
+LEG_ROTATION_INPUTS = ("v0", "omega0", "theta0")
+

@@ -8,6 +8,7 @@ from typing import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from grf_mujoco.metrics import FRICTION_MIN_LOAD_BW
 from grf_mujoco.result import StanceResult
 
 
@@ -21,10 +22,48 @@ def _mark_peaks(ax, result: StanceResult, color) -> None:
     ax.axvline(m.stance_end_t_s * 1e3, color=color, lw=0.8, ls=":")
 
 
+MODEL_NAMES = {"4dof": "4-DOF (Nigg & Liu 1999)", "5dof": "5-DOF (Andrade et al. 2015)"}
+#: why the 5-DOF horizontal GRF looks unlike running (README, "The model")
+HORIZONTAL_CAVEAT = (f"5-DOF mechanism: propulsive, then braking (measured running: braking, then "
+                     "propulsive),\nfrom the hinge spring's vertical rest angle; it starts "
+                     f"before the vertical load (grey: vertical GRF < {FRICTION_MIN_LOAD_BW:g} BW)")
+
+
+def _changes(result: StanceResult) -> str:
+    """The overrides of the run, in --set units (speed in km/h)."""
+    parts = []
+    for name, value in result.params.changed().items():
+        if name == "omega0" and value is None:
+            continue  # the speed sets it; shown as the speed
+        if name == "v0":
+            parts.append(f"{value * 3.6:g} km/h")
+        else:
+            parts.append(f"{name}={value:.4g}")
+    return ", ".join(parts)
+
+
 def label_of(result: StanceResult) -> str:
+    """What was run, in a legend entry: model, preset, sole and every override."""
     p = result.params
-    speed = "" if p.v0 is None else f", {p.v0 * 3.6:g} km/h"
-    return f"{result.kind}, {p.sole}{speed}"
+    changes = _changes(result)
+    base = f"{result.kind}, {p.sole} sole" + ("" if p.preset == "andrade2015" else f", {p.preset}")
+    return base + (f"; {changes}" if changes else "")
+
+
+def title_of(results: Sequence[StanceResult]) -> str:
+    """The figure title: the model(s) and how they were run."""
+    models = " vs ".join(dict.fromkeys(MODEL_NAMES.get(r.kind, r.kind) for r in results))
+    how = dict.fromkeys(f"{r.engine} {r.integrator}" + (f", dt = {r.dt:g} s" if r.dt else "")
+                        for r in results)
+    return f"Vertical GRF, {models} ({'; '.join(how)})"
+
+
+def _shade_unloaded(ax, result: StanceResult) -> None:
+    """Grey where the vertical GRF is below FRICTION_MIN_LOAD_BW: no friction is demanded there."""
+    unloaded = result.grf_bw < FRICTION_MIN_LOAD_BW
+    if unloaded.any():
+        ax.fill_between(result.t * 1e3, 0, 1, where=unloaded, color="0.85", alpha=0.5, lw=0,
+                        transform=ax.get_xaxis_transform())
 
 
 def grf_figure(
@@ -53,13 +92,15 @@ def grf_figure(
         _mark_peaks(axes[0], res, color)
         if horizontal and res.grf_x_bw is not None:
             axes[1].plot(res.t * 1e3, res.grf_x_bw, color=color, label=label)
+            _shade_unloaded(axes[1], res)
     axes[0].set_ylabel("vertical GRF (BW)")
     axes[0].axhline(0, color="0.6", lw=0.6)
     axes[0].legend(fontsize=8, loc="upper right")
-    axes[0].set_title(title or "Vertical ground reaction force", fontsize=10)
+    axes[0].set_title(title or title_of(results), fontsize=10)
     if horizontal:
         axes[1].axhline(0, color="0.6", lw=0.6)
         axes[1].set_ylabel("horizontal GRF (BW, +forward)")
+        axes[1].set_title(HORIZONTAL_CAVEAT, fontsize=8)
     axes[-1].set_xlabel("time since touchdown (ms)")
     for ax in axes:
         ax.grid(alpha=0.3)

@@ -67,3 +67,54 @@ def test_a_bad_value_exits_2_with_one_line_and_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip() == "grf-mujoco: error: k1 = -5.0 N/m: must be >= 0"
     assert "Traceback" not in proc.stderr and proc.stdout == ""
+
+
+def test_params_json_reruns_the_run_exactly(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["simulate", "--sole", "hard", "--speed", "14", "--set", "ka=9", "--set",
+                 "theta0=12", "--t-max", "0.15", "--out", str(a)]) == 0
+    record = json.loads((a / "params.json").read_text())
+    assert record["settings"] == {"model": "5dof", "engine": "mujoco", "dt": 1e-4, "t_max": 0.15,
+                                  "integrator": "RK4", "clamp": True, "ground": "callback",
+                                  "stop_at_liftoff": True}
+    assert record["changed_from_preset"]["ka"] == 9.0
+    assert record["params"]["theta0"] == pytest.approx(12.0)
+    assert record["params_si"]["v0"] == pytest.approx(14 / 3.6)
+    assert main(["simulate", "--params", str(a / "params.json"), "--out", str(b)]) == 0
+    assert (a / "grf.csv").read_bytes() == (b / "grf.csv").read_bytes()
+    assert (a / "metrics.json").read_text() == (b / "metrics.json").read_text()
+
+
+def test_params_with_other_run_options_is_refused(tmp_path, capsys):
+    a = tmp_path / "a"
+    assert main(["simulate", "--model", "4dof", "--t-max", "0.05", "--out", str(a)]) == 0
+    assert main(["simulate", "--params", str(a / "params.json"), "--dt", "5e-5",
+                 "--out", str(tmp_path / "b")]) == 2
+    assert "drop --dt" in capsys.readouterr().err
+    assert not (tmp_path / "b").exists()
+
+
+@pytest.mark.parametrize("extra, named", [
+    (["--speed", "12"], "--speed = 12 km/h"),
+    (["--set", "omega0=-200"], "--set omega0=-200"),
+    (["--set", "theta0=10"], "--set theta0=10"),
+    (["--set", "v0=3"], "--set v0=3"),
+])
+def test_leg_rotation_inputs_on_the_4dof_model_are_refused(tmp_path, capsys, extra, named):
+    assert main(["simulate", "--model", "4dof", *extra, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"grf-mujoco: error: {named}: the 4-DOF model has no leg rotation")
+    assert len(err.splitlines()) == 1 and not (tmp_path / "o").exists()
+
+
+def test_plot_legend_and_title_say_what_was_run():
+    from grf_mujoco import make_params, simulate
+    from grf_mujoco.plots import grf_figure
+
+    r = simulate(make_params(sole="hard", speed_kmh=14, ka=9.0), model="5dof", t_max=0.05)
+    fig = grf_figure([r])
+    ax = fig.axes[0]
+    legend = ax.get_legend().get_texts()[0].get_text()
+    assert legend == "5dof, hard sole; ka=9, 14 km/h"
+    assert ax.get_title() == "Vertical GRF, 5-DOF (Andrade et al. 2015) (mujoco RK4, dt = 0.0001 s)"
+    assert "propulsive, then braking" in fig.axes[1].get_title()

@@ -10,11 +10,19 @@ from grf_mujoco.model import KINDS
 from grf_mujoco.params import (
     DEFAULT_PRESET,
     DEFAULT_SOLE,
+    DEG,
+    KMH,
+    LEG_ROTATION_INPUTS,
     PARAMETERS,
     PRESETS,
     make_params,
     parse_assignment,
 )
+
+
+_DEFAULT = make_params()
+_DEFAULT_OMEGA0_DEG_S = _DEFAULT.omega0_effective / DEG
+_DEFAULT_SPEED_KMH = -_DEFAULT.omega0_effective * _DEFAULT.R3 / KMH
 
 
 def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> None:
@@ -25,10 +33,14 @@ def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> N
     p.add_argument("--preset", default=DEFAULT_PRESET, help=f"{', '.join(PRESETS)} (default {DEFAULT_PRESET})")
     p.add_argument("--sole", default=DEFAULT_SOLE, help=f"soft or hard (default {DEFAULT_SOLE})")
     p.add_argument("--speed", type=float, default=None, metavar="KMH",
-                   help="running speed in km/h; sets omega0 = -v0/R3 for the 5-DOF model")
+                   help="running speed in km/h, 5-DOF model only: sets the leg's angular "
+                   "velocity at touchdown, omega0 = -v0/R3 (default: omega0 = "
+                   f"{_DEFAULT_OMEGA0_DEG_S:g} deg/s of Andrade et al. 2015, i.e. about "
+                   f"{_DEFAULT_SPEED_KMH:.0f} km/h)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="override a parameter (repeatable); names: " + " ".join(PARAMETERS)
-                   + " (theta0 in deg, omega0 in deg/s, v0 in m/s, ka/kk in N*m/rad/kg, rest SI)")
+                   + " (theta0 in deg, omega0 in deg/s, v0 in m/s, ka/kk in N*m/rad/kg, rest SI; "
+                   "theta0, omega0, v0: 5-DOF only)")
     p.add_argument("--dt", type=float, default=None, metavar="SECONDS", help="time step (default 1e-4 s)")
     p.add_argument("--t-max", type=float, default=DEFAULT_T_MAX, metavar="SECONDS",
                    help=f"end of the run without liftoff (default {DEFAULT_T_MAX} s)")
@@ -49,7 +61,21 @@ def params_from_args(args: argparse.Namespace):
             )
         return None
     overrides = dict(parse_assignment(text) for text in args.set)
+    if args.model == "4dof":
+        _refuse_leg_rotation(args.speed, overrides)
     return make_params(args.preset, args.sole, speed_kmh=args.speed, overrides=overrides)
+
+
+def _refuse_leg_rotation(speed_kmh: float | None, overrides: dict[str, float]) -> None:
+    """The 4-DOF model has no leg rotation: a speed or touchdown leg angle would be ignored."""
+    given = [f"--speed = {speed_kmh:g} km/h"] if speed_kmh is not None else []
+    given += [f"--set {n}={overrides[n]:g}" for n in LEG_ROTATION_INPUTS if n in overrides]
+    if given:
+        raise ParameterError(
+            f"{given[0]}: the 4-DOF model has no leg rotation, so it would be ignored "
+            "(the speed sets the 5-DOF leg's angular velocity at touchdown); use --model 5dof, "
+            "or drop it"
+        )
 
 
 def _is_builtin(model: str) -> bool:

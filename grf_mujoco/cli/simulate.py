@@ -1,4 +1,4 @@
-"""``grf-mujoco simulate``: one stance; grf.csv, metrics.json, grf.png."""
+"""``grf-mujoco simulate``: one stance; grf.csv, metrics.json, params.json, grf.png."""
 
 from __future__ import annotations
 
@@ -7,35 +7,62 @@ from pathlib import Path
 
 from grf_mujoco.cli.options import add_simulate_options, simulate_kwargs
 from grf_mujoco.engine.stance import ENGINES
+from grf_mujoco.errors import ParameterError
+
+OUTPUTS = ("grf.csv", "metrics.json", "params.json", "grf.png")
+
+
+def _kwargs(args: argparse.Namespace) -> dict:
+    """simulate() arguments: from the options, or from a params.json (``--params``)."""
+    if args.params is None:
+        return simulate_kwargs(args)
+    from grf_mujoco.io.run_record import load_run
+
+    given = [f"--{k.replace('_', '-')}" for k in ("model", "preset", "sole", "speed", "set", "dt",
+                                                   "t_max", "integrator", "no_clamp", "ground",
+                                                   "engine")
+             if getattr(args, k) != args.parser.get_default(k)]
+    if given:
+        raise ParameterError(f"--params = {str(args.params)!r}: the file holds the whole run; "
+                             f"drop {', '.join(given)}")
+    params, settings = load_run(args.params)
+    return dict(params=params, **settings)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from grf_mujoco.io.outputs import check_out_dir, write_files
-    from grf_mujoco.plots import grf_figure
     from grf_mujoco.engine.stance import simulate
+    from grf_mujoco.io.outputs import check_out_dir, write_files
+    from grf_mujoco.io.run_record import record_json, run_record
+    from grf_mujoco.plots import grf_figure
 
-    names = ("grf.csv", "metrics.json", "grf.png")
-    check_out_dir(args.out, names, overwrite=args.overwrite)  # refuse before working
-    result = simulate(**simulate_kwargs(args))
+    check_out_dir(args.out, OUTPUTS, overwrite=args.overwrite)  # refuse before working
+    kwargs = _kwargs(args)
+    result = simulate(**kwargs)
+    record = run_record(result, t_max=kwargs["t_max"],
+                        stop_at_liftoff=kwargs.get("stop_at_liftoff", True))
     fig = grf_figure([result])
     write_files(args.out, {
         "grf.csv": result.csv_text(),
         "metrics.json": result.metrics_json(),
+        "params.json": record_json(record, path_hint=str(Path(args.out) / "params.json")),
         "grf.png": lambda path: fig.savefig(path, dpi=130),
     }, overwrite=args.overwrite)
     print(result.summary())
-    print(f"wrote {', '.join(str(Path(args.out) / n) for n in names)}")
+    print(f"wrote {', '.join(str(Path(args.out) / n) for n in OUTPUTS)}")
     return 0
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("simulate", help="simulate one stance; write grf.csv, metrics.json, grf.png")
+    p = sub.add_parser("simulate", help="simulate one stance; write " + ", ".join(OUTPUTS))
     add_simulate_options(p)
     p.add_argument("--engine", default=None, choices=list(ENGINES),
                    help="mujoco (default); reference: the scipy integrator of Lagrange's "
-                   "equations; printed: the seed paper's equations as printed "
+                   "equations; printed: the equations of Andrade et al. (2015) as printed "
                    "(--integrator is MuJoCo's only; --dt spaces their samples)")
+    p.add_argument("--params", type=Path, default=None, metavar="FILE",
+                   help="rerun the run a params.json (written by simulate --out) records, "
+                   "exactly: its parameters and settings")
     p.add_argument("--out", type=Path, default=Path("grf_output"), metavar="DIR",
                    help="output folder (default ./grf_output)")
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs in --out")
-    p.set_defaults(func=_cmd_simulate)
+    p.set_defaults(func=_cmd_simulate, parser=p)

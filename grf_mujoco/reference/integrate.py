@@ -23,7 +23,13 @@ from grf_mujoco.checks import check_choice, check_number
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.limits import MAX_LEG_ANGLE, MAX_PENETRATION, MAX_STRETCH
-from grf_mujoco.params import DEFAULT_T_MAX, Params, make_params, touchdown_positions, touchdown_velocities
+from grf_mujoco.params import (
+    DEFAULT_T_MAX,
+    Params,
+    make_params,
+    touchdown_positions,
+    touchdown_velocities,
+)
 from grf_mujoco.reference import lagrange, printed
 from grf_mujoco.result import ReferenceInfo, StanceResult, assemble_result
 
@@ -72,8 +78,8 @@ class DenseState:
 def _resolve_model(params, model, clamp) -> tuple[Params, str, float | None, bool]:
     """(params, kind, dt from an MJCF or None, clamp) for the run."""
     if isinstance(model, (str, Path)) and str(model) in mjcf.KINDS:
-        return (make_params() if params is None else params), str(model), None, (
-            True if clamp is None else bool(clamp))
+        params = make_params() if params is None else params
+        return params, str(model), None, True if clamp is None else bool(clamp)
     if params is not None:
         raise ParameterError("params given with an MJCF model: the MJCF holds its own")
     # the engine's loader: its errors, and the native plugin a file may declare
