@@ -142,40 +142,60 @@ def test_two_soles_in_two_threads_each_get_their_own_force():
 finite = dict(allow_nan=False, allow_infinity=False)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(
-    kind=st.sampled_from(["4dof", "5dof"]),
-    masses=st.tuples(*[st.floats(1.0, 80.0, **finite)] * 4),
-    ks=st.tuples(*[st.floats(0.0, 4e4, **finite)] * 5),
-    cs=st.tuples(*[st.floats(0.0, 3e3, **finite)] * 3),
-    a=st.floats(1e5, 3e6, **finite), b=st.floats(1.0, 2.0, **finite),
-    d=st.floats(0.5, 1.2, **finite), e=st.floats(0.5, 1.5, **finite),
-    v=st.tuples(st.floats(-3.0, -0.1, **finite), *[st.floats(-3.0, 0.5, **finite)] * 3),
-    theta0=st.floats(-40.0, 40.0, **finite), omega0=st.floats(-400.0, 100.0, **finite),
-    kak=st.floats(0.0, 30.0, **finite),
-)
-def test_any_physical_parameter_set_gives_a_sane_result_or_a_clear_error(
-    kind, masses, ks, cs, a, b, d, e, v, theta0, omega0, kak
-):
-    overrides = dict(zip(("m1", "m2", "m3", "m4"), masses)) | dict(zip(("k1", "k2", "k3", "k4", "k5"), ks))
-    overrides |= dict(zip(("c1", "c2", "c4"), cs)) | dict(zip(("v1", "v2", "v3", "v4"), v))
-    overrides |= dict(a=a, b=b, d=d, e=e, theta0=theta0, omega0=omega0, ka=kak, kk=kak / 2)
-    params = make_params(**overrides)
-    try:
-        r = simulate(params, model=kind, t_max=0.3, dt=2e-4)
-    except SimulationError as exc:
-        assert str(exc).count("\n") == 0 and exc.time is not None
-        return
+MIN_SUCCESS_SHARE = 0.6  # measured 37 of 40 (0.92): most random physical sets are runnable
+
+
+def _check_sane(r, t_max: float) -> None:
     assert len(r.t) <= MAX_STEPS + 1
     assert np.all(np.isfinite(r.grf_bw)) and np.all(r.grf_bw >= 0.0)
     m = r.metrics
-    assert 0.0 < m.stance_end_t_s <= 0.3 + 1e-12
+    assert 0.0 < m.stance_end_t_s <= t_max + 1e-12
     assert 0.0 <= m.impulse_bw_s <= m.peak_bw * m.stance_end_t_s + 1e-12
     for value in (m.impact_peak_bw, m.active_peak_bw, m.trough_bw):
         assert value is None or 0.0 <= value <= m.peak_bw + 1e-12
     if m.trough_bw is not None:
         assert m.trough_bw <= m.impact_peak_bw and m.trough_t_s > m.impact_peak_t_s
     json.dumps(m.to_dict(), allow_nan=False)  # no NaN sneaks into metrics.json
+
+
+def test_any_physical_parameter_set_gives_a_sane_result_or_a_clear_error():
+    """Each random set gives sane finite metrics or a one-line SimulationError, and most run.
+
+    The share matters: a test that passed when every example raised would not
+    test the results at all.
+    """
+    outcomes: list[str] = []
+
+    @settings(max_examples=40, deadline=None, derandomize=True, database=None,
+              suppress_health_check=[HealthCheck.too_slow])
+    @given(
+        kind=st.sampled_from(["4dof", "5dof"]),
+        masses=st.tuples(*[st.floats(1.0, 80.0, **finite)] * 4),
+        ks=st.tuples(*[st.floats(0.0, 4e4, **finite)] * 5),
+        cs=st.tuples(*[st.floats(0.0, 3e3, **finite)] * 3),
+        a=st.floats(1e5, 3e6, **finite), b=st.floats(1.0, 2.0, **finite),
+        d=st.floats(0.5, 1.2, **finite), e=st.floats(0.5, 1.5, **finite),
+        v=st.tuples(st.floats(-3.0, -0.1, **finite), *[st.floats(-3.0, 0.5, **finite)] * 3),
+        theta0=st.floats(-40.0, 40.0, **finite), omega0=st.floats(-400.0, 100.0, **finite),
+        kak=st.floats(0.0, 30.0, **finite),
+    )
+    def one(kind, masses, ks, cs, a, b, d, e, v, theta0, omega0, kak):
+        overrides = dict(zip(("m1", "m2", "m3", "m4"), masses)) | dict(zip(("k1", "k2", "k3", "k4", "k5"), ks))
+        overrides |= dict(zip(("c1", "c2", "c4"), cs)) | dict(zip(("v1", "v2", "v3", "v4"), v))
+        overrides |= dict(a=a, b=b, d=d, e=e, theta0=theta0, omega0=omega0, ka=kak, kk=kak / 2)
+        try:
+            r = simulate(make_params(**overrides), model=kind, t_max=0.3, dt=2e-4)
+        except SimulationError as exc:
+            assert str(exc).count("\n") == 0 and exc.time is not None
+            outcomes.append("error")
+            return
+        _check_sane(r, 0.3)
+        outcomes.append("ok")
+
+    one()
+    share = outcomes.count("ok") / len(outcomes)
+    print(f"{outcomes.count('ok')} of {len(outcomes)} random parameter sets ran")
+    assert share >= MIN_SUCCESS_SHARE, f"only {share:.0%} of the random sets ran"
 
 
 def test_a_non_finite_force_mid_run_is_caught_not_returned(monkeypatch):

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from grf_mujoco import model_path, simulate
+from grf_mujoco.engine.batch import simulate_many
 from grf_mujoco.params import make_params
 from grf_mujoco.result import Status
 
@@ -21,9 +22,18 @@ def _on_common_grid(coarse, fine):
 
 @pytest.fixture(scope="module")
 def converged():
-    """RK4 at dt = 1e-5 s: 10x finer than the default."""
-    return {(kind, sole): simulate(make_params(sole=sole), model=kind, dt=1e-5, t_max=T_MAX)
-            for kind in ("4dof", "5dof") for sole in ("soft", "hard")}
+    """RK4 at dt = 1e-5 s: 10x finer than the default.
+
+    Through simulate_many (rollout threads, the native plugin), which gives
+    simulate()'s stances bit for bit (tests/test_batch.py, tests/test_plugin.py)
+    at a fraction of the cost of a Python callback per force evaluation.
+    """
+    soles = ("soft", "hard")
+    out = {}
+    for kind in ("4dof", "5dof"):
+        runs = simulate_many([make_params(sole=s) for s in soles], model=kind, dt=1e-5, t_max=T_MAX)
+        out.update({(kind, s): r for s, r in zip(soles, runs)})
+    return out
 
 
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
@@ -32,8 +42,7 @@ def test_defaults_are_within_1e_3_bw_of_a_converged_run(converged, kind, sole):
     default = simulate(make_params(sole=sole), model=kind, t_max=T_MAX)
     assert default.dt == 1e-4 and default.integrator == "RK4"
     err = _on_common_grid(default, converged[kind, sole])
-    assert err < 1e-3
-    assert err < 5e-5  # measured 7e-6: a wide margin
+    assert err < 5e-5  # measured 7e-6; the accuracy the docs state is 1e-5 BW
 
 
 def test_error_shrinks_at_the_expected_order_when_dt_halves(converged):
