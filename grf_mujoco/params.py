@@ -212,7 +212,7 @@ def _check_value(name: str, value: Any, *, si: bool) -> None:
 
 #: Cole (1995) coefficients per preset and sole: (Ac, a, b, c, d, e).
 SOLES: dict[str, dict[str, tuple[float, ...]]] = {
-    # seed Table 1 (Andrade et al. 2015), a = 0.6e6 for both soles
+    # Andrade et al. (2015) Table 1, a = 0.6e6 for both soles
     "andrade2015": {
         "soft": (2.0, 0.6e6, 1.56, 2.0e4, 0.73, 1.0),
         "hard": (2.0, 0.6e6, 1.38, 2.0e4, 0.75, 1.0),
@@ -225,17 +225,17 @@ SOLES: dict[str, dict[str, tuple[float, ...]]] = {
 }
 
 _COMMON = dict(
-    m1=6.15, m2=6.0, m3=12.58, m4=50.34,  # Liu & Nigg (2000) Table 1; seed Table 2
-    I_shank=0.2488,  # seed Table 2
+    m1=6.15, m2=6.0, m3=12.58, m4=50.34,  # Liu & Nigg (2000) Table 1; Andrade et al. (2015) Table 2
+    I_shank=0.2488,  # Andrade et al. (2015) Table 2
     R2=0.25, R3=0.85, R4=0.0,  # model-spec.md: Winter / de Leva for 75 kg, 1.78 m
     c1=300.0, c2=650.0, c4=1900.0,
-    theta0=15.0 * DEG, omega0=-150.0 * DEG, v0=None,  # seed Table 3
-    ka=11.54, kk=8.46,  # middle of the seed's tested ranges (Mauroy et al. 2014)
+    theta0=15.0 * DEG, omega0=-150.0 * DEG, v0=None,  # Andrade et al. (2015) Table 3
+    ka=11.54, kk=8.46,  # middle of the ranges Andrade et al. (2015) tested (Mauroy et al. 2014)
     g=9.81,
 )
 
 PRESETS: dict[str, dict[str, float | None]] = {
-    # seed Tables 1-3 as printed (its stiffness list looks shifted by one
+    # Andrade et al. (2015) Tables 1-3 as printed (its stiffness list looks shifted by one
     # place against Liu & Nigg 2000; kept as printed, see models/README.md)
     "andrade2015": dict(
         _COMMON, k1=6000.0, k2=10000.0, k3=10000.0, k4=18000.0, k5=0.0,

@@ -289,7 +289,7 @@ def simulate_reference(
       model: ``"4dof"``, ``"5dof"`` or an MJCF (path or MjModel) whose
         parameters, Cole numerics and time step are used; its mechanics are not.
       equations: ``"lagrange"`` (the consistent mechanism) or ``"printed"``
-        (the seed's equations as printed; for ``"4dof"`` with the hinge
+        (the equations of Andrade et al. 2015 as printed; for ``"4dof"`` with the hinge
         locked at θ ≡ 0, where they are the 4-DOF model's).
       dt: spacing of the output samples (s), default 1e-4 s or the MJCF's;
         the solver picks its own steps.  Samples are k·dt, as the engine's.
