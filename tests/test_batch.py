@@ -52,3 +52,34 @@ def test_bad_arguments():
         simulate_many([make_params()], model="3dof")
     with pytest.raises(ParameterError, match="errors = 'ignore': unknown; valid: raise, return"):
         simulate_many([make_params()], errors="ignore")
+
+
+@pytest.mark.parametrize("where", [0, 1, 2])
+def test_a_case_mujoco_warns_on_is_its_own_error_at_any_position(where, tmp_path, monkeypatch):
+    """MuJoCo resets a data it warns on; rollout reuses datas, so each case is checked alone."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo would write MUJOCO_LOG.TXT here
+    good = make_params()
+    params = [good, good, good]
+    params[where] = make_params(v1=-1e8)  # absurd impact speed: MuJoCo reports a huge qacc
+    out = simulate_many(params, model="5dof", t_max=0.05, errors="return", nthread=2)
+    assert isinstance(out[where], SimulationError)
+    assert "MuJoCo warned: mjWARN_BADQACC: Nan, Inf or huge value in QACC" in str(out[where])
+    assert "\n" not in str(out[where]) and out[where].time == pytest.approx(1e-4)
+    reference = simulate(good, model="5dof", t_max=0.05, ground="plugin")
+    for i in {0, 1, 2} - {where}:
+        _same(out[i], reference)
+    assert list(tmp_path.iterdir()) == []  # no MUJOCO_LOG.TXT
+
+
+def test_simulate_reports_mujocos_warning_and_writes_no_log(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SimulationError, match=r"MuJoCo warned: mjWARN_BADQACC: Nan, Inf or huge"):
+        simulate(make_params(v1=-1e8), model="4dof", t_max=0.05)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_arguments_are_named():
+    with pytest.raises(TypeError, match=r"params\[1\] = None: must be a Params"):
+        simulate_many([make_params(), None], model="4dof")
+    with pytest.raises(ParameterError, match=r"nthread = -4: must be a whole number >= 1"):
+        simulate_many([make_params()], model="4dof", nthread=-4)

@@ -6,8 +6,9 @@ returns, for each, exactly the :class:`~grf_mujoco.result.StanceResult` that
 :func:`~grf_mujoco.engine.stance.simulate` gives with ``ground="plugin"``: the
 same steps, the same liftoff cut, the same checks (a test compares them
 bit for bit).  Failures are found after the rollout from the recorded
-states; if MuJoCo warned during the batch, the cases are rerun one by one so
-that the failing one reports its own time and state.
+states; a case MuJoCo warned on (it resets the data: the recorded time
+falls back) is rerun alone, so that it reports its own time, state and
+MuJoCo's warning text, in its place.
 """
 
 from __future__ import annotations
@@ -29,7 +30,6 @@ from grf_mujoco.engine.stance import (
     prepare_model,
     result_of,
     simulate,
-    warning_names,
 )
 from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError, SimulationError
@@ -60,7 +60,7 @@ def simulate_many(
     stop_at_liftoff: bool = True,
     nthread: int | None = None,
     errors: str = "raise",
-) -> list[StanceResult | SimulationError]:
+) -> list[StanceResult | ParameterError | SimulationError]:
     """Simulate one stance per parameter set, in parallel.
 
     Args:
@@ -71,7 +71,12 @@ def simulate_many(
         :func:`~grf_mujoco.engine.stance.simulate`, shared by every case.
       nthread: rollout threads (default: the number of CPUs).
       errors: ``"raise"`` the first failure, or ``"return"`` it in its place
-        in the list.
+        in the list: a case's ParameterError (parameters MuJoCo cannot take)
+        or SimulationError (the run failed), at any position.
+
+    Raises:
+      ParameterError: a bad shared argument (model, t_max, nthread, errors).
+      TypeError: an entry of ``params`` that is not a Params.
 
     Returns:
       A list of length nbatch of results (or errors, with ``errors="return"``).
@@ -80,42 +85,65 @@ def simulate_many(
     if model not in KINDS:
         raise ParameterError(f"model = {model!r}: simulate_many takes {' or '.join(KINDS)}")
     t_max = check_number("t_max", t_max, "s")
-    prepared = [prepare_model(p, model, dt=dt, integrator=integrator, clamp=clamp, ground="plugin")
-                for p in params]
-    if not prepared:
-        return []
-    n_steps = n_steps_of(t_max, prepared[0].dt)
-    out: list = [None] * len(prepared)
-    runnable = []
-    for i, prep in enumerate(prepared):
+    if nthread is not None and (isinstance(nthread, bool) or not isinstance(nthread, int)
+                                or nthread < 1):
+        raise ParameterError(f"nthread = {nthread!r}: must be a whole number >= 1 (or None)")
+    params = list(params)
+    for i, p in enumerate(params):
+        if not isinstance(p, Params):
+            raise TypeError(f"params[{i}] = {p!r}: must be a Params (grf_mujoco.make_params)")
+    out: list = [None] * len(params)
+    prepared: dict[int, PreparedModel] = {}
+    for i, p in enumerate(params):
         try:
+            prep = prepare_model(p, model, dt=dt, integrator=integrator, clamp=clamp,
+                                 ground="plugin")
             check_time_step(prep.params, prep.dt, prep.kind)
-            runnable.append(i)
-        except SimulationError as exc:
+            prepared[i] = prep
+        except (ParameterError, SimulationError) as exc:
             out[i] = _fail(exc, errors)
-    if runnable:
-        states = _rollout([prepared[i].model for i in runnable], n_steps, nthread)
-        for k, i in enumerate(runnable):  # None: MuJoCo warned, let each case report for itself
-            out[i] = (_serial(prepared[i], t_max, stop_at_liftoff, errors) if states is None
-                      else _finish(prepared[i], states[k], stop_at_liftoff, errors))
+    if prepared:
+        _run_prepared(prepared, out, t_max, stop_at_liftoff, nthread, errors)
     return out
 
 
-def _fail(exc: SimulationError, errors: str) -> SimulationError:
+def _run_prepared(prepared: dict[int, PreparedModel], out: list, t_max: float,
+                  stop_at_liftoff: bool, nthread: int | None, errors: str) -> None:
+    """Roll out the prepared cases and put each one's result (or error) in its place in ``out``."""
+    first = next(iter(prepared.values()))
+    states = _rollout([prep.model for prep in prepared.values()], n_steps_of(t_max, first.dt),
+                      nthread)
+    for state, (i, prep) in zip(states, prepared.items()):
+        if _was_reset(state):  # MuJoCo warned: let the case report for itself
+            out[i] = _serial(prep, t_max, stop_at_liftoff, errors)
+        else:
+            out[i] = _finish(prep, state, stop_at_liftoff, errors)
+
+
+def _was_reset(state: np.ndarray) -> bool:
+    """Whether MuJoCo reset this rollout's data (what it does when it warns), (n, nstate).
+
+    Rollout threads reuse one MjData for many cases, so a warning's counter
+    may belong to another case, or be cleared by the next one; but a reset
+    sends the time (the state's first entry) back to 0, so the recorded time
+    not rising step by step gives it away, case by case.
+    """
+    return not np.all(np.diff(state[:, 0]) > 0.0)
+
+
+def _fail(exc: Exception, errors: str) -> Exception:
     if errors == "raise":
         raise exc
     return exc
 
 
-def _rollout(models: list[mujoco.MjModel], n_steps: int, nthread: int | None) -> np.ndarray | None:
-    """States after each step, (nbatch, n_steps + 1, nstate), or None if MuJoCo warned."""
+def _rollout(models: list[mujoco.MjModel], n_steps: int, nthread: int | None) -> np.ndarray:
+    """States from the start and after each step, (nbatch, n_steps + 1, nstate)."""
     nthread = max(1, nthread or os.cpu_count() or 1)
     init = np.stack([_initial_state(m) for m in models])
     datas = [mujoco.MjData(models[0]) for _ in range(min(nthread, len(models)))]
     with exclusive(), rollout.Rollout(nthread=len(datas) if len(datas) > 1 else 0) as pool:
         states, _ = pool.rollout(models, datas, init, nstep=n_steps)
-    if any(warning_names(d) for d in datas):
-        return None
     return np.concatenate([init[:, None, :], states], axis=1)
 
 
@@ -124,7 +152,7 @@ def _serial(prep: PreparedModel, t_max: float, stop_at_liftoff: bool, errors: st
         return simulate(prep.params, model=prep.kind, dt=prep.dt, t_max=t_max,
                         integrator=prep.integrator, clamp=prep.clamp, ground="plugin",
                         stop_at_liftoff=stop_at_liftoff)
-    except SimulationError as exc:
+    except (ParameterError, SimulationError) as exc:
         return _fail(exc, errors)
 
 

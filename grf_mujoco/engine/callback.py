@@ -92,7 +92,8 @@ def ground_force(
                 mujoco.set_mjcb_passive(_dispatch)
             _registry[key] = force
         try:
-            yield
+            with _quiet_log():
+                yield
         finally:
             with _lock:
                 del _registry[key]
@@ -115,14 +116,35 @@ def compiling() -> Iterator[None]:
                 mujoco.set_mjcb_passive(current)
 
 
-def exclusive() -> threading.RLock:
+@contextlib.contextmanager
+def _quiet_log() -> Iterator[None]:
+    """MuJoCo's own warning log off while we step (call with _run_lock held).
+
+    MuJoCo writes every warning to the console and to MUJOCO_LOG.TXT in the
+    working directory; our runs turn each warning into a SimulationError with
+    MuJoCo's text (:func:`grf_mujoco.engine.stance.warning_names`) instead.
+    """
+    config = mujoco.MjLogConfig.get()
+    before = (config.logto_file, config.logto_console)
+    config.logto_file = config.logto_console = False
+    config.set()
+    try:
+        yield
+    finally:
+        config.logto_file, config.logto_console = before
+        config.set()
+
+
+@contextlib.contextmanager
+def exclusive() -> Iterator[None]:
     """Hold while stepping without our callback (native plugin, rollout threads).
 
     Installing or removing a Python ``mjcb_passive`` while another thread is
     inside ``mj_step`` races in MuJoCo 4.0.1's trampoline ("py_mjcb_passive is
     null"), so every stepping in this package holds the same lock.
     """
-    return _run_lock
+    with _run_lock, _quiet_log():
+        yield
 
 
 def installed_models() -> int:

@@ -107,8 +107,12 @@ def _prepare_mjcf(params, model, clamp, ground) -> PreparedModel:
 
 
 def warning_names(d: mujoco.MjData) -> list[str]:
-    """Names of the MuJoCo warnings raised on ``d`` (mjtWarning is not iterable in pybind)."""
-    return [mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number]
+    """MuJoCo's own text of each warning raised on ``d``, e.g. "mjWARN_BADQACC: Nan, Inf ... DOF 0".
+
+    (``mjtWarning`` is not iterable in the bindings: the warnings are indexed.)
+    """
+    return [f"{mujoco.mjtWarning(i).name}: {mujoco.mju_warningText(i, d.warning[i].lastinfo)}"
+            for i in range(len(d.warning)) if d.warning[i].number]
 
 
 def liftoff_time(i: int, x_before: float, x_at: float, dt: float) -> float:
