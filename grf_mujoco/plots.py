@@ -17,9 +17,10 @@ def _mark_peaks(ax, result: StanceResult, color) -> None:
     for value, t, marker in ((m.impact_peak_bw, m.impact_peak_t_s, "v"),
                              (m.trough_bw, m.trough_t_s, "^"),
                              (m.active_peak_bw, m.active_peak_t_s, "v")):
-        if value is not None:
+        if value is not None and t is not None:
             ax.plot(t * 1e3, value, marker, color=color, ms=6)
-    ax.axvline(m.stance_end_t_s * 1e3, color=color, lw=0.8, ls=":")
+    if m.stance_end_t_s is not None:
+        ax.axvline(m.stance_end_t_s * 1e3, color=color, lw=0.8, ls=":")
 
 
 MODEL_NAMES = {"4dof": "4-DOF (Nigg & Liu 1999)", "5dof": "5-DOF (Andrade et al. 2015)"}

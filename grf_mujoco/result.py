@@ -164,32 +164,38 @@ class StanceResult:
         }
 
     def summary(self) -> str:
-        """A short human summary of the stance."""
-        m = self.metrics
-        p = self.params
-
-        def val(x, t):
-            return "none" if x is None else f"{x:.3f} BW at {t * 1e3:.1f} ms"
-
+        """A short human summary of the stance; "none" for every metric that is undefined."""
+        m, p = self.metrics, self.params
         speed = "" if p.v0 is None else f", {p.v0 * 3.6:g} km/h"
+        dt = "" if self.dt is None else f", dt = {self.dt:g} s"
         lines = [
             f"{self.kind} model, preset {p.preset}, sole {p.sole}{speed} "
-            f"({self.engine}, {self.integrator}, dt = {self.dt} s): {self.message}",
+            f"({self.engine}, {self.integrator}{dt}): {self.message}",
             f"  body mass {m.body_mass_kg:.2f} kg, BW {p.body_weight:.1f} N",
-            f"  impact peak  {val(m.impact_peak_bw, m.impact_peak_t_s)}",
-            f"  trough       {val(m.trough_bw, m.trough_t_s)}",
-            f"  active peak  {val(m.active_peak_bw, m.active_peak_t_s)}",
-            "  loading rate " + ("none" if m.loading_rate_bw_s is None
-                                 else f"{m.loading_rate_bw_s:.1f} BW/s (max {m.max_loading_rate_bw_s:.1f})"),
-            f"  stance end   {m.stance_end_t_s * 1e3:.1f} ms"
+            f"  impact peak  {_at(m.impact_peak_bw, m.impact_peak_t_s)}",
+            f"  trough       {_at(m.trough_bw, m.trough_t_s)}",
+            f"  active peak  {_at(m.active_peak_bw, m.active_peak_t_s)}",
+            f"  loading rate {_num(m.loading_rate_bw_s, '.1f', ' BW/s')}"
+            f" (max {_num(m.max_loading_rate_bw_s, '.1f', ' BW/s')})",
+            f"  stance end   {_num(None if m.stance_end_t_s is None else m.stance_end_t_s * 1e3, '.1f', ' ms')}"
             + ("" if m.liftoff_t_s is None else " (liftoff)")
-            + f", impulse {m.impulse_bw_s:.4f} BW*s",
+            + f", impulse {_num(m.impulse_bw_s, '.4f', ' BW*s')}",
         ]
-        if m.required_friction is not None:
-            lines.append(f"  horizontal GRF {m.min_grf_x_bw:.3f}..{m.max_grf_x_bw:.3f} BW, "
-                         f"required friction {m.required_friction:.3f}")
+        if self.grf_x_bw is not None:
+            lines.append(f"  horizontal GRF {_num(m.min_grf_x_bw, '.3f')}..{_num(m.max_grf_x_bw, '.3f')}"
+                         f" BW, required friction {_num(m.required_friction, '.3f')}")
         return "\n".join(lines)
 
+
+def _num(x: float | None, spec: str, unit: str = "") -> str:
+    return "none" if x is None else f"{x:{spec}}{unit}"
+
+
+def _at(value: float | None, t: float | None) -> str:
+    """"2.160 BW at 12.3 ms", or "none"."""
+    if value is None or t is None:
+        return "none"
+    return f"{value:.3f} BW at {t * 1e3:.1f} ms"
 
 def assemble_result(params: Params, kind: str, q: np.ndarray, qd: np.ndarray, t: np.ndarray,
                     liftoff_t: float | None, *, engine: str, integrator: str, dt: float | None,
