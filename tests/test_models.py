@@ -22,10 +22,9 @@ def test_every_kind_has_a_file():
 def test_plain_mujoco_loads_and_steps_without_warnings(path):
     m = mujoco.MjModel.from_xml_path(str(path))
     d = mujoco.MjData(m)
-    mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "touchdown"))
+    mujoco.mj_resetDataKeyframe(m, d, m.key("touchdown").id)
     assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
-    cole = tuple(m.numeric_data[m.numeric_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, f"cole_{n}")]]
-                 for n in mjcf.COLE_NAMES)
+    cole = tuple(float(m.numeric(f"cole_{n}").data[0]) for n in mjcf.COLE_NAMES)
     n = int(round(0.4 / m.opt.timestep))
     min_x1 = 0.0
     with ground_force(m, cole):
@@ -46,6 +45,20 @@ def test_checked_in_files_are_the_generators_output(kind):
     )
 
 
+def test_write_models_writes_the_checked_in_files(tmp_path):
+    written = mjcf.write_models(tmp_path)
+    assert [p.name for p in written] == [mjcf.MODEL_FILES[k] for k in mjcf.KINDS]
+    for path in written:
+        assert path.read_text() == (mjcf.MODELS_DIR / path.name).read_text(), path.name
+
+
+@pytest.mark.parametrize("kind", mjcf.KINDS)
+def test_checked_in_files_compile_to_the_builders_model(kind):
+    """The file keeps every digit: loading it gives the model build_model compiles, byte for byte."""
+    from_file = mujoco.MjModel.from_xml_path(str(mjcf.model_path(kind)))
+    assert _mjb(from_file) == _mjb(mjcf.build_model(make_params(), kind))
+
+
 SHARED = [n for n in PARAMETERS if n not in ("k4", "k5", "v0", "omega0", "theta0", "I_shank", "R2", "R3", "R4")]
 
 
@@ -63,8 +76,7 @@ def test_mjcf_defaults_agree_with_the_preset(kind):
         for name in ("I_shank", "R2", "R3", "R4", "theta0"):
             assert getattr(got, name) == pytest.approx(getattr(want, name), rel=1e-12, abs=1e-12), name
         assert got.omega0 == pytest.approx(math.radians(-150.0))
-        j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "theta")
-        assert m.jnt_stiffness[j] == pytest.approx((11.54 + 8.46) * 75.07)
+        assert m.joint("theta").stiffness[0] == pytest.approx((11.54 + 8.46) * 75.07)
 
 
 @pytest.mark.parametrize("kind", mjcf.KINDS)
@@ -77,12 +89,10 @@ def test_touchdown_keyframe_gives_the_vertical_velocities(kind):
     mujoco.mj_forward(m, d)
     vel = np.zeros(6)
     for body, v in (("foot", p.v1), ("shank_wobble", p.v2), ("upper_rigid", p.v3), ("upper_wobble", p.v4)):
-        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY,
-                                 mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, body), vel, 0)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, m.body(body).id, vel, 0)
         assert vel[5] == pytest.approx(v, abs=1e-12), body
     if kind == "5dof":  # the hip moves forward at |omega0|*R3*cos(theta0)
-        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY,
-                                 mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "upper_rigid"), vel, 0)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, m.body("upper_rigid").id, vel, 0)
         rho3_dot = d.qvel[3]
         expected = -rho3_dot * math.sin(p.theta0) + 0.85 * math.radians(150) * math.cos(p.theta0)
         assert vel[3] == pytest.approx(expected, rel=1e-12)
@@ -111,3 +121,10 @@ def test_models_readme_lists_every_parameter_with_the_preset_values():
             for sole, v in zip(soles, values):
                 want = make_params(preset, sole).user_values()[name]
                 assert v == (None if want is None else pytest.approx(want)), (preset, sole, name)
+
+
+def _mjb(model: mujoco.MjModel) -> bytes:
+    """The whole compiled model as MuJoCo saves it (every number, name and size)."""
+    buffer = np.zeros(mujoco.mj_sizeModel(model), np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    return buffer.tobytes()

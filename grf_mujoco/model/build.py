@@ -1,0 +1,236 @@
+"""Building the two models from :class:`~grf_mujoco.params.Params` with ``mujoco.MjSpec``.
+
+Both mechanisms of docs/model-spec.md as MuJoCo bodies on joints:
+
+* 4-DOF: ``foot`` (world-vertical slide ``x1``) carries ``shank_wobble``
+  (slide ``r2``: k2, c2) and ``upper_rigid`` (slide ``r3``: k1, c1), which
+  carries ``upper_wobble`` (slide ``r4``: k4 + k5, c4).  k3 is a fixed tendon
+  over r3 − r2.  Coordinates: r2 = x2 − x1, r3 = x3 − x1, r4 = x4 − x3.
+* 5-DOF: the same chain hung on ``leg``, a hinge ``theta`` at the foot
+  (stiffness (ka + kk)·M), so the slides lie along the leg axis
+  e(θ) = (−sin θ, cos θ).
+
+MuJoCo's native contact is disabled; the Cole force is added by
+:mod:`grf_mujoco.engine.callback` or by the native plugin
+(:mod:`grf_mujoco.engine.plugin`).  The Cole coefficients, ka and kk are
+declared as ``<custom>`` numerics so that the file alone says everything.
+"""
+
+from __future__ import annotations
+
+import mujoco
+
+from grf_mujoco.checks import check_choice
+from grf_mujoco.engine import plugin
+from grf_mujoco.params import Params, touchdown_positions, touchdown_velocities
+
+KINDS = ("4dof", "5dof")
+GROUNDS = ("callback", "plugin")
+DEFAULT_DT = 1e-4  # s; with RK4 the GRF is within 1e-4 BW of a converged run
+DEFAULT_INTEGRATOR = "RK4"
+#: MJCF integrator names and MuJoCo's enum
+INTEGRATORS = {
+    "Euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "RK4": mujoco.mjtIntegrator.mjINT_RK4,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+}
+
+#: joint names, in qpos order, per model kind (the runner's contract)
+JOINTS = {"4dof": ("x1", "r2", "r3", "r4"), "5dof": ("x1", "theta", "r2", "r3", "r4")}
+FOOT_BODY = "foot"
+COLE_NAMES = ("Ac", "a", "b", "c", "d", "e")
+TITLES = {"4dof": "Nigg & Liu (1999) 4-DOF", "5dof": "Andrade et al. (2015) 5-DOF"}
+
+# MuJoCo refuses moving bodies without mass or inertia.  The hinge body gets a
+# tiny mass at the hinge point, taken off the foot (both move exactly alike),
+# and the point masses get a tiny inertia, taken off the leg's, so the
+# mechanism is exactly the spec's.
+_EPS_MASS = 1e-6  # kg
+_EPS_INERTIA = 1e-8  # kg·m²
+_POINT_INERTIA = [_EPS_INERTIA] * 3
+_ARENA_BYTES = 1 << 20  # <size memory="1M"/>: ample for 5 dofs
+_UP = [0.0, 0.0, 1.0]
+
+
+def mass_radius(mass: float) -> float:
+    """Sphere radius (m) growing with mass, for rendering only."""
+    return 0.03 * mass ** (1.0 / 3.0)
+
+
+def check_kind(kind: str) -> str:
+    """``kind`` if it is one of :data:`KINDS`, else a ParameterError."""
+    return check_choice("model", kind, KINDS)
+
+
+def check_ground(ground: str) -> str:
+    """``ground`` if it is one of :data:`GROUNDS`, else a ParameterError."""
+    return check_choice("ground", ground, GROUNDS)
+
+
+def build_spec(
+    params: Params,
+    kind: str = "5dof",
+    *,
+    dt: float = DEFAULT_DT,
+    integrator: str = DEFAULT_INTEGRATOR,
+    clamp: bool = True,
+    ground: str = "callback",
+) -> mujoco.MjSpec:
+    """The ``MjSpec`` of one model for one parameter set (not yet compiled).
+
+    Args:
+      params: the parameters (SI).
+      kind: ``"4dof"`` or ``"5dof"``.
+      dt: the model's time step (s).
+      integrator: MuJoCo integrator name (``"RK4"``, ``"Euler"``, ...).
+      clamp: written as the ``cole_clamp`` numeric (1 or 0).
+      ground: ``"callback"`` (the model compiles in plain MuJoCo; grf_mujoco
+        adds the force) or ``"plugin"`` (declares the native
+        ``grf_mujoco.cole`` plugin, registered here by
+        :func:`grf_mujoco.engine.plugin.load`; a file that declares it needs
+        the same before plain MuJoCo can load it).
+    """
+    check_kind(kind)
+    check_ground(ground)
+    check_choice("integrator", integrator, INTEGRATORS)
+    spec = mujoco.MjSpec()
+    spec.modelname = f"grf_{kind}"
+    spec.comment = _header(params, kind)
+    _settings(spec, params, dt, integrator)
+    if ground == "plugin":
+        _ground_plugin(spec, params, clamp)
+    _custom(spec, params, kind, clamp)
+    _scenery(spec)
+    _bodies(spec, params, kind)
+    k3 = spec.add_tendon(name="k3", stiffness=[params.k3, 0.0, 0.0], springlength=[0.0, 0.0])
+    k3.wrap_joint("r3", 1.0)
+    k3.wrap_joint("r2", -1.0)
+    spec.add_key(name="touchdown", qpos=touchdown_positions(params, kind),
+                 qvel=touchdown_velocities(params, kind))
+    return spec
+
+
+def build_model(params: Params, kind: str = "5dof", **kwargs) -> mujoco.MjModel:
+    """Compile :func:`build_spec` into an ``MjModel`` (thread-safe, see callback.compiling)."""
+    from grf_mujoco.engine.callback import compiling
+
+    spec = build_spec(params, kind, **kwargs)
+    with compiling():
+        return spec.compile()
+
+
+def mjcf_string(
+    params: Params,
+    kind: str = "5dof",
+    *,
+    dt: float = DEFAULT_DT,
+    integrator: str = DEFAULT_INTEGRATOR,
+    clamp: bool = True,
+    ground: str = "callback",
+) -> str:
+    """The MJCF text of :func:`build_spec` (same arguments); it compiles to the same model."""
+    return build_spec(params, kind, dt=dt, integrator=integrator, clamp=clamp,
+                      ground=ground).to_xml()
+
+
+def _header(p: Params, kind: str) -> str:
+    lines = (
+        f"{TITLES[kind]} running model for grf_mujoco.",
+        f"Generated by grf_mujoco.model from preset '{p.preset}', sole '{p.sole}':",
+        "regenerate with `python -m grf_mujoco.model`, do not edit by hand.",
+        "Units SI.  Native contact is off: the Cole (1995) ground force declared in",
+        "<custom> is applied to joint x1 by grf_mujoco at every force evaluation.",
+        "Positions are displacements from touchdown; load keyframe 'touchdown'.",
+    )
+    return " " + "\n       ".join(lines) + " "
+
+
+def _settings(spec: mujoco.MjSpec, p: Params, dt: float, integrator: str) -> None:
+    # Saved as written, not as compiled: every number keeps all its digits
+    # (the compiled form prints 6 significant ones), and angles stay radians.
+    spec.compiler.savecompiled = False
+    spec.compiler.savecanonical = False
+    spec.compiler.degree = False
+    spec.compiler.autolimits = True
+    spec.option.timestep = dt
+    spec.option.integrator = INTEGRATORS[integrator]
+    spec.option.gravity = [0.0, 0.0, -p.g]
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    spec.memory = _ARENA_BYTES
+    spec.visual.global_.offwidth = 1280
+    spec.visual.global_.offheight = 720
+
+
+def _ground_plugin(spec: mujoco.MjSpec, p: Params, clamp: bool) -> None:
+    """One instance ``ground`` of the native Cole plugin (config keys: cole_plugin.c)."""
+    plugin.load()  # a spec binds a plugin instance to a registered plugin only
+    spec.activate_plugin(plugin.PLUGIN_NAME)
+    config = {k: repr(float(v)) for k, v in zip(COLE_NAMES, p.cole)}
+    config.update(clamp="1" if clamp else "0", joint=JOINTS["4dof"][0])
+    spec.add_plugin(name="ground", plugin_name=plugin.PLUGIN_NAME, active=True).config = config
+
+
+def _custom(spec: mujoco.MjSpec, p: Params, kind: str, clamp: bool) -> None:
+    spec.add_text(name="grf_model", data=kind)
+    for name, value in zip(COLE_NAMES, p.cole):
+        spec.add_numeric(name=f"cole_{name}", data=[value])
+    spec.add_numeric(name="cole_clamp", data=[1.0 if clamp else 0.0])
+    spec.add_numeric(name="ka", data=[p.ka])
+    spec.add_numeric(name="kk", data=[p.kk])
+
+
+def _scenery(spec: mujoco.MjSpec) -> None:
+    """What only the eye needs: a ground plane, a light, the camera ``side``."""
+    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, rgb1=[0.82, 0.84, 0.86],
+                     rgb2=[0.72, 0.74, 0.76], width=256, height=256)
+    grid = spec.add_material(name="grid", texrepeat=[8.0, 8.0], reflectance=0.0)
+    grid.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    spec.default.geom.contype = 0  # no native contact, whatever else changes
+    spec.default.geom.conaffinity = 0
+    world = spec.worldbody
+    world.add_light(name="key", pos=[0.5, -2.5, 3.0], dir=[-0.2, 0.6, -1.0],
+                    type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
+    world.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3.0, 1.0, 0.05],
+                   material="grid")
+    side = world.add_camera(name="side", pos=[0.0, -3.0, 0.75], fovy=40.0)
+    side.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
+    side.alt.xyaxes = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+
+
+def _bodies(spec: mujoco.MjSpec, p: Params, kind: str) -> None:
+    """foot → [leg on hinge theta, 5-DOF] → shank_wobble, upper_rigid → upper_wobble."""
+    foot_mass = p.m1 - _EPS_MASS if kind == "5dof" else p.m1
+    foot = spec.worldbody.add_body(name=FOOT_BODY, mass=foot_mass, ipos=[0.0, 0.0, 0.0],
+                                   inertia=_POINT_INERTIA, explicitinertial=True)
+    foot.add_joint(name="x1", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=_UP)
+    foot.add_geom(name="foot_geom", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.12, 0.05, 0.025],
+                  pos=[0.04, 0.0, 0.025], rgba=[0.25, 0.3, 0.7, 1.0])
+    foot.add_site(name="foot_site")
+    leg = foot
+    if kind == "5dof":
+        leg = foot.add_body(name="leg", mass=_EPS_MASS, ipos=[0.0, 0.0, 0.0],
+                            inertia=[p.I_shank - 3 * _EPS_INERTIA] * 3, explicitinertial=True)
+        leg.add_joint(name="theta", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0.0, -1.0, 0.0],
+                      stiffness=[p.k_theta, 0.0, 0.0])
+    leg.add_geom(name="leg_geom", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                 fromto=[0.0, 0.0, 0.0, 0.0, 0.0, p.R3], size=[0.018, 0.0, 0.0],
+                 rgba=[0.6, 0.6, 0.65, 0.6])
+    _point_body(leg, "shank_wobble", "r2", p.R2, p.m2, p.k2, p.c2, [0.9, 0.6, 0.6, 1.0])
+    m3 = _point_body(leg, "upper_rigid", "r3", p.R3, p.m3, p.k1, p.c1, [0.75, 0.3, 0.3, 1.0])
+    _point_body(m3, "upper_wobble", "r4", p.R4, p.m4, p.k45, p.c4, [0.85, 0.55, 0.35, 1.0])
+
+
+def _point_body(parent: mujoco.MjsBody, name: str, joint: str, along: float, mass: float,
+                stiffness: float, damping: float, rgba: list[float]) -> mujoco.MjsBody:
+    """A point mass ``along`` m up its parent's axis, on a slide with a spring and damper."""
+    body = parent.add_body(name=name, pos=[0.0, 0.0, along], mass=mass, ipos=[0.0, 0.0, 0.0],
+                           inertia=_POINT_INERTIA, explicitinertial=True)
+    body.add_joint(name=joint, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=_UP,
+                   stiffness=[stiffness, 0.0, 0.0], damping=[damping, 0.0, 0.0])
+    # the drawn radius is rounded: it is visual only and keeps the file short
+    body.add_geom(name=f"{name}_geom", type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                  size=[round(mass_radius(mass), 4), 0.0, 0.0], rgba=rgba)
+    body.add_site(name=f"{name}_site")
+    return body

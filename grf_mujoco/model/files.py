@@ -1,0 +1,39 @@
+"""The shipped MJCF files: where they are, and writing them.
+
+``models/`` at the top of the repository holds :func:`write_models`' output
+for the default parameters (``python -m grf_mujoco.model`` regenerates it;
+a test checks that the files, the builder and the presets agree).  A wheel
+carries a copy inside the package, ``grf_mujoco/models/`` (setup.py's
+``build_py`` puts it there), so :func:`model_path` works in a checkout, an
+editable install and a plain ``pip install`` alike.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from grf_mujoco.model.build import KINDS, check_kind, mjcf_string
+from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE, make_params
+
+MODEL_FILES = {"4dof": "nigg_liu_4dof.xml", "5dof": "andrade2015_5dof.xml"}
+
+_PACKAGED = Path(__file__).resolve().parents[1] / "models"  # grf_mujoco/models, in a wheel
+_CHECKOUT = Path(__file__).resolve().parents[2] / "models"  # the repository's models/
+#: the directory :func:`model_path` reads: the wheel's copy if there is one, else the checkout's
+MODELS_DIR = _PACKAGED if _PACKAGED.is_dir() else _CHECKOUT
+
+
+def model_path(kind: str) -> Path:
+    """Path of the shipped MJCF file of ``kind`` (``"4dof"`` or ``"5dof"``)."""
+    return MODELS_DIR / MODEL_FILES[check_kind(kind)]
+
+
+def write_models(directory: Path = MODELS_DIR) -> list[Path]:
+    """Write the default-preset MJCF of each kind into ``directory``; returns the paths."""
+    params = make_params(DEFAULT_PRESET, DEFAULT_SOLE)
+    paths = []
+    for kind in KINDS:
+        path = Path(directory) / MODEL_FILES[kind]
+        path.write_text(mjcf_string(params, kind))
+        paths.append(path)
+    return paths

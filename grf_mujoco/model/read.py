@@ -1,0 +1,172 @@
+"""Reading a model back: its kind, its parameters and its ``<custom>`` values.
+
+The inverse of :mod:`grf_mujoco.model.build`, through MuJoCo's named
+accessors (``m.joint("r2").stiffness``, ``m.key("touchdown").qvel``), so an
+MJCF written by hand, or edited, runs as long as it has the names the runner
+needs; a missing one is a one-line ParameterError naming it.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Callable
+
+import mujoco
+
+from grf_mujoco.engine import plugin
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.model.build import COLE_NAMES, FOOT_BODY, JOINTS, check_kind
+from grf_mujoco.params import Params, make_params
+
+_POINT_BODIES = ("shank_wobble", "upper_rigid", "upper_wobble")
+
+
+def _named(view: Callable[[str], Any], name: str, what: str, why: str = "the runner needs it"):
+    """``view(name)``, or a ParameterError naming what is missing (the views raise KeyError)."""
+    try:
+        return view(name)
+    except KeyError:
+        raise ParameterError(f"MJCF: no {what} named {name!r}; {why}") from None
+
+
+def numeric(model: mujoco.MjModel, name: str) -> float | None:
+    """The value of the ``<custom>`` numeric ``name``, or None if the model has none."""
+    try:
+        return float(model.numeric(name).data[0])
+    except KeyError:
+        return None
+
+
+def uses_plugin(model: mujoco.MjModel) -> bool:
+    """True when the model declares the native ground-force plugin."""
+    return model.nplugin > 0
+
+
+def _text(model: mujoco.MjModel, name: str) -> str | None:
+    # MuJoCo 4.0.1 has no named view of <custom> texts: look the id up.
+    i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, name)
+    if i < 0:
+        return None
+    start, size = model.text_adr[i], model.text_size[i]
+    return bytes(model.text_data[start:start + size]).rstrip(b"\0").decode()
+
+
+def model_kind(model: mujoco.MjModel) -> str:
+    """``"4dof"`` or ``"5dof"``, from the ``grf_model`` text or the joints present."""
+    kind = _text(model, "grf_model")
+    if kind is None:
+        kind = "5dof" if _has(model.joint, "theta") else "4dof"
+    check_kind(kind)
+    for i, name in enumerate(JOINTS[kind]):
+        joint = _named(model.joint, name, "joint")
+        if model.nq != len(JOINTS[kind]) or joint.qposadr[0] != i:
+            raise ParameterError(
+                f"MJCF: joints must be exactly {', '.join(JOINTS[kind])} in this order"
+            )
+    _named(model.body, FOOT_BODY, "body")
+    return kind
+
+
+def _has(view: Callable[[str], Any], name: str) -> bool:
+    try:
+        view(name)
+    except KeyError:
+        return False
+    return True
+
+
+def params_from_model(model: mujoco.MjModel) -> tuple[Params, str]:
+    """Recover (Params, kind) from an MJCF model built like :func:`~grf_mujoco.model.build_spec`.
+
+    The masses, lever arms, stiffnesses, dampers and gravity are read from the
+    compiled model's own fields; the Cole coefficients, ka and kk from its
+    ``<custom>`` numerics; the touchdown state from keyframe ``touchdown``.
+    """
+    kind = model_kind(model)
+    values = _cole(model)
+    values.update(_chain(model))
+    values["g"] = -float(model.opt.gravity[2])
+    ka, kk = numeric(model, "ka"), numeric(model, "kk")
+    if kind == "5dof":
+        leg = _named(model.body, "leg", "body")
+        values["m1"] += float(leg.mass[0])
+        # the leg's inertia about the hinge: its own plus the point masses' tiny ones
+        values["I_shank"] = float(leg.inertia[1]) + sum(
+            float(model.body(n).inertia[1]) for n in _POINT_BODIES
+        )
+        if ka is None or kk is None:
+            k_theta = float(_named(model.joint, "theta", "joint").stiffness[0])
+            ka, kk = k_theta / sum(values[m] for m in ("m1", "m2", "m3", "m4")), 0.0
+    else:
+        values["I_shank"] = make_params().I_shank  # the 4-DOF model has no leg rotation
+    values.update(ka=ka or 0.0, kk=kk or 0.0)
+    key = _named(model.key, "touchdown", "keyframe", "it holds the touchdown state")
+    values.update(_touchdown(values, kind, key.qpos, key.qvel))
+    values.update(v0=None, preset="mjcf", sole="mjcf")
+    return Params(**values), kind
+
+
+def _cole(model: mujoco.MjModel) -> dict[str, float]:
+    values = {}
+    for name in COLE_NAMES:
+        value = numeric(model, f"cole_{name}")
+        if value is None:
+            raise ParameterError(
+                f"MJCF: no <custom> numeric 'cole_{name}' (the Cole coefficient {name})"
+            )
+        values[name] = value
+    return values
+
+
+def _chain(model: mujoco.MjModel) -> dict[str, float]:
+    """Masses, springs, dampers and lever arms of the vertical chain."""
+    body = lambda n: _named(model.body, n, "body")  # noqa: E731
+    joint = lambda n: _named(model.joint, n, "joint")  # noqa: E731
+    stiff = lambda n: float(joint(n).stiffness[0])  # noqa: E731
+    damp = lambda n: float(joint(n).damping[0])  # noqa: E731
+    k3 = _named(model.tendon, "k3", "tendon")
+    return dict(
+        m1=float(body(FOOT_BODY).mass[0]), m2=float(body("shank_wobble").mass[0]),
+        m3=float(body("upper_rigid").mass[0]), m4=float(body("upper_wobble").mass[0]),
+        # the tendon view names its stiffness "_stiffness": index the array by id instead
+        k1=stiff("r3"), k2=stiff("r2"), k3=float(model.tendon_stiffness[k3.id]),
+        # k4 and k5 are in parallel: the file holds their sum, we report it as k4.
+        k4=stiff("r4"), k5=0.0,
+        c1=damp("r3"), c2=damp("r2"), c4=damp("r4"),
+        R2=float(body("shank_wobble").pos[2]), R3=float(body("upper_rigid").pos[2]),
+        R4=float(body("upper_wobble").pos[2]),
+    )
+
+
+def _touchdown(v: dict, kind: str, qpos, qvel) -> dict[str, float]:
+    """Invert :func:`~grf_mujoco.params.touchdown_velocities`: vertical mass velocities from qvel."""
+    if kind == "4dof":
+        x1d, r2d, r3d, r4d = (float(x) for x in qvel)
+        return dict(v1=x1d, v2=x1d + r2d, v3=x1d + r3d, v4=x1d + r3d + r4d,
+                    theta0=0.0, omega0=0.0)
+    x1d, om, r2d, r3d, r4d = (float(x) for x in qvel)
+    th = float(qpos[1])
+    cos, sin = math.cos(th), math.sin(th)
+    vert = lambda rho_dot, rho: x1d + rho_dot * cos - rho * om * sin  # noqa: E731
+    return dict(
+        v1=x1d, v2=vert(r2d, v["R2"]), v3=vert(r3d, v["R3"]),
+        v4=vert(r3d + r4d, v["R3"] + v["R4"]), theta0=th, omega0=om,
+    )
+
+
+def load_model(path: str | Path) -> mujoco.MjModel:
+    """Compile an MJCF file, registering the native plugin first if it declares it."""
+    from grf_mujoco.engine.callback import compiling
+
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError(f"model = {str(path)!r}: no such file (or use 4dof / 5dof)")
+    if plugin.PLUGIN_NAME in path.read_text(errors="replace"):
+        plugin.load()  # the file declares the native ground force
+    try:
+        with compiling():
+            return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as exc:
+        detail = " ".join(str(exc).split()) or "cannot compile"
+        raise ParameterError(f"model = {str(path)!r}: malformed MJCF: {detail}") from None
