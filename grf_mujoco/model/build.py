@@ -26,7 +26,7 @@ from grf_mujoco.params import Params, touchdown_positions, touchdown_velocities
 
 KINDS = ("4dof", "5dof")
 GROUNDS = ("callback", "plugin")
-DEFAULT_DT = 1e-4  # s; with RK4 the GRF is within 1e-4 BW of a converged run
+DEFAULT_DT = 1e-4  # s; with RK4 the GRF is within 1e-5 BW of the reference integrator
 DEFAULT_INTEGRATOR = "RK4"
 #: MJCF integrator names and MuJoCo's enum
 INTEGRATORS = {
