@@ -3,6 +3,8 @@ text generator, every parameter read back, and one-line errors for missing names
 
 import math
 import re
+import subprocess
+import sys
 
 import mujoco
 import numpy as np
@@ -148,3 +150,18 @@ def test_mass_radius_grows_as_the_cube_root():
     assert mjcf.mass_radius(8.0) == pytest.approx(0.06)
     assert mjcf.mass_radius(1.0) == 0.03
     assert math.isclose(mjcf.mass_radius(27.0) / mjcf.mass_radius(1.0), 3.0)
+
+
+def test_python_m_grf_mujoco_model_writes_the_checked_in_files(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "grf_mujoco.model", str(tmp_path)],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.count("wrote ") == len(mjcf.KINDS)
+    for kind in mjcf.KINDS:
+        assert (tmp_path / mjcf.MODEL_FILES[kind]).read_text() == mjcf.model_path(kind).read_text()
+
+
+def test_the_engine_offers_the_integrators_the_builder_writes():
+    from grf_mujoco.engine import stance
+
+    assert dict(stance.INTEGRATORS) == dict(mjcf.INTEGRATORS)
