@@ -27,7 +27,7 @@ from pathlib import Path
 
 import grf_mujoco  # noqa: F401  (sets MUJOCO_GL=egl without a display, before mujoco loads)
 from grf_mujoco import make_params, simulate
-from grf_mujoco.video.render import FrameRenderer, parse_size, plan_frames, render_video
+from grf_mujoco.video import FrameRenderer, parse_size, plan_frames, render_video
 
 REPEATS = 3
 
@@ -45,11 +45,8 @@ def bench(frames: int, size: tuple[int, int]) -> dict[str, float]:
         jobs[f"whole frame, {name}, shadows {on_off}"] = (
             lambda fr=fr: [fr.frame(k) for k in range(n)])
         if name == "single":
-            scene, buf, plan = fr.scenes[0], fr._buffers[0], fr.plan
             jobs[f"mujoco view, shadows {on_off}"] = (
-                lambda scene=scene, buf=buf, plan=plan: [
-                    scene.render_main(plan.q[0][k], float(plan.grf_bw[0, k]),
-                                      float(plan.grf_x_bw[0][k]), buf) for k in range(n)])
+                lambda fr=fr: [fr.render_main(0, k) for k in range(n)])
     best = {key: float("inf") for key in jobs}
     try:
         for fr in renderers.values():

@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 
 from grf_mujoco import cli, demo, make_params, simulate
-from grf_mujoco.video import render as rd
+from grf_mujoco.cli.render import compare_run
+import grf_mujoco.video as rd
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.video.scene import (
     ARROW_M_PER_BW,
@@ -280,7 +281,7 @@ def test_shadows_are_off_unless_asked(run5):
 _API_SCRIPT = """
 import sys
 from grf_mujoco import simulate, make_params
-from grf_mujoco.video.render import RenderError, render_video
+from grf_mujoco.video import RenderError, render_video
 res = simulate(make_params(), model="4dof", t_max=0.02)
 try:
     render_video(res, sys.argv[1], t_end=0.01, size=(320, 180))
@@ -311,8 +312,8 @@ def test_no_offscreen_gl_is_a_one_line_error(tmp_path, display):
     (["--size", "0x10"], "size = 0x10 px"),
     (["--size", "321x180"], "must be even"),
     (["--size", "big"], "size = 'big'"),
-    (["--fps", "-1"], "fps = -1 frames/s"),
-    (["--fps", "1000"], "fps = 1000 frames/s"),
+    (["--fps", "-1"], "fps = -1.0 frames/s"),
+    (["--fps", "1000"], "fps = 1000.0 frames/s"),
     (["--slowmo", "0"], "slowmo = 0"),
     (["--t-end", "1.0"], "t_end = 1 s"),
     (["--out", "clip.avi"], "must end in .mp4 or .gif"),
@@ -379,16 +380,16 @@ def _args(*argv: str):
 
 
 def test_compare_changes_exactly_one_thing():
-    kwargs, _ = rd.compare_run(_args(), "4dof")
+    kwargs, _ = compare_run(_args(), "4dof")
     assert kwargs["model"] == "4dof"
-    kwargs, _ = rd.compare_run(_args(), "hard")
+    kwargs, _ = compare_run(_args(), "hard")
     assert kwargs["params"] == make_params(sole="hard") and kwargs["model"] == "5dof"
-    kwargs, extras = rd.compare_run(_args("--set", "k2=7000"), "k1=8000")
+    kwargs, extras = compare_run(_args("--set", "k2=7000"), "k1=8000")
     assert kwargs["params"] == make_params(overrides={"k1": 8000.0, "k2": 7000.0})
     assert extras == ("k1 = 6000 N/m", "k1 = 8000 N/m")
-    kwargs, extras = rd.compare_run(_args("--speed", "8"), "speed=16")
+    kwargs, extras = compare_run(_args("--speed", "8"), "speed=16")
     assert kwargs["params"] == make_params(speed_kmh=16.0) and extras == ("8 km/h", "16 km/h")
-    kwargs, _ = rd.compare_run(_args(), "liu_nigg2000")
+    kwargs, _ = compare_run(_args(), "liu_nigg2000")
     assert kwargs["params"].preset == "liu_nigg2000"
 
 

@@ -20,7 +20,7 @@ from grf_mujoco.errors import ParameterError, SimulationError
 #: modules adding subcommands (each defines ``add_parser(subparsers)``)
 SUBCOMMANDS: list[str] = [
     "grf_mujoco.cli.simulate", "grf_mujoco.demo", "grf_mujoco.study.validate",
-    "grf_mujoco.study.sweep", "grf_mujoco.study.reproduce", "grf_mujoco.video.render",
+    "grf_mujoco.study.sweep", "grf_mujoco.study.reproduce", "grf_mujoco.cli.render",
 ]
 
 

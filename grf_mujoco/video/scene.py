@@ -27,6 +27,7 @@ from grf_mujoco.engine.callback import compiling
 from grf_mujoco.model import mass_radius as _model_radius
 from grf_mujoco.model import mjcf_string
 from grf_mujoco.result import StanceResult
+from grf_mujoco.video.geoms import EYE, add_geom, arrow, backdrop, connector, damper, spring
 
 M2_SIDE = 0.14  # m: m2 drawn this far beside the leg axis (toward the front)
 M4_ABOVE = 0.38  # m: m4 drawn this far beyond the hip along the leg
@@ -40,20 +41,14 @@ FOOT_X = (-0.08, 0.16)  # m: the foot block's extent along x (model.py's foot_ge
 INSET_HEIGHT = 0.09  # m of world shown by the contact close-up
 INSET_CENTER = (0.14, -0.012)  # m: (x, z) the close-up looks at
 
-SPRING_RGBA = np.array([0.16, 0.42, 0.78, 1.0], np.float32)
-DAMPER_RGBA = np.array([0.22, 0.22, 0.25, 1.0], np.float32)
-ROD_RGBA = np.array([0.7, 0.7, 0.72, 1.0], np.float32)
 BAR_RGBA = np.array([0.35, 0.35, 0.38, 1.0], np.float32)
 HINGE_RGBA = np.array([0.1, 0.1, 0.1, 1.0], np.float32)
 TORSION_RGBA = np.array([0.55, 0.2, 0.65, 1.0], np.float32)
 FZ_RGBA = np.array([0.85, 0.1, 0.1, 1.0], np.float32)
 FX_RGBA = np.array([0.1, 0.6, 0.2, 1.0], np.float32)
-BACKDROP_RGBA = np.array([0.97, 0.975, 0.985, 1.0], np.float32)
 SOIL_RGBA = np.array([0.6, 0.45, 0.3, 0.35], np.float32)
 SURFACE_RGBA = np.array([0.15, 0.1, 0.05, 1.0], np.float32)
 
-_EYE = np.eye(3).ravel()
-_ZERO3 = np.zeros(3)
 # rotates a geom's local z onto world y: the hinge pin's axis
 _Z_TO_Y = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]]).ravel()
 
@@ -238,16 +233,16 @@ class StanceScene:
         scn = r.scene
         # 5-DOF: the leg is a rotating body (I_shank), shown faintly; 4-DOF has no such body
         self._retouch_model_geoms(scn, el, leg_alpha=0.25 if self.result.kind == "5dof" else 0.0)
-        _backdrop(scn, self.view)
+        backdrop(scn, self.view.lookat())
         for name in ("k1", "k2", "k3", "k45"):
             a, b = el[name]
-            _spring(scn, _xyz(a), _xyz(b))
+            spring(scn, _xyz(a), _xyz(b))
         for name in ("c1", "c2", "c4"):
             a, b = el[name]
-            _damper(scn, _xyz(a), _xyz(b), self._rest[name])
+            damper(scn, _xyz(a), _xyz(b), self._rest[name])
         for name in ("bar_foot", "bar_hip", "bar_m2", "bar_hip_hi", "bar_m4"):
             a, b = el[name]
-            _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.007, _xyz(a), _xyz(b), BAR_RGBA)
+            connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.007, _xyz(a), _xyz(b), BAR_RGBA)
         p1 = el["foot"][0]
         if self.result.kind == "5dof":
             self._hinge(scn, p1)
@@ -266,12 +261,12 @@ class StanceScene:
             g = scn.geoms[i]
             if g.objtype == mujoco.mjtObj.mjOBJ_GEOM and g.objid in (self._geom_ground, self._geom_leg):
                 g.rgba[3] = 0.0  # edge-on plane and leg: replaced by the soil block
-        _backdrop(scn, view)
+        backdrop(scn, view.lookat())
         # the ground as a translucent block, so the sunken part of the sole shows
-        _add(scn, mujoco.mjtGeom.mjGEOM_BOX, np.array([0.6, 0.3, 0.1]),
-             np.array([0.0, 0.0, -0.1]), _EYE, SOIL_RGBA)
-        _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0006, np.array([-0.6, -0.31, 0.0]),
-                   np.array([0.6, -0.31, 0.0]), SURFACE_RGBA)
+        add_geom(scn, mujoco.mjtGeom.mjGEOM_BOX, np.array([0.6, 0.3, 0.1]),
+                 np.array([0.0, 0.0, -0.1]), EYE, SOIL_RGBA)
+        connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0006, np.array([-0.6, -0.31, 0.0]),
+                  np.array([0.6, -0.31, 0.0]), SURFACE_RGBA)
         self._set_frustum(scn, view.height)
         r.render(out=out)
 
@@ -312,8 +307,8 @@ class StanceScene:
 
     def _hinge(self, scn: mujoco.MjvScene, p1: np.ndarray) -> None:
         # the pin in front of the foot block, so the block does not hide it
-        _add(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([0.026, 0.04, 0.0]),
-             _xyz(p1, -0.09), _Z_TO_Y, HINGE_RGBA)
+        add_geom(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([0.026, 0.04, 0.0]),
+                 _xyz(p1, -0.09), _Z_TO_Y, HINGE_RGBA)
         theta = float(self.data.qpos[1])
         # the torsional spring: an arc from its rest angle (leg vertical) to the leg
         radius = 0.17
@@ -321,19 +316,19 @@ class StanceScene:
         phis = np.linspace(0.0, theta, n_seg + 1)
         pts = [p1 + radius * np.array([-math.sin(f), math.cos(f)]) for f in phis]
         for a, b in zip(pts[:-1], pts[1:]):
-            _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.007, _xyz(a, -0.1), _xyz(b, -0.1),
-                       TORSION_RGBA)
-        _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0025, _xyz(p1, -0.1),
-                   _xyz(p1 + np.array([0.0, radius + 0.05]), -0.1), TORSION_RGBA)
+            connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.007, _xyz(a, -0.1), _xyz(b, -0.1),
+                      TORSION_RGBA)
+        connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0025, _xyz(p1, -0.1),
+                  _xyz(p1 + np.array([0.0, radius + 0.05]), -0.1), TORSION_RGBA)
 
     def _arrows(self, scn: mujoco.MjvScene, p1: np.ndarray, fz: float, fx: float | None) -> None:
         # the foot is a point mass: where along it the arrows start is a drawing choice
         base = np.array([p1[0] + ARROW_X, ARROW_Y, 0.0])
         if fz > 0.005:
-            _arrow(scn, base, base + np.array([0.0, 0.0, fz * ARROW_M_PER_BW]), FZ_RGBA)
+            arrow(scn, base, base + np.array([0.0, 0.0, fz * ARROW_M_PER_BW]), FZ_RGBA)
         if fx is not None and abs(fx) > 0.005:
             lifted = base + np.array([0.0, 0.0, 0.02])
-            _arrow(scn, lifted, lifted + np.array([fx * ARROW_M_PER_BW, 0.0, 0.0]), FX_RGBA)
+            arrow(scn, lifted, lifted + np.array([fx * ARROW_M_PER_BW, 0.0, 0.0]), FX_RGBA)
 
 
 def _render_model(result: StanceResult, width: int, height: int, *, samples: int = 0,
@@ -351,74 +346,3 @@ def _render_model(result: StanceResult, width: int, height: int, *, samples: int
     spec.visual.quality.numstacks = max(4, int(slices) // 2)
     with compiling():
         return spec.compile()
-
-
-def _backdrop(scn: mujoco.MjvScene, view: View) -> None:
-    """A flat light wall behind the scene: MuJoCo clears to black, and a
-    skybox costs more than the whole scene with software OpenGL."""
-    look = view.lookat()
-    back = _add(scn, mujoco.mjtGeom.mjGEOM_BOX, np.array([50.0, 0.01, 50.0]),
-                np.array([look[0], 1.5, look[2]]), _EYE, BACKDROP_RGBA)
-    back.emission = 1.0
-    back.castshadow = 0
-
-
-def _add(scn: mujoco.MjvScene, gtype: int, size: np.ndarray, pos: np.ndarray, mat: np.ndarray,
-         rgba: np.ndarray) -> mujoco.MjvGeom:
-    """Append one geom to the scene (MuJoCo's own geoms come first)."""
-    if scn.ngeom >= scn.maxgeom:
-        raise RuntimeError(f"scene full: {scn.maxgeom} geoms")
-    g = scn.geoms[scn.ngeom]
-    scn.ngeom += 1
-    mujoco.mjv_initGeom(g, gtype, size, pos, mat, rgba)
-    return g
-
-
-def _connector(scn: mujoco.MjvScene, gtype: int, width: float, a: np.ndarray, b: np.ndarray,
-               rgba: np.ndarray) -> None:
-    g = _add(scn, gtype, _ZERO3, _ZERO3, _EYE, rgba)
-    mujoco.mjv_connector(g, gtype, width, a, b)
-
-
-def _arrow(scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, rgba: np.ndarray,
-           width: float = 0.016) -> None:
-    g = _add(scn, mujoco.mjtGeom.mjGEOM_ARROW, _ZERO3, _ZERO3, _EYE, rgba)
-    mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_ARROW, width, a, b)
-    # MuJoCo 4.0.1 draws an arrow geom half as long as mjv_connector's size[2]
-    # (measured; a test checks the drawn length), so the GRF scale would be off by 2
-    g.size[2] *= 2.0
-
-
-def _spring(scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, *, coils: int = 7,
-            amplitude: float = 0.016) -> None:
-    """A zigzag coil from a to b: the coil count is fixed, so its pitch shows the strain."""
-    axis = b - a
-    length = float(np.linalg.norm(axis))
-    if length < 1e-6:
-        return
-    u = axis / length
-    side = np.array([u[2], 0.0, -u[0]])  # in the sagittal plane, across the spring
-    lead = min(0.012, 0.15 * length)
-    pts = [a, a + lead * u]
-    n = 2 * coils
-    for i in range(n):
-        f = (i + 0.5) / n
-        pts.append(a + (lead + f * (length - 2 * lead)) * u + (amplitude if i % 2 == 0 else -amplitude) * side)
-    pts += [b - lead * u, b]
-    for p, q in zip(pts[:-1], pts[1:]):
-        _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0045, p, q, SPRING_RGBA)
-
-
-def _damper(scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, rest: float) -> None:
-    """A dashpot: housing fixed to a, rod fixed to b sliding into it; sized by
-    its length at rest, so the rod's travel shows the damper's stroke."""
-    axis = b - a
-    length = float(np.linalg.norm(axis))
-    if length < 1e-6:
-        return
-    u = axis / length
-    _connector(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, 0.013, a, a + 0.55 * rest * u, DAMPER_RGBA)
-    _connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0045, b, b - 0.6 * rest * u, ROD_RGBA)
-    # the piston head, where the rod ends inside the housing
-    head = b - 0.6 * rest * u
-    _connector(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, 0.011, head, head + 0.01 * u, ROD_RGBA)
