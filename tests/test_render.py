@@ -21,6 +21,8 @@ from grf_mujoco import cli, demo, make_params, simulate
 from grf_mujoco.cli.render import compare_run
 import grf_mujoco.video as rd
 from grf_mujoco.errors import ParameterError
+from grf_mujoco.metrics import FRICTION_MIN_LOAD_BW
+from grf_mujoco.video.compose import frame_layout
 from grf_mujoco.video.scene import (
     ARROW_M_PER_BW,
     ARROW_X,
@@ -226,7 +228,7 @@ def test_drawn_positions_agree_with_mujoco_kinematics(kind):
         for k in (0, 15, 30):
             q = plan.q[0][k]
             drawn = rd.drawn_points(res, q[None, :])
-            elements = scene._elements(q)
+            elements = scene.elements(q)
             for name in ("foot", "m2", "m4"):
                 assert elements[name][0] == pytest.approx(drawn[name][0], abs=1e-9)
             true = scene.pose(q)
@@ -274,6 +276,49 @@ def test_shadows_are_off_unless_asked(run5):
             assert bool(flags[mujoco.mjtRndFlag.mjRND_SHADOW]) is shadows
             assert bool(flags[mujoco.mjtRndFlag.mjRND_REFLECTION]) is shadows
             assert fr.frame(1).std() > 20
+
+
+def _green_pixels(fr: rd.FrameRenderer, img: np.ndarray) -> int:
+    """Pixels of the horizontal GRF arrow's green in run A's scene."""
+    scene = img[fr.layout.scenes[0].slices].astype(int)
+    r, g, b = scene[..., 0], scene[..., 1], scene[..., 2]
+    return int(np.sum((g > 110) & (r < 90) & (b < 110) & (g - r > 50)))
+
+
+def test_no_horizontal_arrow_without_vertical_load(renderer5, run5):
+    fr = renderer5
+    # touchdown: the 5-DOF hinge spring already pushes horizontally, with no vertical load
+    assert run5.grf_bw[0] == pytest.approx(0.0, abs=1e-9) and abs(run5.grf_x_bw[0]) > 0.1
+    assert rd.drawn_fx(float(fr.plan.grf_bw[0, 0]), float(fr.plan.grf_x_bw[0][0])) == 0.0
+    # loaded (frame 5: Fz ~ 1.6 BW): the arrow shows the model's force
+    fz5, fx5 = float(fr.plan.grf_bw[0, 5]), float(fr.plan.grf_x_bw[0][5])
+    assert fz5 > 1.0 and abs(fx5) > 0.3 and rd.drawn_fx(fz5, fx5) == fx5
+    # the threshold is metrics' (required friction counts loaded samples only), vectorised
+    fz = FRICTION_MIN_LOAD_BW + np.array([-0.01, 0.0, 0.01])
+    assert list(rd.drawn_fx(fz, np.full(3, 0.5))) == [0.0, 0.0, 0.5]
+    # and the frames agree: no green at touchdown, an arrow's worth of it when loaded
+    assert _green_pixels(fr, fr.frame(0)) == 0
+    assert _green_pixels(fr, fr.frame(5)) > 20
+
+
+def test_legend_names_the_horizontal_grf_caveat(renderer5, run4, run5):
+    caveat = rd.HORIZONTAL_CAVEAT
+    assert "5-DOF mechanism" in caveat and "braking-then-propulsive" in caveat
+    drawn = " ".join(renderer5.legend)
+    assert caveat in drawn and "hinge spring rests vertical" in drawn
+    assert f"no arrow below {FRICTION_MIN_LOAD_BW:g} BW" in drawn
+    assert "horizontal GRF\n(5-DOF mechanism)" in renderer5.trace.legend_labels
+    # a 4-DOF run has no horizontal GRF: no caveat in its legend, nor in its trace's
+    assert "horizontal" not in " ".join(rd.legend_items(horizontal=False))
+    assert not any("horizontal" in t for t in rd.TracePanel([run4], ["4-DOF"], t_end=0.01,
+                                                            size=(300, 200)).legend_labels)
+    # the demo's layout (two runs) gives the legend box the rows all its lines need
+    plan = rd.plan_frames([run4, run5], t_end=0.002, **EXACT)
+    for size in (rd.DEFAULT_SIZE["mp4"], rd.DEFAULT_SIZE["gif"]):
+        lay, lines = frame_layout(plan, size)
+        assert lay.legend is not None and caveat in " ".join(lines)
+        last_row = (len(lines) - 1) * int(lay.font_px * 0.98) + lay.font_px
+        assert last_row <= lay.legend.h + 2
 
 
 # ---- failures -----------------------------------------------------------------------
@@ -346,6 +391,22 @@ def test_failed_render_leaves_no_partial_file(tmp_path, run5, monkeypatch):
     with pytest.raises(RuntimeError, match="boom"):
         rd.render_video(run5, tmp_path / "d.mp4", t_end=0.01, size=SMALL, gif=True, gif_size=SMALL)
     assert calls and list(tmp_path.iterdir()) == []
+
+
+def test_ffmpeg_failure_is_one_line_and_leaves_no_file(tmp_path, run5, monkeypatch):
+    import imageio_ffmpeg
+
+    fake = tmp_path / "bin" / "ffmpeg"
+    fake.parent.mkdir()
+    fake.write_text("#!/bin/sh\necho 'Unknown encoder h264' >&2\nexit 1\n")
+    fake.chmod(0o755)
+    monkeypatch.setattr(imageio_ffmpeg, "get_ffmpeg_exe", lambda: str(fake))
+    out = tmp_path / "out"
+    with pytest.raises(rd.RenderError) as info:
+        rd.render_video(run5, out / "f.mp4", t_end=0.01, size=SMALL, gif=True, gif_size=SMALL)
+    message = str(info.value)
+    assert message.startswith("out = 'f.mp4': ffmpeg failed") and "\n" not in message
+    assert not out.exists() or list(out.iterdir()) == []
 
 
 def test_existing_file_is_kept_without_overwrite(tmp_path, run5):

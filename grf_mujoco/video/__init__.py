@@ -19,17 +19,18 @@ from grf_mujoco.video.frames import (
 from grf_mujoco.video.gl import RenderError, check_gl, gl_backend, probe_gl
 from grf_mujoco.video.layout import (
     DEFAULT_SIZE,
-    HORIZONTAL_CAVEAT,
     check_size,
+    legend_items,
     legend_lines,
     parse_size,
 )
 from grf_mujoco.video.render import DEMO_VIDEO, VideoInfo, demo_stage, render_video
-from grf_mujoco.video.scene import drawn_points
+from grf_mujoco.video.scene import drawn_fx, drawn_points
+from grf_mujoco.video.trace import HORIZONTAL_CAVEAT, TracePanel
 
 __all__ = [
     "DEFAULT_FPS", "DEFAULT_SIZE", "DEFAULT_SLOWMO", "DEMO_VIDEO", "FORMATS", "HORIZONTAL_CAVEAT",
-    "MAX_FPS", "MAX_FRAMES", "FramePlan", "FrameRenderer", "RenderError", "VideoInfo",
-    "check_gl", "check_size", "demo_stage", "drawn_points", "encode", "gl_backend",
-    "legend_lines", "parse_size", "plan_frames", "probe_gl", "render_video", "video_format",
+    "MAX_FPS", "MAX_FRAMES", "FramePlan", "FrameRenderer", "RenderError", "TracePanel", "VideoInfo",
+    "check_gl", "check_size", "demo_stage", "drawn_fx", "drawn_points", "encode", "gl_backend",
+    "legend_items", "legend_lines", "parse_size", "plan_frames", "probe_gl", "render_video", "video_format",
 ]

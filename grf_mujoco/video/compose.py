@@ -36,6 +36,7 @@ from grf_mujoco.video.scene import (
     INSET_HEIGHT,
     StanceScene,
     View,
+    drawn_fx,
     drawn_points,
     mass_radius,
 )
@@ -54,7 +55,7 @@ def frame_view(plan: FramePlan, layout: Layout) -> View:
     xs, ys = [], []  # image-plane coordinates (m) of everything drawn
     for res, q, fz, fx in zip(plan.results, plan.q, plan.grf_bw, plan.grf_x_bw):
         fz = np.nan_to_num(fz)  # NaN after a run's end: no arrow there
-        fx = None if fx is None else np.nan_to_num(fx)
+        fx = None if fx is None else drawn_fx(fz, np.nan_to_num(fx))
         pts = drawn_points(res, q)
         radius = {name: mass_radius(getattr(res.params, name)) for name in ("m2", "m3", "m4")}
         for name, r in radius.items():
@@ -93,6 +94,19 @@ def make_scene(res: StanceResult, box: Box, inset: Box, view: View, shadows: boo
         raise gl_error(backend, exc) from None
 
 
+def frame_layout(plan: FramePlan, size: tuple[int, int]) -> tuple[Layout, list[str]]:
+    """The frame's layout and the legend's wrapped lines; a legend box under the
+    scenes (two runs) gets the rows its lines need."""
+    n_runs = len(plan.results)
+    layout = Layout.make(n_runs, size)
+    lines = legend_lines((layout.legend or layout.text).w, font(int(layout.font_px * 0.82)),
+                         two_columns=layout.legend is not None,
+                         horizontal=any(r.grf_x_bw is not None for r in plan.results))
+    if layout.legend is not None:  # rows of 0.98 font px each, as _draw_legend spaces them
+        layout = Layout.make(n_runs, size, legend_rows=max(4.2, 0.98 * (len(lines) - 1) + 1.1))
+    return layout, lines
+
+
 class FrameRenderer:
     """Renders the frames of a plan; use as a context manager (it holds GL contexts).
 
@@ -111,7 +125,7 @@ class FrameRenderer:
                  shadows: bool = False, extras: Sequence[str] | None = None) -> None:
         self.plan = plan
         self.size = check_size(size)
-        self.layout = Layout.make(len(plan.results), self.size)
+        self.layout, self.legend = frame_layout(plan, self.size)
         self.view = frame_view(plan, self.layout)
         self.extras = tuple(extras) if extras is not None else ("",) * len(plan.results)
         check_gl()
@@ -127,10 +141,6 @@ class FrameRenderer:
         self._buffers = [np.empty((b.h, b.w, 3), np.uint8) for b in self.layout.scenes]
         self._inset_buffers = [np.empty((b.h, b.w, 3), np.uint8) for b in self.layout.insets]
         self.inset_zoom = (self.layout.insets[0].h / INSET_HEIGHT) / (self.layout.scenes[0].h / self.view.height)
-        legend_w = (self.layout.legend or self.layout.text).w
-        self.legend = legend_lines(legend_w, font(int(self.layout.font_px * 0.82)),
-                                   two_columns=self.layout.legend is not None,
-                                   horizontal=any(r.grf_x_bw is not None for r in plan.results))
 
     def __enter__(self) -> "FrameRenderer":
         return self

@@ -73,11 +73,18 @@ def encode(path: Path, frames: Iterable[np.ndarray], *, size: tuple[int, int], f
                 n += 1
     except (RuntimeError, OSError) as exc:
         if not failed:
-            first = (str(exc).strip().splitlines() or ["ffmpeg failed"])[0]
-            raise RenderError(f"out = {Path(path).name!r}: ffmpeg failed: {first}") from None
+            raise _ffmpeg_error(path, exc) from None
     if failed:  # the frame's own error is the one to report, not ffmpeg's about the cut clip
         raise failed[0]
     return n
+
+
+def _ffmpeg_error(path: Path, exc: BaseException) -> RenderError:
+    """One line: the file's name and ffmpeg's first line (without mediapy's
+    "Error writing '<staging path>': ", a folder the user never sees)."""
+    first = (str(exc).strip().splitlines() or ["ffmpeg failed"])[0]
+    first = first.removeprefix(f"Error writing '{path}': ")
+    return RenderError(f"out = {Path(path).name!r}: ffmpeg failed: {first}")
 
 
 def _until_failure(frames: Iterable[np.ndarray], failed: list[BaseException]) -> Iterator[np.ndarray]:

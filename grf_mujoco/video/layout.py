@@ -12,9 +12,10 @@ from typing import Sequence
 from PIL import ImageFont
 
 from grf_mujoco.errors import ParameterError
+from grf_mujoco.metrics import FRICTION_MIN_LOAD_BW
 from grf_mujoco.result import StanceResult
 from grf_mujoco.video.scene import ARROW_M_PER_BW, M2_SIDE, M4_ABOVE
-from grf_mujoco.video.trace import wrap
+from grf_mujoco.video.trace import HORIZONTAL_CAVEAT, wrap
 
 DEFAULT_SIZE = {"mp4": (960, 540), "gif": (640, 360)}
 MIN_SIZE = (320, 180)  # px: below this the captions no longer fit
@@ -22,9 +23,6 @@ MAX_SIZE = (3840, 2160)
 MODEL_TITLES = {"4dof": "4-DOF  (Nigg & Liu 1999)", "5dof": "5-DOF  (Andrade et al. 2015)"}
 PRESET_TITLES = {"andrade2015": "values of Andrade et al. 2015",
                  "liu_nigg2000": "values of Liu & Nigg 2000"}
-#: what the 5-DOF model's horizontal GRF is, in a line: the legend says why
-HORIZONTAL_CAVEAT = ("horizontal GRF (5-DOF mechanism; not measured running's "
-                     "braking-then-propulsive pattern)")
 
 
 # ---- frame size -------------------------------------------------------------------
@@ -84,7 +82,8 @@ def speed_text(result: StanceResult) -> str:
 def caption_lines(result: StanceResult, extra: str = "") -> tuple[str, str]:
     """(title, details) of a run's panel."""
     p = result.params
-    details = f"{p.sole} sole, {speed_text(result)}, preset {p.preset}"
+    values = PRESET_TITLES.get(p.preset, f"preset {p.preset}")
+    details = f"{p.sole} sole, {speed_text(result)}, {values}"
     if extra:
         details += f", {extra}"
     return MODEL_TITLES.get(result.kind, result.kind), details
@@ -103,11 +102,19 @@ def peaks_text(result: StanceResult) -> str:
 def legend_items(*, horizontal: bool) -> list[str]:
     """The drawing conventions, one item each; ``horizontal``: a run has a
     horizontal GRF (5-DOF), whose item says what it is and why."""
-    arrows = "red vertical, green horizontal"
+    arrows = "red vertical, green horizontal" if horizontal else "red"
     items = [
         "m1 foot, m2 shank, m3 hip, m4 trunk (m2, m4: wobbling masses)",
         "Coils: springs; cylinders: dampers; purple arc: the leg angle (torsional spring)",
         f"GRF arrows at the heel: {ARROW_M_PER_BW:g} m per BW ({arrows})",
+    ]
+    if horizontal:
+        items.append(
+            f"Green arrow, dashed curves: {HORIZONTAL_CAVEAT}: the hinge spring rests vertical, "
+            "so it pushes from touchdown on, before any vertical load (no arrow below "
+            f"{FRICTION_MIN_LOAD_BW:g} BW vertical)"
+        )
+    items += [
         f"Drawn apart for clarity: m2 {M2_SIDE:g} m beside the leg, m4 {M4_ABOVE:g} m above "
         "the hip (the model has both on the leg axis)",
         "Close-up: the contact zoomed, ground translucent",

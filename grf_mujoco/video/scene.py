@@ -24,6 +24,7 @@ import mujoco
 import numpy as np
 
 from grf_mujoco.engine.callback import compiling
+from grf_mujoco.metrics import FRICTION_MIN_LOAD_BW
 from grf_mujoco.model import mass_radius as _model_radius
 from grf_mujoco.model import mjcf_string
 from grf_mujoco.result import StanceResult
@@ -87,6 +88,20 @@ class View:
         col = width / 2.0 + (rel @ right) * scale
         row = height / 2.0 - (rel @ up) * scale
         return np.stack([col, row], axis=-1)
+
+
+def drawn_fx(fz_bw: float | np.ndarray, fx_bw: float | np.ndarray) -> float | np.ndarray:
+    """The horizontal GRF (BW) the green arrow shows: ``fx_bw`` where the
+    vertical GRF ``fz_bw`` (BW) exceeds FRICTION_MIN_LOAD_BW, else 0 (no arrow).
+
+    The 5-DOF model's hinge spring rests at the vertical, so it pushes
+    horizontally from touchdown on, before the foot carries any load: a force
+    no ground could give there (the friction it needs, |Fx|/Fz, is unbounded).
+    :mod:`grf_mujoco.metrics` counts the required friction on the same loaded
+    samples only.  Scalars, or arrays of one shape.
+    """
+    drawn = np.where(np.asarray(fz_bw) > FRICTION_MIN_LOAD_BW, fx_bw, 0.0)
+    return float(drawn) if drawn.ndim == 0 else drawn
 
 
 def mass_radius(mass: float) -> float:
@@ -163,7 +178,7 @@ class StanceScene:
         self.inset = self._new_renderer(inset_size, inset_size, shadows)
         # every spring is at its rest length at touchdown (model-spec: t = 0)
         self._rest = {name: float(np.linalg.norm(b - a))
-                      for name, (a, b) in self._elements(np.asarray(result.q[0], float)).items()}
+                      for name, (a, b) in self.elements(np.asarray(result.q[0], float)).items()}
 
     def _new_renderer(self, height: int, width: int, shadows: bool) -> mujoco.Renderer:
         r = mujoco.Renderer(self.model, height, width)
@@ -194,7 +209,7 @@ class StanceScene:
         e = np.array([z_axis[0], z_axis[2]])
         return e, np.array([e[1], -e[0]])
 
-    def _elements(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    def elements(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Endpoints (x, z) of every drawn element for state q (name -> (a, b))."""
         pos = self.pose(q)
         e, n = self.leg_axis()
@@ -227,7 +242,7 @@ class StanceScene:
     def render_main(self, q: np.ndarray, grf_bw: float, grf_x_bw: float | None,
                     out: np.ndarray) -> None:
         """Render the main view of state q into ``out``, shape (height, width, 3)."""
-        el = self._elements(q)
+        el = self.elements(q)
         r = self.renderer
         r.update_scene(self.data, self._camera(self.view), self._option)
         scn = r.scene
@@ -326,6 +341,7 @@ class StanceScene:
         base = np.array([p1[0] + ARROW_X, ARROW_Y, 0.0])
         if fz > 0.005:
             arrow(scn, base, base + np.array([0.0, 0.0, fz * ARROW_M_PER_BW]), FZ_RGBA)
+        fx = None if fx is None else float(drawn_fx(fz, fx))
         if fx is not None and abs(fx) > 0.005:
             lifted = base + np.array([0.0, 0.0, 0.02])
             arrow(scn, lifted, lifted + np.array([fx * ARROW_M_PER_BW, 0.0, 0.0]), FX_RGBA)

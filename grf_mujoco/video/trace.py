@@ -23,6 +23,11 @@ from grf_mujoco.result import StanceResult
 
 RUN_COLORS = ("#1f77b4", "#d95f02")  # run A, run B (also their captions and insets)
 CURSOR_RGB = (40, 40, 40)
+#: what the 5-DOF model's horizontal GRF is, in a line (the video's legend says why)
+HORIZONTAL_CAVEAT = ("horizontal GRF (5-DOF mechanism; not measured running's "
+                     "braking-then-propulsive pattern)")
+#: the trace's legend entry of the dashed curves, short: the video's legend has the caveat
+HORIZONTAL_LABEL = "horizontal GRF\n(5-DOF mechanism)"
 
 
 def hex_rgb(color: str) -> tuple[int, int, int]:
@@ -104,14 +109,15 @@ class TracePanel:
         ax.set_ylim(min(lo * 1.15, -0.1), hi * 1.22 + 0.05)
         ax.set_xlabel("time since touchdown (ms)", fontsize=fs)
         if horizontal:
-            ax.plot([], [], color="0.4", lw=1.0, ls="--", label="horizontal GRF")
+            ax.plot([], [], color="0.4", lw=1.0, ls="--", label=HORIZONTAL_LABEL)
         if not annotate:
             ax.plot([], [], "v", color="0.5", mec="k", mew=0.6, ms=fs * 0.7, label="impact peak")
             ax.plot([], [], "D", color="0.5", mec="k", mew=0.6, ms=fs * 0.55, label="active peak")
         ax.set_ylabel("GRF (BW)" if horizontal else "vertical GRF (BW)", fontsize=fs)
         ax.tick_params(labelsize=fs * 0.9)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=fs * 0.8, loc="best", framealpha=0.8)
+        legend = ax.legend(fontsize=fs * 0.8, loc="best", framealpha=0.8)
+        self.legend_labels = [text.get_text() for text in legend.get_texts()]
         fig.canvas.draw()
         self.image = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
         self.size = (width, height)
