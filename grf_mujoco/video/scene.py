@@ -38,7 +38,7 @@ ANCHOR = 0.06  # m along the leg from the foot point: top of the foot block
 PAIR = 0.032  # m: half the spacing of a spring and damper acting in parallel
 ARROW_Y = -0.2  # m: arrows drawn in front of the leg (toward the camera)
 ARROW_X = -0.11  # m: arrows start under the heel, clear of the 4-DOF leg's springs
-FOOT_X = (-0.08, 0.16)  # m: the foot block's extent along x (model.py's foot_geom)
+FOOT_X = (-0.08, 0.16)  # m: the foot block's extent along x (the MJCF's foot_geom: pos 0.04 ± 0.12)
 INSET_HEIGHT = 0.09  # m of world shown by the contact close-up
 INSET_CENTER = (0.14, -0.012)  # m: (x, z) the close-up looks at
 
@@ -105,7 +105,7 @@ def drawn_fx(fz_bw: float | np.ndarray, fx_bw: float | np.ndarray) -> float | np
 
 
 def mass_radius(mass: float) -> float:
-    """Radius (m) of a mass's sphere: the model's own sizing (model.py), not a copy."""
+    """Radius (m) of a mass's sphere: grf_mujoco.model.mass_radius, not a copy."""
     return float(_model_radius(mass))
 
 
