@@ -161,6 +161,18 @@ class Params:
         """A copy with fields replaced, values in SI (rad, rad/s)."""
         return dataclasses.replace(self, **si_values)
 
+    def changed(self) -> dict[str, float | None]:
+        """The parameters (user units) that differ from the preset and sole this set names.
+
+        Empty for a preset run; every parameter when the preset is not a
+        built-in one (e.g. read from an MJCF file).
+        """
+        mine = self.user_values()
+        if self.preset not in PRESETS or self.sole not in SOLES[self.preset]:
+            return mine
+        base = make_params(self.preset, self.sole).user_values()
+        return {k: v for k, v in mine.items() if v != base[k]}
+
     def user_values(self) -> dict[str, float | None]:
         """Every parameter in the units users write (deg, deg/s, ...)."""
         out: dict[str, float | None] = {}
@@ -200,7 +212,7 @@ def _check_value(name: str, value: Any, *, si: bool) -> None:
 
 #: Cole (1995) coefficients per preset and sole: (Ac, a, b, c, d, e).
 SOLES: dict[str, dict[str, tuple[float, ...]]] = {
-    # seed Table 1 (Andrade et al. 2015), a = 0.6e6 for both soles
+    # Andrade et al. (2015) Table 1, a = 0.6e6 for both soles
     "andrade2015": {
         "soft": (2.0, 0.6e6, 1.56, 2.0e4, 0.73, 1.0),
         "hard": (2.0, 0.6e6, 1.38, 2.0e4, 0.75, 1.0),
@@ -213,17 +225,17 @@ SOLES: dict[str, dict[str, tuple[float, ...]]] = {
 }
 
 _COMMON = dict(
-    m1=6.15, m2=6.0, m3=12.58, m4=50.34,  # Liu & Nigg (2000) Table 1; seed Table 2
-    I_shank=0.2488,  # seed Table 2
+    m1=6.15, m2=6.0, m3=12.58, m4=50.34,  # Liu & Nigg (2000) Table 1; Andrade et al. (2015) Table 2
+    I_shank=0.2488,  # Andrade et al. (2015) Table 2
     R2=0.25, R3=0.85, R4=0.0,  # model-spec.md: Winter / de Leva for 75 kg, 1.78 m
     c1=300.0, c2=650.0, c4=1900.0,
-    theta0=15.0 * DEG, omega0=-150.0 * DEG, v0=None,  # seed Table 3
-    ka=11.54, kk=8.46,  # middle of the seed's tested ranges (Mauroy et al. 2014)
+    theta0=15.0 * DEG, omega0=-150.0 * DEG, v0=None,  # Andrade et al. (2015) Table 3
+    ka=11.54, kk=8.46,  # middle of the ranges Andrade et al. (2015) tested (Mauroy et al. 2014)
     g=9.81,
 )
 
 PRESETS: dict[str, dict[str, float | None]] = {
-    # seed Tables 1-3 as printed (its stiffness list looks shifted by one
+    # Andrade et al. (2015) Tables 1-3 as printed (its stiffness list looks shifted by one
     # place against Liu & Nigg 2000; kept as printed, see models/README.md)
     "andrade2015": dict(
         _COMMON, k1=6000.0, k2=10000.0, k3=10000.0, k4=18000.0, k5=0.0,
@@ -238,6 +250,7 @@ PRESETS: dict[str, dict[str, float | None]] = {
 
 DEFAULT_PRESET = "andrade2015"
 DEFAULT_SOLE = "soft"
+DEFAULT_T_MAX = 0.4  # s: end of a run without liftoff (every engine)
 PAPER_SPEEDS_KMH = (8.0, 12.0, 16.0, 20.0, 24.0)
 PAPER_KA = (7.03, 11.54, 18.66)  # N·m/rad/kg
 PAPER_KK = (6.06, 8.46, 13.86)  # N·m/rad/kg
@@ -350,3 +363,8 @@ def touchdown_positions(params: Params, kind: str) -> np.ndarray:
     if kind == "4dof":
         return np.zeros(4)
     return np.array([0.0, params.theta0, 0.0, 0.0, 0.0])
+
+
+#: inputs that act only through the 5-DOF model's leg rotation (the 4-DOF model ignores them)
+LEG_ROTATION_INPUTS = ("v0", "omega0", "theta0")
+
