@@ -18,8 +18,11 @@ import numpy as np
 import pytest
 
 from grf_mujoco import cli, demo, make_params, simulate
-from grf_mujoco.video import render as rd
+from grf_mujoco.cli.render import compare_run
+import grf_mujoco.video as rd
 from grf_mujoco.errors import ParameterError
+from grf_mujoco.metrics import FRICTION_MIN_LOAD_BW
+from grf_mujoco.video.compose import frame_layout
 from grf_mujoco.video.scene import (
     ARROW_M_PER_BW,
     ARROW_X,
@@ -225,7 +228,7 @@ def test_drawn_positions_agree_with_mujoco_kinematics(kind):
         for k in (0, 15, 30):
             q = plan.q[0][k]
             drawn = rd.drawn_points(res, q[None, :])
-            elements = scene._elements(q)
+            elements = scene.elements(q)
             for name in ("foot", "m2", "m4"):
                 assert elements[name][0] == pytest.approx(drawn[name][0], abs=1e-9)
             true = scene.pose(q)
@@ -275,12 +278,55 @@ def test_shadows_are_off_unless_asked(run5):
             assert fr.frame(1).std() > 20
 
 
+def _green_pixels(fr: rd.FrameRenderer, img: np.ndarray) -> int:
+    """Pixels of the horizontal GRF arrow's green in run A's scene."""
+    scene = img[fr.layout.scenes[0].slices].astype(int)
+    r, g, b = scene[..., 0], scene[..., 1], scene[..., 2]
+    return int(np.sum((g > 110) & (r < 90) & (b < 110) & (g - r > 50)))
+
+
+def test_no_horizontal_arrow_without_vertical_load(renderer5, run5):
+    fr = renderer5
+    # touchdown: the 5-DOF hinge spring already pushes horizontally, with no vertical load
+    assert run5.grf_bw[0] == pytest.approx(0.0, abs=1e-9) and abs(run5.grf_x_bw[0]) > 0.1
+    assert rd.drawn_fx(float(fr.plan.grf_bw[0, 0]), float(fr.plan.grf_x_bw[0][0])) == 0.0
+    # loaded (frame 5: Fz ~ 1.6 BW): the arrow shows the model's force
+    fz5, fx5 = float(fr.plan.grf_bw[0, 5]), float(fr.plan.grf_x_bw[0][5])
+    assert fz5 > 1.0 and abs(fx5) > 0.3 and rd.drawn_fx(fz5, fx5) == fx5
+    # the threshold is metrics' (required friction counts loaded samples only), vectorised
+    fz = FRICTION_MIN_LOAD_BW + np.array([-0.01, 0.0, 0.01])
+    assert list(rd.drawn_fx(fz, np.full(3, 0.5))) == [0.0, 0.0, 0.5]
+    # and the frames agree: no green at touchdown, an arrow's worth of it when loaded
+    assert _green_pixels(fr, fr.frame(0)) == 0
+    assert _green_pixels(fr, fr.frame(5)) > 20
+
+
+def test_legend_names_the_horizontal_grf_caveat(renderer5, run4, run5):
+    caveat = rd.HORIZONTAL_CAVEAT
+    assert "5-DOF mechanism" in caveat and "braking-then-propulsive" in caveat
+    drawn = " ".join(renderer5.legend)
+    assert caveat in drawn and "hinge spring rests vertical" in drawn
+    assert f"no arrow below {FRICTION_MIN_LOAD_BW:g} BW" in drawn
+    assert "horizontal GRF\n(5-DOF mechanism)" in renderer5.trace.legend_labels
+    # a 4-DOF run has no horizontal GRF: no caveat in its legend, nor in its trace's
+    assert "horizontal" not in " ".join(rd.legend_items(horizontal=False))
+    assert not any("horizontal" in t for t in rd.TracePanel([run4], ["4-DOF"], t_end=0.01,
+                                                            size=(300, 200)).legend_labels)
+    # the demo's layout (two runs) gives the legend box the rows all its lines need
+    plan = rd.plan_frames([run4, run5], t_end=0.002, **EXACT)
+    for size in (rd.DEFAULT_SIZE["mp4"], rd.DEFAULT_SIZE["gif"]):
+        lay, lines = frame_layout(plan, size)
+        assert lay.legend is not None and caveat in " ".join(lines)
+        last_row = (len(lines) - 1) * int(lay.font_px * 0.98) + lay.font_px
+        assert last_row <= lay.legend.h + 2
+
+
 # ---- failures -----------------------------------------------------------------------
 
 _API_SCRIPT = """
 import sys
 from grf_mujoco import simulate, make_params
-from grf_mujoco.video.render import RenderError, render_video
+from grf_mujoco.video import RenderError, render_video
 res = simulate(make_params(), model="4dof", t_max=0.02)
 try:
     render_video(res, sys.argv[1], t_end=0.01, size=(320, 180))
@@ -311,8 +357,8 @@ def test_no_offscreen_gl_is_a_one_line_error(tmp_path, display):
     (["--size", "0x10"], "size = 0x10 px"),
     (["--size", "321x180"], "must be even"),
     (["--size", "big"], "size = 'big'"),
-    (["--fps", "-1"], "fps = -1 frames/s"),
-    (["--fps", "1000"], "fps = 1000 frames/s"),
+    (["--fps", "-1"], "fps = -1.0 frames/s"),
+    (["--fps", "1000"], "fps = 1000.0 frames/s"),
     (["--slowmo", "0"], "slowmo = 0"),
     (["--t-end", "1.0"], "t_end = 1 s"),
     (["--out", "clip.avi"], "must end in .mp4 or .gif"),
@@ -347,6 +393,22 @@ def test_failed_render_leaves_no_partial_file(tmp_path, run5, monkeypatch):
     assert calls and list(tmp_path.iterdir()) == []
 
 
+def test_ffmpeg_failure_is_one_line_and_leaves_no_file(tmp_path, run5, monkeypatch):
+    import imageio_ffmpeg
+
+    fake = tmp_path / "bin" / "ffmpeg"
+    fake.parent.mkdir()
+    fake.write_text("#!/bin/sh\necho 'Unknown encoder h264' >&2\nexit 1\n")
+    fake.chmod(0o755)
+    monkeypatch.setattr(imageio_ffmpeg, "get_ffmpeg_exe", lambda: str(fake))
+    out = tmp_path / "out"
+    with pytest.raises(rd.RenderError) as info:
+        rd.render_video(run5, out / "f.mp4", t_end=0.01, size=SMALL, gif=True, gif_size=SMALL)
+    message = str(info.value)
+    assert message.startswith("out = 'f.mp4': ffmpeg failed") and "\n" not in message
+    assert not out.exists() or list(out.iterdir()) == []
+
+
 def test_existing_file_is_kept_without_overwrite(tmp_path, run5):
     target = tmp_path / "e.mp4"
     target.write_bytes(b"old")
@@ -379,16 +441,16 @@ def _args(*argv: str):
 
 
 def test_compare_changes_exactly_one_thing():
-    kwargs, _ = rd.compare_run(_args(), "4dof")
+    kwargs, _ = compare_run(_args(), "4dof")
     assert kwargs["model"] == "4dof"
-    kwargs, _ = rd.compare_run(_args(), "hard")
+    kwargs, _ = compare_run(_args(), "hard")
     assert kwargs["params"] == make_params(sole="hard") and kwargs["model"] == "5dof"
-    kwargs, extras = rd.compare_run(_args("--set", "k2=7000"), "k1=8000")
+    kwargs, extras = compare_run(_args("--set", "k2=7000"), "k1=8000")
     assert kwargs["params"] == make_params(overrides={"k1": 8000.0, "k2": 7000.0})
     assert extras == ("k1 = 6000 N/m", "k1 = 8000 N/m")
-    kwargs, extras = rd.compare_run(_args("--speed", "8"), "speed=16")
+    kwargs, extras = compare_run(_args("--speed", "8"), "speed=16")
     assert kwargs["params"] == make_params(speed_kmh=16.0) and extras == ("8 km/h", "16 km/h")
-    kwargs, _ = rd.compare_run(_args(), "liu_nigg2000")
+    kwargs, _ = compare_run(_args(), "liu_nigg2000")
     assert kwargs["params"].preset == "liu_nigg2000"
 
 
