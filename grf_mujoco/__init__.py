@@ -1,13 +1,12 @@
 """grf_mujoco: vertical ground reaction force of running from lumped
 mass-spring-damper models (Nigg & Liu 4-DOF, Andrade et al. 5-DOF) in MuJoCo.
 
-Pipeline, one module per stage: :mod:`params` → :mod:`model` (MJCF) →
-:mod:`ground` (Cole force) + :mod:`callback` or :mod:`plugin` →
-:mod:`stance` (one run; ``engine="reference"``/``"printed"`` via
-:mod:`reference`), :mod:`batch` (many runs) → :mod:`result` and
-:mod:`metrics` → :mod:`plots`, :mod:`render` → :mod:`cli`; the study on
-top: :mod:`sweep`, :mod:`reproduce`, :mod:`claims`, :mod:`measured`,
-:mod:`validate`.
+The pipeline, a package or module per stage (docs/architecture.md):
+:mod:`.params` → :mod:`.model` (MJCF through MjSpec) → :mod:`.ground` (the
+Cole law) → :mod:`.engine` (callback or native plugin; one stance, many
+stances) or :mod:`.reference` (scipy) → :mod:`.result` and :mod:`.metrics`
+→ :mod:`.study`, :mod:`.plots`, :mod:`.video`, :mod:`.io`; :mod:`.cli` on
+top.  This module re-exports the public API.
 """
 
 import os as _os
@@ -25,7 +24,7 @@ if _sys.platform.startswith("linux") and not (
 # A MUJOCO_GL this machine cannot honour (a typo, osmesa without libOSMesa)
 # makes `import mujoco` itself raise, which would break every command, not
 # only rendering.  Import mujoco without a GL backend then; the renderer
-# reports the reason in one line (grf_mujoco.video.render.check_gl).
+# reports the reason in one line (grf_mujoco.video.check_gl).
 GL_IMPORT_ERROR: str | None = None
 try:
     import mujoco as _mujoco  # noqa: F401
@@ -41,15 +40,16 @@ except Exception as _exc:  # noqa: BLE001 - whatever the GL backend raised
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import Metrics, compute_metrics
-from grf_mujoco.model import build_model, mjcf_string, model_path, params_from_model
+from grf_mujoco.model import build_model, build_spec, mjcf_string, model_path, params_from_model
 from grf_mujoco.params import PARAMETERS, PRESETS, SOLES, Params, make_params
-from grf_mujoco.result import StanceResult
+from grf_mujoco.result import StanceResult, Status
+from grf_mujoco.engine.batch import simulate_many
 from grf_mujoco.engine.stance import simulate
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "PARAMETERS", "PRESETS", "SOLES", "Metrics", "ParameterError", "Params",
-    "SimulationError", "StanceResult", "build_model", "cole_force", "compute_metrics",
-    "make_params", "mjcf_string", "model_path", "params_from_model", "simulate",
+    "PARAMETERS", "PRESETS", "SOLES", "Metrics", "ParameterError", "Params", "SimulationError",
+    "StanceResult", "Status", "build_model", "build_spec", "cole_force", "compute_metrics",
+    "make_params", "mjcf_string", "model_path", "params_from_model", "simulate", "simulate_many",
 ]

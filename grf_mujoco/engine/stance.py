@@ -31,12 +31,7 @@ __all__ = ["DEFAULT_T_MAX", "ENGINES", "INTEGRATORS", "PreparedModel", "prepare_
            "run_from_state", "simulate", "step_states"]
 
 MAX_STEPS = 5_000_000  # bounds every run
-INTEGRATORS = {
-    "Euler": mujoco.mjtIntegrator.mjINT_EULER,
-    "RK4": mujoco.mjtIntegrator.mjINT_RK4,
-    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
-    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
-}
+INTEGRATORS = mjcf.INTEGRATORS  # MuJoCo's integrators by name (defined with the MJCF)
 ENGINES = ("mujoco", "reference", "printed")  # the last two: grf_mujoco.reference
 
 ForceContext = Callable[[], ContextManager]

@@ -47,16 +47,3 @@ def load() -> str:
             mujoco.mj_loadPluginLibrary(path)
             _state["path"] = path
     return _state["path"]
-
-
-def mjcf_extension(cole, *, clamp: bool, joint: str = "x1") -> str:
-    """The ``<extension>`` block declaring one ground-force instance, ``ground``."""
-    keys = ("Ac", "a", "b", "c", "d", "e")
-    config = "".join(
-        f'\n        <config key="{k}" value="{float(v)!r}"/>' for k, v in zip(keys, cole)
-    )
-    return (
-        f'  <extension>\n    <plugin plugin="{PLUGIN_NAME}">\n      <instance name="ground">'
-        f'{config}\n        <config key="clamp" value="{1 if clamp else 0}"/>'
-        f'\n        <config key="joint" value="{joint}"/>\n      </instance>\n    </plugin>\n  </extension>\n'
-    )
