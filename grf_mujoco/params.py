@@ -30,43 +30,45 @@ class ParamInfo:
     to_si: float  # multiply a user value by this to get SI
     rule: str  # "positive", "nonnegative", "any", "angle", "exponent"
     description: str
+    plausible: tuple[float, float]  # user units, inclusive: a running human's bounds
 
 
 PARAMETERS: dict[str, ParamInfo] = {
-    "m1": ParamInfo("kg", 1.0, "positive", "rigid lower-body (foot) mass"),
-    "m2": ParamInfo("kg", 1.0, "positive", "wobbling lower-body (shank) mass"),
-    "m3": ParamInfo("kg", 1.0, "positive", "rigid upper-body mass"),
-    "m4": ParamInfo("kg", 1.0, "positive", "wobbling upper-body mass"),
-    "I_shank": ParamInfo("kg*m^2", 1.0, "positive", "leg rotational inertia about the foot hinge (5-DOF)"),
-    "R2": ParamInfo("m", 1.0, "positive", "hinge to m2 along the leg (5-DOF)"),
-    "R3": ParamInfo("m", 1.0, "positive", "hinge to m3, i.e. ankle to hip (5-DOF)"),
-    "R4": ParamInfo("m", 1.0, "nonnegative", "m3 to m4 along the leg (5-DOF)"),
-    "k1": ParamInfo("N/m", 1.0, "nonnegative", "leg spring, m1-m3"),
-    "k2": ParamInfo("N/m", 1.0, "nonnegative", "spring m1-m2"),
-    "k3": ParamInfo("N/m", 1.0, "nonnegative", "spring m2-m3 (no damper)"),
-    "k4": ParamInfo("N/m", 1.0, "nonnegative", "spring m3-m4 (parallel to k5)"),
-    "k5": ParamInfo("N/m", 1.0, "nonnegative", "spring m3-m4 (parallel to k4)"),
-    "c1": ParamInfo("N*s/m", 1.0, "nonnegative", "damper m1-m3"),
-    "c2": ParamInfo("N*s/m", 1.0, "nonnegative", "damper m1-m2"),
-    "c4": ParamInfo("N*s/m", 1.0, "nonnegative", "damper m3-m4"),
-    "ka": ParamInfo("N*m/rad/kg", 1.0, "nonnegative", "ankle torsional stiffness per kg body mass (5-DOF)"),
-    "kk": ParamInfo("N*m/rad/kg", 1.0, "nonnegative", "knee torsional stiffness per kg body mass (5-DOF)"),
-    "Ac": ParamInfo("1", 1.0, "positive", "Cole contact-area factor"),
-    "a": ParamInfo("N/m^b", 1.0, "nonnegative", "Cole stiffness coefficient"),
-    "b": ParamInfo("1", 1.0, "exponent", "Cole stiffness exponent"),
-    "c": ParamInfo("N/(m^d*(m/s)^e)", 1.0, "nonnegative", "Cole damping coefficient"),
-    "d": ParamInfo("1", 1.0, "exponent", "Cole damping penetration exponent"),
-    "e": ParamInfo("1", 1.0, "exponent", "Cole damping velocity exponent"),
-    "v1": ParamInfo("m/s", 1.0, "downward", "vertical velocity of m1 at touchdown"),
-    "v2": ParamInfo("m/s", 1.0, "any", "vertical velocity of m2 at touchdown"),
-    "v3": ParamInfo("m/s", 1.0, "any", "vertical velocity of m3 at touchdown"),
-    "v4": ParamInfo("m/s", 1.0, "any", "vertical velocity of m4 at touchdown"),
-    "theta0": ParamInfo("deg", DEG, "angle", "leg angle from vertical at touchdown (5-DOF)"),
-    "omega0": ParamInfo("deg/s", DEG, "any", "leg angular velocity at touchdown (5-DOF)"),
-    "v0": ParamInfo("m/s", 1.0, "positive", "running speed; sets omega0 = -v0/R3 (5-DOF)"),
-    "g": ParamInfo("m/s^2", 1.0, "positive", "gravitational acceleration"),
+    "m1": ParamInfo("kg", 1.0, "positive", "rigid lower-body (foot) mass", (0.1, 150)),
+    "m2": ParamInfo("kg", 1.0, "positive", "wobbling lower-body (shank) mass", (0.1, 150)),
+    "m3": ParamInfo("kg", 1.0, "positive", "rigid upper-body mass", (0.1, 150)),
+    "m4": ParamInfo("kg", 1.0, "positive", "wobbling upper-body mass", (0.1, 150)),
+    "I_shank": ParamInfo("kg*m^2", 1.0, "positive", "leg rotational inertia about the foot hinge (5-DOF)", (0.001, 5)),
+    "R2": ParamInfo("m", 1.0, "positive", "hinge to m2 along the leg (5-DOF)", (0.01, 1.5)),
+    "R3": ParamInfo("m", 1.0, "positive", "hinge to m3, i.e. ankle to hip (5-DOF)", (0.1, 1.5)),
+    "R4": ParamInfo("m", 1.0, "nonnegative", "m3 to m4 along the leg (5-DOF)", (0, 1.0)),
+    "k1": ParamInfo("N/m", 1.0, "nonnegative", "leg spring, m1-m3", (0, 1e6)),
+    "k2": ParamInfo("N/m", 1.0, "nonnegative", "spring m1-m2", (0, 1e6)),
+    "k3": ParamInfo("N/m", 1.0, "nonnegative", "spring m2-m3 (no damper)", (0, 1e6)),
+    "k4": ParamInfo("N/m", 1.0, "nonnegative", "spring m3-m4 (parallel to k5)", (0, 1e6)),
+    "k5": ParamInfo("N/m", 1.0, "nonnegative", "spring m3-m4 (parallel to k4)", (0, 1e6)),
+    "c1": ParamInfo("N*s/m", 1.0, "nonnegative", "damper m1-m3", (0, 2e4)),
+    "c2": ParamInfo("N*s/m", 1.0, "nonnegative", "damper m1-m2", (0, 2e4)),
+    "c4": ParamInfo("N*s/m", 1.0, "nonnegative", "damper m3-m4", (0, 2e4)),
+    "ka": ParamInfo("N*m/rad/kg", 1.0, "nonnegative", "ankle torsional stiffness per kg body mass (5-DOF)", (0, 60)),
+    "kk": ParamInfo("N*m/rad/kg", 1.0, "nonnegative", "knee torsional stiffness per kg body mass (5-DOF)", (0, 60)),
+    "Ac": ParamInfo("1", 1.0, "positive", "Cole contact-area factor", (0.1, 20)),
+    "a": ParamInfo("N/m^b", 1.0, "nonnegative", "Cole stiffness coefficient", (1e3, 1e8)),
+    "b": ParamInfo("1", 1.0, "exponent", "Cole stiffness exponent", (0.5, 3)),
+    "c": ParamInfo("N/(m^d*(m/s)^e)", 1.0, "nonnegative", "Cole damping coefficient", (0, 1e7)),
+    "d": ParamInfo("1", 1.0, "exponent", "Cole damping penetration exponent", (0.1, 3)),
+    "e": ParamInfo("1", 1.0, "exponent", "Cole damping velocity exponent", (0.1, 3)),
+    "v1": ParamInfo("m/s", 1.0, "downward", "vertical velocity of m1 at touchdown", (-8, 0)),
+    "v2": ParamInfo("m/s", 1.0, "any", "vertical velocity of m2 at touchdown", (-8, 8)),
+    "v3": ParamInfo("m/s", 1.0, "any", "vertical velocity of m3 at touchdown", (-8, 8)),
+    "v4": ParamInfo("m/s", 1.0, "any", "vertical velocity of m4 at touchdown", (-8, 8)),
+    "theta0": ParamInfo("deg", DEG, "angle", "leg angle from vertical at touchdown (5-DOF)", (-80, 80)),
+    "omega0": ParamInfo("deg/s", DEG, "any", "leg angular velocity at touchdown (5-DOF)", (-1500, 1500)),
+    "v0": ParamInfo("m/s", 1.0, "positive", "running speed; sets omega0 = -v0/R3 (5-DOF)", (0, 12.5)),
+    "g": ParamInfo("m/s^2", 1.0, "positive", "gravitational acceleration", (1, 25)),
 }
 
+BODY_MASS_KG = (20.0, 250.0)  # m1 + m2 + m3 + m4, plausible for a running human
 MAX_THETA0 = 80.0 * DEG  # beyond this the leg is nearly horizontal at touchdown
 MAX_EXPONENT = 5.0  # Cole exponents: fitted values are 0.7-1.6; 5 is generous
 
@@ -321,13 +323,28 @@ def parse_assignment(text: str) -> tuple[str, float]:
         raise ParameterError(f"--set {text!r}: expected NAME=VALUE")
     if name not in PARAMETERS:
         raise ParameterError(f"{name!r}: unknown parameter; valid: {' '.join(PARAMETERS)}")
+    unit = PARAMETERS[name].unit
     try:
         number = float(value)
     except ValueError:
-        raise ParameterError(
-            f"{name} = {value!r} {PARAMETERS[name].unit}: not a number"
-        ) from None
+        raise ParameterError(f"{name} = {value.strip()!r} {unit}: not a number") from None
+    if math.isinf(number) and "inf" not in value.lower():
+        raise ParameterError(f"{name} = {value.strip()} {unit}: overflows double precision")
+    if number == 0.0 and any(ch in "123456789" for ch in value.lower().partition("e")[0]):
+        raise ParameterError(f"{name} = {value.strip()} {unit}: underflows to 0 in double precision")
     return name, number
+
+
+def parse_assignments(texts) -> dict[str, float]:
+    """Parse repeated ``NAME=VALUE`` texts; a name given twice is an error, not a silent override."""
+    out: dict[str, float] = {}
+    for text in texts:
+        name, number = parse_assignment(text)
+        if name in out:
+            raise ParameterError(f"--set {name}: given twice ({out[name]:g} and {number:g}); "
+                                 "give each parameter once")
+        out[name] = number
+    return out
 
 
 # ---- touchdown state -----------------------------------------------------------
@@ -368,3 +385,54 @@ def touchdown_positions(params: Params, kind: str) -> np.ndarray:
 #: inputs that act only through the 5-DOF model's leg rotation (the 4-DOF model ignores them)
 LEG_ROTATION_INPUTS = ("v0", "omega0", "theta0")
 
+
+
+def check_plausible(params: Params) -> None:
+    """Refuse a parameter set outside a running human's bounds (``PARAMETERS[...].plausible``).
+
+    The hard rules (finite, signs, exponents) hold for every Params; these
+    ranges are looser physics: a set outside them may run but describes no
+    runner, so simulate() refuses it unless called with ``allow_unphysical=True``
+    (CLI ``--allow-unphysical``).
+    """
+    hint = "(allow_unphysical=True / --allow-unphysical runs it anyway)"
+    for name, value in params.user_values().items():
+        lo, hi = PARAMETERS[name].plausible
+        if value is not None and not lo <= value <= hi:
+            unit = PARAMETERS[name].unit
+            raise ParameterError(f"{name} = {value:.6g} {unit}: outside the plausible range "
+                                 f"{lo:g}..{hi:g} {unit} {hint}")
+    lo, hi = BODY_MASS_KG
+    if not lo <= params.body_mass <= hi:
+        raise ParameterError(f"m1 + m2 + m3 + m4 = {params.body_mass:.6g} kg: outside the "
+                             f"plausible body mass {lo:g}..{hi:g} kg {hint}")
+
+
+def parameters_markdown() -> str:
+    """docs/parameters.md: every parameter, its unit, rule, plausible range and defaults.
+
+    Regenerate: ``python -c "import grf_mujoco.params as p; print(p.parameters_markdown(), end='')" > docs/parameters.md``
+    """
+    rules = {"positive": "> 0", "nonnegative": ">= 0", "any": "any", "downward": "< 0",
+             "exponent": f"in (0, {MAX_EXPONENT:g}]", "angle": f"within +-{MAX_THETA0 / DEG:g}"}
+    defaults = {name: make_params(name).user_values() for name in PRESETS}
+    lines = [
+        "# Parameters",
+        "",
+        "Every parameter as users write it (`--set NAME=VALUE`, `make_params(NAME=VALUE)`),",
+        "generated from `grf_mujoco.params.PARAMETERS` (a test keeps this file current).",
+        "*Rule*: what every parameter set must satisfy. *Plausible*: a running human's bounds;",
+        "`simulate()` refuses a set outside them unless `allow_unphysical=True`",
+        f"(`--allow-unphysical`). The body mass m1 + m2 + m3 + m4 must also lie in "
+        f"{BODY_MASS_KG[0]:g}..{BODY_MASS_KG[1]:g} kg.",
+        "Defaults: the soft sole of each preset (`omega0` empty where the speed sets it).",
+        "",
+        "| name | unit | rule | plausible | " + " | ".join(PRESETS) + " | what |",
+        "|---|---|---|---|" + "---|" * len(PRESETS) + "---|",
+    ]
+    for name, info in PARAMETERS.items():
+        lo, hi = info.plausible
+        cells = ["" if defaults[k][name] is None else f"{defaults[k][name]:g}" for k in PRESETS]
+        lines.append(f"| `{name}` | {info.unit} | {rules[info.rule]} | {lo:g}..{hi:g} | "
+                     + " | ".join(cells) + f" | {info.description} |")
+    return "\n".join(lines) + "\n"

@@ -61,7 +61,8 @@ def test_a_case_mujoco_warns_on_is_its_own_error_at_any_position(where, tmp_path
     good = make_params()
     params = [good, good, good]
     params[where] = make_params(v1=-1e8)  # absurd impact speed: MuJoCo reports a huge qacc
-    out = simulate_many(params, model="5dof", t_max=0.05, errors="return", nthread=2)
+    out = simulate_many(params, model="5dof", t_max=0.05, errors="return", nthread=2,
+                        allow_unphysical=True)
     assert isinstance(out[where], SimulationError)
     assert "MuJoCo warned: mjWARN_BADQACC: Nan, Inf or huge value in QACC" in str(out[where])
     assert "\n" not in str(out[where]) and out[where].time == pytest.approx(1e-4)
@@ -74,7 +75,7 @@ def test_a_case_mujoco_warns_on_is_its_own_error_at_any_position(where, tmp_path
 def test_simulate_reports_mujocos_warning_and_writes_no_log(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(SimulationError, match=r"MuJoCo warned: mjWARN_BADQACC: Nan, Inf or huge"):
-        simulate(make_params(v1=-1e8), model="4dof", t_max=0.05)
+        simulate(make_params(v1=-1e8), model="4dof", t_max=0.05, allow_unphysical=True)
     assert list(tmp_path.iterdir()) == []
 
 

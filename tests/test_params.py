@@ -9,7 +9,7 @@ from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import PARAMETERS, make_params, touchdown_velocities
 
 
-def test_andrade2015_is_the_seed_tables():
+def test_andrade2015_is_the_papers_tables():
     p = make_params()
     assert (p.m1, p.m2, p.m3, p.m4) == (6.15, 6.0, 12.58, 50.34)
     assert (p.k1, p.k2, p.k3, p.k4, p.k5) == (6000, 10000, 10000, 18000, 0)
@@ -71,3 +71,105 @@ def test_every_spec_name_is_accepted():
 def test_unknown_names_list_the_valid_ones(kwargs, match):
     with pytest.raises(ParameterError, match=match):
         make_params(**kwargs)
+
+
+# ---- plausible ranges, parsing ------------------------------------------------
+
+from pathlib import Path  # noqa: E402
+
+from grf_mujoco import simulate  # noqa: E402
+from grf_mujoco.params import (  # noqa: E402
+    BODY_MASS_KG,
+    PAPER_KA,
+    PAPER_KK,
+    PAPER_SPEEDS_KMH,
+    PRESETS,
+    SOLES,
+    check_plausible,
+    parameters_markdown,
+    parse_assignment,
+    parse_assignments,
+)
+
+DOCS = Path(__file__).resolve().parents[1] / "docs" / "parameters.md"
+
+
+def test_docs_parameters_is_current():
+    assert DOCS.read_text() == parameters_markdown()
+
+
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_every_preset_and_paper_value_is_plausible(preset):
+    for sole in SOLES[preset]:
+        check_plausible(make_params(preset, sole))
+    for v in PAPER_SPEEDS_KMH:
+        check_plausible(make_params(preset, speed_kmh=v))
+    for ka, kk in zip(PAPER_KA, PAPER_KK):
+        check_plausible(make_params(preset, ka=ka, kk=kk))
+
+
+@pytest.mark.parametrize("name", [n for n in PARAMETERS if n not in ("v0",)])
+def test_just_outside_each_plausible_bound_is_refused_by_name(name):
+    lo, hi = PARAMETERS[name].plausible
+    base = make_params()
+    for value in (lo - max(abs(lo), 1.0) * 0.01, hi + max(abs(hi), 1.0) * 0.01):
+        try:
+            p = make_params(**{name: value})
+        except ParameterError:
+            continue  # a hard rule (sign, exponent, angle) already refuses it
+        if p.body_mass != base.body_mass and not BODY_MASS_KG[0] <= p.body_mass <= BODY_MASS_KG[1]:
+            continue
+        with pytest.raises(ParameterError, match=rf"^{name} = .*: outside the plausible range "):
+            check_plausible(p)
+        with pytest.raises(ParameterError, match=rf"^{name} = "):
+            simulate(p, model="5dof", t_max=0.01)
+
+
+def test_allow_unphysical_runs_it_anyway():
+    p = make_params(k1=2e6)  # a leg spring stiffer than any runner's
+    with pytest.raises(ParameterError, match=r"k1 = 2e\+06 N/m: outside the plausible range 0\.\.1e\+06"):
+        simulate(p, model="4dof", t_max=0.02)
+    r = simulate(p, model="4dof", t_max=0.02, allow_unphysical=True)
+    assert r.success and r.params.k1 == 2e6
+
+
+def test_body_mass_range():
+    with pytest.raises(ParameterError, match=r"m1 \+ m2 \+ m3 \+ m4 = 252\.15 kg: outside"):
+        simulate(make_params(m3=100.0, m4=140.0), model="4dof", t_max=0.01)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("k1=1e400", "k1 = 1e400 N/m: overflows double precision"),
+    ("k1=1e-400", "k1 = 1e-400 N/m: underflows to 0 in double precision"),
+    ("k1=abc", "k1 = 'abc' N/m: not a number"),
+])
+def test_parsing_reports_the_value_as_typed(text, message):
+    with pytest.raises(ParameterError, match=f"^{message.replace('+', '[+]')}$"):
+        parse_assignment(text)
+
+
+def test_zero_and_infinity_as_typed_still_parse():
+    assert parse_assignment("k1=0e5") == ("k1", 0.0)
+    assert parse_assignment("k1=0.000") == ("k1", 0.0)
+    assert parse_assignment("k1=inf")[1] == math.inf  # refused later, as "must be finite"
+
+
+def test_a_parameter_given_twice_is_an_error():
+    with pytest.raises(ParameterError, match=r"--set k1: given twice \(1 and 2\)"):
+        parse_assignments(["k1=1", "k2=3", "k1=2"])
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(params={"m1": 1}), r"params = \{'m1': 1\}: must be a Params"),
+    (dict(model=None), r"model = None: must be '4dof', '5dof', an MJCF path or an MjModel"),
+    (dict(clamp="no"), r"clamp = 'no': must be True or False \(or None\)"),
+    (dict(stop_at_liftoff=1), r"stop_at_liftoff = 1: must be True or False"),
+])
+def test_wrong_typed_arguments_are_named(kwargs, message):
+    with pytest.raises(TypeError, match=message):
+        simulate(**kwargs)
+
+
+def test_a_string_time_step_is_named():
+    with pytest.raises(ParameterError, match=r"dt = '1e-4' s: must be a number"):
+        simulate(dt="1e-4")

@@ -280,6 +280,7 @@ def test_rk4_over_the_whole_stance_is_order_one_plus_d():
 
 # Ground off (a = c = 0: F ≡ 0, the body falls freely for 0.12 s, 8 cm at
 # most) with relative velocities so that the inner springs and dampers work.
+# No runner stands on such a ground: the runs say allow_unphysical.
 FREE = dict(a=0.0, c=0.0, v1=-0.1, v2=0.5, v3=0.3, v4=-0.3)
 
 
@@ -287,7 +288,7 @@ FREE = dict(a=0.0, c=0.0, v1=-0.1, v2=0.5, v3=0.3, v4=-0.3)
 def test_engine_conserves_energy_without_damping_and_ground(kind):
     p = make_params(**FREE, c1=0.0, c2=0.0, c4=0.0)
     for engine in ("mujoco", "reference"):
-        r = simulate(p, model=kind, t_max=0.12, engine=engine)
+        r = simulate(p, model=kind, t_max=0.12, engine=engine, allow_unphysical=True)
         e = reference.energies(r)
         total = e["kinetic"] + e["potential"]
         assert np.all(r.grf_n == 0.0)
@@ -300,7 +301,7 @@ def test_engine_conserves_energy_without_damping_and_ground(kind):
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
 def test_energy_lost_equals_dissipated_power_integrated(kind):
     p = make_params(**FREE)
-    r = simulate(p, model=kind, t_max=0.12)
+    r = simulate(p, model=kind, t_max=0.12, allow_unphysical=True)
     e = reference.energies(r)
     total = e["kinetic"] + e["potential"]
     dissipated = cumulative_simpson(e["dissipated_power"], x=r.t, initial=0.0)
@@ -371,8 +372,8 @@ def test_printed_differs_away_from_theta_zero():
     p = make_params(a=0.0, c=0.0, ka=0.0, kk=0.0, v1=-0.5, v2=-0.5, v3=-0.5, v4=-0.5,
                     theta0=15.0, omega0=0.0)
     T = 0.03
-    cons = simulate(p, model="5dof", t_max=T, engine="reference")
-    prnt = simulate(p, model="5dof", t_max=T, engine="printed")
+    cons = simulate(p, model="5dof", t_max=T, engine="reference", allow_unphysical=True)
+    prnt = simulate(p, model="5dof", t_max=T, engine="printed", allow_unphysical=True)
     th0 = p.theta0
     I_G = p.I_shank + p.m2 * p.R2**2 + p.m3 * p.R3**2
     alpha = p.m3 * p.R3 * p.g * math.sin(th0) / I_G

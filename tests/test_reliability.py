@@ -170,7 +170,9 @@ def test_any_physical_parameter_set_gives_a_sane_result_or_a_clear_error():
               suppress_health_check=[HealthCheck.too_slow])
     @given(
         kind=st.sampled_from(["4dof", "5dof"]),
-        masses=st.tuples(*[st.floats(1.0, 80.0, **finite)] * 4),
+        # the accepted box (params.PARAMETERS[...].plausible; body mass 22..230 kg)
+        masses=st.tuples(st.floats(1.0, 20.0, **finite), st.floats(1.0, 20.0, **finite),
+                         st.floats(5.0, 40.0, **finite), st.floats(15.0, 150.0, **finite)),
         ks=st.tuples(*[st.floats(0.0, 4e4, **finite)] * 5),
         cs=st.tuples(*[st.floats(0.0, 3e3, **finite)] * 3),
         a=st.floats(1e5, 3e6, **finite), b=st.floats(1.0, 2.0, **finite),

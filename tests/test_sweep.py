@@ -93,8 +93,10 @@ def test_identical_cases_run_once_and_keep_their_order():
 
 
 def test_failed_case_is_a_row_not_a_crash():
-    # a sole this soft lets the foot sink 15 cm: a SimulationError in the worker
-    table = run_sweep({"a": [0.6e6, 1.0]}, base=CaseSpec(model="4dof", t_max=0.2), workers=1)
+    # a sole this soft (the softest plausible a, no damping) lets the foot sink 15 cm:
+    # a SimulationError in the worker
+    base = CaseSpec(model="4dof", t_max=0.2, overrides=(("c", 0.0),))
+    table = run_sweep({"a": [0.6e6, 1e3]}, base=base, workers=1)
     ok, bad = table.rows()
     assert ok["status"] == "t_max" and ok["impact_peak_bw"] is not None
     assert bad["status"] == "failed" and bad["impact_peak_bw"] is None
@@ -177,7 +179,7 @@ def test_cli_bad_input_exit_2_one_line(argv, words, tmp_path, capsys):
 
 
 def test_cli_failed_cases_exit_1_after_writing(tmp_path, capsys):
-    rc = main(["sweep", "--model", "4dof", "--t-max", "0.2", "--grid", "a=1", "--out",
+    rc = main(["sweep", "--model", "4dof", "--t-max", "0.2", "--set", "c=0", "--grid", "a=1e3", "--out",
                str(tmp_path), "--workers", "1"])
     assert rc == 1
     assert "1 of 1 cases failed" in capsys.readouterr().err

@@ -16,7 +16,7 @@ from grf_mujoco.params import (
     PARAMETERS,
     PRESETS,
     make_params,
-    parse_assignment,
+    parse_assignments,
 )
 
 
@@ -49,6 +49,9 @@ def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> N
     p.add_argument("--no-clamp", action="store_true", help="do not clip the ground force at F >= 0")
     p.add_argument("--ground", default=None, choices=["callback", "plugin"],
                    help="apply the Cole force by a Python callback (default) or the native plugin")
+    p.add_argument("--allow-unphysical", action="store_true",
+                   help="run parameters outside a running human's bounds (refused by default; "
+                   "the ranges: docs/parameters.md)")
 
 
 def params_from_args(args: argparse.Namespace):
@@ -60,7 +63,7 @@ def params_from_args(args: argparse.Namespace):
                 "drop --preset/--sole/--speed/--set"
             )
         return None
-    overrides = dict(parse_assignment(text) for text in args.set)
+    overrides = parse_assignments(args.set)
     if args.model == "4dof":
         _refuse_leg_rotation(args.speed, overrides)
     return make_params(args.preset, args.sole, speed_kmh=args.speed, overrides=overrides)
@@ -92,6 +95,8 @@ def simulate_kwargs(args: argparse.Namespace) -> dict:
         integrator=args.integrator,
         clamp=False if args.no_clamp else None,
     )
+    if args.allow_unphysical:
+        kwargs["allow_unphysical"] = True
     if getattr(args, "engine", None) is not None:
         kwargs["engine"] = args.engine
     if args.ground is not None:

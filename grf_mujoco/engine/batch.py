@@ -35,7 +35,7 @@ from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.limits import check_state, unphysical_rows
 from grf_mujoco.model import KINDS
-from grf_mujoco.params import Params
+from grf_mujoco.params import Params, check_plausible
 from grf_mujoco.result import StanceResult
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -60,6 +60,7 @@ def simulate_many(
     stop_at_liftoff: bool = True,
     nthread: int | None = None,
     errors: str = "raise",
+    allow_unphysical: bool = False,
 ) -> list[StanceResult | ParameterError | SimulationError]:
     """Simulate one stance per parameter set, in parallel.
 
@@ -70,6 +71,7 @@ def simulate_many(
       dt, t_max, integrator, clamp, stop_at_liftoff: as in
         :func:`~grf_mujoco.engine.stance.simulate`, shared by every case.
       nthread: rollout threads (default: the number of CPUs).
+      allow_unphysical: as :func:`~grf_mujoco.engine.stance.simulate`.
       errors: ``"raise"`` the first failure, or ``"return"`` it in its place
         in the list: a case's ParameterError (parameters MuJoCo cannot take)
         or SimulationError (the run failed), at any position.
@@ -98,6 +100,8 @@ def simulate_many(
         try:
             prep = prepare_model(p, model, dt=dt, integrator=integrator, clamp=clamp,
                                  ground="plugin")
+            if not allow_unphysical:
+                check_plausible(prep.params)
             check_time_step(prep.params, prep.dt, prep.kind)
             prepared[i] = prep
         except (ParameterError, SimulationError) as exc:
@@ -151,7 +155,7 @@ def _serial(prep: PreparedModel, t_max: float, stop_at_liftoff: bool, errors: st
     try:
         return simulate(prep.params, model=prep.kind, dt=prep.dt, t_max=t_max,
                         integrator=prep.integrator, clamp=prep.clamp, ground="plugin",
-                        stop_at_liftoff=stop_at_liftoff)
+                        stop_at_liftoff=stop_at_liftoff, allow_unphysical=True)  # checked before
     except (ParameterError, SimulationError) as exc:
         return _fail(exc, errors)
 

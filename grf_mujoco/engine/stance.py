@@ -19,12 +19,12 @@ import mujoco
 import numpy as np
 
 from grf_mujoco import model as mjcf
-from grf_mujoco.checks import check_choice, check_number
+from grf_mujoco.checks import check_choice, check_number, check_run_types
 from grf_mujoco.engine.callback import exclusive, ground_force
 from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.limits import check_state
-from grf_mujoco.params import DEFAULT_T_MAX, Params, make_params
+from grf_mujoco.params import DEFAULT_T_MAX, Params, check_plausible, make_params
 from grf_mujoco.result import StanceResult, assemble_result
 
 __all__ = ["DEFAULT_T_MAX", "ENGINES", "INTEGRATORS", "PreparedModel", "prepare_model",
@@ -159,6 +159,7 @@ def simulate(
     engine: str = "mujoco",
     ground: str | None = None,
     stop_at_liftoff: bool = True,
+    allow_unphysical: bool = False,
 ) -> StanceResult:
     """Simulate one stance from touchdown to liftoff or ``t_max``.
 
@@ -179,24 +180,35 @@ def simulate(
         same force to round-off, no Python inside a step).  An MJCF that
         declares the plugin uses it.
       stop_at_liftoff: stop at liftoff (default) or run on to ``t_max``.
+      allow_unphysical: run parameters outside a running human's bounds
+        (:func:`~grf_mujoco.params.check_plausible`), which are refused by default.
+
+    The 4-DOF model has no leg rotation: it ignores v0, omega0 and theta0
+    (the command line refuses them for it).
 
     Returns:
       A :class:`~grf_mujoco.result.StanceResult`.
 
     Raises:
       ParameterError: a bad argument (one line naming it, its value, unit).
+      TypeError: an argument of the wrong type (named).
       SimulationError: the run failed (time, state and a suggestion).
     """
     check_choice("engine", engine, ENGINES)
+    check_run_types(params, model, clamp=clamp, stop_at_liftoff=stop_at_liftoff,
+                    allow_unphysical=allow_unphysical)
     if engine != "mujoco":
         from grf_mujoco import reference  # lazy: scipy's ODE solvers load only when used
 
         return reference.simulate_engine(
             engine, params, model=model, dt=dt, t_max=t_max, integrator=integrator,
             clamp=clamp, ground=ground, stop_at_liftoff=stop_at_liftoff,
+            allow_unphysical=allow_unphysical,
         )
     t_max = check_number("t_max", t_max, "s")
     prep = prepare_model(params, model, dt=dt, integrator=integrator, clamp=clamp, ground=ground)
+    if not allow_unphysical:
+        check_plausible(prep.params)
     check_time_step(prep.params, prep.dt, prep.kind)
     n_steps = n_steps_of(t_max, prep.dt)
     d = mujoco.MjData(prep.model)

@@ -26,6 +26,7 @@ from grf_mujoco.limits import MAX_LEG_ANGLE, MAX_PENETRATION, MAX_STRETCH
 from grf_mujoco.params import (
     DEFAULT_T_MAX,
     Params,
+    check_plausible,
     make_params,
     touchdown_positions,
     touchdown_velocities,
@@ -281,6 +282,7 @@ def simulate_reference(
     stop_at_liftoff: bool = True,
     rtol: float = DEFAULT_RTOL,
     atol: float = DEFAULT_ATOL,
+    allow_unphysical: bool = False,
 ) -> StanceResult:
     """One stance from touchdown with the reference integrator.
 
@@ -299,6 +301,7 @@ def simulate_reference(
       stop_at_liftoff: stop at liftoff (a terminal event; the last sample is
         at the liftoff time itself) or run on to t_max.
       rtol, atol: solve_ivp tolerances.
+      allow_unphysical: as :func:`grf_mujoco.engine.stance.simulate`.
 
     Returns:
       A StanceResult with ``engine`` "reference" or "printed", ``integrator``
@@ -312,6 +315,8 @@ def simulate_reference(
     check_choice("equations", equations, EQUATIONS)
     t_max = check_number("t_max", t_max, "s")
     params, kind, mjcf_dt, clamp = _resolve_model(params, model, clamp)
+    if not allow_unphysical:
+        check_plausible(params)
     if dt is None:
         dt = mjcf_dt if mjcf_dt is not None else mjcf.DEFAULT_DT
     dt = check_number("dt", dt, "s")
@@ -342,6 +347,7 @@ def simulate_engine(
     clamp: bool | None = None,
     ground: str | None = None,
     stop_at_liftoff: bool = True,
+    allow_unphysical: bool = False,
 ) -> StanceResult:
     """:func:`grf_mujoco.engine.stance.simulate`'s arguments, for ``engine`` "reference" or "printed".
 
@@ -364,7 +370,8 @@ def simulate_engine(
             f"rtol {DEFAULT_RTOL:g}; drop --integrator (it selects MuJoCo's integrator)"
         )
     return simulate_reference(params, model=model, equations=ENGINE_EQUATIONS[engine], dt=dt,
-                              t_max=t_max, clamp=clamp, stop_at_liftoff=stop_at_liftoff)
+                              t_max=t_max, clamp=clamp, stop_at_liftoff=stop_at_liftoff,
+                              allow_unphysical=allow_unphysical)
 
 
 def grf_at(reference: StanceResult, t: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
