@@ -1,47 +1,40 @@
-"""``grf-mujoco demo``: the README's main job.
+"""The demo (``grf-mujoco demo``, the README's first command): what a newcomer sees first.
 
-Runs both models on both soles at the default preset and writes, to
-``renders/`` (or ``--out``): ``demo_grf.png`` (the four GRF curves),
-``demo_metrics.csv`` and ``demo_metrics.md`` (their metrics), and one
-``demo_<model>_<sole>.csv`` curve per case.  Further stages (the paper's
-reproduction, a video) are appended to :data:`DEMO_STAGES`.
+:func:`run_demo` runs its stages into ``renders/`` (or ``out``), each
+replacing its own files there:
+
+* :func:`core_stage`: both models on both soles at the default preset:
+  ``demo_grf.png`` (the four GRF curves), ``demo_metrics.csv`` and
+  ``demo_metrics.md`` (their metrics), one ``demo_<model>_<sole>.csv`` curve
+  per case;
+* the reproduction of Andrade et al. 2015
+  (:func:`grf_mujoco.study.reproduce.reproduce_stage`, ``reproduce_*``);
+* the stance video (:func:`grf_mujoco.video.render.demo_stage`, ``demo_stance.*``).
+
+``docs/outputs.md`` describes every file.
 """
 
 from __future__ import annotations
 
-import argparse
-import csv
-import io
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable, Mapping, Sequence
 
+from grf_mujoco.engine.stance import simulate
+from grf_mujoco.io import tables
 from grf_mujoco.io.outputs import write_files
 from grf_mujoco.params import make_params
 from grf_mujoco.plots import grf_figure
-from grf_mujoco.video.render import demo_stage as render_stage
 from grf_mujoco.study.reproduce import reproduce_stage
-from grf_mujoco.engine.stance import simulate
+from grf_mujoco.video.render import demo_stage as render_stage
 
 DEFAULT_OUT = Path("renders")
 CASES = [(kind, sole) for kind in ("4dof", "5dof") for sole in ("soft", "hard")]
 
 
-def metrics_table(rows: list[dict]) -> tuple[str, str]:
-    """(CSV, Markdown) of rows of metrics dicts sharing keys."""
+def metrics_table(rows: Sequence[Mapping[str, Any]]) -> tuple[str, str]:
+    """(CSV, Markdown) of rows of metrics dicts sharing the first row's keys."""
     keys = list(rows[0])
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=keys, lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-
-    def cell(v):
-        if v is None:
-            return "–"
-        return f"{v:.4g}" if isinstance(v, float) else str(v)
-
-    md = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
-    md += ["| " + " | ".join(cell(r[k]) for k in keys) + " |" for r in rows]
-    return buf.getvalue(), "\n".join(md) + "\n"
+    return tables.csv_text(keys, rows), "\n".join(tables.markdown_table(keys, rows)) + "\n"
 
 
 def core_stage(out: Path) -> list[Path]:
@@ -64,21 +57,9 @@ def core_stage(out: Path) -> list[Path]:
 DEMO_STAGES: list[Callable[[Path], list[Path]]] = [core_stage, reproduce_stage, render_stage]
 
 
-def run_demo(out: Path = DEFAULT_OUT) -> list[Path]:
+def run_demo(out: Path | str = DEFAULT_OUT) -> list[Path]:
+    """Run every stage of :data:`DEMO_STAGES` into ``out``; returns the written paths."""
     written = []
     for stage in DEMO_STAGES:
         written += stage(Path(out))
     return written
-
-
-def _cmd_demo(args: argparse.Namespace) -> int:
-    written = run_demo(args.out)
-    print(f"wrote {len(written)} files to {args.out}/")
-    return 0
-
-
-def add_parser(sub) -> None:
-    p = sub.add_parser("demo", help="run both models on both soles; write plots and tables to renders/")
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
-                   help="output folder (default renders/; the demo replaces its own files)")
-    p.set_defaults(func=_cmd_demo)

@@ -8,6 +8,7 @@ import json
 import pickle
 from concurrent.futures import ThreadPoolExecutor
 
+import dask
 import distributed  # the test extra installs it (and pyarrow): these tests must run
 import pyarrow.parquet as pq
 import pytest
@@ -15,15 +16,10 @@ import pytest
 from grf_mujoco.cli import main
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import make_params
-from grf_mujoco.study.sweep import (
-    METRIC_NAMES,
-    CaseSpec,
-    Progress,
-    grid_cases,
-    parse_grid,
-    run_cases,
-    run_sweep,
-)
+from grf_mujoco.result import Status
+from grf_mujoco.study.cases import METRIC_NAMES, CaseSpec, grid_cases, parse_grid
+from grf_mujoco.study.pool import progress_bar
+from grf_mujoco.study.sweep import run_cases, run_sweep
 
 T_MAX = 0.03  # s: the impact peak (~10 ms) is in; keeps every case ~10 ms
 GRID = {"sole": ("soft", "hard"), "speed": (8.0, 24.0), "ka": (7.03, 18.66)}
@@ -41,7 +37,7 @@ def test_grid_product_order_and_columns(serial_table):
     assert [(r["sole"], r["speed"], r["ka"]) for r in rows[:3]] == [
         ("soft", 8.0, 7.03), ("soft", 8.0, 18.66), ("soft", 24.0, 7.03)]
     assert serial_table.columns == ["case", "sole", "speed", "ka", *METRIC_NAMES, "status", "error"]
-    assert all(r["status"] == "t_max" and r["error"] is None for r in rows)
+    assert all(r["status"] is Status.T_MAX and r["error"] is None for r in rows)
     # the grid reached the runs: speed raises the 5-DOF impact peak, the hard sole too
     by = {(r["sole"], r["speed"], r["ka"]): r["impact_peak_bw"] for r in rows}
     assert by[("soft", 24.0, 7.03)] > by[("soft", 8.0, 7.03)]
@@ -71,8 +67,10 @@ def test_same_table_serial_process_pool_threads(serial_table):
 
 
 def test_same_table_on_a_dask_local_cluster(serial_table, tmp_path):
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, \
+    scratch = tmp_path / "dask"  # the workers' scratch space, not ./dask-scratch-space
+    with dask.config.set({"temporary-directory": str(scratch)}), \
+            distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                     dashboard_address=None, local_directory=str(scratch)) as cluster, \
             distributed.Client(cluster) as client:
         table = run_sweep(GRID, base=BASE, executor=client.get_executor())
         assert table.csv_text() == serial_table.csv_text()
@@ -81,6 +79,7 @@ def test_same_table_on_a_dask_local_cluster(serial_table, tmp_path):
                    "--grid", "speed=8,24", "--grid", "ka=7.03,18.66", "--out", str(tmp_path),
                    "--scheduler", cluster.scheduler_address])
     assert rc == 0
+    assert scratch.is_dir()  # the scratch went where it was told
     assert (tmp_path / "sweep.csv").read_text() == serial_table.csv_text()
 
 
@@ -96,8 +95,8 @@ def test_failed_case_is_a_row_not_a_crash():
     # a sole this soft lets the foot sink 15 cm: a SimulationError in the worker
     table = run_sweep({"a": [0.6e6, 1.0]}, base=CaseSpec(model="4dof", t_max=0.2), workers=1)
     ok, bad = table.rows()
-    assert ok["status"] == "t_max" and ok["impact_peak_bw"] is not None
-    assert bad["status"] == "failed" and bad["impact_peak_bw"] is None
+    assert ok["status"] is Status.T_MAX and ok["impact_peak_bw"] is not None
+    assert bad["status"] is Status.FAILED and bad["impact_peak_bw"] is None
     assert bad["error"].startswith("SimulationError:") and "\n" not in bad["error"]
     assert table.n_failed == 1
 
@@ -138,9 +137,12 @@ def test_progress_bar_on_request_and_silent_otherwise():
     quiet = io.StringIO()  # not a terminal: auto mode stays silent
     run_cases(cases, workers=1, progress=None, stream=quiet)
     assert quiet.getvalue() == ""
-    bar = Progress(4, enabled=True, stream=io.StringIO())
+    stream = io.StringIO()
+    bar = progress_bar(4, enabled=True, stream=stream)
     bar.update(1)
-    assert "1/4" in bar.stream.getvalue() and "left" in bar.stream.getvalue()
+    bar.refresh()
+    assert "1/4" in stream.getvalue() and "left" in stream.getvalue()
+    bar.close()
 
 
 def test_cli_writes_csv_json_parquet(tmp_path):
@@ -155,6 +157,8 @@ def test_cli_writes_csv_json_parquet(tmp_path):
     meta = json.loads((out / "sweep.json").read_text())
     assert meta["grid"] == {"sole": ["soft", "hard"], "k1": [5000.0, 7000.0]}
     assert meta["units"]["k1"] == "N/m" and meta["base"]["overrides"] == [["c1", 250.0]]
+    assert meta["statuses"] == {"liftoff": 0, "t_max": 4, "failed": 0}
+    assert [r["status"] for r in rows] == ["t_max"] * 4
     table = pq.read_table(out / "sweep.parquet").to_pylist()
     assert [r["impact_peak_bw"] for r in table] == [float(r["impact_peak_bw"]) for r in rows]
     assert table[0]["min_grf_x_bw"] is None

@@ -19,8 +19,8 @@ from grf_mujoco.errors import ParameterError, SimulationError
 
 #: modules adding subcommands (each defines ``add_parser(subparsers)``)
 SUBCOMMANDS: list[str] = [
-    "grf_mujoco.cli.simulate", "grf_mujoco.demo", "grf_mujoco.study.validate",
-    "grf_mujoco.study.sweep", "grf_mujoco.study.reproduce", "grf_mujoco.video.render",
+    "grf_mujoco.cli.simulate", "grf_mujoco.cli.demo", "grf_mujoco.cli.validate",
+    "grf_mujoco.cli.sweep", "grf_mujoco.cli.reproduce", "grf_mujoco.video.render",
 ]
 
 

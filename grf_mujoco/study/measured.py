@@ -41,9 +41,9 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-
 from scipy.signal import find_peaks
 
+from grf_mujoco.checks import check_positive
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.metrics import IMPACT_WINDOW_S
 
@@ -222,14 +222,6 @@ class StanceEnsemble:
         return "\n".join(lines) + "\n"
 
 
-def _check_positive(name: str, value: float, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-        math.isfinite(value) and value > 0
-    ):
-        raise ParameterError(f"{name} = {value!r} {unit}: must be finite and > 0")
-    return float(value)
-
-
 def detect_steps(
     force_n: np.ndarray,
     *,
@@ -251,9 +243,9 @@ def detect_steps(
     Returns:
       (start, stop) sample indices (stop exclusive), int array of shape (k, 2).
     """
-    rate_hz = _check_positive("rate_hz", rate_hz, "Hz")
-    threshold_n = _check_positive("threshold_n", threshold_n, "N")
-    min_stance_s = _check_positive("min_stance_s", min_stance_s, "s")
+    rate_hz = check_positive("rate_hz", rate_hz, "Hz")
+    threshold_n = check_positive("threshold_n", threshold_n, "N")
+    min_stance_s = check_positive("min_stance_s", min_stance_s, "s")
     if isinstance(max_gap_s, bool) or not (isinstance(max_gap_s, (int, float)) and max_gap_s >= 0):
         raise ParameterError(f"max_gap_s = {max_gap_s!r} s: must be >= 0")
     y = np.asarray(force_n, dtype=float)
@@ -292,9 +284,9 @@ def load_trial(
     names the vertical force column in a multi-column file.  ``rate_hz`` and
     ``mass_kg`` describe the record (defaults: the shipped trial's).
     """
-    rate_hz = _check_positive("rate_hz", rate_hz, "Hz")
+    rate_hz = check_positive("rate_hz", rate_hz, "Hz")
     if mass_kg is not None:
-        mass_kg = _check_positive("mass_kg", mass_kg, "kg")
+        mass_kg = check_positive("mass_kg", mass_kg, "kg")
     if path is None:
         ref = resources.files("grf_mujoco").joinpath(*TRIAL_RESOURCE)
         raw = ref.read_bytes()
@@ -355,7 +347,7 @@ def stance_ensemble(
         if trial.mass_kg is None:
             raise ParameterError("bw_n = None N: the trial has no subject mass; give bw_n")
         bw_n = trial.mass_kg * G
-    bw_n = _check_positive("bw_n", bw_n, "N")
+    bw_n = check_positive("bw_n", bw_n, "N")
     if isinstance(n_points, bool) or not isinstance(n_points, int) or n_points < 2:
         raise ParameterError(f"n_points = {n_points!r}: must be an integer >= 2")
     steps = detect_steps(trial.force_n, rate_hz=trial.rate_hz, threshold_n=threshold_n,

@@ -1,0 +1,78 @@
+"""``grf-mujoco sweep``: a grid of cases; sweep.csv, sweep.json (and sweep.parquet)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any, Mapping
+
+from grf_mujoco.cli.options import add_simulate_options
+from grf_mujoco.cli.pool_options import add_pool_options, executor_from_args
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.io.outputs import check_out_dir
+from grf_mujoco.model import KINDS
+from grf_mujoco.params import parse_assignment
+from grf_mujoco.study.cases import CaseSpec, grid_cases, parse_grid
+from grf_mujoco.study.sweep import SWEEP_FILES, SweepTable, run_cases
+
+
+def base_from_args(args: argparse.Namespace, grid: Mapping[str, Any]) -> CaseSpec:
+    """The shared :class:`CaseSpec` of ``simulate``'s options, checked against the grid."""
+    if args.model not in KINDS:
+        raise ParameterError(
+            f"--model = {args.model!r}: a sweep needs {' or '.join(KINDS)} "
+            "(an MJCF file fixes its own parameters)"
+        )
+    overrides = dict(parse_assignment(text) for text in args.set)
+    clash = sorted(set(overrides) & set(grid))
+    if clash:
+        raise ParameterError(f"--set {clash[0]} and --grid {clash[0]} both given: give it once")
+    if args.speed is not None and "speed" in grid:
+        raise ParameterError("--speed and --grid speed both given: give it once")
+    return CaseSpec(
+        preset=args.preset, sole=args.sole, model=args.model, speed_kmh=args.speed,
+        overrides=tuple(sorted(overrides.items())), engine=args.engine or "mujoco",
+        dt=args.dt, t_max=args.t_max, integrator=args.integrator,
+        clamp=False if args.no_clamp else None, ground=getattr(args, "ground", None),
+    )
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    grid = parse_grid(args.grid)
+    base = base_from_args(args, grid)
+    check_out_dir(args.out, SWEEP_FILES, overwrite=args.overwrite)  # refuse before working
+    cases = grid_cases(grid, base=base)
+    with executor_from_args(args) as executor:
+        start = time.perf_counter()
+        outcomes = run_cases(cases, executor=executor, workers=args.workers, progress=args.progress)
+        table = SweepTable(grid, base, tuple(outcomes), time.perf_counter() - start)
+    written = table.write(args.out, overwrite=args.overwrite)
+    print(f"{len(cases)} cases in {table.seconds:.1f} s; wrote {', '.join(str(p) for p in written)}")
+    if table.n_failed:
+        first = next(o for o in table.outcomes if not o.ok)
+        print(f"grf-mujoco: {table.n_failed} of {len(cases)} cases failed (see the error column); "
+              f"first: {first.spec.label()}: {first.error}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "sweep", help="run a grid of cases; write sweep.csv (and .parquet) with their metrics",
+        description="Run the Cartesian product of the --grid values (the other options fixed) "
+                    "and write one row per case to DIR/sweep.csv: the grid values, the metrics "
+                    "(metrics.json names; empty = undefined) and the run's status; DIR/sweep.json "
+                    "holds the grid and the fixed options (docs/outputs.md).",
+    )
+    add_simulate_options(p)
+    p.add_argument("--engine", default=None, help="simulation engine (default mujoco)")
+    p.add_argument("--grid", action="append", required=True, metavar="NAME=V1,V2,...",
+                   help="values of one parameter (repeatable; the product is swept). NAME: "
+                        "speed (km/h), sole, model, preset, engine, or any --set name (its unit); "
+                        "grid values replace --sole/--model/--preset")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument("--overwrite", action="store_true", help="replace existing outputs in --out")
+    add_pool_options(p)
+    p.set_defaults(func=_cmd_sweep)

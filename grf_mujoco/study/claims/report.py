@@ -1,0 +1,51 @@
+"""The claims report (``reproduce_claims.md``): a summary table, then each claim with its numbers."""
+
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+from grf_mujoco.study.claims.verdicts import CLAIMS, ClaimVerdict
+
+
+def claims_markdown(
+    verdicts: Mapping[str, Sequence[ClaimVerdict]],
+    *,
+    engine_labels: Mapping[str, str] | None = None,
+    preamble: Sequence[str] = (),
+    appendix: Sequence[str] = (),
+) -> str:
+    """The claims report: a summary table, then each claim with its numbers.
+
+    ``verdicts`` maps an engine name to its :func:`evaluate_claims` list.
+    """
+    labels = dict(engine_labels or {})
+    engines = list(verdicts)
+    out = ["# The seed paper's claims, tested", ""]
+    out += list(preamble)
+    out += ["", "Verdicts: **holds**, **does not hold**, or **not testable** (the numbers the "
+            "test needs are missing). Every number below comes from the metrics table "
+            "(`reproduce_metrics.csv`); metrics are defined in model-spec.md.", "",
+            "| # | claim | " + " | ".join(labels.get(e, e) for e in engines) + " |",
+            "|---|---|" + "---|" * len(engines)]
+    for i, claim in CLAIMS.items():
+        cells = []
+        for e in engines:
+            v = next(c for c in verdicts[e] if c.number == i)
+            cells.append(f"**{v.verdict}**")
+        out.append(f"| {i} | {claim} | " + " | ".join(cells) + " |")
+    for i, claim in CLAIMS.items():
+        out += ["", f"## Claim {i}: {claim}", ""]
+        first = next(c for c in verdicts[engines[0]] if c.number == i)
+        out += [f"Test: {first.criterion}.", ""]
+        for e in engines:
+            v = next(c for c in verdicts[e] if c.number == i)
+            sole_note = ""
+            if v.per_sole:
+                sole_note = " (" + ", ".join(f"{s}: {x}" for s, x in v.per_sole.items()) + ")"
+            out += [f"### {labels.get(e, e)}: **{v.verdict}**{sole_note}", ""]
+            out += v.evidence
+            if v.reasons:
+                out += [""] + [f"- {r}" for r in v.reasons]
+            out.append("")
+    out += list(appendix)
+    return "\n".join(out).rstrip() + "\n"

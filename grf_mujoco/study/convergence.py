@@ -1,0 +1,140 @@
+"""Convergence of the engine with the time step: the smooth window and the observed order.
+
+The whole-stance error converges at only about order 1 + d ≈ 1.7 for RK4:
+the Cole damping term grows like t^d (d ≈ 0.73) from touchdown, which no
+fixed-step method resolves to higher order.  The *smooth window* isolates the
+integrator: the engine is started mid-stance (t = 20 ms) from the reference's
+state and run for 40 ms while the foot stays in the ground and the force is
+smooth, against a reference integrated at rtol 1e-13 from the same state.
+There Euler shows order 1 and RK4 order 4.  :func:`observed_order` fits the
+slope of log(error) against log(dt).
+"""
+
+from __future__ import annotations
+
+import contextlib
+from typing import Any, Sequence
+
+import mujoco
+import numpy as np
+
+from grf_mujoco import model as mjcf
+from grf_mujoco import reference
+from grf_mujoco.checks import check_choice
+from grf_mujoco.engine.callback import ground_force
+from grf_mujoco.engine.stance import INTEGRATORS
+from grf_mujoco.errors import SimulationError
+from grf_mujoco.ground import cole_force
+from grf_mujoco.params import Params
+from grf_mujoco.result import StanceResult
+
+SMOOTH_WINDOW = (0.020, 0.040)  # (start, length) in s: after the impact transient
+SMOOTH_RTOL = 1e-13  # the window's reference; DOP853 still converges there
+SMOOTH_ATOL = 1e-15
+# Below this the engine's error is round-off and the reference's own error:
+# such points are shown but not used for the slopes.
+SLOPE_FLOOR_BW = 1e-10
+
+
+def engine_from_state(
+    params: Params,
+    kind: str,
+    q0: np.ndarray,
+    qd0: np.ndarray,
+    *,
+    dt: float,
+    n_steps: int,
+    integrator: str,
+    clamp: bool = True,
+    ground: str = "callback",
+) -> tuple[np.ndarray, np.ndarray]:
+    """The MuJoCo engine (the project's MJCF and ground force) from any state.
+
+    :func:`~grf_mujoco.engine.stance.simulate` always starts at touchdown; a
+    convergence measurement on a smooth part of the stance needs to start
+    inside it.  q0, qd0: shape (n,).  ``ground``: "callback" (Python
+    mjcb_passive) or "plugin" (the native plugin).  Returns (q, qd), each
+    shape (n_steps + 1, n), sampled every ``dt`` from the start.
+    """
+    check_choice("integrator", integrator, INTEGRATORS)
+    check_choice("ground", ground, mjcf.GROUNDS)
+    m = mjcf.build_model(params, kind, dt=dt, integrator=integrator, clamp=clamp, ground=ground)
+    d = mujoco.MjData(m)
+    d.qpos[:], d.qvel[:] = q0, qd0
+    q = np.empty((n_steps + 1, m.nq))
+    qd = np.empty((n_steps + 1, m.nv))
+    q[0], qd[0] = d.qpos, d.qvel
+    force = (contextlib.nullcontext() if ground == "plugin"  # the plugin is in the model
+             else ground_force(m, params.cole, clamp=clamp))
+    with force:
+        for i in range(1, n_steps + 1):
+            mujoco.mj_step(m, d)
+            q[i], qd[i] = d.qpos, d.qvel
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+        raise SimulationError(f"engine run from a given state diverged (dt = {dt:g} s, {integrator})")
+    return q, qd
+
+
+def smooth_window_reference(params: Params, kind: str, ref: StanceResult,
+                            window: tuple[float, float] = SMOOTH_WINDOW):
+    """(q0, qd0, dense) for the smooth window, or None where it is not smooth.
+
+    q0, qd0: the reference state at the window's start, shape (n,); dense: a
+    :class:`~grf_mujoco.reference.DenseState` from there at rtol 1e-13.
+    Smooth means the foot stays in the ground and the unclamped Cole force
+    stays positive, so the right-hand side is analytic over the window.
+    """
+    t0, length = window
+    q0, qd0 = (a[0] for a in ref.extra["dense"](np.array([t0])))
+    dense, liftoff_t, _ = reference.integrate(
+        params, kind, np.concatenate((q0, qd0)), (t0, t0 + length), clamp=ref.clamp,
+        stop_at_liftoff=True, rtol=SMOOTH_RTOL, atol=SMOOTH_ATOL)
+    if liftoff_t is not None:
+        return None
+    q, qd = dense(np.linspace(t0, t0 + length, 401))
+    raw = cole_force(q[:, 0], qd[:, 0], *params.cole, clamp=False)
+    if q[:, 0].max() >= -1e-4 or raw.min() <= 0.0:  # 0.1 mm: clear of the x1 = 0 kink
+        return None
+    return q0, qd0, dense
+
+
+def smooth_window_error(params: Params, kind: str, smooth, *, dt: float, integrator: str,
+                        ground: str = "callback",
+                        window: tuple[float, float] = SMOOTH_WINDOW) -> float:
+    """Largest |ΔGRF| (BW) of the engine over the smooth window, from the same state."""
+    q0, qd0, dense = smooth
+    t0, length = window
+    n = int(round(length / dt))
+    q, qd = engine_from_state(params, kind, q0, qd0, dt=dt, n_steps=n, integrator=integrator,
+                              ground=ground)
+    qr, qdr = dense(t0 + dt * np.arange(n + 1))
+    force = cole_force(q[:, 0], qd[:, 0], *params.cole)
+    force_ref = cole_force(qr[:, 0], qdr[:, 0], *params.cole)
+    return float(np.max(np.abs(force - force_ref))) / params.body_weight
+
+
+def observed_order(dts: Sequence[float], errors: Sequence[float | None],
+                   floor: float = SLOPE_FLOOR_BW) -> float | None:
+    """Least-squares slope of log(error) against log(dt), above ``floor``.
+
+    None with fewer than two usable points.
+    """
+    pts = [(d, e) for d, e in zip(dts, errors) if e is not None and e > floor]
+    if len(pts) < 2:
+        return None
+    x, y = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def worst_curve(rows: Sequence[Any], integrator: str, attr: str) -> tuple[list[float], list]:
+    """(dts, largest ``attr`` over the rows at each dt) for one integrator.
+
+    ``rows``: objects with ``integrator``, ``dt_s`` and ``attr`` (validate's rows).
+    """
+    dts = sorted({r.dt_s for r in rows if r.integrator == integrator})
+    worst = []
+    for dt in dts:
+        vals = [getattr(r, attr) for r in rows if r.integrator == integrator and r.dt_s == dt]
+        vals = [v for v in vals if v is not None]
+        worst.append(max(vals) if vals else None)
+    return dts, worst

@@ -1,0 +1,182 @@
+"""The tables and report text of the reproduction of Andrade et al. 2015.
+
+* :func:`case_row`, :func:`measured_rows`: the rows of the metrics table
+  (the identifying columns of :meth:`~grf_mujoco.study.paper_cases.Case.ids`,
+  the metrics, the status);
+* :func:`metrics_csv`, :func:`metrics_markdown`: ``reproduce_metrics.csv`` /
+  ``.md``;
+* :func:`preamble`, :func:`measured_comparison`: the text around the claims
+  in ``reproduce_claims.md`` (:func:`~grf_mujoco.study.claims.claims_markdown`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+from grf_mujoco.io import tables
+from grf_mujoco.study import measured as meas
+from grf_mujoco.study.cases import METRIC_NAMES, CaseOutcome
+from grf_mujoco.study.paper_cases import (
+    CL_SPEED_KMH,
+    FUKUCHI_SPEED_KMH,
+    Case,
+    engine_label,
+    engine_t_max,
+)
+
+ID_COLUMNS = ("engine", "model", "sole", "series", "ka", "kk", "speed_kmh", "omega0_deg_s",
+              "t_max_s")
+MD_COLUMNS = ("engine", "model", "sole", "series", "ka", "kk", "speed_kmh", "omega0_deg_s",
+              "impact_peak_bw", "impact_peak_t_s", "trough_bw", "active_peak_bw",
+              "active_peak_t_s", "loading_rate_bw_s", "stance_end_t_s", "impulse_bw_s", "status")
+
+
+def case_row(case: Case, outcome: CaseOutcome) -> dict[str, Any]:
+    """A model curve's row: its identifying columns, its metrics, its status."""
+    row = case.ids()
+    row.update({m: (outcome.metrics or {}).get(m) for m in METRIC_NAMES})
+    row.update(status=outcome.status, error=outcome.error)
+    return row
+
+
+def measured_rows(ensemble: meas.StanceEnsemble | None) -> list[dict[str, Any]]:
+    """Rows for the measured data (peak columns only; medians over the stances)."""
+    rows = []
+    blank = {m: None for m in METRIC_NAMES}
+    if ensemble is not None:
+        med = {n: ensemble.metric_summary(n)[0] for n in
+               ("impact_peak_bw", "impact_peak_t_s", "active_peak_bw", "active_peak_t_s", "stance_s")}
+        rows.append({
+            "engine": "measured", "model": "Fukuchi et al. 2017 (RBDS008)", "sole": None,
+            "series": "measured", "ka": None, "kk": None, "speed_kmh": FUKUCHI_SPEED_KMH,
+            "omega0_deg_s": None, **blank,
+            "body_mass_kg": ensemble.bw_n / meas.G,
+            "impact_peak_bw": med["impact_peak_bw"], "impact_peak_t_s": med["impact_peak_t_s"],
+            "active_peak_bw": med["active_peak_bw"], "active_peak_t_s": med["active_peak_t_s"],
+            "stance_end_t_s": med["stance_s"],
+            "status": f"median of {ensemble.n_steps} stances", "error": None,
+        })
+    cl = meas.CAVANAGH_LAFORTUNE_1980
+    rows.append({
+        "engine": "measured", "model": "Cavanagh & Lafortune 1980", "sole": None,
+        "series": "measured", "ka": None, "kk": None, "speed_kmh": CL_SPEED_KMH,
+        "omega0_deg_s": None, **blank,
+        "impact_peak_bw": cl.impact_peak_bw.mean, "impact_peak_t_s": cl.impact_peak_t_ms.mean / 1e3,
+        "active_peak_bw": cl.active_peak_bw.mean, "active_peak_t_s": cl.active_peak_t_ms.mean / 1e3,
+        "stance_end_t_s": cl.contact_time_ms.mean / 1e3,
+        "status": "group mean, rearfoot strikers", "error": None,
+    })
+    return rows
+
+
+def metrics_csv(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Every row, every column (floats round-trip; undefined values empty)."""
+    return tables.csv_text([*ID_COLUMNS, *METRIC_NAMES, "status", "error"], rows)
+
+
+def metrics_markdown(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The main columns as a Markdown table ('–': undefined; times in s)."""
+    out = ["# Metrics of every curve", "",
+           "Columns as in `metrics.json` (model-spec.md); `–` = undefined (e.g. no active peak). "
+           "speed_kmh empty: the seed's Table-3 touchdown (ω0 = −150°/s). Measured rows: "
+           "medians over the trial's stances (Fukuchi) or group means (Cavanagh & Lafortune). "
+           "All columns: `reproduce_metrics.csv`.", ""]
+    out += tables.markdown_table(MD_COLUMNS, rows)
+    return "\n".join(out) + "\n"
+
+
+def _f(v: float | None, ms: bool = False) -> str:
+    if v is None:
+        return "none"
+    return f"{v * 1e3:.0f}" if ms else f"{v:.2f}"
+
+
+def _fukuchi_line(ensemble: meas.StanceEnsemble) -> str:
+    s = {n: ensemble.metric_summary(n) for n in
+         ("impact_peak_bw", "impact_peak_t_s", "active_peak_bw", "active_peak_t_s", "stance_s")}
+    return (f"| measured, 3.5 m/s, Fukuchi et al. 2017, median ± SD ({ensemble.n_steps} stances; "
+            f"impact peak in {s['impact_peak_bw'][2]}) | {_f(s['impact_peak_bw'][0])} ± "
+            f"{_f(s['impact_peak_bw'][1])} | {_f(s['impact_peak_t_s'][0], True)} | "
+            f"{_f(s['active_peak_bw'][0])} ± {_f(s['active_peak_bw'][1])} | "
+            f"{_f(s['active_peak_t_s'][0], True)} | {_f(s['stance_s'][0], True)} ± "
+            f"{_f(s['stance_s'][1], True)} |")
+
+
+def _cavanagh_line() -> str:
+    cl = meas.CAVANAGH_LAFORTUNE_1980
+    return (f"| measured, 4.5 m/s, Cavanagh & Lafortune 1980, mean ± SD | "
+            f"{cl.impact_peak_bw.mean:.2f} ± {cl.impact_peak_bw.sd:.2f} | "
+            f"{cl.impact_peak_t_ms.mean:.0f} | {cl.active_peak_bw.mean:.2f} ± "
+            f"{cl.active_peak_bw.sd:.2f} | {cl.active_peak_t_ms.mean:.0f} ± "
+            f"{cl.active_peak_t_ms.sd:.0f} | {cl.contact_time_ms.mean:.0f} ± "
+            f"{cl.contact_time_ms.sd:.0f} |")
+
+
+def _peaks_cells(r: Mapping[str, Any]) -> str:
+    return (f"{_f(r['impact_peak_bw'])} | {_f(r['impact_peak_t_s'], True)} | "
+            f"{_f(r['active_peak_bw'])} | {_f(r['active_peak_t_s'], True)} | "
+            f"{_f(r['stance_end_t_s'], True)} |")
+
+
+_MEASURED_NOTE = (
+    "Measured stances: contiguous runs of vertical force above "
+    f"{meas.DEFAULT_THRESHOLD_N:g} N (gaps ≤ {meas.DEFAULT_MAX_GAP_S * 1e3:g} ms merged, "
+    f"runs < {meas.DEFAULT_MIN_STANCE_S * 1e3:g} ms and cut-off runs dropped), divided by "
+    "the subject's weight (69 kg × 9.81 m/s²), time-normalised to 0–100 % of stance and "
+    "drawn against the mean stance duration. The mean curve smooths the impact peak into "
+    "a shoulder (its timing varies between stances); the medians above are per stance, "
+    f"peaks with prominence ≥ {meas.MEASURED_PROMINENCE_BW:g} BW. Model stance: liftoff, "
+    "else the end of the stance wave (model-spec.md); these passive models have no "
+    "push-off."
+)
+
+
+def measured_comparison(rows: Sequence[Mapping[str, Any]], ensemble: meas.StanceEnsemble | None,
+                        engines: Sequence[str]) -> list[str]:
+    """Markdown: the models at the measured speeds next to the measured values."""
+    out = ["## Comparison with measured running (context; not one of the paper's claims)", "",
+           "| curve | impact peak (BW) | at (ms) | active peak (BW) | at (ms) | stance (ms) |",
+           "|---|---|---|---|---|---|"]
+    if ensemble is not None:
+        out.append(_fukuchi_line(ensemble))
+    for speed in (FUKUCHI_SPEED_KMH, CL_SPEED_KMH):
+        if speed == CL_SPEED_KMH:
+            out.append(_cavanagh_line())
+        for r in rows:
+            if r.get("series") == "compare" and r.get("engine") in engines and \
+                    r.get("speed_kmh") is not None and math.isclose(r["speed_kmh"], speed):
+                out.append(f"| 5-DOF, {speed:g} km/h, {r['sole']}, "
+                           f"{engine_label(r['engine'])} | " + _peaks_cells(r))
+    for r in rows:
+        if r.get("model") == "4dof":
+            out.append(f"| 4-DOF, {r['sole']} (no speed input) | " + _peaks_cells(r))
+    return out + ["", _MEASURED_NOTE, ""]
+
+
+def preamble(*, preset: str, soles: Sequence[str], speeds: Sequence[float],
+             ka_values: Sequence[float], kk_values: Sequence[float],
+             t_max: float | Mapping[str, float] | None, dt: float | None,
+             engines: Sequence[str], notes: Sequence[str]) -> list[str]:
+    """The claims report's opening lines: what was run, and why t_max differs per engine."""
+    dt_text = "1e-4 s (default)" if dt is None else f"{dt:g} s"
+    t_text = ", ".join(f"{engine_t_max(t_max, e):g} s ({e})" for e in dict.fromkeys(["mujoco", *engines]))
+    lines = [
+        f"Model runs: preset `{preset}`, soles {', '.join(soles)}; 5-DOF ka series "
+        f"{', '.join(f'{v:g}' for v in ka_values)} and kk series "
+        f"{', '.join(f'{v:g}' for v in kk_values)} N·m/rad/kg at the seed's Table-3 touchdown "
+        f"(θ0 = 15°, ω0 = −150°/s); speed series {', '.join(f'{v:g}' for v in speeds)} km/h "
+        f"(ω0 = −v0/R3); the 4-DOF model on each sole; t_max = {t_text}, dt = {dt_text}.",
+        "",
+        "Why t_max differs: the printed equations' stance wave ends at 0.40–0.44 s, past 0.4 s "
+        "(a stance cut off by t_max cannot be ordered for claim 3). The consistent models' "
+        "stance waves end by 0.3 s, so they keep 0.4 s.",
+        "",
+        "Engines: " + "; ".join(f"`{e}` = {engine_label(e)}" for e in engines) + ". "
+        "The 4-DOF curve is the same for both (the printed equations reduce to it at θ = 0).",
+        "",
+        "Figures: " + ", ".join(f"`reproduce_fig3_{e}.png`, `reproduce_fig4_{e}.png`" for e in engines)
+        + ", `reproduce_measured.png`.",
+    ]
+    lines += [""] + [f"Note: {n}" for n in notes] if notes else []
+    return lines
