@@ -47,9 +47,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "reproduce", help="the seed paper's Figures 3 and 4, its claims tested, measured data",
-        description="Run the seed paper's study (ka, kk and speed series, both soles, 4-DOF "
-                    "comparison) and write its figures, a metrics table and a claims report to "
+        "reproduce", help="Figures 3 and 4 of Andrade et al. 2015, its claims tested, measured data",
+        description="Run the study of Andrade et al. 2015 (ka, kk and speed series, both soles, "
+                    "4-DOF comparison) and write its figures, a metrics table and a claims report to "
                     "--out (default renders/), replacing this command's own files there.",
     )
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",

@@ -169,8 +169,9 @@ def figure3(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *, engine: s
     draw = Panels(fig)
     kk0, ka0 = PRESETS[preset]["kk"], PRESETS[preset]["ka"]
     unit = "N·m/rad/kg"
-    titles = {"ka": f"ankle stiffness ka ({unit}; kk = {kk0:g}, Table-3 touchdown)",
-              "kk": f"knee stiffness kk ({unit}; ka = {ka0:g}, Table-3 touchdown)",
+    touchdown = "θ0 = 15°, ω0 = −150°/s"  # the paper's Table 3
+    titles = {"ka": f"ankle stiffness ka ({unit}; kk = {kk0:g}; {touchdown})",
+              "kk": f"knee stiffness kk ({unit}; ka = {ka0:g}; {touchdown})",
               "speed": "running speed (ω0 = −v0/R3)"}
     for col, sole in enumerate(soles):
         four = pick(cases, outcomes, model="4dof", sole=sole)
@@ -190,7 +191,8 @@ def figure3(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *, engine: s
                 ax.set_ylabel("vertical GRF (BW)")
             if row == 2:
                 ax.set_xlabel("time since touchdown (ms)")
-    fig.suptitle(f"Figure 3 equivalent: {engine_label(engine)}, {preset} preset",
+    fig.suptitle(f"Figure 3 of Andrade et al. 2015, reproduced: {engine_label(engine)}, "
+                 f"{preset} preset",
                  fontsize=11)
     if ensemble is not None:
         fig.supxlabel(_MEASURED_CAPTION.format(n=ensemble.n_steps), fontsize=7.5)
@@ -200,7 +202,7 @@ def figure3(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *, engine: s
 def figure4(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *, engine: str,
             soles: Sequence[str] = SOLES, t_max: float | None = None,
             preset: str = DEFAULT_PRESET) -> Figure:
-    """Figure 4's equivalent: 5-DOF vs 4-DOF at the Table-3 touchdown, a panel per sole.
+    """Figure 4's equivalent: 5-DOF vs 4-DOF at the paper's Table 3 touchdown, a panel per sole.
 
     Panel names are the soles.  A figure of another engine than "mujoco"
     also shows the consistent 5-DOF curve (kind ``"5dof-consistent"``) when
@@ -223,12 +225,12 @@ def figure4(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *, engine: s
                            color="C2", ls="-.", lw=1.2)
         for c, o in pick(cases, outcomes, model="4dof", sole=sole):
             draw.curve(ax, sole, "4-DOF (Nigg & Liu)", "4dof", o, color="black", ls=":", lw=1.6)
-        _style(ax, f"{sole} sole, Table-3 touchdown (θ0 = 15°, ω0 = −150°/s), "
+        _style(ax, f"{sole} sole, touchdown θ0 = 15°, ω0 = −150°/s (Table 3), "
                    f"ka = {ka0:g}, kk = {kk0:g}", _xlim(cases, t_max))
         ax.set_xlabel("time since touchdown (ms)")
     axes[0].set_ylabel("vertical GRF (BW)")
-    fig.suptitle(f"Figure 4 equivalent: 5-DOF vs 4-DOF, {engine_label(engine)}",
-                 fontsize=11)
+    fig.suptitle(f"Figure 4 of Andrade et al. 2015, reproduced: 5-DOF vs 4-DOF, "
+                 f"{engine_label(engine)}", fontsize=11)
     return fig
 
 

@@ -35,7 +35,7 @@ DEFAULT_ENGINES = ("mujoco", "printed")
 ENGINE_LABELS = {
     "mujoco": "consistent mechanics (MuJoCo)",
     "reference": "consistent mechanics (reference integrator)",
-    "printed": "seed's printed equations",
+    "printed": "equations as printed in Andrade et al. 2015",
 }
 SOLES = ("soft", "hard")
 FUKUCHI_SPEED_KMH = round(meas.FUKUCHI_SPEED_MS * 3.6, 6)  # 12.6

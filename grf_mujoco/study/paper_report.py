@@ -79,9 +79,13 @@ def metrics_markdown(rows: Sequence[Mapping[str, Any]]) -> str:
     """The main columns as a Markdown table ('–': undefined; times in s)."""
     out = ["# Metrics of every curve", "",
            "Columns as in `metrics.json` (model-spec.md); `–` = undefined (e.g. no active peak). "
-           "speed_kmh empty: the seed's Table-3 touchdown (ω0 = −150°/s). Measured rows: "
-           "medians over the trial's stances (Fukuchi) or group means (Cavanagh & Lafortune). "
-           "All columns: `reproduce_metrics.csv`.", ""]
+           "Series: `table3` = the touchdown of Andrade et al. 2015, Table 3 (θ0 = 15°, "
+           "ω0 = −150°/s; speed_kmh empty) at the preset's ka and kk; `ka`, `kk` = the stiffness "
+           "series at that touchdown; `speed` = the speed series (ω0 = −v0/R3); `4dof` = the "
+           "4-DOF model (no speed input); `compare` = the 5-DOF model at the measured speeds. "
+           "Measured rows: medians over the trial's stances (Fukuchi) or group means "
+           "(Cavanagh & Lafortune). All columns: `reproduce_metrics.csv`; every column is "
+           "described in docs/outputs.md.", ""]
     out += tables.markdown_table(MD_COLUMNS, rows)
     return "\n".join(out) + "\n"
 
@@ -164,8 +168,8 @@ def preamble(*, preset: str, soles: Sequence[str], speeds: Sequence[float],
     lines = [
         f"Model runs: preset `{preset}`, soles {', '.join(soles)}; 5-DOF ka series "
         f"{', '.join(f'{v:g}' for v in ka_values)} and kk series "
-        f"{', '.join(f'{v:g}' for v in kk_values)} N·m/rad/kg at the seed's Table-3 touchdown "
-        f"(θ0 = 15°, ω0 = −150°/s); speed series {', '.join(f'{v:g}' for v in speeds)} km/h "
+        f"{', '.join(f'{v:g}' for v in kk_values)} N·m/rad/kg at the touchdown of "
+        f"Andrade et al. 2015, Table 3 (θ0 = 15°, ω0 = −150°/s); speed series {', '.join(f'{v:g}' for v in speeds)} km/h "
         f"(ω0 = −v0/R3); the 4-DOF model on each sole; t_max = {t_text}, dt = {dt_text}.",
         "",
         "Why t_max differs: the printed equations' stance wave ends at 0.40–0.44 s, past 0.4 s "

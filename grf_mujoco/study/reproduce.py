@@ -1,4 +1,4 @@
-"""The reproduction of the seed paper: its Figures 3 and 4, its claims, and measured data.
+"""The reproduction of Andrade et al. 2015: its Figures 3 and 4, its claims, and measured data.
 
 :func:`reproduce` runs the curves of :mod:`grf_mujoco.study.paper_cases`
 (all through :func:`grf_mujoco.study.sweep.run_cases`, on a process pool by

@@ -20,7 +20,7 @@ def claims_markdown(
     """
     labels = dict(engine_labels or {})
     engines = list(verdicts)
-    out = ["# The seed paper's claims, tested", ""]
+    out = ["# The claims of Andrade et al. 2015, tested", ""]
     out += list(preamble)
     out += ["", "Verdicts: **holds**, **does not hold**, or **not testable** (the numbers the "
             "test needs are missing). Every number below comes from the metrics table "
