@@ -17,7 +17,8 @@ import time
 
 import numpy as np
 
-from grf_mujoco.study.sweep import CaseSpec, run_sweep
+from grf_mujoco.study.cases import CaseSpec
+from grf_mujoco.study.sweep import run_sweep
 
 
 def main() -> None:
