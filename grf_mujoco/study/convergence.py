@@ -12,18 +12,12 @@ slope of log(error) against log(dt).
 
 from __future__ import annotations
 
-import contextlib
 from typing import Any, Sequence
 
-import mujoco
 import numpy as np
 
-from grf_mujoco import model as mjcf
 from grf_mujoco import reference
-from grf_mujoco.checks import check_choice
-from grf_mujoco.engine.callback import ground_force
-from grf_mujoco.engine.stance import INTEGRATORS
-from grf_mujoco.errors import SimulationError
+from grf_mujoco.engine.stance import run_from_state
 from grf_mujoco.ground import cole_force
 from grf_mujoco.params import Params
 from grf_mujoco.result import StanceResult
@@ -36,45 +30,6 @@ SMOOTH_ATOL = 1e-15
 SLOPE_FLOOR_BW = 1e-10
 
 
-def engine_from_state(
-    params: Params,
-    kind: str,
-    q0: np.ndarray,
-    qd0: np.ndarray,
-    *,
-    dt: float,
-    n_steps: int,
-    integrator: str,
-    clamp: bool = True,
-    ground: str = "callback",
-) -> tuple[np.ndarray, np.ndarray]:
-    """The MuJoCo engine (the project's MJCF and ground force) from any state.
-
-    :func:`~grf_mujoco.engine.stance.simulate` always starts at touchdown; a
-    convergence measurement on a smooth part of the stance needs to start
-    inside it.  q0, qd0: shape (n,).  ``ground``: "callback" (Python
-    mjcb_passive) or "plugin" (the native plugin).  Returns (q, qd), each
-    shape (n_steps + 1, n), sampled every ``dt`` from the start.
-    """
-    check_choice("integrator", integrator, INTEGRATORS)
-    check_choice("ground", ground, mjcf.GROUNDS)
-    m = mjcf.build_model(params, kind, dt=dt, integrator=integrator, clamp=clamp, ground=ground)
-    d = mujoco.MjData(m)
-    d.qpos[:], d.qvel[:] = q0, qd0
-    q = np.empty((n_steps + 1, m.nq))
-    qd = np.empty((n_steps + 1, m.nv))
-    q[0], qd[0] = d.qpos, d.qvel
-    force = (contextlib.nullcontext() if ground == "plugin"  # the plugin is in the model
-             else ground_force(m, params.cole, clamp=clamp))
-    with force:
-        for i in range(1, n_steps + 1):
-            mujoco.mj_step(m, d)
-            q[i], qd[i] = d.qpos, d.qvel
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
-        raise SimulationError(f"engine run from a given state diverged (dt = {dt:g} s, {integrator})")
-    return q, qd
-
-
 def smooth_window_reference(params: Params, kind: str, ref: StanceResult,
                             window: tuple[float, float] = SMOOTH_WINDOW):
     """(q0, qd0, dense) for the smooth window, or None where it is not smooth.
@@ -85,7 +40,7 @@ def smooth_window_reference(params: Params, kind: str, ref: StanceResult,
     stays positive, so the right-hand side is analytic over the window.
     """
     t0, length = window
-    q0, qd0 = (a[0] for a in ref.extra["dense"](np.array([t0])))
+    q0, qd0 = (a[0] for a in ref.reference.dense(np.array([t0])))
     dense, liftoff_t, _ = reference.integrate(
         params, kind, np.concatenate((q0, qd0)), (t0, t0 + length), clamp=ref.clamp,
         stop_at_liftoff=True, rtol=SMOOTH_RTOL, atol=SMOOTH_ATOL)
@@ -101,12 +56,16 @@ def smooth_window_reference(params: Params, kind: str, ref: StanceResult,
 def smooth_window_error(params: Params, kind: str, smooth, *, dt: float, integrator: str,
                         ground: str = "callback",
                         window: tuple[float, float] = SMOOTH_WINDOW) -> float:
-    """Largest |ΔGRF| (BW) of the engine over the smooth window, from the same state."""
+    """Largest |ΔGRF| (BW) of the engine over the smooth window, from the same state.
+
+    The engine runs through :func:`~grf_mujoco.engine.stance.run_from_state`:
+    the stance's own stepping loop, every state checked, under the engine lock.
+    """
     q0, qd0, dense = smooth
     t0, length = window
     n = int(round(length / dt))
-    q, qd = engine_from_state(params, kind, q0, qd0, dt=dt, n_steps=n, integrator=integrator,
-                              ground=ground)
+    q, qd = run_from_state(params, kind, q0, qd0, dt=dt, n_steps=n, integrator=integrator,
+                           ground=ground, t0=t0)
     qr, qdr = dense(t0 + dt * np.arange(n + 1))
     force = cole_force(q[:, 0], qd[:, 0], *params.cole)
     force_ref = cole_force(qr[:, 0], qdr[:, 0], *params.cole)
