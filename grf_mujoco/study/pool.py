@@ -34,7 +34,7 @@ R = TypeVar("R")
 
 #: an automatic progress bar appears only once a run has taken this long (s)
 PROGRESS_DELAY_S = 1.0
-_BAR_FORMAT = "{desc} |{bar}| {n_fmt}/{total_fmt} cases, {elapsed} s, ~{remaining} left"
+_BAR_FORMAT = "{desc} |{bar}| {n_fmt}/{total_fmt} cases [{elapsed}, ~{remaining} left]"
 
 
 def check_workers(workers: Any, name: str = "workers") -> int | None:
