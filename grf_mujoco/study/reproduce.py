@@ -28,6 +28,7 @@ from typing import Any, Mapping, Sequence
 
 from matplotlib.figure import Figure
 
+from grf_mujoco.checks import check_choice
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io.outputs import Content, write_files
 from grf_mujoco.params import DEFAULT_PRESET, PAPER_KA, PAPER_KK, PAPER_SPEEDS_KMH
@@ -79,8 +80,7 @@ def _choose_engines(engines: Sequence[str] | None, notes: list[str]) -> list[str
     else:
         chosen = list(dict.fromkeys(engines))
         for e in chosen:
-            if e not in have:
-                raise ParameterError(f"engine = {e!r}: unknown; valid: {', '.join(have)}")
+            check_choice("engine", e, have)
     if not chosen:
         raise ParameterError("engines: none given")
     return chosen
