@@ -406,33 +406,3 @@ def check_plausible(params: Params) -> None:
     if not lo <= params.body_mass <= hi:
         raise ParameterError(f"m1 + m2 + m3 + m4 = {params.body_mass:.6g} kg: outside the "
                              f"plausible body mass {lo:g}..{hi:g} kg {hint}")
-
-
-def parameters_markdown() -> str:
-    """docs/parameters.md: every parameter, its unit, rule, plausible range and defaults.
-
-    Regenerate: ``python -c "import grf_mujoco.params as p; print(p.parameters_markdown(), end='')" > docs/parameters.md``
-    """
-    rules = {"positive": "> 0", "nonnegative": ">= 0", "any": "any", "downward": "< 0",
-             "exponent": f"in (0, {MAX_EXPONENT:g}]", "angle": f"within +-{MAX_THETA0 / DEG:g}"}
-    defaults = {name: make_params(name).user_values() for name in PRESETS}
-    lines = [
-        "# Parameters",
-        "",
-        "Every parameter as users write it (`--set NAME=VALUE`, `make_params(NAME=VALUE)`),",
-        "generated from `grf_mujoco.params.PARAMETERS` (a test keeps this file current).",
-        "*Rule*: what every parameter set must satisfy. *Plausible*: a running human's bounds;",
-        "`simulate()` refuses a set outside them unless `allow_unphysical=True`",
-        f"(`--allow-unphysical`). The body mass m1 + m2 + m3 + m4 must also lie in "
-        f"{BODY_MASS_KG[0]:g}..{BODY_MASS_KG[1]:g} kg.",
-        "Defaults: the soft sole of each preset (`omega0` empty where the speed sets it).",
-        "",
-        "| name | unit | rule | plausible | " + " | ".join(PRESETS) + " | what |",
-        "|---|---|---|---|" + "---|" * len(PRESETS) + "---|",
-    ]
-    for name, info in PARAMETERS.items():
-        lo, hi = info.plausible
-        cells = ["" if defaults[k][name] is None else f"{defaults[k][name]:g}" for k in PRESETS]
-        lines.append(f"| `{name}` | {info.unit} | {rules[info.rule]} | {lo:g}..{hi:g} | "
-                     + " | ".join(cells) + f" | {info.description} |")
-    return "\n".join(lines) + "\n"

@@ -78,6 +78,7 @@ def test_unknown_names_list_the_valid_ones(kwargs, match):
 from pathlib import Path  # noqa: E402
 
 from grf_mujoco import simulate  # noqa: E402
+from grf_mujoco.io.parameters_doc import parameters_markdown  # noqa: E402
 from grf_mujoco.params import (  # noqa: E402
     BODY_MASS_KG,
     PAPER_KA,
@@ -86,7 +87,6 @@ from grf_mujoco.params import (  # noqa: E402
     PRESETS,
     SOLES,
     check_plausible,
-    parameters_markdown,
     parse_assignment,
     parse_assignments,
 )

@@ -28,7 +28,7 @@ from grf_mujoco.params import DEFAULT_T_MAX, Params, check_plausible, make_param
 from grf_mujoco.result import StanceResult, assemble_result
 
 __all__ = ["DEFAULT_T_MAX", "ENGINES", "INTEGRATORS", "PreparedModel", "prepare_model",
-           "run_from_state", "simulate", "step_states"]
+           "run_from_state", "run_stance", "simulate", "step_states"]
 
 MAX_STEPS = 5_000_000  # bounds every run
 INTEGRATORS = mjcf.INTEGRATORS  # MuJoCo's integrators by name (defined with the MJCF)
@@ -181,10 +181,8 @@ def simulate(
         declares the plugin uses it.
       stop_at_liftoff: stop at liftoff (default) or run on to ``t_max``.
       allow_unphysical: run parameters outside a running human's bounds
-        (:func:`~grf_mujoco.params.check_plausible`), which are refused by default.
-
-    The 4-DOF model has no leg rotation: it ignores v0, omega0 and theta0
-    (the command line refuses them for it).
+        (:func:`~grf_mujoco.params.check_plausible`; refused by default).
+        The 4-DOF model ignores v0, omega0, theta0 (the CLI refuses them).
 
     Returns:
       A :class:`~grf_mujoco.result.StanceResult`.
@@ -201,14 +199,17 @@ def simulate(
         from grf_mujoco import reference  # lazy: scipy's ODE solvers load only when used
 
         return reference.simulate_engine(
-            engine, params, model=model, dt=dt, t_max=t_max, integrator=integrator,
-            clamp=clamp, ground=ground, stop_at_liftoff=stop_at_liftoff,
-            allow_unphysical=allow_unphysical,
-        )
+            engine, params, model=model, dt=dt, t_max=t_max, integrator=integrator, clamp=clamp,
+            ground=ground, stop_at_liftoff=stop_at_liftoff, allow_unphysical=allow_unphysical)
     t_max = check_number("t_max", t_max, "s")
     prep = prepare_model(params, model, dt=dt, integrator=integrator, clamp=clamp, ground=ground)
     if not allow_unphysical:
         check_plausible(prep.params)
+    return run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff)
+
+
+def run_stance(prep: PreparedModel, *, t_max: float, stop_at_liftoff: bool = True) -> StanceResult:
+    """One stance of a prepared model from its touchdown keyframe (simulate()'s MuJoCo half)."""
     check_time_step(prep.params, prep.dt, prep.kind)
     n_steps = n_steps_of(t_max, prep.dt)
     d = mujoco.MjData(prep.model)

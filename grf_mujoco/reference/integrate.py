@@ -291,8 +291,7 @@ def simulate_reference(
       model: ``"4dof"``, ``"5dof"`` or an MJCF (path or MjModel) whose
         parameters, Cole numerics and time step are used; its mechanics are not.
       equations: ``"lagrange"`` (the consistent mechanism) or ``"printed"``
-        (the equations of Andrade et al. 2015 as printed; for ``"4dof"`` with the hinge
-        locked at θ ≡ 0, where they are the 4-DOF model's).
+        (Andrade et al. 2015 as printed; ``"4dof"``: hinge locked at θ ≡ 0).
       dt: spacing of the output samples (s), default 1e-4 s or the MJCF's;
         the solver picks its own steps.  Samples are k·dt, as the engine's.
       t_max: end of the run without liftoff (s); the last sample is at the
@@ -300,17 +299,15 @@ def simulate_reference(
       clamp: clip the ground force at F ≥ 0 (default True, or the MJCF's).
       stop_at_liftoff: stop at liftoff (a terminal event; the last sample is
         at the liftoff time itself) or run on to t_max.
-      rtol, atol: solve_ivp tolerances.
-      allow_unphysical: as :func:`grf_mujoco.engine.stance.simulate`.
+      rtol, atol: solve_ivp tolerances.  allow_unphysical: as simulate()'s.
 
     Returns:
       A StanceResult with ``engine`` "reference" or "printed", ``integrator``
       "DOP853", and ``reference`` (:class:`~grf_mujoco.result.ReferenceInfo`:
       the settings, ``nfev`` and ``dense``, a :class:`DenseState`).
 
-    Raises:
-      ParameterError: a bad argument.
-      SimulationError: the solver failed or the state left the sane range.
+    Raises ParameterError (a bad argument) or SimulationError (the solver
+    failed or the state left the sane range).
     """
     check_choice("equations", equations, EQUATIONS)
     t_max = check_number("t_max", t_max, "s")

@@ -1,0 +1,35 @@
+"""docs/parameters.md, generated from :data:`grf_mujoco.params.PARAMETERS` (a test keeps it current).
+
+Regenerate: ``python -c "from grf_mujoco.io.parameters_doc import parameters_markdown as m; print(m(), end='')" > docs/parameters.md``
+"""
+
+from __future__ import annotations
+
+from grf_mujoco.params import BODY_MASS_KG, DEG, MAX_EXPONENT, MAX_THETA0, PARAMETERS, PRESETS, make_params
+
+
+def parameters_markdown() -> str:
+    """The Markdown table of every parameter: unit, rule, plausible range, the presets' values."""
+    rules = {"positive": "> 0", "nonnegative": ">= 0", "any": "any", "downward": "< 0",
+             "exponent": f"in (0, {MAX_EXPONENT:g}]", "angle": f"within +-{MAX_THETA0 / DEG:g}"}
+    defaults = {name: make_params(name).user_values() for name in PRESETS}
+    lines = [
+        "# Parameters",
+        "",
+        "Every parameter as users write it (`--set NAME=VALUE`, `make_params(NAME=VALUE)`),",
+        "generated from `grf_mujoco.params.PARAMETERS` (a test keeps this file current).",
+        "*Rule*: what every parameter set must satisfy. *Plausible*: a running human's bounds;",
+        "`simulate()` refuses a set outside them unless `allow_unphysical=True`",
+        f"(`--allow-unphysical`). The body mass m1 + m2 + m3 + m4 must also lie in "
+        f"{BODY_MASS_KG[0]:g}..{BODY_MASS_KG[1]:g} kg.",
+        "Defaults: the soft sole of each preset (`omega0` empty where the speed sets it).",
+        "",
+        "| name | unit | rule | plausible | " + " | ".join(PRESETS) + " | what |",
+        "|---|---|---|---|" + "---|" * len(PRESETS) + "---|",
+    ]
+    for name, info in PARAMETERS.items():
+        lo, hi = info.plausible
+        cells = ["" if defaults[k][name] is None else f"{defaults[k][name]:g}" for k in PRESETS]
+        lines.append(f"| `{name}` | {info.unit} | {rules[info.rule]} | {lo:g}..{hi:g} | "
+                     + " | ".join(cells) + f" | {info.description} |")
+    return "\n".join(lines) + "\n"
