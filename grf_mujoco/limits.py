@@ -57,9 +57,32 @@ def check_state(q, qd, t: float, kind: str, warnings=()) -> None:
     """Raise SimulationError (time, state, suggestion) if this state is not trustworthy."""
     found = _problem(q, qd, kind, warnings)
     if found:
-        problem, fix = found
-        state = ", ".join(f"{v:.4g}" for v in np.concatenate([q, qd]))
-        raise SimulationError(
-            f"simulation failed at t = {t:.5f} s: {problem}; state (q, qd) = [{state}]; {fix}",
-            time=t, state=np.concatenate([q, qd]),
-        )
+        raise simulation_failure(q, qd, t, *found)
+
+
+def check_foot_entered_ground(q: np.ndarray, qd: np.ndarray, dt: float) -> None:
+    """Raise SimulationError when the foot never went into the ground after touchdown.
+
+    q, qd: (n, nq), sampled every dt from touchdown.  A foot lifted within its
+    first step (dampers or touchdown velocities pulling it up faster than it
+    falls, or a contact shorter than a step) leaves every GRF sample 0: there
+    is no stance, and "reached t_max" would be false.
+    """
+    if len(q) < 2 or np.any(q[1:, 0] < 0.0):
+        return
+    raise simulation_failure(
+        q[1], qd[1], dt,
+        f"the foot rose {q[1, 0] * 1e3:.3g} mm out of the ground in the first step and never "
+        "came back down (no stance)",
+        "check v1..v4, c1 and c2 (they lift the foot at touchdown), or try a smaller dt "
+        "(a contact shorter than one step)")
+
+
+def simulation_failure(q: np.ndarray, qd: np.ndarray, t: float, problem: str,
+                       fix: str) -> SimulationError:
+    """The one-line error of a run that failed at time t in state (q, qd), shape (nq,) each."""
+    state = ", ".join(f"{v:.4g}" for v in np.concatenate([q, qd]))
+    return SimulationError(
+        f"simulation failed at t = {t:.5f} s: {problem}; state (q, qd) = [{state}]; {fix}",
+        time=t, state=np.concatenate([q, qd]),
+    )

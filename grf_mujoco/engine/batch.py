@@ -35,7 +35,7 @@ from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.limits import check_state, unphysical_rows
 from grf_mujoco.model import KINDS
-from grf_mujoco.params import Params, check_plausible
+from grf_mujoco.params import Params
 from grf_mujoco.result import StanceResult
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -99,9 +99,7 @@ def simulate_many(
     for i, p in enumerate(params):
         try:
             prep = prepare_model(p, model, dt=dt, integrator=integrator, clamp=clamp,
-                                 ground="plugin")
-            if not allow_unphysical:
-                check_plausible(prep.params)
+                                 ground="plugin", allow_unphysical=allow_unphysical)
             check_time_step(prep.params, prep.dt, prep.kind)
             prepared[i] = prep
         except (ParameterError, SimulationError) as exc:
@@ -174,10 +172,10 @@ def _finish(prep: PreparedModel, state: np.ndarray, stop_at_liftoff: bool, error
             end = int(up[0]) + 1
             liftoff_t = liftoff_time(end, x1[end - 1], x1[end], step)
     bad = np.nonzero(unphysical_rows(q[1:end + 1], qd[1:end + 1], prep.kind))[0]
-    if bad.size:
-        j = int(bad[0]) + 1
-        try:
+    try:
+        if bad.size:
+            j = int(bad[0]) + 1
             check_state(q[j], qd[j], j * step, prep.kind)
-        except SimulationError as exc:
-            return _fail(exc, errors)
-    return result_of(prep, q[:end + 1].copy(), qd[:end + 1].copy(), liftoff_t)
+        return result_of(prep, q[:end + 1].copy(), qd[:end + 1].copy(), liftoff_t)
+    except SimulationError as exc:  # result_of's checks too: each case's error in its place
+        return _fail(exc, errors)

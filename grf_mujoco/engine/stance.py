@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import math
+import warnings
 from pathlib import Path
 from typing import Callable, ContextManager, NamedTuple
 
@@ -20,11 +21,12 @@ import numpy as np
 
 from grf_mujoco import model as mjcf
 from grf_mujoco.checks import check_choice, check_number, check_run_types
-from grf_mujoco.engine.callback import exclusive, ground_force
+from grf_mujoco.engine.callback import compiling, exclusive, ground_force
 from grf_mujoco.engine.timestep import check_time_step
-from grf_mujoco.errors import ParameterError
-from grf_mujoco.limits import check_state
-from grf_mujoco.params import DEFAULT_T_MAX, Params, check_plausible, make_params
+from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.limits import check_foot_entered_ground, check_state, simulation_failure
+from grf_mujoco.params import (DEFAULT_T_MAX, Params, check_plausible, make_params,
+                               touchdown_positions, touchdown_velocities)
 from grf_mujoco.result import StanceResult, assemble_result
 
 __all__ = ["DEFAULT_T_MAX", "ENGINES", "INTEGRATORS", "PreparedModel", "prepare_model",
@@ -67,16 +69,28 @@ def integrator_name(m: mujoco.MjModel) -> str:
 
 def prepare_model(params: Params | None, model: str | Path | mujoco.MjModel, *,
                   dt: float | None = None, integrator: str | None = None,
-                  clamp: bool | None = None, ground: str | None = None) -> PreparedModel:
-    """The model of a run: built from ``params`` for "4dof"/"5dof", or an MJCF's own (a copy)."""
+                  clamp: bool | None = None, ground: str | None = None,
+                  allow_unphysical: bool = True) -> PreparedModel:
+    """The model of a run: built from ``params`` for "4dof"/"5dof", or an MJCF's own (a copy).
+
+    ``allow_unphysical=False`` refuses parameters outside a running human's
+    bounds (:func:`~grf_mujoco.params.check_plausible`), before compiling where
+    it can: MuJoCo warns on some such sets.  A warning MuJoCo gives while
+    compiling is a SimulationError: the model it describes cannot be trusted.
+    """
     if isinstance(model, (str, Path)) and str(model) in mjcf.KINDS:
         params = make_params() if params is None else params
+        if not allow_unphysical:
+            check_plausible(params)
         clamp = True if clamp is None else bool(clamp)
         ground = check_choice("ground", ground or "callback", mjcf.GROUNDS)
-        prep = PreparedModel(mjcf.build_model(params, str(model), clamp=clamp, ground=ground),
-                             params, str(model), clamp, ground)
+        m = _compiled(lambda: mjcf.build_model(params, str(model), clamp=clamp, ground=ground),
+                      params, str(model))
+        prep = PreparedModel(m, params, str(model), clamp, ground)
     else:
         prep = _prepare_mjcf(params, model, clamp, ground)
+        if not allow_unphysical:
+            check_plausible(prep.params)
     if dt is not None:
         prep.model.opt.timestep = check_number("dt", dt, "s")
     if integrator is not None:
@@ -84,11 +98,33 @@ def prepare_model(params: Params | None, model: str | Path | mujoco.MjModel, *,
     return prep
 
 
+def _compiled(compile_model: Callable[[], mujoco.MjModel], params: Params | None,
+              kind: str | None) -> mujoco.MjModel:
+    """compile_model()'s model; MuJoCo's warnings while compiling (Python UserWarnings) raise."""
+    with compiling(), warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        m = compile_model()
+    texts = [" ".join(str(w.message).split()) for w in caught if issubclass(w.category, UserWarning)]
+    for w in caught:
+        if not issubclass(w.category, UserWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if not texts:
+        return m
+    if params is None:  # an MJCF: its touchdown state is not known before it compiles
+        raise SimulationError(f"MuJoCo warned while compiling the model: {'; '.join(texts)}",
+                              time=0.0)
+    raise simulation_failure(
+        touchdown_positions(params, kind), touchdown_velocities(params, kind), 0.0,
+        f"MuJoCo warned while compiling the model: {'; '.join(texts)}",
+        "check the masses, I_shank and the lever arms R2, R3, R4")
+
+
 def _prepare_mjcf(params, model, clamp, ground) -> PreparedModel:
     if params is not None:
         raise ParameterError("params given with an MJCF model: the MJCF holds its own")
     # a copy: setting dt or the integrator must not change the caller's model
-    m = copy.copy(model) if isinstance(model, mujoco.MjModel) else mjcf.load_model(model)
+    m = copy.copy(model) if isinstance(model, mujoco.MjModel) else _compiled(
+        lambda: mjcf.load_model(model), None, None)
     params, kind = mjcf.params_from_model(m)
     if clamp is None:
         clamp = mjcf.numeric(m, "cole_clamp") != 0.0
@@ -202,9 +238,8 @@ def simulate(
             engine, params, model=model, dt=dt, t_max=t_max, integrator=integrator, clamp=clamp,
             ground=ground, stop_at_liftoff=stop_at_liftoff, allow_unphysical=allow_unphysical)
     t_max = check_number("t_max", t_max, "s")
-    prep = prepare_model(params, model, dt=dt, integrator=integrator, clamp=clamp, ground=ground)
-    if not allow_unphysical:
-        check_plausible(prep.params)
+    prep = prepare_model(params, model, dt=dt, integrator=integrator, clamp=clamp, ground=ground,
+                         allow_unphysical=allow_unphysical)
     return run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff)
 
 
@@ -221,6 +256,7 @@ def run_stance(prep: PreparedModel, *, t_max: float, stop_at_liftoff: bool = Tru
 def result_of(prep: PreparedModel, q: np.ndarray, qd: np.ndarray,
               liftoff_t: float | None) -> StanceResult:
     """The StanceResult of states q, qd (n, nq) sampled every dt from touchdown."""
+    check_foot_entered_ground(q, qd, prep.dt)
     return assemble_result(
         prep.params, prep.kind, q, qd, prep.dt * np.arange(len(q)), liftoff_t,
         engine="mujoco", integrator=prep.integrator, dt=prep.dt, clamp=prep.clamp,

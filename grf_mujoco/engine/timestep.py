@@ -53,7 +53,7 @@ def check_time_step(params: Params, dt: float, kind: str) -> None:
     if rate * dt > MAX_LAMBDA_DT:
         state = np.concatenate([touchdown_positions(params, kind), touchdown_velocities(params, kind)])
         raise SimulationError(
-            f"dt = {dt:g} s is too large for this contact (fastest rate {rate:.0f} 1/s "
+            f"dt = {dt:g} s is too large for this contact (fastest rate {rate:.4g} 1/s "
             f"at a {STIFFNESS_LOAD_BW:g} BW load): use dt <= {MAX_LAMBDA_DT / rate:.2g} s",
             time=0.0, state=state,
         )
