@@ -104,7 +104,7 @@ def test_a_failed_run_leaves_the_previous_output_intact(tmp_path, capsys):
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # no temp dirs either
 
 
-def test_a_failure_while_writing_leaves_no_partial_files(tmp_path, monkeypatch):
+def test_a_failure_while_writing_leaves_no_partial_files(tmp_path, monkeypatch, capsys):
     from grf_mujoco import plots
 
     out = tmp_path / "o"
@@ -113,9 +113,10 @@ def test_a_failure_while_writing_leaves_no_partial_files(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(plots.Figure, "savefig", broken)
-    with pytest.raises(OSError, match="disk full"):
-        main(["simulate", "--model", "4dof", "--t-max", "0.05", "--out", str(out)])
-    assert list(out.iterdir()) == []
+    assert main(["simulate", "--model", "4dof", "--t-max", "0.05", "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "could not write grf.png (disk full)" in err
+    assert list(tmp_path.iterdir()) == []  # no output folder, no staging folder
 
 
 def test_two_soles_in_two_threads_each_get_their_own_force():

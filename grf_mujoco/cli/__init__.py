@@ -2,7 +2,8 @@
 
 Every subcommand reads the same simulation options (:func:`add_simulate_options`,
 :func:`simulate_kwargs`).  Bad input exits with code 2 and one line on
-stderr; a failed simulation exits with code 1; neither prints a traceback.
+stderr; a failed simulation, or outputs that could not be written, exits
+with code 1; none prints a traceback.
 Subcommands living in other modules register through :data:`SUBCOMMANDS`:
 each module has ``add_parser(subparsers)`` that sets ``func`` on its parser.
 """
@@ -16,6 +17,7 @@ import sys
 from grf_mujoco import __version__
 from grf_mujoco.cli.options import add_simulate_options, params_from_args, simulate_kwargs  # noqa: F401
 from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.io.outputs import OutputError
 
 #: modules adding subcommands (each defines ``add_parser(subparsers)``)
 SUBCOMMANDS: list[str] = [
@@ -46,6 +48,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except SimulationError as exc:
         print(f"grf-mujoco: {exc}", file=sys.stderr)
+        return 1
+    except OutputError as exc:  # e.g. the disk filled up while writing: nothing was written
+        print(f"grf-mujoco: error: {exc}", file=sys.stderr)
         return 1
 
 
