@@ -5,12 +5,13 @@ from __future__ import annotations
 import io
 import math
 import operator
+import time
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.study import validate
+from grf_mujoco.study import pool, validate
 from grf_mujoco.study.pool import check_workers, dask_executor, map_cases
 
 ITEMS = [3, -1, 4, -1, 5, -9, 2, 6]
@@ -41,6 +42,27 @@ def test_progress_bar_counts_cases_only_when_asked():
     map_cases(operator.neg, ITEMS, workers=1, progress=None, stream=quiet)  # not a terminal
     map_cases(operator.neg, ITEMS, workers=1, progress=False, stream=quiet)
     assert quiet.getvalue() == ""
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def _slow_neg(x: int) -> int:
+    time.sleep(0.02)
+    return -x
+
+
+def test_automatic_progress_appears_on_a_terminal_once_the_run_is_slow(monkeypatch):
+    assert pool.PROGRESS_DELAY_S == 2.0  # the documented "past ~2 s"
+    fast = _Terminal()
+    map_cases(operator.neg, ITEMS, workers=1, stream=fast)  # done long before 2 s: no bar
+    assert fast.getvalue() == ""
+    monkeypatch.setattr(pool, "PROGRESS_DELAY_S", 0.05)  # 8 cases x 20 ms pass it
+    slow = _Terminal()
+    map_cases(_slow_neg, ITEMS, workers=1, stream=slow, label="sweep")
+    assert "sweep" in slow.getvalue() and "8/8 cases" in slow.getvalue()
 
 
 @pytest.mark.parametrize("bad", [0, -2, 1.5, True, "2"])

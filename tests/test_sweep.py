@@ -19,7 +19,8 @@ from grf_mujoco.params import make_params
 from grf_mujoco.result import Status
 from grf_mujoco.study.cases import METRIC_NAMES, CaseSpec, grid_cases, parse_grid
 from grf_mujoco.study.pool import progress_bar
-from grf_mujoco.study.sweep import run_cases, run_sweep
+from grf_mujoco.study import sweep
+from grf_mujoco.study.sweep import SweepTable, run_cases, run_sweep
 
 T_MAX = 0.03  # s: the impact peak (~10 ms) is in; keeps every case ~10 ms
 GRID = {"sole": ("soft", "hard"), "speed": (8.0, 24.0), "ka": (7.03, 18.66)}
@@ -173,7 +174,8 @@ def test_cli_writes_csv_json_parquet(tmp_path):
     (["--grid", "ka=1", "--set", "ka=2"], "--set ka and --grid ka both given"),
     (["--grid", "speed=8", "--speed", "12"], "--speed and --grid speed both given"),
     (["--grid", "ka=1", "--model", "models/x.xml"], "a sweep needs 4dof or 5dof"),
-    (["--grid", "ka=-3"], "sweep case ka=-3"),
+    (["--grid", "ka=-3"], "sweep case ka=-3"),  # a value no case can take: the grid's error
+    (["--grid", "speed=8,12", "--set", "m1=-1"], "m1 = -1.0 kg"),  # every case: before any
 ])
 def test_cli_bad_input_exit_2_one_line(argv, words, tmp_path, capsys):
     rc = main(["sweep", *argv, "--out", str(tmp_path / "o"), "--workers", "1"])
@@ -182,18 +184,134 @@ def test_cli_bad_input_exit_2_one_line(argv, words, tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_cli_failed_cases_exit_1_after_writing(tmp_path, capsys):
+def test_cli_every_case_failed_exits_1_after_writing(tmp_path, capsys):
     rc = main(["sweep", "--model", "4dof", "--t-max", "0.2", "--set", "c=0", "--grid", "a=1e3", "--out",
                str(tmp_path), "--workers", "1"])
     assert rc == 1
-    assert "1 of 1 cases failed" in capsys.readouterr().err
+    assert "1 of 1 cases failed (every case)" in capsys.readouterr().err
     assert "failed" in (tmp_path / "sweep.csv").read_text()
 
 
-def test_bad_input_found_in_a_worker_exits_2_naming_the_case(tmp_path, capsys):
+def _rows(out):
+    return list(csv.DictReader((out / "sweep.csv").open()))
+
+
+def test_bad_input_found_in_a_worker_is_that_cases_row(tmp_path, capsys):
     # the printed engine refuses --ground only inside simulate(), in the worker
-    rc = main(["sweep", "--model", "5dof", "--t-max", str(T_MAX), "--grid", "engine=mujoco,printed",
-               "--ground", "plugin", "--out", str(tmp_path / "o"), "--workers", "2"])
+    argv = ["sweep", "--model", "5dof", "--t-max", str(T_MAX), "--grid", "engine=printed,mujoco",
+            "--ground", "plugin", "--workers", "2"]
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 0
     err = capsys.readouterr().err
-    assert rc == 2 and "sweep case 5dof andrade2015 soft printed: ground = 'plugin'" in err
-    assert err.count("\n") == 1 and not (tmp_path / "o").exists()
+    assert err.count("\n") == 1 and "1 of 2 cases failed" in err
+    assert "first: 5dof andrade2015 soft printed: ParameterError: ground = 'plugin'" in err
+    bad, good = _rows(tmp_path / "o")
+    assert (bad["status"], good["status"]) == ("failed", "t_max")
+    assert bad["error"].startswith("ParameterError: ground = 'plugin'") and bad["impact_peak_bw"] == ""
+    assert float(good["impact_peak_bw"]) > 1.0
+    meta = json.loads((tmp_path / "o" / "sweep.json").read_text())
+    assert meta["failed"] == 1 and meta["statuses"] == {"liftoff": 0, "t_max": 1, "failed": 1}
+    # asked to, the same sweep exits 1, after writing every row
+    assert main([*argv, "--out", str(tmp_path / "p"), "--fail-on-error"]) == 1
+    assert (tmp_path / "p" / "sweep.csv").read_text() == (tmp_path / "o" / "sweep.csv").read_text()
+
+
+def test_unphysical_cases_are_rows_unless_allowed(tmp_path, capsys):
+    # 60 km/h is beyond a runner's 45 km/h (v0 <= 12.5 m/s); on a pool, in the middle of the grid
+    argv = ["sweep", "--model", "5dof", "--t-max", str(T_MAX), "--grid", "speed=12,60,16",
+            "--workers", "2"]
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 0
+    rows = _rows(tmp_path / "o")
+    assert [r["status"] for r in rows] == ["t_max", "failed", "t_max"]
+    assert rows[1]["error"] == ("ParameterError: v0 = 16.6667 m/s: outside the plausible range "
+                                "0..12.5 m/s (allow_unphysical=True / --allow-unphysical runs it anyway)")
+    assert main([*argv, "--allow-unphysical", "--out", str(tmp_path / "p")]) == 0
+    allowed = _rows(tmp_path / "p")
+    assert [r["status"] for r in allowed] == ["t_max"] * 3
+    assert float(allowed[1]["impact_peak_bw"]) > float(allowed[2]["impact_peak_bw"])  # faster: higher
+    assert [allowed[i] for i in (0, 2)] == [rows[i] for i in (0, 2)]  # the good rows are the same
+    assert json.loads((tmp_path / "p" / "sweep.json").read_text())["base"]["allow_unphysical"] is True
+    spec = CaseSpec(allow_unphysical=True)
+    assert spec.simulate_kwargs()["allow_unphysical"] is True
+    assert "allow_unphysical" not in CaseSpec().simulate_kwargs()
+
+
+def test_any_error_of_a_case_is_its_row(monkeypatch):
+    from grf_mujoco.engine import stance
+
+    def broken(**kwargs):
+        raise ZeroDivisionError("a bug\nover two lines")
+
+    monkeypatch.setattr(stance, "simulate", broken)
+    (out,) = run_cases([CaseSpec(model="4dof", t_max=T_MAX)], workers=1)
+    assert out.status is Status.FAILED and out.error == "ZeroDivisionError: a bug over two lines"
+
+
+def _synthetic_table(grid, seed=0):
+    # full-precision metrics, as real runs give: the estimate is sized for them
+    import numpy as np
+
+    from grf_mujoco.study.cases import CaseOutcome
+
+    rng = np.random.default_rng(seed)
+    cases = grid_cases(grid)
+    outcomes = tuple(CaseOutcome(c, {m: float(rng.normal() * 10.0 ** rng.integers(-3, 4))
+                                     for m in METRIC_NAMES}, Status.LIFTOFF, None, 0.0)
+                     for c in cases)
+    return SweepTable({k: tuple(v) for k, v in grid.items()}, CaseSpec(), outcomes)
+
+
+def test_the_size_estimate_is_close_to_the_files_written(tmp_path):
+    grid = {"sole": ("soft", "hard"), "speed": tuple(8.0 + 0.25 * i for i in range(40)),
+            "ka": tuple(5.0 + 0.125 * i for i in range(30))}
+    assert sweep.n_cases(grid) == 2400
+    table = _synthetic_table(grid)
+    table.write(tmp_path / "o")
+    for name, estimate in sweep.output_bytes(grid).items():
+        size = (tmp_path / "o" / name).stat().st_size
+        assert 0.8 * size < estimate < 1.25 * size, (name, size, estimate)
+    assert "sweep.parquet" not in sweep.output_bytes(grid, parquet=False)
+    # the curves: t, grf_bw and grf_x_bw, float64, one sample per step plus touchdown
+    assert sweep.curve_bytes([CaseSpec(t_max=0.03), CaseSpec(t_max=0.01, dt=5e-5)]) == \
+        3 * 8 * (301 + 201)
+    assert sweep.human_bytes(2.5e9) == "2.5 GB" and sweep.human_bytes(3.4e5) == "340 kB"
+
+
+def test_a_large_sweep_gets_a_size_note_before_the_work(tmp_path, monkeypatch, capsys):
+    import grf_mujoco.cli.sweep as cli_sweep
+
+    seen = []
+
+    def spy(cases, **kwargs):
+        seen.append(capsys.readouterr().err)  # what was printed before any case ran
+        return run_cases(cases, **kwargs)
+
+    monkeypatch.setattr(cli_sweep, "run_cases", spy)
+    monkeypatch.setattr(sweep, "SIZE_NOTE_BYTES", 1000.0)
+    argv = ["sweep", "--model", "4dof", "--t-max", str(T_MAX), "--grid", "sole=soft,hard",
+            "--workers", "1"]
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 0
+    sizes = sweep.output_bytes({"sole": ["soft", "hard"]})
+    assert seen == [f"grf-mujoco: note: 2 cases: the outputs will take about "
+                    f"{sweep.human_bytes(sum(sizes.values()))} (sweep.csv "
+                    f"{sweep.human_bytes(sizes['sweep.csv'])}, sweep.json 1 kB, sweep.parquet "
+                    f"{sweep.human_bytes(sizes['sweep.parquet'])})\n"]
+    monkeypatch.setattr(sweep, "SIZE_NOTE_BYTES", 100e6)
+    assert main([*argv, "--out", str(tmp_path / "p")]) == 0
+    assert seen[-1] == ""  # small: no note
+    shown = io.StringIO()
+    monkeypatch.setattr(sweep, "SIZE_NOTE_BYTES", 1000.0)
+    run_cases([CaseSpec(model="4dof", t_max=T_MAX)], workers=1, keep_curves=True, stream=shown)
+    assert shown.getvalue() == "note: keeping the curves of 1 cases takes up to 7 kB of memory\n"
+
+
+def test_a_sweep_larger_than_the_free_space_is_refused_before_the_work(tmp_path, monkeypatch, capsys):
+    import collections
+    import shutil
+
+    usage = collections.namedtuple("usage", "total used free")
+    monkeypatch.setattr(shutil, "disk_usage", lambda path: usage(10**9, 10**9 - 5000, 5000))
+    rc = main(["sweep", "--model", "4dof", "--grid", "sole=soft,hard", "--workers", "1",
+               "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "the outputs need about 0 MB, 0 MB are free" in err
+    assert list(tmp_path.iterdir()) == []

@@ -22,7 +22,7 @@ def add_pool_options(p: argparse.ArgumentParser, *, scheduler: bool = True) -> N
 
 def add_progress_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                   help="progress bar on stderr (default: on a terminal, for runs over 1 s)")
+                   help="progress bar on stderr (default: on a terminal, once the run has taken 2 s)")
 
 
 @contextlib.contextmanager

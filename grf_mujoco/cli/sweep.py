@@ -15,7 +15,7 @@ from grf_mujoco.io.outputs import check_out_dir
 from grf_mujoco.model import KINDS
 from grf_mujoco.params import parse_assignment
 from grf_mujoco.study.cases import CaseSpec, grid_cases, parse_grid
-from grf_mujoco.study.sweep import SWEEP_FILES, SweepTable, run_cases
+from grf_mujoco.study.sweep import SWEEP_FILES, SweepTable, output_bytes, run_cases, size_note
 
 
 def base_from_args(args: argparse.Namespace, grid: Mapping[str, Any]) -> CaseSpec:
@@ -36,26 +36,38 @@ def base_from_args(args: argparse.Namespace, grid: Mapping[str, Any]) -> CaseSpe
         overrides=tuple(sorted(overrides.items())), engine=args.engine or "mujoco",
         dt=args.dt, t_max=args.t_max, integrator=args.integrator,
         clamp=False if args.no_clamp else None, ground=getattr(args, "ground", None),
+        allow_unphysical=args.allow_unphysical,
     )
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     grid = parse_grid(args.grid)
     base = base_from_args(args, grid)
-    check_out_dir(args.out, SWEEP_FILES, overwrite=args.overwrite)  # refuse before working
     cases = grid_cases(grid, base=base)
+    note = size_note(grid)
+    check_out_dir(args.out, SWEEP_FILES, overwrite=args.overwrite,  # refuse before working
+                  need_bytes=sum(output_bytes(grid).values()))
+    if note:
+        print(f"grf-mujoco: {note}", file=sys.stderr)
     with executor_from_args(args) as executor:
         start = time.perf_counter()
         outcomes = run_cases(cases, executor=executor, workers=args.workers, progress=args.progress)
         table = SweepTable(grid, base, tuple(outcomes), time.perf_counter() - start)
     written = table.write(args.out, overwrite=args.overwrite)
     print(f"{len(cases)} cases in {table.seconds:.1f} s; wrote {', '.join(str(p) for p in written)}")
-    if table.n_failed:
-        first = next(o for o in table.outcomes if not o.ok)
-        print(f"grf-mujoco: {table.n_failed} of {len(cases)} cases failed (see the error column); "
-              f"first: {first.spec.label()}: {first.error}", file=sys.stderr)
-        return 1
-    return 0
+    return _report_failures(table, fail_on_error=args.fail_on_error)
+
+
+def _report_failures(table: SweepTable, *, fail_on_error: bool) -> int:
+    """One line on stderr about the failed cases; the exit code (1: all failed, or asked to)."""
+    n, bad = len(table.outcomes), table.n_failed
+    if not bad:
+        return 0
+    first = next(o for o in table.outcomes if not o.ok)
+    everything = " (every case)" if bad == n else ""
+    print(f"grf-mujoco: {bad} of {n} cases failed{everything}, their rows say why (status failed, "
+          f"the error column); first: {first.spec.label()}: {first.error}", file=sys.stderr)
+    return 1 if fail_on_error or bad == n else 0
 
 
 def add_parser(sub) -> None:
@@ -63,8 +75,9 @@ def add_parser(sub) -> None:
         "sweep", help="run a grid of cases; write sweep.csv (and .parquet) with their metrics",
         description="Run the Cartesian product of the --grid values (the other options fixed) "
                     "and write one row per case to DIR/sweep.csv: the grid values, the metrics "
-                    "(metrics.json names; empty = undefined) and the run's status; DIR/sweep.json "
-                    "holds the grid and the fixed options (docs/outputs.md).",
+                    "(metrics.json names; empty = undefined) and the run's status (a case that "
+                    "fails is a row with status failed and its error); DIR/sweep.json holds the "
+                    "grid and the fixed options (docs/outputs.md).",
     )
     add_simulate_options(p)
     p.add_argument("--engine", default=None, help="simulation engine (default mujoco)")
@@ -73,6 +86,10 @@ def add_parser(sub) -> None:
                         "speed (km/h), sole, model, preset, engine, or any --set name (its unit); "
                         "grid values replace --sole/--model/--preset")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
-    p.add_argument("--overwrite", action="store_true", help="replace existing outputs in --out")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace existing outputs in --out (once all new ones are written)")
+    p.add_argument("--fail-on-error", action="store_true",
+                   help="exit 1 if any case failed (default: exit 0 once the table is written, "
+                        "unless every case failed; failed cases are rows with status failed)")
     add_pool_options(p)
     p.set_defaults(func=_cmd_sweep)

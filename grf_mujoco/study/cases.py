@@ -22,7 +22,7 @@ import numpy as np
 
 from grf_mujoco.checks import check_choice
 from grf_mujoco.engine.stance import DEFAULT_T_MAX
-from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.errors import ParameterError
 from grf_mujoco.metrics import Metrics
 from grf_mujoco.model import KINDS
 from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE, PARAMETERS, PRESETS, SOLES, Params, make_params
@@ -70,7 +70,8 @@ class CaseSpec:
     ``overrides`` holds (name, value) pairs in the units of
     :data:`~grf_mujoco.params.PARAMETERS` (theta0 in deg, omega0 in deg/s,
     ka/kk in N·m/rad/kg, ...), sorted by name; ``speed_kmh`` is the running
-    speed.  The rest are :func:`~grf_mujoco.engine.stance.simulate`'s arguments.
+    speed.  The rest are :func:`~grf_mujoco.engine.stance.simulate`'s arguments
+    (``allow_unphysical``: run parameters outside a running human's bounds).
     """
 
     preset: str = DEFAULT_PRESET
@@ -84,6 +85,7 @@ class CaseSpec:
     integrator: str | None = None
     clamp: bool | None = None
     ground: str | None = None
+    allow_unphysical: bool = False
 
     def params(self) -> Params:
         """The validated :class:`Params` (raises ParameterError naming a bad value)."""
@@ -124,6 +126,8 @@ class CaseSpec:
             kwargs["engine"] = self.engine  # only engines other than the default need it
         if self.ground is not None:
             kwargs["ground"] = self.ground
+        if self.allow_unphysical:
+            kwargs["allow_unphysical"] = True
         return kwargs
 
     def label(self) -> str:
@@ -173,19 +177,20 @@ def finite_or_none(value: Any) -> Any:
 def run_case(spec: CaseSpec, keep_curves: bool = False) -> CaseOutcome:
     """Run one case (in a worker): rebuild Params, simulate, return the outcome.
 
-    A failed run (SimulationError) comes back as ``Status.FAILED`` with its
-    message, so that one case does not sink a sweep.  Bad input
-    (ParameterError, e.g. a time step too large for the contact) propagates
-    with the case named: it is the user's to fix, and exits with code 2.
+    Whatever goes wrong in the case comes back as ``Status.FAILED`` with a
+    one-line ``"<ErrorType>: message"``, so that one case never sinks a
+    sweep: a failed run (SimulationError), bad input only the run finds
+    (ParameterError: parameters outside the plausible range, a time step too
+    large for the contact, an option the engine refuses), or anything else
+    the case raised.  Input errors of the sweep as a whole are caught before
+    any case runs (:func:`parse_grid`, :func:`grid_cases`).
     """
     from grf_mujoco.engine.stance import simulate
 
     start = time.perf_counter()
     try:
         res = simulate(**spec.simulate_kwargs())
-    except ParameterError as exc:
-        raise ParameterError(f"sweep case {spec.label()}: {exc}") from None
-    except SimulationError as exc:
+    except Exception as exc:  # noqa: BLE001 - every case's error is its row
         message = " ".join(str(exc).split())
         return CaseOutcome(spec, None, Status.FAILED, f"{type(exc).__name__}: {message}",
                            time.perf_counter() - start)

@@ -33,7 +33,7 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 #: an automatic progress bar appears only once a run has taken this long (s)
-PROGRESS_DELAY_S = 1.0
+PROGRESS_DELAY_S = 2.0
 _BAR_FORMAT = "{desc} |{bar}| {n_fmt}/{total_fmt} cases [{elapsed}, ~{remaining} left]"
 
 

@@ -32,6 +32,8 @@ from __future__ import annotations
 import dataclasses
 import functools
 import json
+import math
+import sys
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -42,6 +44,7 @@ from grf_mujoco.errors import ParameterError
 from grf_mujoco.io import tables
 from grf_mujoco.io.outputs import Content, write_files
 from grf_mujoco.result import Status
+from grf_mujoco.model import DEFAULT_DT
 from grf_mujoco.study.cases import (
     CHOICE_NAMES,
     METRIC_NAMES,
@@ -57,6 +60,63 @@ from grf_mujoco.study.pool import map_cases
 STATUS_COLUMNS = ("status", "error")
 #: the files :meth:`SweepTable.write` writes (the Parquet file only with pyarrow)
 SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.parquet")
+#: a sweep that would write (or keep in memory) more than this gets a note first, bytes
+SIZE_NOTE_BYTES = 100e6
+_NUMBER_CHARS = 20  # a metric's CSV cell: a double's shortest repr, e.g. -0.012345678901234567
+_STATUS_CHARS = len("liftoff")
+
+
+def n_cases(grid: Mapping[str, Sequence[Any]]) -> int:
+    """The number of cases of a grid (the product of its lengths)."""
+    return math.prod(len(v) for v in grid.values())
+
+
+def output_bytes(grid: Mapping[str, Sequence[Any]], *, parquet: bool | None = None) -> dict[str, int]:
+    """About how large each file of :meth:`SweepTable.write` will be, from the grid alone.
+
+    Rows are sized from the grid's own cells (their CSV text) and
+    :data:`METRIC_NAMES` full-precision numbers each: a row of good cases,
+    the common one (failed rows are a little smaller).  ``parquet``: whether
+    sweep.parquet is written (default: when pyarrow is installed).
+    """
+    n = n_cases(grid)
+    grid_chars = sum(_mean_len(v) + 1 for v in grid.values())
+    csv_row = len(str(max(n - 1, 0))) + 1 + grid_chars + len(METRIC_NAMES) * (_NUMBER_CHARS + 1) \
+        + _STATUS_CHARS + 2
+    header = sum(len(c) + 1 for c in ["case", *grid, *METRIC_NAMES, *STATUS_COLUMNS])
+    sizes = {"sweep.csv": int(n * csv_row + header),
+             "sweep.json": int(1000 + sum(40 + len(v) * (_mean_len(v) + 9) for v in grid.values()))}
+    if tables.have_pyarrow() if parquet is None else parquet:
+        numeric = 1 + len(METRIC_NAMES) + sum(k not in CHOICE_NAMES for k in grid)
+        sizes["sweep.parquet"] = n * 8 * numeric + 20_000  # float64 cells; text dictionary-coded
+    return sizes
+
+
+def _mean_len(values: Sequence[Any]) -> float:
+    return sum(len(tables.csv_cell(float(v) if isinstance(v, int) else v)) for v in values) \
+        / max(len(values), 1)
+
+
+def curve_bytes(cases: Sequence[CaseSpec]) -> int:
+    """At most how much memory the curves of ``cases`` take (t, grf_bw, grf_x_bw, float64)."""
+    return sum(3 * 8 * (math.ceil(c.t_max / (c.dt or DEFAULT_DT)) + 1) for c in cases)
+
+
+def human_bytes(n: float) -> str:
+    """A byte count for people: 12 kB, 340 MB, 1.2 GB."""
+    if n >= 1e9:
+        return f"{n / 1e9:.1f} GB"
+    return f"{n / 1e6:.0f} MB" if n >= 1e6 else f"{n / 1e3:.0f} kB"
+
+
+def size_note(grid: Mapping[str, Sequence[Any]]) -> str | None:
+    """A one-line note when the sweep's files would exceed :data:`SIZE_NOTE_BYTES`, else None."""
+    sizes = output_bytes(grid)
+    total = sum(sizes.values())
+    if total <= SIZE_NOTE_BYTES:
+        return None
+    parts = ", ".join(f"{name} {human_bytes(size)}" for name, size in sizes.items())
+    return f"note: {n_cases(grid)} cases: the outputs will take about {human_bytes(total)} ({parts})"
 
 
 def run_cases(
@@ -75,13 +135,20 @@ def run_cases(
     :func:`~grf_mujoco.study.pool.map_cases`: no executor and ``workers=1``
     runs in this process, else a process pool of ``workers`` (default one per
     core); ``progress`` True always draws a bar on ``stream`` (stderr), False
-    never, None on a terminal for runs over a second.  ``keep_curves``: the
-    outcomes carry t, grf_bw and grf_x_bw.
+    never, None on a terminal once the run has taken 2 s.  ``keep_curves``:
+    the outcomes carry t, grf_bw and grf_x_bw (first a note on ``stream``
+    when they could take over :data:`SIZE_NOTE_BYTES` of memory).
+
+    Every case's error is its outcome (``Status.FAILED`` and the message,
+    see :func:`~grf_mujoco.study.cases.run_case`): all good cases come back.
     """
     for spec in cases:
         if not isinstance(spec, CaseSpec):
             raise ParameterError(f"cases: {spec!r} is not a CaseSpec")
     unique = list(dict.fromkeys(cases))
+    if keep_curves and curve_bytes(unique) > SIZE_NOTE_BYTES:
+        print(f"note: keeping the curves of {len(unique)} cases takes up to "
+              f"{human_bytes(curve_bytes(unique))} of memory", file=stream or sys.stderr)
     outcomes = map_cases(functools.partial(run_case, keep_curves=keep_curves), unique,
                          executor=executor, workers=workers, progress=progress, stream=stream,
                          label="sweep")
@@ -165,7 +232,7 @@ class SweepTable:
 
     def write(self, out_dir: Path | str, *, overwrite: bool = False) -> list[Path]:
         """Write sweep.csv, sweep.json (and sweep.parquet) atomically into ``out_dir``."""
-        return write_files(Path(out_dir), self.files(), overwrite=overwrite)
+        return write_files(Path(out_dir), self.files(), overwrite=overwrite, owned=SWEEP_FILES)
 
 
 def run_sweep(
