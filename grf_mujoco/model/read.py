@@ -17,6 +17,7 @@ import mujoco
 from grf_mujoco.engine import plugin
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.model.build import COLE_NAMES, FOOT_BODY, JOINTS, check_kind
+from grf_mujoco.model.contract import check_mechanism, check_options
 from grf_mujoco.params import Params, make_params
 
 _POINT_BODIES = ("shank_wobble", "upper_rigid", "upper_wobble")
@@ -82,8 +83,12 @@ def params_from_model(model: mujoco.MjModel) -> tuple[Params, str]:
     The masses, lever arms, stiffnesses, dampers and gravity are read from the
     compiled model's own fields; the Cole coefficients, ka and kk from its
     ``<custom>`` numerics; the touchdown state from keyframe ``touchdown``.
+    A model that holds more than these say (extra masses, forces, joints,
+    constraints, a plugin that disagrees with the numerics, wrong axes) is
+    refused: :func:`grf_mujoco.model.contract.check_mechanism`.
     """
     kind = model_kind(model)
+    check_options(model)  # before Params(): a gravity along +z is the file's fault, not g's
     values = _cole(model)
     values.update(_chain(model))
     values["g"] = -float(model.opt.gravity[2])
@@ -104,7 +109,9 @@ def params_from_model(model: mujoco.MjModel) -> tuple[Params, str]:
     key = _named(model.key, "touchdown", "keyframe", "it holds the touchdown state")
     values.update(_touchdown(values, kind, key.qpos, key.qvel))
     values.update(v0=None, preset="mjcf", sole="mjcf")
-    return Params(**values), kind
+    params = Params(**values)
+    check_mechanism(model, kind, params)
+    return params, kind
 
 
 def _cole(model: mujoco.MjModel) -> dict[str, float]:
