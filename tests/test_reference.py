@@ -7,6 +7,7 @@ model-spec.md, closed-form free-fall values, or an exact symmetry.
 
 from __future__ import annotations
 
+import importlib
 import math
 
 import numpy as np
@@ -435,3 +436,123 @@ def test_cli_simulate_with_reference_engine(tmp_path, capsys):
     assert main(["simulate", "--engine", "printed", "--integrator", "Euler",
                  "--out", str(tmp_path / "x")]) == 2
     assert "integrator = 'Euler'" in capsys.readouterr().err
+
+
+# ---- t_max, output sampling and overflow (issue 15, item 7) ------------------------------
+
+
+# the module (the package re-exports its function integrate() under the same name)
+INTEGRATE = importlib.import_module("grf_mujoco.reference.integrate")
+
+
+def _first_k_dt_at_or_after(t_max: float, dt: float) -> float:
+    """The first k·dt ≥ t_max, by counting (the engine allows 1e-9 dt of round-off)."""
+    k = 0
+    while k * dt < t_max - 1e-9 * dt:
+        k += 1
+    return k * dt
+
+
+@pytest.mark.parametrize("t_max, dt", [(0.0123, 1e-4), (0.05, 3e-4), (0.01, 1e-3), (5e-5, 1e-4),
+                                       (0.0301, 7e-4)])
+@pytest.mark.parametrize("engine", ["reference", "printed"])
+def test_reference_samples_end_at_the_first_k_dt_at_or_after_t_max_like_the_engine(
+        engine, t_max, dt):
+    ref = simulate(make_params(), model="5dof", t_max=t_max, dt=dt, engine=engine,
+                   stop_at_liftoff=False)
+    eng = simulate(make_params(), model="5dof", t_max=t_max, dt=dt, stop_at_liftoff=False)
+    np.testing.assert_array_equal(ref.t, eng.t)
+    np.testing.assert_allclose(np.diff(ref.t), dt, rtol=1e-9)  # dt spaces the samples
+    assert ref.t[-1] == pytest.approx(_first_k_dt_at_or_after(t_max, dt), rel=1e-12)
+    assert t_max - 1e-9 * dt <= ref.t[-1] < t_max + dt
+    assert ref.reference.dense.t_end == ref.t[-1]
+
+
+def _record_rhs_times(monkeypatch) -> list[float]:
+    times: list[float] = []
+    real = INTEGRATE.right_hand_side
+
+    def recording(*args):
+        rhs, calls = real(*args)
+
+        def wrapped(t, y):
+            times.append(float(t))
+            return rhs(t, y)
+        return wrapped, calls
+    monkeypatch.setattr(INTEGRATE, "right_hand_side", recording)
+    return times
+
+
+@pytest.mark.parametrize("engine", ["reference", "printed"])
+def test_without_liftoff_stop_the_solver_never_runs_past_the_last_sample(engine, monkeypatch):
+    # stiff, lightly damped springs: liftoff at ~0.2 s, well before t_max, and the run goes on
+    p = make_params(k1=20000, k2=20000, k3=20000, k4=40000, c4=500)
+    times = _record_rhs_times(monkeypatch)
+    r = simulate(p, model="4dof", t_max=0.2733, dt=2e-4, engine=engine, stop_at_liftoff=False)
+    assert not r.liftoff and r.t[-1] == pytest.approx(0.2734, rel=1e-12)
+    assert np.any(r.q[:, 0] >= 0.0)  # it did leave the ground and ran on
+    assert len(times) == r.reference.nfev and max(times) <= r.t[-1]
+    assert max(times) > r.t[-1] - 1e-3  # and it integrated up to the end
+    with pytest.raises(ParameterError, match="outside the solution's"):
+        r.reference.dense(np.array([r.t[-1] + 2e-4]))
+    times.clear()
+    stopped = simulate(p, model="4dof", t_max=0.2733, dt=2e-4, engine=engine)
+    assert stopped.liftoff and max(times) <= stopped.t[-1] + INTEGRATE.MAX_STEP
+
+
+OVERFLOWING = [dict(v1=-1e8), dict(omega0=-1e12), dict(omega0=-1e150), dict(v1=-1e300),
+               dict(v1=-1e155), dict(omega0=-1e200)]
+
+
+@pytest.mark.parametrize("setting", OVERFLOWING, ids=lambda s: ",".join(f"{k}={v:g}" for k, v in s.items()))
+@pytest.mark.parametrize("engine", ["reference", "printed"])
+def test_an_overflowing_run_is_one_simulation_error_without_warnings(engine, setting):
+    import warnings
+
+    from grf_mujoco.errors import SimulationError
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a RuntimeWarning would fail the test
+        with pytest.raises(SimulationError) as info:
+            simulate(make_params(**setting), model="5dof", engine=engine, allow_unphysical=True)
+    message = str(info.value)
+    assert "\n" not in message and message.startswith("reference run failed at t = ")
+    assert "state = [" in message and "check the parameters" in message
+    err = info.value
+    assert err.time is not None and 0.0 <= err.time < 1e-3  # it fails at once, not at t_max
+    assert err.state is not None and len(err.state) == 10
+
+
+def test_the_guarded_right_hand_side_stops_on_overflow_and_non_finite_states():
+    from grf_mujoco.reference import rhs as guarded
+
+    f, calls = guarded.right_hand_side(make_params(), "5dof", "lagrange", True)
+    y = reference.initial_state(make_params(), "5dof")
+    assert np.all(np.isfinite(f(0.0, y))) and calls == [1]
+    with pytest.raises(guarded.NonFiniteState) as info:
+        f(1e-3, np.where(np.arange(10) == 6, np.nan, y))
+    assert info.value.what == "the solver reached a non-finite state" and info.value.t == 1e-3
+    huge = y.copy()
+    huge[6] = 1e200  # θ̇²·R overflows
+    with pytest.raises(guarded.NonFiniteState) as info:
+        f(2e-3, huge)
+    assert info.value.what.startswith("the equations of motion failed (overflow")
+    err = guarded.run_failure(info.value)
+    assert str(err).startswith("reference run failed at t = 0.002 s: the equations of motion")
+    assert err.time == 2e-3 and err.state[6] == 1e200
+
+
+def test_integrate_refuses_a_non_finite_start():
+    y0 = reference.initial_state(make_params(), "4dof")
+    y0[5] = np.inf
+    with pytest.raises(ParameterError, match=r"^y0 = \[.*inf.*\]: not finite$"):
+        reference.integrate(make_params(), "4dof", y0, (0.0, 0.01))
+
+
+def test_cli_dt_help_says_it_spaces_the_reference_samples(capsys):
+    from grf_mujoco.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "with --engine reference or printed, the spacing of the output samples" in text

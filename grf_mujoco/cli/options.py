@@ -41,7 +41,10 @@ def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> N
                    help="override a parameter (repeatable); names: " + " ".join(PARAMETERS)
                    + " (theta0 in deg, omega0 in deg/s, v0 in m/s, ka/kk in N*m/rad/kg, rest SI; "
                    "theta0, omega0, v0: 5-DOF only)")
-    p.add_argument("--dt", type=float, default=None, metavar="SECONDS", help="time step (default 1e-4 s)")
+    p.add_argument("--dt", type=float, default=None, metavar="SECONDS",
+                   help="time step (default 1e-4 s, or the MJCF's); with --engine reference "
+                   "or printed, the spacing of the output samples k*dt (the solver picks its "
+                   "own steps)")
     p.add_argument("--t-max", type=float, default=DEFAULT_T_MAX, metavar="SECONDS",
                    help=f"end of the run without liftoff (default {DEFAULT_T_MAX} s)")
     p.add_argument("--integrator", default=None, choices=list(INTEGRATORS),

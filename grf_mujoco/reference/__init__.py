@@ -15,7 +15,8 @@ lists how they differ from Lagrange's).  They define no single mechanism, so
 they have no horizontal GRF (``grf_x_n`` is None).
 
 Modules: :mod:`.lagrange` (the consistent equations), :mod:`.printed` (the
-printed ones), :mod:`.integrate` (the run).
+printed ones), :mod:`.rhs` (the right-hand side, guarded against overflow),
+:mod:`.integrate` (the run).
 """
 
 from grf_mujoco.reference.integrate import (

@@ -6,13 +6,20 @@ in), so the run starts with a tiny first step and lets the error control
 shrink the steps there; liftoff (x1 back to 0 from below) is a terminal event
 located by root finding on the dense output, not a sample test.  The state
 limits are the engine's (:mod:`grf_mujoco.limits`), as a terminal event.
+
+Output sampling: ``dt`` does not set the solver's steps (DOP853 picks them
+from rtol/atol); it only spaces the samples, read off the dense output at
+k·dt, the engine's grid.  The run integrates to the first k·dt ≥ t_max (as
+the engine steps to it) and never past it: solve_ivp's last step is clipped
+there.  Overflow inside the equations (a touchdown velocity of 1e8 m/s with
+allow_unphysical) stops the run with a SimulationError, never a NaN
+result (:mod:`grf_mujoco.reference.rhs`).
 """
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Callable
 
 import mujoco
 import numpy as np
@@ -32,6 +39,7 @@ from grf_mujoco.params import (
     touchdown_velocities,
 )
 from grf_mujoco.reference import lagrange, printed
+from grf_mujoco.reference.rhs import NonFiniteState, TooManyCalls, right_hand_side, run_failure
 from grf_mujoco.result import ReferenceInfo, StanceResult, assemble_result
 
 EQUATIONS = ("lagrange", "printed")
@@ -42,7 +50,6 @@ DEFAULT_RTOL = 1e-10
 DEFAULT_ATOL = 1e-12  # m, m/s, rad, rad/s: states are O(1e-2..1)
 FIRST_STEP = 1e-8  # s: F grows like t^d (d < 1) from touchdown
 MAX_STEP = 1e-3  # s: no contact transient is skipped between two steps
-MAX_NFEV = 20_000_000  # right-hand side calls: bounds every run
 MAX_SAMPLES = 10_000_000  # output samples: bounds the memory of a run
 
 
@@ -91,45 +98,6 @@ def _resolve_model(params, model, clamp) -> tuple[Params, str, float | None, boo
     return params, kind, float(m.opt.timestep), bool(clamp)
 
 
-def _right_hand_side(params: Params, kind: str, equations: str, clamp: bool
-                     ) -> tuple[Callable[[float, np.ndarray], np.ndarray], list[int]]:
-    """f(t, y) for solve_ivp and a one-element call counter."""
-    cole = tuple(float(v) for v in params.cole)
-    calls = [0]
-    if equations == "printed":
-        def rhs(t: float, y: np.ndarray) -> np.ndarray:
-            calls[0] += 1
-            if calls[0] > MAX_NFEV:
-                raise _TooManyCalls(t, y)
-            F = cole_force(float(y[0]), float(y[5]), *cole, clamp=clamp)
-            acc = printed.printed_accelerations(params, y[:5], y[5:], F)
-            if kind == "4dof":
-                acc[4] = 0.0  # hinge locked (it stays at 0 anyway)
-            return np.concatenate((y[5:], acc))
-        return rhs, calls
-
-    p = lagrange.param_vector(params)
-    mass, forces = lagrange.mass_matrix_fn(kind), lagrange.forces_fn(kind)
-    n = len(mjcf.JOINTS[kind])
-    M4 = mass(np.zeros(n), p) if kind == "4dof" else None  # constant in these coordinates
-
-    def rhs(t: float, y: np.ndarray) -> np.ndarray:
-        calls[0] += 1
-        if calls[0] > MAX_NFEV:
-            raise _TooManyCalls(t, y)
-        q, qd = y[:n], y[n:]
-        F = cole_force(float(y[0]), float(y[n]), *cole, clamp=clamp)
-        M = M4 if M4 is not None else mass(q, p)
-        return np.concatenate((qd, np.linalg.solve(M, forces(q, qd, F, p))))
-    return rhs, calls
-
-
-class _TooManyCalls(Exception):
-    def __init__(self, t, y):
-        super().__init__()
-        self.t, self.y = t, np.array(y)
-
-
 def _failure_event(kind: str, equations: str):
     """A terminal event at the engine's sanity limits (≤ 0 means failed)."""
     def failed(t: float, y: np.ndarray) -> float:
@@ -169,6 +137,8 @@ def _check_start(kind: str, equations: str, y0, t_span) -> tuple[np.ndarray, tup
     ndof = 5 if equations == "printed" else len(mjcf.JOINTS[kind])
     if y0.shape != (2 * ndof,):
         raise ParameterError(f"y0: shape {y0.shape}, expected ({2 * ndof},) for {kind}, {equations}")
+    if not np.all(np.isfinite(y0)):
+        raise ParameterError(f"y0 = [{', '.join(f'{v:.4g}' for v in y0)}]: not finite")
     return y0, (t0, t1)
 
 
@@ -192,7 +162,7 @@ def _check_solution(sol) -> None:
         tf, yf = float(sol.t_events[1][0]), sol.y_events[1][0]
         state = ", ".join(f"{v:.4g}" for v in yf)
         raise SimulationError(
-            f"reference run failed at t = {tf:.5f} s: the state left the sane range "
+            f"reference run failed at t = {tf:.5g} s: the state left the sane range "
             f"(penetration {MAX_PENETRATION * 100:g} cm, stretch {MAX_STRETCH:g} m or leg angle "
             f"{math.degrees(MAX_LEG_ANGLE):g} deg); state = [{state}]; check the parameters",
             time=tf, state=yf,
@@ -232,18 +202,15 @@ def integrate(
     """
     y0, (t0, t1) = _check_start(kind, equations, y0, t_span)
     rtol, atol = check_number("rtol", rtol), check_number("atol", atol)
-    rhs, calls = _right_hand_side(params, kind, equations, clamp)
+    rhs, calls = right_hand_side(params, kind, equations, clamp)
     liftoff, failure = _liftoff_event(stop_at_liftoff), _failure_event(kind, equations)
     try:
+        # t_bound = t1: DOP853 clips its last step there, so no call reaches past t1
         sol = solve_ivp(rhs, (t0, t1), y0, method=METHOD, rtol=rtol, atol=atol,
                         first_step=min(FIRST_STEP, t1 - t0), max_step=MAX_STEP,
                         dense_output=True, events=(liftoff, failure))
-    except _TooManyCalls as exc:
-        raise SimulationError(
-            f"reference integration stopped at t = {exc.t:.5f} s after {MAX_NFEV} "
-            "right-hand-side calls; loosen rtol/atol or check the parameters",
-            time=float(exc.t), state=exc.y,
-        ) from None
+    except (TooManyCalls, NonFiniteState) as exc:
+        raise run_failure(exc) from None
     _check_solution(sol)
     liftoff_t = None
     t_stop = t1
@@ -266,6 +233,12 @@ def _samples(dense: DenseState, dt: float, n_samples: int, liftoff_t: float | No
     if liftoff_t is not None:
         t = np.append(t[t < liftoff_t], liftoff_t)
     q, qd = dense(t)
+    bad = ~(np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(qd), axis=1))
+    if bad.any():  # the interpolant of finite steps overflowed: never hand back NaN curves
+        i = int(np.argmax(bad))
+        raise SimulationError(
+            f"reference run failed at t = {t[i]:.5g} s: the dense output is not finite there; "
+            "check the parameters", time=float(t[i]), state=np.concatenate((q[i], qd[i])))
     if liftoff_t is not None:
         q[-1, 0] = 0.0  # the event's root up to its tolerance: the foot is at the ground
     return t, q, qd
@@ -295,10 +268,10 @@ def simulate_reference(
       dt: spacing of the output samples (s), default 1e-4 s or the MJCF's;
         the solver picks its own steps.  Samples are k·dt, as the engine's.
       t_max: end of the run without liftoff (s); the last sample is at the
-        first k·dt ≥ t_max, as the engine's.
+        first k·dt ≥ t_max, as the engine's; the solver never goes past it.
       clamp: clip the ground force at F ≥ 0 (default True, or the MJCF's).
       stop_at_liftoff: stop at liftoff (a terminal event; the last sample is
-        at the liftoff time itself) or run on to t_max.
+        at the liftoff time itself) or run on to that last sample.
       rtol, atol: solve_ivp tolerances.  allow_unphysical: as simulate()'s.
 
     Returns:
@@ -306,8 +279,8 @@ def simulate_reference(
       "DOP853", and ``reference`` (:class:`~grf_mujoco.result.ReferenceInfo`:
       the settings, ``nfev`` and ``dense``, a :class:`DenseState`).
 
-    Raises ParameterError (a bad argument) or SimulationError (the solver
-    failed or the state left the sane range).
+    Raises ParameterError (a bad argument) or SimulationError (one line: the
+    solver failed, the equations overflowed or the state left the sane range).
     """
     check_choice("equations", equations, EQUATIONS)
     t_max = check_number("t_max", t_max, "s")
