@@ -65,7 +65,9 @@ def test_a_case_mujoco_warns_on_is_its_own_error_at_any_position(where, tmp_path
                         allow_unphysical=True)
     assert isinstance(out[where], SimulationError)
     assert "MuJoCo warned: mjWARN_BADQACC: Nan, Inf or huge value in QACC" in str(out[where])
-    assert "\n" not in str(out[where]) and out[where].time == pytest.approx(1e-4)
+    # the state reported is the one the failing (first) step started from: MuJoCo resets d
+    assert "\n" not in str(out[where]) and out[where].time == 0.0
+    assert out[where].state[len(out[where].state) // 2] == -1e8  # v1 at touchdown
     reference = simulate(good, model="5dof", t_max=0.05, ground="plugin")
     for i in {0, 1, 2} - {where}:
         _same(out[i], reference)

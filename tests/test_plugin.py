@@ -75,3 +75,11 @@ def test_the_plugin_refuses_another_mujoco_version(monkeypatch):
     monkeypatch.setattr(mujoco, "__version__", "4.1.0")
     with pytest.raises(SimulationError, match="built for 4.0.1; install mujoco==4.0.1"):
         plugin.load()
+
+
+def test_a_clamp_that_disagrees_with_the_plugin_file_is_refused():
+    m = build_model(make_params(), "4dof", ground="plugin")  # configured with clamp = 1
+    with pytest.raises(ParameterError, match=r"clamp = False: this MJCF's ground-force plugin is "
+                       r"configured with clamp = 1"):
+        simulate(model=m, clamp=False, t_max=0.01)
+    assert simulate(model=m, clamp=True, t_max=0.01).clamp is True

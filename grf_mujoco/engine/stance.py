@@ -90,9 +90,13 @@ def _prepare_mjcf(params, model, clamp, ground) -> PreparedModel:
     # a copy: setting dt or the integrator must not change the caller's model
     m = copy.copy(model) if isinstance(model, mujoco.MjModel) else mjcf.load_model(model)
     params, kind = mjcf.params_from_model(m)
-    if clamp is None:
-        clamp = mjcf.numeric(m, "cole_clamp") != 0.0
     declared = "plugin" if mjcf.uses_plugin(m) else "callback"
+    in_file = mjcf.numeric(m, "cole_clamp") != 0.0
+    if declared == "plugin" and clamp is not None and bool(clamp) != in_file:
+        # the plugin applies the clamp of its own configuration
+        raise ParameterError(f"clamp = {clamp}: this MJCF's ground-force plugin is configured "
+                             f"with clamp = {int(in_file)}; edit the file to change it")
+    clamp = in_file if clamp is None else clamp
     if ground not in (None, declared):
         raise ParameterError(
             f"ground = {ground!r}: this MJCF {'declares' if declared == 'plugin' else 'lacks'} "
@@ -130,7 +134,10 @@ def step_states(prep: PreparedModel, d: mujoco.MjData, n_steps: int, *, t0: floa
         for i in range(1, n_steps + 1):
             mujoco.mj_step(m, d)
             q[i], qd[i] = d.qpos, d.qvel
-            check_state(q[i], qd[i], t0 + i * dt, prep.kind, warning_names(d))
+            warned = warning_names(d)
+            if warned:  # MuJoCo has reset d: report the state the failing step started from
+                check_state(q[i - 1], qd[i - 1], t0 + (i - 1) * dt, prep.kind, warned)
+            check_state(q[i], qd[i], t0 + i * dt, prep.kind)
             if stop_at_liftoff and q[i, 0] >= 0.0 and q[i - 1, 0] < 0.0:
                 liftoff_t, n = liftoff_time(i, q[i - 1, 0], q[i, 0], dt), i
                 break
