@@ -72,7 +72,8 @@ def _report_failures(table: SweepTable, *, fail_on_error: bool) -> int:
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "sweep", help="run a grid of cases; write sweep.csv (and .parquet) with their metrics",
+        "sweep", help="run a grid of cases; write sweep.csv, sweep.json (and sweep.parquet) with "
+        "their metrics and statuses",
         description="Run the Cartesian product of the --grid values (the other options fixed) "
                     "and write one row per case to DIR/sweep.csv: the grid values, the metrics "
                     "(metrics.json names; empty = undefined) and the run's status (a case that "
