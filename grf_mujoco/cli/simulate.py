@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from grf_mujoco.cli.options import add_simulate_options, simulate_kwargs
@@ -10,6 +11,8 @@ from grf_mujoco.engine.stance import ENGINES
 from grf_mujoco.errors import ParameterError
 
 OUTPUTS = ("grf.csv", "metrics.json", "params.json", "grf.png")
+CSV_BYTES_PER_VALUE = 15  # "%.9g" and a comma: measured 13-16 bytes
+CSV_COLUMNS_MAX = 15  # the 5-DOF's: t, 2 vertical and 2 horizontal GRF columns, 5 q and 5 qd
 
 
 def _kwargs(args: argparse.Namespace) -> dict:
@@ -29,6 +32,23 @@ def _kwargs(args: argparse.Namespace) -> dict:
     return dict(params=params, **settings)
 
 
+def size_note(kwargs: dict) -> str | None:
+    """A one-line note when grf.csv could exceed SIZE_NOTE_BYTES (a long t_max, a small dt)."""
+    from grf_mujoco.io.outputs import SIZE_NOTE_BYTES
+    from grf_mujoco.model import DEFAULT_DT
+
+    dt = kwargs.get("dt") or DEFAULT_DT
+    t_max = kwargs.get("t_max")
+    if not isinstance(dt, float) or not isinstance(t_max, float) or dt <= 0 or t_max <= 0:
+        return None  # simulate() names the bad value
+    rows = t_max / dt + 1
+    size = rows * CSV_COLUMNS_MAX * CSV_BYTES_PER_VALUE
+    if size <= SIZE_NOTE_BYTES:
+        return None
+    return (f"note: grf.csv may reach {size / 1e6:.4g} MB ({rows:.3g} samples of dt = {dt:g} s up "
+            f"to t_max = {t_max:g} s); a shorter --t-max or a larger --dt writes less")
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from grf_mujoco.engine.stance import simulate
     from grf_mujoco.io.outputs import check_out_dir, write_files
@@ -37,7 +57,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     check_out_dir(args.out, OUTPUTS, overwrite=args.overwrite)  # refuse before working
     kwargs = _kwargs(args)
-    result = simulate(**kwargs)
+    note = size_note(kwargs)
+    if note:
+        print(note, file=sys.stderr)
+    result = simulate(**kwargs, progress=None)  # a bar on a terminal, past 2 s
     record = run_record(result, t_max=kwargs["t_max"],
                         stop_at_liftoff=kwargs.get("stop_at_liftoff", True))
     fig = grf_figure([result])

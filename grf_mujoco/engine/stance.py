@@ -24,6 +24,7 @@ from grf_mujoco.engine.callback import exclusive, ground_force
 from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.limits import check_state
+from grf_mujoco.progress import progress_bar
 from grf_mujoco.params import DEFAULT_T_MAX, Params, check_plausible, make_params
 from grf_mujoco.result import StanceResult, assemble_result
 
@@ -31,6 +32,7 @@ __all__ = ["DEFAULT_T_MAX", "ENGINES", "INTEGRATORS", "PreparedModel", "prepare_
            "run_from_state", "run_stance", "simulate", "step_states"]
 
 MAX_STEPS = 5_000_000  # bounds every run
+PROGRESS_EVERY = 1000  # steps between progress-bar updates (a bar update costs ~1 µs)
 INTEGRATORS = mjcf.INTEGRATORS  # MuJoCo's integrators by name (defined with the MJCF)
 ENGINES = ("mujoco", "reference", "printed")  # the last two: grf_mujoco.reference
 
@@ -120,18 +122,23 @@ def liftoff_time(i: int, x_before: float, x_at: float, dt: float) -> float:
 
 
 def step_states(prep: PreparedModel, d: mujoco.MjData, n_steps: int, *, t0: float = 0.0,
-                stop_at_liftoff: bool = False) -> tuple[np.ndarray, np.ndarray, float | None]:
+                stop_at_liftoff: bool = False, progress: bool | None = False,
+                ) -> tuple[np.ndarray, np.ndarray, float | None]:
     """Step ``d`` n_steps times, checking every state; (q, qd, liftoff time or None).
 
     q, qd: shape (n + 1, nq), from d's state on; n = n_steps, or fewer at liftoff.
+    ``progress``: a bar of simulated time (:func:`grf_mujoco.progress.progress_bar`).
     """
     m, dt = prep.model, prep.dt
     q = np.empty((n_steps + 1, m.nq))
     qd = np.empty((n_steps + 1, m.nv))
     q[0], qd[0] = d.qpos, d.qvel
     liftoff_t, n = None, n_steps
-    with prep.force()():
+    with prep.force()(), progress_bar(n_steps, enabled=progress, label="stance",
+                                      unit="steps") as bar:
         for i in range(1, n_steps + 1):
+            if i % PROGRESS_EVERY == 0:
+                bar.update(PROGRESS_EVERY)
             mujoco.mj_step(m, d)
             q[i], qd[i] = d.qpos, d.qvel
             warned = warning_names(d)
@@ -141,6 +148,7 @@ def step_states(prep: PreparedModel, d: mujoco.MjData, n_steps: int, *, t0: floa
             if stop_at_liftoff and q[i, 0] >= 0.0 and q[i - 1, 0] < 0.0:
                 liftoff_t, n = liftoff_time(i, q[i - 1, 0], q[i, 0], dt), i
                 break
+        bar.update(n - bar.n)
     return q[: n + 1], qd[: n + 1], liftoff_t
 
 
@@ -167,6 +175,7 @@ def simulate(
     ground: str | None = None,
     stop_at_liftoff: bool = True,
     allow_unphysical: bool = False,
+    progress: bool | None = False,
 ) -> StanceResult:
     """Simulate one stance from touchdown to liftoff or ``t_max``.
 
@@ -190,6 +199,7 @@ def simulate(
       allow_unphysical: run parameters outside a running human's bounds
         (:func:`~grf_mujoco.params.check_plausible`; refused by default).
         The 4-DOF model ignores v0, omega0, theta0 (the CLI refuses them).
+      progress: a progress bar on stderr (None: only on a terminal, past 2 s).
 
     Returns:
       A :class:`~grf_mujoco.result.StanceResult`.
@@ -212,16 +222,18 @@ def simulate(
     prep = prepare_model(params, model, dt=dt, integrator=integrator, clamp=clamp, ground=ground)
     if not allow_unphysical:
         check_plausible(prep.params)
-    return run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff)
+    return run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff, progress=progress)
 
 
-def run_stance(prep: PreparedModel, *, t_max: float, stop_at_liftoff: bool = True) -> StanceResult:
+def run_stance(prep: PreparedModel, *, t_max: float, stop_at_liftoff: bool = True,
+               progress: bool | None = False) -> StanceResult:
     """One stance of a prepared model from its touchdown keyframe (simulate()'s MuJoCo half)."""
     check_time_step(prep.params, prep.dt, prep.kind)
     n_steps = n_steps_of(t_max, prep.dt)
     d = mujoco.MjData(prep.model)
     mujoco.mj_resetDataKeyframe(prep.model, d, prep.model.key("touchdown").id)
-    q, qd, liftoff_t = step_states(prep, d, n_steps, stop_at_liftoff=stop_at_liftoff)
+    q, qd, liftoff_t = step_states(prep, d, n_steps, stop_at_liftoff=stop_at_liftoff,
+                                   progress=progress)
     return result_of(prep, q, qd, liftoff_t)
 
 

@@ -26,6 +26,8 @@ from typing import Callable, Collection, Mapping, Union
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io import staging
 
+#: a run whose files could exceed this many bytes says so before it starts
+SIZE_NOTE_BYTES = 100e6
 #: file name -> its content, or a function that writes the file at a path
 Content = Union[str, bytes, Callable[[Path], None]]
 

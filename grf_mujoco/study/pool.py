@@ -21,20 +21,18 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
-import sys
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from typing import Any, Callable, Iterator, Sequence, TextIO, TypeVar
 
 from tqdm import tqdm
 
 from grf_mujoco.errors import ParameterError
+from grf_mujoco.progress import PROGRESS_DELAY_S
+from grf_mujoco.progress import progress_bar as shared_bar
 
 T = TypeVar("T")
 R = TypeVar("R")
 
-#: an automatic progress bar appears only once a run has taken this long (s)
-PROGRESS_DELAY_S = 2.0
-_BAR_FORMAT = "{desc} |{bar}| {n_fmt}/{total_fmt} cases [{elapsed}, ~{remaining} left]"
 
 
 def check_workers(workers: Any, name: str = "workers") -> int | None:
@@ -82,16 +80,8 @@ def dask_executor(address: str, *, timeout_s: float = 10.0) -> Iterator[Executor
 
 def progress_bar(total: int, *, enabled: bool | None = None, stream: TextIO | None = None,
                  label: str = "cases") -> tqdm:
-    """A tqdm bar counting cases on ``stream`` (stderr by default).
-
-    ``enabled``: True always draws, False never, None (auto) only on a
-    terminal and only once the run has taken :data:`PROGRESS_DELAY_S`, so
-    that short runs stay silent.
-    """
-    return tqdm(total=total, desc=label, file=sys.stderr if stream is None else stream,
-                disable=None if enabled is None else not enabled,
-                delay=PROGRESS_DELAY_S if enabled is None else 0.0,
-                bar_format=_BAR_FORMAT, leave=True)
+    """The cases' bar (:func:`grf_mujoco.progress.progress_bar`, after :data:`PROGRESS_DELAY_S`)."""
+    return shared_bar(total, enabled=enabled, stream=stream, label=label, delay_s=PROGRESS_DELAY_S)
 
 
 def map_cases(

@@ -42,7 +42,7 @@ from typing import Any, Mapping, Sequence, TextIO
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io import tables
-from grf_mujoco.io.outputs import Content, write_files
+from grf_mujoco.io.outputs import SIZE_NOTE_BYTES, Content, write_files
 from grf_mujoco.result import Status
 from grf_mujoco.model import DEFAULT_DT
 from grf_mujoco.study.cases import (
@@ -61,7 +61,6 @@ STATUS_COLUMNS = ("status", "error")
 #: the files :meth:`SweepTable.write` writes (the Parquet file only with pyarrow)
 SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.parquet")
 #: a sweep that would write (or keep in memory) more than this gets a note first, bytes
-SIZE_NOTE_BYTES = 100e6
 _NUMBER_CHARS = 20  # a metric's CSV cell: a double's shortest repr, e.g. -0.012345678901234567
 _STATUS_CHARS = len("liftoff")
 
