@@ -123,14 +123,15 @@ def test_plot_legend_and_title_say_what_was_run():
 def test_a_run_that_would_write_a_huge_csv_says_so_first(tmp_path, capsys, monkeypatch):
     from grf_mujoco.cli import simulate as cli_simulate
 
-    kwargs = dict(model="5dof", dt=1e-5, t_max=100.0)
-    note = cli_simulate.size_note(kwargs)  # 1e7 samples x 15 columns x 15 bytes
-    assert note.startswith("note: grf.csv may reach 2250 MB (1e+07 samples of dt = 1e-05 s")
+    kwargs = dict(model="5dof", dt=1e-5, t_max=40.0)
+    note = cli_simulate.size_note(kwargs)  # 4e6 samples x 15 columns x 15 bytes
+    assert note.startswith("note: grf.csv may reach 900.0 MB (4e+06 samples of dt = 1e-05 s")
+    assert cli_simulate.size_note(dict(kwargs, t_max=1000.0)) is None  # refused: > MAX_STEPS
     assert cli_simulate.size_note(dict(model="5dof", dt=None, t_max=0.4)) is None  # 0.9 MB
     monkeypatch.setattr("grf_mujoco.io.outputs.SIZE_NOTE_BYTES", 1e5)
     assert main(["simulate", "--model", "4dof", "--t-max", "0.1", "--out", str(tmp_path / "o")]) == 0
     err = capsys.readouterr().err  # 1001 samples x 15 x 15 bytes, before the run
-    assert err.startswith("note: grf.csv may reach 0.225 MB (1e+03 samples of dt = 0.0001 s")
+    assert err.startswith("note: grf.csv may reach 0.2 MB (1e+03 samples of dt = 0.0001 s")
 
 
 def test_a_long_stance_shows_a_progress_bar_when_asked(capsys):

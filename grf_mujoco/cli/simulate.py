@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from grf_mujoco.cli.options import add_simulate_options, simulate_kwargs
-from grf_mujoco.engine.stance import ENGINES
+from grf_mujoco.engine.stance import ENGINES, MAX_STEPS
 from grf_mujoco.errors import ParameterError
 
 OUTPUTS = ("grf.csv", "metrics.json", "params.json", "grf.png")
@@ -43,9 +43,9 @@ def size_note(kwargs: dict) -> str | None:
         return None  # simulate() names the bad value
     rows = t_max / dt + 1
     size = rows * CSV_COLUMNS_MAX * CSV_BYTES_PER_VALUE
-    if size <= SIZE_NOTE_BYTES:
-        return None
-    return (f"note: grf.csv may reach {size / 1e6:.4g} MB ({rows:.3g} samples of dt = {dt:g} s up "
+    if size <= SIZE_NOTE_BYTES or rows > MAX_STEPS + 1:
+        return None  # small, or a run simulate() refuses anyway
+    return (f"note: grf.csv may reach {size / 1e6:.1f} MB ({rows:.3g} samples of dt = {dt:g} s up "
             f"to t_max = {t_max:g} s); a shorter --t-max or a larger --dt writes less")
 
 
