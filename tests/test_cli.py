@@ -1,6 +1,7 @@
 """The CLI contract: files, keys, columns, exit codes, no tracebacks."""
 
 import csv
+import math
 import json
 import subprocess
 import sys
@@ -127,6 +128,7 @@ def test_a_run_that_would_write_a_huge_csv_says_so_first(tmp_path, capsys, monke
     note = cli_simulate.size_note(kwargs)  # 4e6 samples x 15 columns x 15 bytes
     assert note.startswith("note: grf.csv may reach 900.0 MB (4e+06 samples of dt = 1e-05 s")
     assert cli_simulate.size_note(dict(kwargs, t_max=1000.0)) is None  # refused: > MAX_STEPS
+    assert cli_simulate.size_note(dict(kwargs, t_max=math.nan)) is None  # refused: not finite
     assert cli_simulate.size_note(dict(model="5dof", dt=None, t_max=0.4)) is None  # 0.9 MB
     monkeypatch.setattr("grf_mujoco.io.outputs.SIZE_NOTE_BYTES", 1e5)
     assert main(["simulate", "--model", "4dof", "--t-max", "0.1", "--out", str(tmp_path / "o")]) == 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -39,7 +40,8 @@ def size_note(kwargs: dict) -> str | None:
 
     dt = kwargs.get("dt") or DEFAULT_DT
     t_max = kwargs.get("t_max")
-    if not isinstance(dt, float) or not isinstance(t_max, float) or dt <= 0 or t_max <= 0:
+    if not (isinstance(dt, float) and isinstance(t_max, float) and 0 < dt < math.inf
+            and 0 < t_max < math.inf):
         return None  # simulate() names the bad value
     rows = t_max / dt + 1
     size = rows * CSV_COLUMNS_MAX * CSV_BYTES_PER_VALUE
