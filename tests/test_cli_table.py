@@ -138,7 +138,7 @@ def test_unphysical_values_fail_in_one_line_or_run_sanely(name, value, tmp_path,
 SUBPROCESS_CELLS = [
     (["--set", "m2=1e300"], 2, "m2 = 1e+300 kg: outside the plausible range"),  # MuJoCo warned
     (["--set", "m2=1e300", "--allow-unphysical"], 1, "MuJoCo warned while compiling the model"),
-    (["--set", "R2=1e300", "--allow-unphysical"], 1, "simulation failed at t = 0.00010 s"),
+    (["--set", "R2=1e300", "--allow-unphysical"], 1, "MuJoCo warned: mjWARN_BADQACC"),
 ]
 
 
