@@ -49,6 +49,39 @@ def test_plugin_rereads_its_config_when_one_mjdata_serves_several_models():
     assert not np.array_equal(states[0], states[1])
 
 
+def test_the_plugin_reads_the_sole_from_the_models_numerics():
+    """Writing a sole into a compiled model changes the force (the fast path relies on it)."""
+    soft, hard = make_params(sole="soft"), make_params(sole="hard", speed_kmh=24.0)
+    m = build_model(soft, "5dof", ground="plugin", clamp=True)
+    for name, value in zip(("Ac", "a", "b", "c", "d", "e"), hard.cole):
+        m.numeric(f"cole_{name}").data[0] = value
+    m.numeric("cole_clamp").data[0] = 0.0
+    m.key("touchdown").qvel[:] = build_model(hard, "5dof").key("touchdown").qvel
+    n = 2500
+    states, _ = rollout.rollout(m, mujoco.MjData(m), _initial_state(m), nstep=n)
+    ref = simulate(hard, model="5dof", t_max=n * 1e-4, clamp=False, stop_at_liftoff=False)
+    np.testing.assert_array_equal(states[0, :, 1:6], ref.q[1:])
+    assert np.any(ref.grf_n < 0.0)  # the clamp was lifted too: the raw law pulls at rebound
+
+
+def test_without_numerics_the_plugin_takes_the_config(tmp_path):
+    path = tmp_path / "config_only.xml"
+    text = mjcf_string(make_params(sole="hard"), "4dof", ground="plugin")
+    start = text.index("<custom>", text.index("-->"))  # the element, not the header's words
+    stop = text.index("</custom>") + len("</custom>")
+    path.write_text(text[:start] + text[stop:])
+    plugin.load()
+    m = mujoco.MjModel.from_xml_path(str(path))
+    assert m.nnumeric == 0
+    n = 1500
+    states, _ = rollout.rollout(m, mujoco.MjData(m), _initial_state(m), nstep=n)
+    ref = simulate(make_params(sole="hard"), model="4dof", t_max=n * 1e-4, stop_at_liftoff=False)
+    np.testing.assert_array_equal(states[0, :, 1:5], ref.q[1:])
+    path.write_text((text[:start] + text[stop:]).replace('<config key="b" value="1.38"/>', ""))
+    with pytest.raises(ValueError, match="config 'b' is missing \\(and no numeric 'cole_b'\\)"):
+        mujoco.MjModel.from_xml_path(str(path))
+
+
 def test_an_mjcf_file_declaring_the_plugin_uses_it(tmp_path):
     path = tmp_path / "with_plugin.xml"
     path.write_text(mjcf_string(make_params(sole="hard"), "5dof", ground="plugin"))

@@ -6,9 +6,15 @@
 //   F = Ac*[a*(-x1)^b + c*(-x1)^d*s(-xdot1)] for x1 < 0, 0 otherwise,
 //   s(u) = sign(u)*|u|^e, and F >= 0 when clamp is 1.
 //
-// The force is added to qfrc_passive of joint "x1" at every force
-// evaluation (each RK4 stage).  Built against MuJoCo 4.0.1 only: the plugin
-// ABI belongs to one version.
+// The coefficients and the clamp are read from the model's <custom>
+// numerics cole_Ac .. cole_e and cole_clamp, at every force evaluation, so
+// that writing them into a compiled model (grf_mujoco.engine.fast) changes
+// the force; a coefficient without its numeric comes from the instance's
+// config (attributes Ac .. e, clamp), which is parsed, and refused when it is
+// not a number, even where a numeric overrides it.  The force is added to
+// qfrc_passive of joint "x1" (config "joint") at every force evaluation (each
+// RK4 stage).  Built against MuJoCo 4.0.1 only: the plugin ABI belongs to one
+// version.
 
 #include <math.h>
 #include <stdint.h>
@@ -19,34 +25,52 @@
 #include <mujoco/mujoco.h>
 
 static const char* kAttributes[] = {"Ac", "a", "b", "c", "d", "e", "clamp", "joint"};
-enum { kNumCoeffs = 6, kNumAttributes = 8 };
+static const char* kNumerics[] = {"cole_Ac", "cole_a", "cole_b", "cole_c",
+                                  "cole_d",  "cole_e", "cole_clamp"};
+enum { kNumCoeffs = 6, kNumValues = 7, kNumAttributes = 8 };
 
 typedef struct {
-  const mjModel* model;  // the model the cache below was read from
-  double coeff[kNumCoeffs];
-  int clamp;
+  const mjModel* model;  // the model the addresses below were read from
+  double value[kNumValues];  // from the config: Ac, a, b, c, d, e, clamp
+  int numadr[kNumValues];  // address of each value in numeric_data, or -1
   int qadr;
   int dofadr;
 } ColeCache;
 
+// The address in numeric_data of the numeric `name`, or -1 if there is none.
+static int numeric_address(const mjModel* m, const char* name) {
+  int id = mj_name2id(m, mjOBJ_NUMERIC, name);
+  return (id >= 0 && m->numeric_size[id] >= 1) ? m->numeric_adr[id] : -1;
+}
+
+// One config value: 0 when read (or absent, *value untouched), -1 when bad.
+static int config_value(const mjModel* m, int instance, const char* key, double* value) {
+  const char* text = mj_getPluginConfig(m, instance, key);
+  char* end = NULL;
+  if (!text || !text[0]) return 0;
+  double v = strtod(text, &end);
+  if (end == text || !isfinite(v)) {
+    mju_warning("grf_mujoco.cole: config '%s' = '%s' is not a number", key, text);
+    return -1;
+  }
+  *value = v;
+  return 0;
+}
+
 // rollout, batch and sysid reuse one mjData with several models: re-read
-// the configuration whenever the model pointer changes.
+// the addresses whenever the model pointer changes.
 static int read_config(const mjModel* m, int instance, ColeCache* cache) {
-  for (int i = 0; i < kNumCoeffs; i++) {
-    const char* text = mj_getPluginConfig(m, instance, kAttributes[i]);
-    char* end = NULL;
-    if (!text || !text[0]) {
-      mju_warning("grf_mujoco.cole: config '%s' is missing", kAttributes[i]);
-      return -1;
-    }
-    cache->coeff[i] = strtod(text, &end);
-    if (end == text || !isfinite(cache->coeff[i])) {
-      mju_warning("grf_mujoco.cole: config '%s' = '%s' is not a number", kAttributes[i], text);
+  for (int i = 0; i < kNumValues; i++) {
+    cache->value[i] = NAN;
+    if (config_value(m, instance, kAttributes[i], &cache->value[i]) != 0) return -1;
+    cache->numadr[i] = numeric_address(m, kNumerics[i]);
+    if (i < kNumCoeffs && cache->numadr[i] < 0 && isnan(cache->value[i])) {
+      mju_warning("grf_mujoco.cole: config '%s' is missing (and no numeric '%s')",
+                  kAttributes[i], kNumerics[i]);
       return -1;
     }
   }
-  const char* clamp = mj_getPluginConfig(m, instance, "clamp");
-  cache->clamp = (clamp && clamp[0]) ? (strtod(clamp, NULL) != 0.0) : 1;
+  if (isnan(cache->value[kNumCoeffs])) cache->value[kNumCoeffs] = 1.0;  // clamp by default
   const char* joint = mj_getPluginConfig(m, instance, "joint");
   int id = mj_name2id(m, mjOBJ_JOINT, (joint && joint[0]) ? joint : "x1");
   if (id < 0 || m->jnt_type[id] != mjJNT_SLIDE) {
@@ -97,8 +121,12 @@ static void cole_compute(const mjModel* m, mjData* d, int instance, int capabili
   if (!(capability_bit & mjPLUGIN_PASSIVE)) return;
   ColeCache* cache = (ColeCache*)d->plugin_data[instance];
   if (!cache || (cache->model != m && read_config(m, instance, cache) != 0)) return;
+  double k[kNumValues];
+  for (int i = 0; i < kNumValues; i++) {
+    k[i] = cache->numadr[i] >= 0 ? m->numeric_data[cache->numadr[i]] : cache->value[i];
+  }
   d->qfrc_passive[cache->dofadr] +=
-      cole_force(d->qpos[cache->qadr], d->qvel[cache->dofadr], cache->coeff, cache->clamp);
+      cole_force(d->qpos[cache->qadr], d->qvel[cache->dofadr], k, k[kNumCoeffs] != 0.0);
 }
 
 mjPLUGIN_LIB_INIT(grf_mujoco_cole) {
