@@ -18,6 +18,8 @@ declared as ``<custom>`` numerics so that the file alone says everything.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import mujoco
 
 from grf_mujoco.checks import check_choice
@@ -39,6 +41,8 @@ INTEGRATORS = {
 #: joint names, in qpos order, per model kind (the runner's contract)
 JOINTS = {"4dof": ("x1", "r2", "r3", "r4"), "5dof": ("x1", "theta", "r2", "r3", "r4")}
 FOOT_BODY = "foot"
+POINT_BODIES = ("shank_wobble", "upper_rigid", "upper_wobble")  # m2, m3, m4 on their slides
+FOOT_FORCE_SENSOR = "foot_force"  # rollout_spec's force sensor at the foot (5-DOF)
 COLE_NAMES = ("Ac", "a", "b", "c", "d", "e")
 TITLES = {"4dof": "Nigg & Liu (1999) 4-DOF", "5dof": "Andrade et al. (2015) 5-DOF"}
 
@@ -48,7 +52,7 @@ TITLES = {"4dof": "Nigg & Liu (1999) 4-DOF", "5dof": "Andrade et al. (2015) 5-DO
 # mechanism is exactly the spec's.
 _EPS_MASS = 1e-6  # kg
 _EPS_INERTIA = 1e-8  # kg·m²
-_POINT_INERTIA = [_EPS_INERTIA] * 3
+_POINT_INERTIA = (_EPS_INERTIA,) * 3
 _ARENA_BYTES = 1 << 20  # <size memory="1M"/>: ample for 5 dofs
 _UP = [0.0, 0.0, 1.0]
 
@@ -91,18 +95,55 @@ def build_spec(
         :func:`grf_mujoco.engine.plugin.load`; a file that declares it needs
         the same before plain MuJoCo can load it).
     """
-    check_kind(kind)
     check_ground(ground)
+    return _spec(params, kind, dt, integrator, clamp, ground, visual=True)
+
+
+def rollout_spec(
+    params: Params,
+    kind: str = "5dof",
+    *,
+    dt: float = DEFAULT_DT,
+    integrator: str = DEFAULT_INTEGRATOR,
+    clamp: bool = True,
+) -> mujoco.MjSpec:
+    """The spec of the fast path's model (:mod:`grf_mujoco.engine.fast`): what dynamics needs.
+
+    The same mechanism as :func:`build_spec` with ``ground="plugin"``, but
+    the plugin's config names only the joint (it reads the coefficients and
+    the clamp from the ``<custom>`` numerics, which the fast path writes per
+    case), nothing to draw (no scenery, no geoms: a texture alone would
+    cost 200 kB per case) and, 5-DOF, the force sensor
+    :data:`FOOT_FORCE_SENSOR` at the foot, whose x component is the
+    horizontal GRF (recorded by rollout, no Python per sample).
+    """
+    spec = _spec(params, kind, dt, integrator, clamp, "plugin", visual=False)
+    # The compiler derives these from the masses and lengths; they only scale
+    # the drawing (nothing is drawn): fixed, a model written case by case
+    # equals a compiled one.  (meaninertia, which MuJoCo deprecates, the
+    # writer computes as the compiler does.)
+    spec.stat.meanmass, spec.stat.meansize, spec.stat.extent = 1.0, 0.2, 2.0
+    spec.stat.center = [0.0, 0.0, 0.0]
+    if kind == "5dof":
+        spec.add_sensor(name=FOOT_FORCE_SENSOR, type=mujoco.mjtSensor.mjSENS_FORCE,
+                        objtype=mujoco.mjtObj.mjOBJ_SITE, objname="foot_site")
+    return spec
+
+
+def _spec(params: Params, kind: str, dt: float, integrator: str, clamp: bool, ground: str, *,
+          visual: bool) -> mujoco.MjSpec:
+    check_kind(kind)
     check_choice("integrator", integrator, INTEGRATORS)
     spec = mujoco.MjSpec()
     spec.modelname = f"grf_{kind}"
     spec.comment = _header(params, kind)
     _settings(spec, params, dt, integrator)
     if ground == "plugin":
-        _ground_plugin(spec, params, clamp)
+        _ground_plugin(spec, params, clamp, coefficients=visual)
     _custom(spec, params, kind, clamp)
-    _scenery(spec)
-    _bodies(spec, params, kind)
+    if visual:
+        _scenery(spec)
+    _bodies(spec, params, kind, visual)
     k3 = spec.add_tendon(name="k3", stiffness=[params.k3, 0.0, 0.0], springlength=[0.0, 0.0])
     k3.wrap_joint("r3", 1.0)
     k3.wrap_joint("r2", -1.0)
@@ -162,22 +203,26 @@ def _settings(spec: mujoco.MjSpec, p: Params, dt: float, integrator: str) -> Non
     spec.visual.global_.offheight = 720
 
 
-def _ground_plugin(spec: mujoco.MjSpec, p: Params, clamp: bool) -> None:
-    """One instance ``ground`` of the native Cole plugin (config keys: cole_plugin.c)."""
+def _ground_plugin(spec: mujoco.MjSpec, p: Params, clamp: bool, *, coefficients: bool) -> None:
+    """One instance ``ground`` of the native Cole plugin (config keys: cole_plugin.c).
+
+    The plugin reads the coefficients from the ``<custom>`` numerics; a file
+    also states them in the config, equal, so that it reads alone (and
+    :mod:`grf_mujoco.model.read` checks that the two agree).
+    """
     plugin.load()  # a spec binds a plugin instance to a registered plugin only
     spec.activate_plugin(plugin.PLUGIN_NAME)
-    config = {k: repr(float(v)) for k, v in zip(COLE_NAMES, p.cole)}
-    config.update(clamp="1" if clamp else "0", joint=JOINTS["4dof"][0])
+    config = {"joint": JOINTS["4dof"][0]}
+    if coefficients:
+        config = {k: repr(float(v)) for k, v in zip(COLE_NAMES, p.cole)}
+        config.update(clamp="1" if clamp else "0", joint=JOINTS["4dof"][0])
     spec.add_plugin(name="ground", plugin_name=plugin.PLUGIN_NAME, active=True).config = config
 
 
 def _custom(spec: mujoco.MjSpec, p: Params, kind: str, clamp: bool) -> None:
     spec.add_text(name="grf_model", data=kind)
-    for name, value in zip(COLE_NAMES, p.cole):
-        spec.add_numeric(name=f"cole_{name}", data=[value])
-    spec.add_numeric(name="cole_clamp", data=[1.0 if clamp else 0.0])
-    spec.add_numeric(name="ka", data=[p.ka])
-    spec.add_numeric(name="kk", data=[p.kk])
+    for name, value in numerics(p, clamp).items():
+        spec.add_numeric(name=name, data=[value])
 
 
 def _scenery(spec: mujoco.MjSpec) -> None:
@@ -199,38 +244,88 @@ def _scenery(spec: mujoco.MjSpec) -> None:
     side.alt.xyaxes = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0]
 
 
-def _bodies(spec: mujoco.MjSpec, p: Params, kind: str) -> None:
-    """foot → [leg on hinge theta, 5-DOF] → shank_wobble, upper_rigid → upper_wobble."""
-    foot_mass = p.m1 - _EPS_MASS if kind == "5dof" else p.m1
-    foot = spec.worldbody.add_body(name=FOOT_BODY, mass=foot_mass, ipos=[0.0, 0.0, 0.0],
-                                   inertia=_POINT_INERTIA, explicitinertial=True)
+class Inertial(NamedTuple):
+    """A body's mass (kg) and diagonal inertia (kg·m²) as the model holds them."""
+
+    mass: float
+    inertia: tuple[float, float, float]
+
+
+def inertials(p: Params, kind: str) -> dict[str, Inertial]:
+    """Each moving body's inertial, the tiny-mass bookkeeping included (see _EPS_MASS)."""
+    point = Inertial(0.0, _POINT_INERTIA)
+    out = {FOOT_BODY: point._replace(mass=p.m1 - _EPS_MASS if kind == "5dof" else p.m1)}
+    if kind == "5dof":
+        out["leg"] = Inertial(_EPS_MASS, (p.I_shank - 3 * _EPS_INERTIA,) * 3)
+    out.update(zip(POINT_BODIES, (point._replace(mass=m) for m in (p.m2, p.m3, p.m4))))
+    return out
+
+
+def offsets(p: Params) -> dict[str, float]:
+    """How far each point body sits up its parent's axis (m): R2, R3 from the hinge, R4 from m3."""
+    return dict(zip(POINT_BODIES, (p.R2, p.R3, p.R4)))
+
+
+def joint_springs(p: Params, kind: str) -> dict[str, tuple[float, float]]:
+    """(stiffness, damping) of each sprung joint (N/m and N·s/m; the hinge N·m/rad, undamped)."""
+    out = {"r2": (p.k2, p.c2), "r3": (p.k1, p.c1), "r4": (p.k45, p.c4)}
+    if kind == "5dof":
+        out["theta"] = (p.k_theta, 0.0)
+    return out
+
+
+def numerics(p: Params, clamp: bool) -> dict[str, float]:
+    """The ``<custom>`` numerics: the Cole coefficients and clamp (the plugin reads them), ka, kk."""
+    out = {f"cole_{name}": float(v) for name, v in zip(COLE_NAMES, p.cole)}
+    out.update(cole_clamp=1.0 if clamp else 0.0, ka=p.ka, kk=p.kk)
+    return out
+
+
+def _bodies(spec: mujoco.MjSpec, p: Params, kind: str, visual: bool) -> None:
+    """foot → [leg on hinge theta, 5-DOF] → shank_wobble, upper_rigid → upper_wobble.
+
+    The geoms are for the eye only (the inertias are explicit, contact is off).
+    """
+    inertial, springs = inertials(p, kind), joint_springs(p, kind)
+    foot = spec.worldbody.add_body(name=FOOT_BODY, mass=inertial[FOOT_BODY].mass,
+                                   ipos=[0.0, 0.0, 0.0], inertia=inertial[FOOT_BODY].inertia,
+                                   explicitinertial=True)
     foot.add_joint(name="x1", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=_UP)
-    foot.add_geom(name="foot_geom", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.12, 0.05, 0.025],
-                  pos=[0.04, 0.0, 0.025], rgba=[0.25, 0.3, 0.7, 1.0])
+    if visual:
+        foot.add_geom(name="foot_geom", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.12, 0.05, 0.025],
+                      pos=[0.04, 0.0, 0.025], rgba=[0.25, 0.3, 0.7, 1.0])
     foot.add_site(name="foot_site")
     leg = foot
     if kind == "5dof":
-        leg = foot.add_body(name="leg", mass=_EPS_MASS, ipos=[0.0, 0.0, 0.0],
-                            inertia=[p.I_shank - 3 * _EPS_INERTIA] * 3, explicitinertial=True)
+        leg = foot.add_body(name="leg", mass=inertial["leg"].mass, ipos=[0.0, 0.0, 0.0],
+                            inertia=inertial["leg"].inertia, explicitinertial=True)
         leg.add_joint(name="theta", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0.0, -1.0, 0.0],
-                      stiffness=[p.k_theta, 0.0, 0.0])
-    leg.add_geom(name="leg_geom", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                 fromto=[0.0, 0.0, 0.0, 0.0, 0.0, p.R3], size=[0.018, 0.0, 0.0],
-                 rgba=[0.6, 0.6, 0.65, 0.6])
-    _point_body(leg, "shank_wobble", "r2", p.R2, p.m2, p.k2, p.c2, [0.9, 0.6, 0.6, 1.0])
-    m3 = _point_body(leg, "upper_rigid", "r3", p.R3, p.m3, p.k1, p.c1, [0.75, 0.3, 0.3, 1.0])
-    _point_body(m3, "upper_wobble", "r4", p.R4, p.m4, p.k45, p.c4, [0.85, 0.55, 0.35, 1.0])
+                      stiffness=[springs["theta"][0], 0.0, 0.0])
+    if visual:
+        leg.add_geom(name="leg_geom", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                     fromto=[0.0, 0.0, 0.0, 0.0, 0.0, p.R3], size=[0.018, 0.0, 0.0],
+                     rgba=[0.6, 0.6, 0.65, 0.6])
+    along = offsets(p)
+    colour = dict(zip(POINT_BODIES, ([0.9, 0.6, 0.6, 1.0], [0.75, 0.3, 0.3, 1.0],
+                                     [0.85, 0.55, 0.35, 1.0]))) if visual else {}
+
+    def point(parent: mujoco.MjsBody, name: str, joint: str) -> mujoco.MjsBody:
+        return _point_body(parent, name, joint, along[name], inertial[name], springs[joint],
+                           colour.get(name))
+
+    point(leg, "shank_wobble", "r2")
+    point(point(leg, "upper_rigid", "r3"), "upper_wobble", "r4")
 
 
-def _point_body(parent: mujoco.MjsBody, name: str, joint: str, along: float, mass: float,
-                stiffness: float, damping: float, rgba: list[float]) -> mujoco.MjsBody:
+def _point_body(parent: mujoco.MjsBody, name: str, joint: str, along: float, inertial: Inertial,
+                spring: tuple[float, float], rgba: list[float] | None) -> mujoco.MjsBody:
     """A point mass ``along`` m up its parent's axis, on a slide with a spring and damper."""
-    body = parent.add_body(name=name, pos=[0.0, 0.0, along], mass=mass, ipos=[0.0, 0.0, 0.0],
-                           inertia=_POINT_INERTIA, explicitinertial=True)
+    body = parent.add_body(name=name, pos=[0.0, 0.0, along], mass=inertial.mass,
+                           ipos=[0.0, 0.0, 0.0], inertia=inertial.inertia, explicitinertial=True)
     body.add_joint(name=joint, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=_UP,
-                   stiffness=[stiffness, 0.0, 0.0], damping=[damping, 0.0, 0.0])
-    # the drawn radius is rounded: it is visual only and keeps the file short
-    body.add_geom(name=f"{name}_geom", type=mujoco.mjtGeom.mjGEOM_SPHERE,
-                  size=[round(mass_radius(mass), 4), 0.0, 0.0], rgba=rgba)
+                   stiffness=[spring[0], 0.0, 0.0], damping=[spring[1], 0.0, 0.0])
+    if rgba is not None:  # drawn: the radius is rounded, it is visual only and keeps the file short
+        body.add_geom(name=f"{name}_geom", type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                      size=[round(mass_radius(inertial.mass), 4), 0.0, 0.0], rgba=rgba)
     body.add_site(name=f"{name}_site")
     return body
