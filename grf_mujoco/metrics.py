@@ -88,6 +88,19 @@ def _deep_minimum(t: np.ndarray, y: np.ndarray, maxima: np.ndarray, minima: np.n
     return None
 
 
+def stance_wave_end(t: np.ndarray, grf_bw: np.ndarray) -> int | None:
+    """The sample at which :func:`compute_metrics` ends a stance without liftoff, if a deep minimum.
+
+    t, grf_bw: shape (n,).  None where the curve has no deep minimum (then the
+    stance end depends on the whole curve).  The fast path uses it to stop a
+    run whose stance is over (:mod:`grf_mujoco.engine.stop`).
+    """
+    y = np.asarray(grf_bw, dtype=float)
+    maxima, _ = find_peaks(y, prominence=PROMINENCE_BW)
+    minima, _ = find_peaks(-y, prominence=PROMINENCE_BW)
+    return _deep_minimum(np.asarray(t, dtype=float), y, maxima, minima)
+
+
 def _loading_rates(t: np.ndarray, y: np.ndarray, i_imp: int | None
                    ) -> tuple[float | None, float | None]:
     """(mean, max) loading rate (BW/s) over the 20-80 % rise to the impact peak."""

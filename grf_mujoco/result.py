@@ -23,6 +23,7 @@ class Status(enum.StrEnum):
 
     LIFTOFF = "liftoff"  # the foot left the ground
     T_MAX = "t_max"  # the run reached t_max without liftoff
+    STANCE_END = "stance_end"  # stopped once the stance's end was certain (simulate_many(stop="stance"))
     FAILED = "failed"  # the run raised (sweeps and batches report it in the case's place)
 
     @property
@@ -33,6 +34,7 @@ class Status(enum.StrEnum):
 STATUS_MESSAGES = {
     Status.LIFTOFF: "liftoff: the foot left the ground",
     Status.T_MAX: "reached t_max without liftoff",
+    Status.STANCE_END: "the stance wave ended without liftoff (stopped before t_max)",
     Status.FAILED: "the run failed",
 }
 
@@ -98,8 +100,8 @@ class StanceResult:
 
     @property
     def success(self) -> bool:
-        """True when the stance ran to its end (liftoff or t_max), as scipy's ``success``."""
-        return self.status in (Status.LIFTOFF, Status.T_MAX)
+        """True when the stance ran to its end (liftoff, t_max, the stance's end), as scipy's ``success``."""
+        return self.status in (Status.LIFTOFF, Status.T_MAX, Status.STANCE_END)
 
     def coord(self, name: str) -> np.ndarray:
         """The time series of one generalized coordinate, shape (n,)."""

@@ -159,7 +159,7 @@ def test_cli_writes_csv_json_parquet(tmp_path):
     meta = json.loads((out / "sweep.json").read_text())
     assert meta["grid"] == {"sole": ["soft", "hard"], "k1": [5000.0, 7000.0]}
     assert meta["units"]["k1"] == "N/m" and meta["base"]["overrides"] == [["c1", 250.0]]
-    assert meta["statuses"] == {"liftoff": 0, "t_max": 4, "failed": 0}
+    assert meta["statuses"] == {"liftoff": 0, "t_max": 4, "stance_end": 0, "failed": 0}
     assert [r["status"] for r in rows] == ["t_max"] * 4
     table = pq.read_table(out / "sweep.parquet").to_pylist()
     assert [r["impact_peak_bw"] for r in table] == [float(r["impact_peak_bw"]) for r in rows]
