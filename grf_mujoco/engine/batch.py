@@ -1,52 +1,33 @@
-"""Many stances at once: MuJoCo's ``rollout`` on a C thread pool.
+"""Many stances at once: one compiled model, MuJoCo's ``rollout`` on a C thread pool.
 
-:func:`simulate_many` runs every parameter set with the native ground-force
-plugin (no Python inside a step, so the threads really run in parallel) and
-returns, for each, exactly the :class:`~grf_mujoco.result.StanceResult` that
-:func:`~grf_mujoco.engine.stance.simulate` gives with ``ground="plugin"``: the
-same steps, the same liftoff cut, the same checks (a test compares them
-bit for bit).  Failures are found after the rollout from the recorded
-states; a case MuJoCo warned on (it resets the data: the recorded time
-falls back) is rerun alone, so that it reports its own time, state and
-MuJoCo's warning text, in its place.
+:func:`simulate_many` validates every parameter set, compiles one model for
+the batch and runs each case through the fast path
+(:mod:`grf_mujoco.engine.fast`): its parameters written into a copy of that
+model, the native ground-force plugin (no Python inside a step, so the
+threads really run in parallel), chunks of steps until the case's stance is
+over.  Each result is exactly the :class:`~grf_mujoco.result.StanceResult`
+that :func:`~grf_mujoco.engine.stance.simulate` gives with
+``ground="plugin"``: the same steps, the same liftoff cut, the same checks
+(a test compares them bit for bit); with ``stop="stance"`` it is a prefix of
+it.  A case MuJoCo warned on (it resets the data) is rerun alone, so that it
+reports its own time, state and MuJoCo's warning text, in its place.
 """
 
 from __future__ import annotations
 
-import os
-from typing import Sequence
-
-import mujoco
-import numpy as np
-from mujoco import rollout
+from typing import Any, Sequence
 
 from grf_mujoco.checks import check_choice, check_number
-from grf_mujoco.engine.callback import exclusive
-from grf_mujoco.engine.stance import (
-    DEFAULT_T_MAX,
-    PreparedModel,
-    liftoff_time,
-    n_steps_of,
-    prepare_model,
-    result_of,
-    simulate,
-)
+from grf_mujoco.engine.fast import Outcome, Template, run_cases, writable
+from grf_mujoco.engine.stance import DEFAULT_T_MAX, INTEGRATORS, n_steps_of, simulate
+from grf_mujoco.engine.stop import STOPS
 from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError, SimulationError
-from grf_mujoco.limits import check_state, unphysical_rows
-from grf_mujoco.model import KINDS
+from grf_mujoco.model import DEFAULT_DT, DEFAULT_INTEGRATOR, KINDS
 from grf_mujoco.params import Params, check_plausible
 from grf_mujoco.result import StanceResult
 
-_FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
-
-
-def _initial_state(m: mujoco.MjModel) -> np.ndarray:
-    d = mujoco.MjData(m)
-    mujoco.mj_resetDataKeyframe(m, d, m.key("touchdown").id)
-    state = np.empty(mujoco.mj_stateSize(m, _FULL))
-    mujoco.mj_getState(m, d, state, _FULL)
-    return state
+Settings = dict[str, Any]  # what a batch shares: dt, integrator, clamp
 
 
 def simulate_many(
@@ -61,6 +42,7 @@ def simulate_many(
     nthread: int | None = None,
     errors: str = "raise",
     allow_unphysical: bool = False,
+    stop: str | None = None,
 ) -> list[StanceResult | ParameterError | SimulationError]:
     """Simulate one stance per parameter set, in parallel.
 
@@ -75,64 +57,100 @@ def simulate_many(
       errors: ``"raise"`` the first failure, or ``"return"`` it in its place
         in the list: a case's ParameterError (parameters MuJoCo cannot take)
         or SimulationError (the run failed), at any position.
+      stop: when a case's run ends (replaces ``stop_at_liftoff`` when given):
+        ``"liftoff"`` (else at t_max; ``stop_at_liftoff=True``), ``"t_max"``
+        (``stop_at_liftoff=False``), or ``"stance"``: at liftoff or once the
+        stance's end is certain (status ``stance_end``), whichever is first
+        (:mod:`grf_mujoco.engine.stop`).  Its arrays are a prefix of the
+        ``"liftoff"`` run's, its metrics that run's, but for a foot that lifts
+        off only after its stance wave ended (the leg tipping over; a few
+        in a hundred wide random 5-DOF sets, none near the presets): that
+        stance ends at the wave's end, as in a run to t_max.  A failure
+        after a stance's end is not reached.
 
     Raises:
-      ParameterError: a bad shared argument (model, t_max, nthread, errors).
+      ParameterError: a bad shared argument (model, dt, t_max, integrator,
+        nthread, errors, stop).
       TypeError: an entry of ``params`` that is not a Params.
 
     Returns:
       A list of length nbatch of results (or errors, with ``errors="return"``).
     """
     check_choice("errors", errors, ("raise", "return"))
-    if model not in KINDS:
-        raise ParameterError(f"model = {model!r}: simulate_many takes {' or '.join(KINDS)}")
-    t_max = check_number("t_max", t_max, "s")
-    if nthread is not None and (isinstance(nthread, bool) or not isinstance(nthread, int)
-                                or nthread < 1):
-        raise ParameterError(f"nthread = {nthread!r}: must be a whole number >= 1 (or None)")
+    _check_shared(model, nthread)
+    stop = _stop_of(stop, stop_at_liftoff)
+    settings = _settings(dt, integrator, clamp)
+    n_steps = n_steps_of(check_number("t_max", t_max, "s"), settings["dt"])
     params = list(params)
-    for i, p in enumerate(params):
-        if not isinstance(p, Params):
-            raise TypeError(f"params[{i}] = {p!r}: must be a Params (grf_mujoco.make_params)")
     out: list = [None] * len(params)
-    prepared: dict[int, PreparedModel] = {}
-    for i, p in enumerate(params):
-        try:
-            prep = prepare_model(p, model, dt=dt, integrator=integrator, clamp=clamp,
-                                 ground="plugin")
-            if not allow_unphysical:
-                check_plausible(prep.params)
-            check_time_step(prep.params, prep.dt, prep.kind)
-            prepared[i] = prep
-        except (ParameterError, SimulationError) as exc:
-            out[i] = _fail(exc, errors)
-    if prepared:
-        _run_prepared(prepared, out, t_max, stop_at_liftoff, nthread, errors)
+    accepted = _accepted(params, out, model, settings["dt"], allow_unphysical, errors)
+    outcomes = _run(accepted, model, settings, n_steps, stop, nthread)
+    for i, outcome in sorted(outcomes.items()):
+        if outcome is None:  # MuJoCo warned: let the case report for itself
+            outcome = _serial(params[i], model, settings, t_max, stop)
+        out[i] = outcome if isinstance(outcome, StanceResult) else _fail(outcome, errors)
     return out
 
 
-def _run_prepared(prepared: dict[int, PreparedModel], out: list, t_max: float,
-                  stop_at_liftoff: bool, nthread: int | None, errors: str) -> None:
-    """Roll out the prepared cases and put each one's result (or error) in its place in ``out``."""
-    first = next(iter(prepared.values()))
-    states = _rollout([prep.model for prep in prepared.values()], n_steps_of(t_max, first.dt),
-                      nthread)
-    for state, (i, prep) in zip(states, prepared.items()):
-        if _was_reset(state):  # MuJoCo warned: let the case report for itself
-            out[i] = _serial(prep, t_max, stop_at_liftoff, errors)
-        else:
-            out[i] = _finish(prep, state, stop_at_liftoff, errors)
+def _accepted(params: list, out: list, kind: str, dt: float, allow_unphysical: bool,
+              errors: str) -> list[tuple[int, Params]]:
+    """The (index, params) that may run; each refused case's error in its place in ``out``."""
+    for i, p in enumerate(params):
+        if not isinstance(p, Params):
+            raise TypeError(f"params[{i}] = {p!r}: must be a Params (grf_mujoco.make_params)")
+    accepted = []
+    for i, p in enumerate(params):
+        try:
+            if not allow_unphysical:
+                check_plausible(p)
+            check_time_step(p, dt, kind)
+            accepted.append((i, p))
+        except (ParameterError, SimulationError) as exc:
+            out[i] = _fail(exc, errors)
+    return accepted
 
 
-def _was_reset(state: np.ndarray) -> bool:
-    """Whether MuJoCo reset this rollout's data (what it does when it warns), (n, nstate).
+def _check_shared(model: str, nthread: int | None) -> None:
+    if model not in KINDS:
+        raise ParameterError(f"model = {model!r}: simulate_many takes {' or '.join(KINDS)}")
+    if nthread is not None and (isinstance(nthread, bool) or not isinstance(nthread, int)
+                                or nthread < 1):
+        raise ParameterError(f"nthread = {nthread!r}: must be a whole number >= 1 (or None)")
 
-    Rollout threads reuse one MjData for many cases, so a warning's counter
-    may belong to another case, or be cleared by the next one; but a reset
-    sends the time (the state's first entry) back to 0, so the recorded time
-    not rising step by step gives it away, case by case.
-    """
-    return not np.all(np.diff(state[:, 0]) > 0.0)
+
+def _stop_of(stop: str | None, stop_at_liftoff: bool) -> str:
+    if stop is None:
+        return "liftoff" if stop_at_liftoff else "t_max"
+    check_choice("stop", stop, STOPS)
+    if not stop_at_liftoff and stop != "t_max":
+        raise ParameterError(f"stop = {stop!r} contradicts stop_at_liftoff = False: give one")
+    return stop
+
+
+def _settings(dt: float | None, integrator: str | None, clamp: bool | None) -> Settings:
+    return dict(
+        dt=DEFAULT_DT if dt is None else check_number("dt", dt, "s"),
+        integrator=DEFAULT_INTEGRATOR if integrator is None
+        else check_choice("integrator", integrator, INTEGRATORS),
+        clamp=True if clamp is None else bool(clamp),
+    )
+
+
+def _run(cases: list[tuple[int, Params]], kind: str, settings: Settings, n_steps: int,
+         stop: str, nthread: int | None) -> dict[int, Outcome | ParameterError]:
+    """Outcomes by index: one template for the batch, one of its own for a case it cannot hold."""
+    shared = [case for case in cases if writable(case[1], kind)]
+    groups = [shared] if shared else []
+    groups += [[case] for case in cases if not writable(case[1], kind)]
+    outcomes: dict = {}
+    for group in groups:
+        try:
+            template = Template(group[0][1], kind, **settings)
+        except ParameterError as exc:  # only a case of its own can fail to compile
+            outcomes[group[0][0]] = exc
+            continue
+        outcomes.update(run_cases(template, group, n_steps=n_steps, stop=stop, nthread=nthread))
+    return outcomes
 
 
 def _fail(exc: Exception, errors: str) -> Exception:
@@ -141,43 +159,9 @@ def _fail(exc: Exception, errors: str) -> Exception:
     return exc
 
 
-def _rollout(models: list[mujoco.MjModel], n_steps: int, nthread: int | None) -> np.ndarray:
-    """States from the start and after each step, (nbatch, n_steps + 1, nstate)."""
-    nthread = max(1, nthread or os.cpu_count() or 1)
-    init = np.stack([_initial_state(m) for m in models])
-    datas = [mujoco.MjData(models[0]) for _ in range(min(nthread, len(models)))]
-    with exclusive(), rollout.Rollout(nthread=len(datas) if len(datas) > 1 else 0) as pool:
-        states, _ = pool.rollout(models, datas, init, nstep=n_steps)
-    return np.concatenate([init[:, None, :], states], axis=1)
-
-
-def _serial(prep: PreparedModel, t_max: float, stop_at_liftoff: bool, errors: str):
+def _serial(p: Params, kind: str, settings: Settings, t_max: float, stop: str):
     try:
-        return simulate(prep.params, model=prep.kind, dt=prep.dt, t_max=t_max,
-                        integrator=prep.integrator, clamp=prep.clamp, ground="plugin",
-                        stop_at_liftoff=stop_at_liftoff, allow_unphysical=True)  # checked before
+        return simulate(p, model=kind, t_max=t_max, ground="plugin", stop_at_liftoff=stop != "t_max",
+                        allow_unphysical=True, **settings)  # checked before
     except (ParameterError, SimulationError) as exc:
-        return _fail(exc, errors)
-
-
-def _finish(prep: PreparedModel, state: np.ndarray, stop_at_liftoff: bool, errors: str):
-    """One case's result from its recorded states, (n_steps + 1, nstate)."""
-    m, step = prep.model, prep.dt
-    q = state[:, 1:1 + m.nq]
-    qd = state[:, 1 + m.nq:1 + m.nq + m.nv]
-    end = len(q) - 1
-    liftoff_t = None
-    if stop_at_liftoff:
-        x1 = q[:, 0]
-        up = np.nonzero((x1[1:] >= 0.0) & (x1[:-1] < 0.0))[0]
-        if up.size:
-            end = int(up[0]) + 1
-            liftoff_t = liftoff_time(end, x1[end - 1], x1[end], step)
-    bad = np.nonzero(unphysical_rows(q[1:end + 1], qd[1:end + 1], prep.kind))[0]
-    if bad.size:
-        j = int(bad[0]) + 1
-        try:
-            check_state(q[j], qd[j], j * step, prep.kind)
-        except SimulationError as exc:
-            return _fail(exc, errors)
-    return result_of(prep, q[:end + 1].copy(), qd[:end + 1].copy(), liftoff_t)
+        return exc

@@ -1,0 +1,251 @@
+"""The fast path for many stances: one compile, each case written in, rolled out in chunks.
+
+A compile costs about a millisecond, and ``simulate``'s model with its
+scenery 200 kB; a batch needs neither per case.  :class:`Template` compiles
+:func:`~grf_mujoco.model.build.rollout_spec` once per kind and numerics
+(dt, integrator, clamp) and writes each case's masses, inertias, lever
+arms, springs, dampers, Cole numerics, gravity and touchdown state into a
+copy, by name, then lets ``mj_setConst`` derive what the compiler derives
+from them (subtree masses, inverse weights, the joint-space inertia at
+qpos0); a test checks a written model byte for byte against a fresh
+compile (``mj_saveModel``).  The native plugin reads its Cole coefficients
+from those numerics, so the sole written is the sole felt.
+
+:func:`run_cases` keeps a fixed set of models in flight on MuJoCo's
+``rollout`` thread pool, :data:`CHUNK_S` of stance per call: after each
+chunk, a case whose stance is over (:mod:`grf_mujoco.engine.stop`) gives up
+its model to the next case.  Every state is the one ``simulate()`` computes
+at the same step (``tests/test_fast.py`` compares them bit for bit); the
+horizontal GRF comes from the foot's force sensor, recorded by rollout.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import os
+from typing import Sequence
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from grf_mujoco.engine.callback import compiling, exclusive
+from grf_mujoco.engine.stance import integrator_name
+from grf_mujoco.engine.stop import End, Progress, StanceWatch, chunk_events
+from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.limits import check_state
+from grf_mujoco.model.build import (
+    FOOT_FORCE_SENSOR,
+    inertials,
+    joint_springs,
+    numerics,
+    offsets,
+    rollout_spec,
+)
+from grf_mujoco.params import Params, touchdown_positions, touchdown_velocities
+from grf_mujoco.result import StanceResult, Status, assemble_result
+
+FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what rollout records: time, qpos, qvel
+#: MuJoCo's compiler refuses a moving body's mass or inertia below mjMINVAL
+#: (1e-15); a case with one below this is compiled, not written, so that it
+#: fails (or runs) exactly as a compile makes it
+MIN_WRITABLE = 1e-12
+CHUNK_S = 0.02  # s of stance per rollout call: an end is found within one
+SLOTS_PER_THREAD = 32  # models in flight per thread: enough to keep the pool busy
+
+Outcome = StanceResult | SimulationError | None  # None: MuJoCo warned, rerun the case alone
+
+
+class Template:
+    """A batch's compiled model, and where in it each parameter goes.
+
+    Args:
+      params: any case of the batch (the structure does not depend on it).
+      kind: ``"4dof"`` or ``"5dof"``.
+
+    Raises:
+      ParameterError: MuJoCo cannot compile a model for ``params``.
+    """
+
+    def __init__(self, params: Params, kind: str, *, dt: float, integrator: str,
+                 clamp: bool) -> None:
+        spec = rollout_spec(params, kind, dt=dt, integrator=integrator, clamp=clamp)
+        try:
+            with compiling():
+                self.model = spec.compile()
+        except ValueError as exc:
+            detail = " ".join(str(exc).split())
+            raise ParameterError(f"MuJoCo cannot compile this case's model: {detail}") from None
+        m = self.model
+        self.kind, self.clamp, self.dt = kind, clamp, float(m.opt.timestep)
+        self.integrator = integrator_name(m)
+        self._body = {name: m.body(name).id for name in inertials(params, kind)}
+        self._joint = {name: (m.joint(name).id, int(m.joint(name).dofadr[0]))
+                       for name in joint_springs(params, kind)}
+        self._k3 = m.tendon("k3").id
+        self._numeric = {name: int(m.numeric_adr[m.numeric(name).id])
+                         for name in numerics(params, clamp)}
+        self._key = m.key("touchdown").id
+        self._sensor = int(m.sensor(FOOT_FORCE_SENSOR).adr[0]) if kind == "5dof" else None
+        self._data = mujoco.MjData(m)  # workspace of mj_setConst and of single evaluations
+        self.nstate = mujoco.mj_stateSize(m, FULL)
+
+    def copy(self) -> mujoco.MjModel:
+        return copy.copy(self.model)
+
+    def write(self, m: mujoco.MjModel, p: Params) -> None:
+        """Make ``m`` (a :meth:`copy`) the model a compile of ``p`` gives."""
+        for name, (mass, inertia) in inertials(p, self.kind).items():
+            m.body_mass[self._body[name]] = mass
+            m.body_inertia[self._body[name]] = inertia
+        for name, along in offsets(p).items():
+            m.body_pos[self._body[name]] = (0.0, 0.0, along)
+        for name, (stiffness, damping) in joint_springs(p, self.kind).items():
+            joint, dof = self._joint[name]
+            m.jnt_stiffness[joint] = stiffness
+            m.dof_damping[dof] = damping
+        m.tendon_stiffness[self._k3] = p.k3
+        for name, value in numerics(p, self.clamp).items():
+            m.numeric_data[self._numeric[name]] = value
+        m.key_qpos[self._key] = touchdown_positions(p, self.kind)
+        m.key_qvel[self._key] = touchdown_velocities(p, self.kind)
+        m.opt.gravity[:] = (0.0, 0.0, -p.g)
+        mujoco.mj_setConst(m, self._data)
+        # the compiler's mean of the diagonal of M at qpos0, summed in its order
+        total = 0.0
+        for value in m.dof_M0:
+            total += float(value)
+        m.stat.meaninertia = total / m.nv
+
+    def initial_state(self, m: mujoco.MjModel) -> np.ndarray:
+        """The touchdown state of ``m`` (its keyframe), as rollout takes it, (nstate,)."""
+        d = self._data
+        mujoco.mj_resetDataKeyframe(m, d, self._key)
+        state = np.empty(self.nstate)
+        mujoco.mj_getState(m, d, state, FULL)
+        return state
+
+    def foot_force_x(self, m: mujoco.MjModel, state: np.ndarray) -> float:
+        """The horizontal GRF (N) at one state: the sensor, evaluated as rollout does."""
+        d = self._data
+        mujoco.mj_setState(m, d, state, FULL)
+        mujoco.mj_forward(m, d)
+        return float(d.sensordata[self._sensor])
+
+    def horizontal_grf(self, m: mujoco.MjModel, run: Progress, end: int) -> np.ndarray | None:
+        """The horizontal GRF of samples 0..end (N), (end + 1,); None for the 4-DOF model."""
+        if self._sensor is None:
+            return None
+        recorded = np.concatenate(run.sensors)[: end + 1, self._sensor]
+        if len(recorded) == end + 1:
+            return recorded.copy()
+        # the last sample's sensor is computed only by the step after it
+        return np.append(recorded, self.foot_force_x(m, run.states(end)[-1]))
+
+
+def writable(p: Params, kind: str) -> bool:
+    """Whether a written model of ``p`` equals a compiled one (else compile it: MIN_WRITABLE)."""
+    return all(min(mass, *inertia) >= MIN_WRITABLE for mass, inertia in inertials(p, kind).values())
+
+
+def run_cases(template: Template, cases: Sequence[tuple[int, Params]], *, n_steps: int,
+              stop: str, nthread: int | None = None,
+              chunk: int | None = None) -> dict[int, Outcome]:
+    """Each case's outcome, by its index: its result, its SimulationError, or None to rerun.
+
+    Args:
+      cases: (index, params) pairs, all for ``template``'s kind and numerics.
+      n_steps: the steps that reach t_max.
+      stop: "liftoff", "t_max" or "stance" (:data:`~grf_mujoco.engine.stop.STOPS`).
+      nthread: rollout threads (default: one per CPU).
+      chunk: steps per rollout call (default: CHUNK_S of stance; at least 2,
+        so that a warning at the first step shows as a stalled time).
+    """
+    nthread = max(1, nthread or os.cpu_count() or 1)
+    chunk = max(2, chunk or round(CHUNK_S / template.dt))
+    flight = _Flight(template, cases, min(len(cases), SLOTS_PER_THREAD * nthread),
+                     n_steps=n_steps, stop=stop)
+    datas = [mujoco.MjData(template.model) for _ in range(nthread)]
+    with exclusive(), rollout.Rollout(nthread=nthread if nthread > 1 else 0) as pool:
+        while flight.active().size:
+            slots = flight.active()
+            states, sensors = pool.rollout([flight.models[j] for j in slots], datas,
+                                           flight.current[slots], nstep=chunk)
+            flight.advance(slots, states, sensors)
+    return flight.outcomes
+
+
+class _Flight:
+    """The models in flight: slot j runs one case at a time, then takes the next one."""
+
+    def __init__(self, template: Template, cases: Sequence[tuple[int, Params]], nslot: int, *,
+                 n_steps: int, stop: str) -> None:
+        self.template, self.n_steps, self.stop = template, n_steps, stop
+        self.pending = iter(cases)
+        self.models = [template.copy() for _ in range(nslot)]
+        self.current = np.empty((nslot, template.nstate))
+        self.runs: list[tuple[int, Progress] | None] = [None] * nslot
+        self.watch = StanceWatch(nslot, template.dt, template.clamp)
+        self.outcomes: dict[int, Outcome] = {}
+        for j in range(nslot):
+            self._start(j)
+
+    def active(self) -> np.ndarray:
+        return np.array([j for j, run in enumerate(self.runs) if run is not None], dtype=int)
+
+    def _start(self, j: int) -> None:
+        case = next(self.pending, None)
+        self.runs[j] = None
+        if case is None:
+            return
+        index, p = case
+        t = self.template
+        t.write(self.models[j], p)
+        self.current[j] = t.initial_state(self.models[j])
+        self.watch.start(j, p)
+        self.runs[j] = (index, Progress(p, t.kind, self.current[j].copy(), n_steps=self.n_steps,
+                                        stop=self.stop, dt=t.dt, clamp=t.clamp))
+
+    def advance(self, slots: np.ndarray, states: np.ndarray, sensors: np.ndarray) -> None:
+        """Record a chunk, states (na, k, nstate); each case that ended gives its slot up."""
+        events = chunk_events(states, self.current[slots], self.template.kind,
+                              liftoff=self.stop != "t_max")
+        maybe = np.zeros(len(slots), dtype=bool)
+        if self.stop == "stance":
+            first = np.array([self.runs[j][1].n + 1 for j in slots])
+            maybe = self.watch.update(slots, states, first)
+        has_sensors = sensors.shape[-1] > 0
+        for row, j in enumerate(slots):
+            index, run = self.runs[j]
+            end = run.extend(states[row], sensors[row] if has_sensors else None,
+                             int(events.stall[row]), int(events.liftoff[row]),
+                             int(events.bad[row]), maybe_stance_end=bool(maybe[row]))
+            if end is None:
+                self.current[j] = states[row, -1]
+                continue
+            self.outcomes[index] = _outcome(self.template, self.models[j], run, end)
+            self._start(j)
+
+
+def _outcome(t: Template, m: mujoco.MjModel, run: Progress, end: End) -> Outcome:
+    """The result (or error) of a case that ended; None when MuJoCo warned on it."""
+    if end.how == "warned":
+        return None
+    states = run.states(end.sample)
+    nq = m.nq
+    q, qd = states[:, 1:1 + nq].copy(), states[:, 1 + nq:1 + 2 * nq].copy()
+    try:
+        if end.how == "unphysical":
+            check_state(q[-1], qd[-1], end.sample * t.dt, t.kind)
+            raise AssertionError("unphysical_rows and check_state disagree")  # pragma: no cover
+        result = assemble_result(
+            run.params, t.kind, q, qd, t.dt * np.arange(len(q)), end.liftoff_t, engine="mujoco",
+            integrator=t.integrator, dt=t.dt, clamp=t.clamp,
+            grf_x_n=t.horizontal_grf(m, run, end.sample), ground="plugin")
+    except SimulationError as exc:
+        return exc
+    if end.how == "stance_end":
+        result = dataclasses.replace(result, status=Status.STANCE_END,
+                                     message=Status.STANCE_END.message)
+    return result

@@ -1,0 +1,195 @@
+"""When a stance rolled out in chunks is over, decided exactly as a run to t_max would.
+
+The fast path (:mod:`grf_mujoco.engine.fast`) records each case chunk by
+chunk and asks :class:`Progress` after each chunk whether the case has
+ended: MuJoCo warned (it resets the data: the recorded time stops rising),
+a state is untrustworthy (:func:`~grf_mujoco.limits.unphysical_rows`, as
+:func:`~grf_mujoco.engine.stance.step_states` checks every step), the foot
+lifted off, t_max was reached, or (``stop="stance"``) the stance's end is
+certain.
+
+The stance's end is certain once the GRF has risen :data:`STOP_MARGIN_BW`
+above the deep minimum that :func:`~grf_mujoco.metrics.compute_metrics`
+ends a stance without liftoff at.  Then no later sample can change any
+metric: an extremum's prominence only grows as samples are added (its
+search interval can only lengthen, the minimum over it only fall), so the
+extrema before the minimum are final once the curve has risen a prominence
+above it, and so are the minimum, every value before it and hence every
+metric (the proof is written out in ``tests/test_fast.py``, which checks it
+on random cases).  The run then stops at that first sample of certainty,
+whatever the chunk size.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from grf_mujoco.engine.stance import liftoff_time
+from grf_mujoco.ground import cole_force
+from grf_mujoco.limits import unphysical_rows
+from grf_mujoco.metrics import (
+    PROMINENCE_BW,
+    STANCE_END_EARLIEST_S,
+    STANCE_END_FRACTION,
+    stance_wave_end,
+)
+from grf_mujoco.params import Params
+
+STOPS = ("liftoff", "t_max", "stance")
+#: the rise above the deep minimum that makes the stance's end certain: any
+#: margin >= PROMINENCE_BW is exact; twice it leaves room for round-off
+STOP_MARGIN_BW = 2.0 * PROMINENCE_BW
+
+
+class End(NamedTuple):
+    """How and where (sample index from touchdown) a case ended."""
+
+    how: str  # "liftoff", "t_max", "stance_end", "unphysical" or "warned"
+    sample: int
+    liftoff_t: float | None = None
+
+
+class Events(NamedTuple):
+    """Per case of a chunk (na cases, k rows: samples n + 1 .. n + k), the first row of each event.
+
+    k where the event did not happen in the chunk.
+    """
+
+    stall: np.ndarray  # the recorded time does not rise: MuJoCo warned (it resets the data)
+    liftoff: np.ndarray  # x1 back at >= 0 from < 0 (only when liftoff ends the run)
+    bad: np.ndarray  # a state check_state rejects (limits.unphysical_rows)
+
+
+def chunk_events(states: np.ndarray, prev: np.ndarray, kind: str, *, liftoff: bool) -> Events:
+    """The :class:`Events` of a chunk, states (na, k, nstate) after prev (na, nstate), at once."""
+    na, k, _ = states.shape
+    nq = (states.shape[2] - 1) // 2  # time, qpos, qvel: nq = nv for these models
+    with_prev = np.concatenate([prev[:, None, :], states], axis=1)
+    stall = np.diff(with_prev[:, :, 0], axis=1) <= 0.0
+    up = (with_prev[:, 1:, 1] >= 0.0) & (with_prev[:, :-1, 1] < 0.0)
+    if not liftoff:
+        up[:] = False
+    flat = states.reshape(na * k, -1)
+    bad = unphysical_rows(flat[:, 1:1 + nq], flat[:, 1 + nq:1 + 2 * nq], kind).reshape(na, k)
+    return Events(*(np.where(m.any(axis=1), m.argmax(axis=1), k) for m in (stall, up, bad)))
+
+
+class Progress:
+    """One case's recorded states so far (sample 0 is touchdown) and its ending, if any.
+
+    Args:
+      state0: the touchdown state (mjSTATE_FULLPHYSICS: time, qpos, qvel), (nstate,).
+      n_steps: the steps that reach t_max.
+      stop: one of :data:`STOPS`.
+    """
+
+    def __init__(self, params: Params, kind: str, state0: np.ndarray, *, n_steps: int,
+                 stop: str, dt: float, clamp: bool) -> None:
+        self.params, self.kind, self.n_steps, self.stop = params, kind, n_steps, stop
+        self.dt, self.clamp = dt, clamp
+        self.nq = (len(state0) - 1) // 2
+        self.chunks = [state0[None, :]]
+        self.sensors: list[np.ndarray] = []
+        self.n = 0  # the last recorded sample
+
+    def states(self, end: int) -> np.ndarray:
+        """The recorded states of samples 0..end, (end + 1, nstate)."""
+        return np.concatenate(self.chunks)[: end + 1]
+
+    def extend(self, states: np.ndarray, sensors: np.ndarray | None, stall: int, liftoff: int,
+               bad: int, *, maybe_stance_end: bool = False) -> End | None:
+        """Add a chunk after the last recorded sample, (k, nstate), with its events; the End, if any.
+
+        stall, liftoff, bad: the first row of each event (:class:`Events`, k
+        if none).  ``sensors`` (k, nsensordata): row r was computed at sample
+        n + r (rollout records them inside the step, before it moves the
+        state).  maybe_stance_end: :class:`StanceWatch` says the stance's
+        end may be certain now (checked exactly here).
+        """
+        s, k = self.n, len(states)
+        x_before = self.chunks[-1][-1, 1]
+        self.chunks.append(states)
+        if sensors is not None:
+            self.sensors.append(sensors)
+        self.n += k
+        ends = []
+        if liftoff < k:
+            i = s + 1 + liftoff
+            x_prev = states[liftoff - 1, 1] if liftoff else x_before
+            ends.append(End("liftoff", i, liftoff_time(i, x_prev, states[liftoff, 1], self.dt)))
+        if self.n >= self.n_steps:
+            ends.append(End("t_max", self.n_steps))
+        if maybe_stance_end:
+            q = self.states(self.n)  # the exact test, on the curve the result will hold
+            certain = certain_stance_end(self.dt * np.arange(len(q)), self._grf_bw(q))
+            if certain is not None:
+                ends.append(End("stance_end", certain))
+        end = min(ends, key=lambda e: e.sample) if ends else None
+        last = end.sample if end is not None else self.n
+        if stall < k and s + stall <= last:  # the sample before the stall may be reset already
+            return End("warned", s + stall)
+        if s + 1 + bad <= last:
+            return End("unphysical", s + 1 + bad)
+        return end
+
+    def _grf_bw(self, states: np.ndarray) -> np.ndarray:
+        p = self.params
+        x1, xd1 = states[:, 1], states[:, 1 + self.nq]
+        return cole_force(x1, xd1, *p.cole, clamp=self.clamp) / p.body_weight
+
+
+class StanceWatch:
+    """Whether each slot's stance end may be certain yet: a cheap test, necessary, vectorized.
+
+    Some sample at or after 80 ms below half the GRF's peak before it, and a
+    later one STOP_MARGIN_BW above the lowest of them (both tests a hair
+    looser than :func:`certain_stance_end`'s, so round-off cannot make this
+    one miss).  Once true, :meth:`Progress.extend` checks exactly.
+    """
+
+    _LOOSE = 1e-9
+
+    def __init__(self, nslot: int, dt: float, clamp: bool) -> None:
+        self.dt, self.clamp = dt, clamp
+        self.coeffs = np.zeros((nslot, 6))
+        self.body_weight = np.ones(nslot)
+        self.peak = np.zeros(nslot)  # the highest GRF so far
+        self.lowest = np.full(nslot, np.inf)  # the lowest late sample below half the peak before it
+        self.triggered = np.zeros(nslot, dtype=bool)
+
+    def start(self, j: int, params: Params) -> None:
+        self.coeffs[j], self.body_weight[j] = params.cole, params.body_weight
+        self.peak[j], self.lowest[j], self.triggered[j] = 0.0, np.inf, False
+
+    def update(self, slots: np.ndarray, states: np.ndarray, first: np.ndarray) -> np.ndarray:
+        """Add a chunk, states (na, k, nstate) of samples first + 0..k-1; the slots that may be done."""
+        nq = (states.shape[2] - 1) // 2
+        coeffs = [c[:, None] for c in self.coeffs[slots].T]
+        y = cole_force(states[:, :, 1], states[:, :, 1 + nq], *coeffs, clamp=self.clamp)
+        y = y / self.body_weight[slots, None]
+        t = (first[:, None] + np.arange(y.shape[1])) * self.dt
+        before = np.maximum.accumulate(np.concatenate([self.peak[slots, None], y], axis=1), axis=1)
+        late_low = (t >= STANCE_END_EARLIEST_S * (1 - self._LOOSE)) & (
+            y < STANCE_END_FRACTION * before[:, :-1] * (1 + self._LOOSE))
+        lowest = np.minimum.accumulate(
+            np.concatenate([self.lowest[slots, None], np.where(late_low, y, np.inf)], axis=1), axis=1)
+        risen = y >= lowest[:, :-1] + STOP_MARGIN_BW * (1 - self._LOOSE)
+        self.triggered[slots] |= risen.any(axis=1)
+        self.peak[slots], self.lowest[slots] = before[:, -1], lowest[:, -1]
+        return self.triggered[slots]
+
+
+def certain_stance_end(t: np.ndarray, grf_bw: np.ndarray) -> int | None:
+    """The first sample at which the GRF is STOP_MARGIN_BW above its deep minimum, if any.
+
+    From that sample on, :func:`~grf_mujoco.metrics.compute_metrics` of any
+    longer curve ends the stance at the same deep minimum with the same
+    metrics (the module's docstring says why).
+    """
+    i = stance_wave_end(t, grf_bw)
+    if i is None:
+        return None
+    rise = np.flatnonzero(grf_bw[i + 1:] >= grf_bw[i] + STOP_MARGIN_BW)
+    return i + 1 + int(rise[0]) if rise.size else None
