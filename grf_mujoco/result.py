@@ -23,7 +23,7 @@ class Status(enum.StrEnum):
 
     LIFTOFF = "liftoff"  # the foot left the ground
     T_MAX = "t_max"  # the run reached t_max without liftoff
-    STANCE_END = "stance_end"  # stopped once the stance's end was certain (simulate_many(stop="stance"))
+    STANCE_END = "stance_end"  # stopped once its end was certain (simulate_many(stop="stance"))
     FAILED = "failed"  # the run raised (sweeps and batches report it in the case's place)
 
     @property
@@ -66,7 +66,7 @@ class StanceResult:
       grf_x_n, grf_x_bw: horizontal GRF on the foot (+x forward), shape (n,),
         5-DOF only (None for 4-DOF).
       metrics: :class:`~grf_mujoco.metrics.Metrics` of the curve.
-      status: :class:`Status` (liftoff or t_max); ``message`` says it in words.
+      status: :class:`Status` (liftoff, t_max or stance_end); ``message`` says it in words.
       params, kind, engine, integrator, dt, clamp: how it was made.
       ground: how MuJoCo applied the Cole force ("callback" or "plugin");
         None for the reference engines, which evaluate it themselves.
@@ -100,7 +100,7 @@ class StanceResult:
 
     @property
     def success(self) -> bool:
-        """True when the stance ran to its end (liftoff, t_max, the stance's end), as scipy's ``success``."""
+        """True when the stance ran to its end (liftoff, t_max, stance_end), as scipy's ``success``."""
         return self.status in (Status.LIFTOFF, Status.T_MAX, Status.STANCE_END)
 
     def coord(self, name: str) -> np.ndarray:

@@ -144,7 +144,8 @@ def test_results_do_not_depend_on_the_chunks_threads_or_slots(kind, monkeypatch)
         for i in base:
             _same(other[i], base[i])
         statuses |= {r.status for r in base.values()}
-    assert statuses >= {Status.T_MAX, Status.STANCE_END} | ({Status.LIFTOFF} if kind == "5dof" else set())
+    expected = {Status.T_MAX, Status.STANCE_END} | ({Status.LIFTOFF} if kind == "5dof" else set())
+    assert statuses >= expected
 
 
 # ---- each case stops when its stance is over --------------------------------------------------
@@ -154,7 +155,8 @@ def _curves(rng: np.random.Generator, n: int):
     for _ in range(n):
         y = np.zeros_like(t)
         for _ in range(rng.integers(2, 6)):
-            y += rng.uniform(0.2, 2.5) * np.exp(-0.5 * ((t - rng.uniform(0.0, 0.4)) / rng.uniform(0.005, 0.08)) ** 2)
+            centre, width = rng.uniform(0.0, 0.4), rng.uniform(0.005, 0.08)
+            y += rng.uniform(0.2, 2.5) * np.exp(-0.5 * ((t - centre) / width) ** 2)
         y *= np.clip(t / 0.01, 0.0, 1.0)
         yield t, np.round(y, int(rng.integers(1, 4)))
 
@@ -255,7 +257,8 @@ def test_a_reset_before_the_end_makes_the_case_rerun_alone(reset_at, expected):
 
 
 def test_bad_stop_arguments_are_named():
-    with pytest.raises(ParameterError, match="stop = 'sometimes': unknown; valid: liftoff, t_max, stance"):
+    with pytest.raises(ParameterError,
+                       match="stop = 'sometimes': unknown; valid: liftoff, t_max, stance"):
         simulate_many([make_params()], stop="sometimes")
     with pytest.raises(ParameterError, match="stop = 'stance' contradicts stop_at_liftoff = False"):
         simulate_many([make_params()], stop="stance", stop_at_liftoff=False)

@@ -100,7 +100,7 @@ class Progress:
 
     def extend(self, states: np.ndarray, sensors: np.ndarray | None, stall: int, liftoff: int,
                bad: int, *, maybe_stance_end: bool = False) -> End | None:
-        """Add a chunk after the last recorded sample, (k, nstate), with its events; the End, if any.
+        """Add a chunk after the last sample, (k, nstate), with its events; the End, if any.
 
         stall, liftoff, bad: the first row of each event (:class:`Events`, k
         if none).  ``sensors`` (k, nsensordata): row r was computed at sample
@@ -164,7 +164,7 @@ class StanceWatch:
         self.peak[j], self.lowest[j], self.triggered[j] = 0.0, np.inf, False
 
     def update(self, slots: np.ndarray, states: np.ndarray, first: np.ndarray) -> np.ndarray:
-        """Add a chunk, states (na, k, nstate) of samples first + 0..k-1; the slots that may be done."""
+        """Add a chunk, (na, k, nstate) of samples first + 0..k-1; which slots may be done."""
         nq = (states.shape[2] - 1) // 2
         coeffs = [c[:, None] for c in self.coeffs[slots].T]
         y = cole_force(states[:, :, 1], states[:, :, 1 + nq], *coeffs, clamp=self.clamp)
@@ -173,8 +173,9 @@ class StanceWatch:
         before = np.maximum.accumulate(np.concatenate([self.peak[slots, None], y], axis=1), axis=1)
         late_low = (t >= STANCE_END_EARLIEST_S * (1 - self._LOOSE)) & (
             y < STANCE_END_FRACTION * before[:, :-1] * (1 + self._LOOSE))
-        lowest = np.minimum.accumulate(
-            np.concatenate([self.lowest[slots, None], np.where(late_low, y, np.inf)], axis=1), axis=1)
+        low = np.where(late_low, y, np.inf)
+        lowest = np.minimum.accumulate(np.concatenate([self.lowest[slots, None], low], axis=1),
+                                       axis=1)
         risen = y >= lowest[:, :-1] + STOP_MARGIN_BW * (1 - self._LOOSE)
         self.triggered[slots] |= risen.any(axis=1)
         self.peak[slots], self.lowest[slots] = before[:, -1], lowest[:, -1]

@@ -12,8 +12,13 @@ Both mechanisms of docs/model-spec.md as MuJoCo bodies on joints:
 
 MuJoCo's native contact is disabled; the Cole force is added by
 :mod:`grf_mujoco.engine.callback` or by the native plugin
-(:mod:`grf_mujoco.engine.plugin`).  The Cole coefficients, ka and kk are
-declared as ``<custom>`` numerics so that the file alone says everything.
+(:mod:`grf_mujoco.engine.plugin`, which reads them there).  The Cole
+coefficients, ka and kk are declared as ``<custom>`` numerics so that the
+file alone says everything.  :func:`rollout_spec` is the lean model of the
+fast path (:mod:`grf_mujoco.engine.fast`), which compiles it once and
+writes each case's numbers (:func:`inertials`, :func:`offsets`,
+:func:`joint_springs`, :func:`numerics`: the one definition of each) into
+copies.
 """
 
 from __future__ import annotations

@@ -3,7 +3,12 @@
 ``cole_plugin.c`` is the Cole law of :mod:`grf_mujoco.ground` as a MuJoCo
 passive-force engine plugin, compiled at install time against the pinned
 MuJoCo.  With it no Python runs inside a step: threads and
-``mujoco.rollout`` run stances in parallel, and models compile freely.
+``mujoco.rollout`` run stances in parallel, and models compile freely.  It
+reads the Cole coefficients and the clamp from the model's ``<custom>``
+numerics (``cole_Ac`` .. ``cole_e``, ``cole_clamp``) at every force
+evaluation, so that they can be written into a compiled model
+(:mod:`grf_mujoco.engine.fast` does, case by case); its config's copies
+(``Ac`` .. ``e``, ``clamp``) stand in only where a numeric is missing.
 """
 
 from __future__ import annotations
