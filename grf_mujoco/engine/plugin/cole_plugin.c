@@ -9,11 +9,11 @@
 // The coefficients and the clamp are read from the model's <custom>
 // numerics cole_Ac .. cole_e and cole_clamp, at every force evaluation, so
 // that writing them into a compiled model (grf_mujoco.engine.fast) changes
-// the force; a coefficient without its numeric comes from the instance's
-// config (attributes Ac .. e, clamp), which is parsed, and refused when it is
-// not a number, even where a numeric overrides it.  The force is added to
-// qfrc_passive of joint "x1" (config "joint") at every force evaluation (each
-// RK4 stage).  Built against MuJoCo 4.0.1 only: the plugin ABI belongs to one
+// the force; a value without its numeric comes from the instance's config
+// (attributes Ac .. e, clamp), where a coefficient is parsed, and refused when
+// it is not a number, even where a numeric overrides it.  The force is added
+// to qfrc_passive of joint "x1" (config "joint") at every force evaluation
+// (each RK4 stage).  Built against MuJoCo 4.0.1 only: the plugin ABI belongs to one
 // version.
 
 #include <math.h>
@@ -60,17 +60,21 @@ static int config_value(const mjModel* m, int instance, const char* key, double*
 // rollout, batch and sysid reuse one mjData with several models: re-read
 // the addresses whenever the model pointer changes.
 static int read_config(const mjModel* m, int instance, ColeCache* cache) {
-  for (int i = 0; i < kNumValues; i++) {
+  for (int i = 0; i < kNumCoeffs; i++) {
     cache->value[i] = NAN;
     if (config_value(m, instance, kAttributes[i], &cache->value[i]) != 0) return -1;
     cache->numadr[i] = numeric_address(m, kNumerics[i]);
-    if (i < kNumCoeffs && cache->numadr[i] < 0 && isnan(cache->value[i])) {
+    if (cache->numadr[i] < 0 && isnan(cache->value[i])) {
       mju_warning("grf_mujoco.cole: config '%s' is missing (and no numeric '%s')",
                   kAttributes[i], kNumerics[i]);
       return -1;
     }
   }
-  if (isnan(cache->value[kNumCoeffs])) cache->value[kNumCoeffs] = 1.0;  // clamp by default
+  // the clamp as it always was read: absent is 1, any text strtod reads as 0 is 0
+  // (grf_mujoco.model.contract refuses a config clamp that is not a number)
+  const char* clamp = mj_getPluginConfig(m, instance, "clamp");
+  cache->value[kNumCoeffs] = (clamp && clamp[0]) ? (strtod(clamp, NULL) != 0.0) : 1.0;
+  cache->numadr[kNumCoeffs] = numeric_address(m, kNumerics[kNumCoeffs]);
   const char* joint = mj_getPluginConfig(m, instance, "joint");
   int id = mj_name2id(m, mjOBJ_JOINT, (joint && joint[0]) ? joint : "x1");
   if (id < 0 || m->jnt_type[id] != mjJNT_SLIDE) {
