@@ -96,7 +96,7 @@ def rate(fn, n: int, repeat: int = 1) -> tuple[float, float, object]:
 
 def floor(params: list[Params], kind: str, steps: int) -> tuple[float, float]:
     """Stances/s and CPU ms per stance if a stance cost only its `steps` MuJoCo steps (1 thread)."""
-    m = Template(params[0], kind, dt=1e-4, integrator="RK4", clamp=True).model
+    m = Template(kind, dt=1e-4, integrator="RK4", clamp=True).model
     d = mujoco.MjData(m)
     init = np.empty((1, mujoco.mj_stateSize(m, FULL)))
     mujoco.mj_resetDataKeyframe(m, d, m.key("touchdown").id)

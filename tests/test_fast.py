@@ -95,10 +95,10 @@ def test_a_written_model_is_byte_for_byte_a_compiled_one(kind):
     cases = [plausible(rng) for _ in range(8)] + [wide(rng) for _ in range(8)]
     cases.append(make_params(R4=0.0, k1=0.0, c2=0.0, ka=0.0, kk=0.0, c=0.0))
     for dt, integrator, clamp in ((1e-4, "RK4", True), (3e-4, "Euler", False)):
-        template = Template(cases[0], kind, dt=dt, integrator=integrator, clamp=clamp)
+        template = Template(kind, dt=dt, integrator=integrator, clamp=clamp)
         m = template.copy()
-        for p in cases[1:] + cases[:1]:  # each written over the one before
-            template.write(m, p)
+        for p in cases:  # each written over the one before
+            assert template.write(m, p)
             fresh = rollout_spec(p, kind, dt=dt, integrator=integrator, clamp=clamp).compile()
             assert _mjb(m) == _mjb(fresh)
 
@@ -133,7 +133,7 @@ def test_results_do_not_depend_on_the_chunks_threads_or_slots(kind, monkeypatch)
     rng = np.random.default_rng(5)
     params = [wide(rng) for _ in range(5)] + [plausible(rng), make_params(speed_kmh=24.0)]
     cases = list(enumerate(params))
-    template = Template(cases[0][1], kind, dt=1e-4, integrator="RK4", clamp=True)
+    template = Template(kind, dt=1e-4, integrator="RK4", clamp=True)
     statuses = set()
     for stop in ("liftoff", "stance"):
         base = run_cases(template, cases, n_steps=3000, stop=stop, nthread=2)

@@ -18,10 +18,9 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 from grf_mujoco.checks import check_choice, check_number
-from grf_mujoco.engine.fast import Outcome, Template, run_cases, writable
+from grf_mujoco.engine.fast import Template, run_cases
 from grf_mujoco.engine.stance import DEFAULT_T_MAX, INTEGRATORS, n_steps_of, simulate
 from grf_mujoco.engine.stop import STOPS
-from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.model import DEFAULT_DT, DEFAULT_INTEGRATOR, KINDS
 from grf_mujoco.params import Params, check_plausible
@@ -83,18 +82,21 @@ def simulate_many(
     n_steps = n_steps_of(check_number("t_max", t_max, "s"), settings["dt"])
     params = list(params)
     out: list = [None] * len(params)
-    accepted = _accepted(params, out, model, settings["dt"], allow_unphysical, errors)
+    accepted = _accepted(params, out, allow_unphysical, errors)
     outcomes = _run(accepted, model, settings, n_steps, stop, nthread)
     for i, outcome in sorted(outcomes.items()):
-        if outcome is None:  # MuJoCo warned: let the case report for itself
+        if outcome is None:  # MuJoCo warned, or cannot hold it written: the case reports itself
             outcome = _serial(params[i], model, settings, t_max, stop)
         out[i] = outcome if isinstance(outcome, StanceResult) else _fail(outcome, errors)
     return out
 
 
-def _accepted(params: list, out: list, kind: str, dt: float, allow_unphysical: bool,
+def _accepted(params: list, out: list, allow_unphysical: bool,
               errors: str) -> list[tuple[int, Params]]:
-    """The (index, params) that may run; each refused case's error in its place in ``out``."""
+    """The (index, params) that may run; each implausible case's error in its place in ``out``.
+
+    (The time step is checked with the model, in simulate()'s order: run_cases.)
+    """
     for i, p in enumerate(params):
         if not isinstance(p, Params):
             raise TypeError(f"params[{i}] = {p!r}: must be a Params (grf_mujoco.make_params)")
@@ -103,9 +105,8 @@ def _accepted(params: list, out: list, kind: str, dt: float, allow_unphysical: b
         try:
             if not allow_unphysical:
                 check_plausible(p)
-            check_time_step(p, dt, kind)
             accepted.append((i, p))
-        except (ParameterError, SimulationError) as exc:
+        except ParameterError as exc:
             out[i] = _fail(exc, errors)
     return accepted
 
@@ -137,20 +138,12 @@ def _settings(dt: float | None, integrator: str | None, clamp: bool | None) -> S
 
 
 def _run(cases: list[tuple[int, Params]], kind: str, settings: Settings, n_steps: int,
-         stop: str, nthread: int | None) -> dict[int, Outcome | ParameterError]:
-    """Outcomes by index: one template for the batch, one of its own for a case it cannot hold."""
-    shared = [case for case in cases if writable(case[1], kind)]
-    groups = [shared] if shared else []
-    groups += [[case] for case in cases if not writable(case[1], kind)]
-    outcomes: dict = {}
-    for group in groups:
-        try:
-            template = Template(group[0][1], kind, **settings)
-        except ParameterError as exc:  # only a case of its own can fail to compile
-            outcomes[group[0][0]] = exc
-            continue
-        outcomes.update(run_cases(template, group, n_steps=n_steps, stop=stop, nthread=nthread))
-    return outcomes
+         stop: str, nthread: int | None) -> dict:
+    """Outcomes by index (engine.fast.run_cases), on one model compiled for the batch."""
+    if not cases:
+        return {}
+    return run_cases(Template(kind, **settings), cases, n_steps=n_steps, stop=stop,
+                     nthread=nthread)
 
 
 def _fail(exc: Exception, errors: str) -> Exception:
@@ -165,3 +158,6 @@ def _serial(p: Params, kind: str, settings: Settings, t_max: float, stop: str):
                         allow_unphysical=True, **settings)  # checked before
     except (ParameterError, SimulationError) as exc:
         return exc
+    except ValueError as exc:  # MuJoCo's compiler refused it (a mass or inertia of ~0)
+        detail = " ".join(str(exc).split())
+        return ParameterError(f"MuJoCo cannot compile this case's model: {detail}")

@@ -33,8 +33,9 @@ from mujoco import rollout
 from grf_mujoco.engine.callback import compiling, exclusive
 from grf_mujoco.engine.stance import integrator_name
 from grf_mujoco.engine.stop import End, Progress, StanceWatch, chunk_events
-from grf_mujoco.errors import ParameterError, SimulationError
-from grf_mujoco.limits import check_state
+from grf_mujoco.engine.timestep import check_time_step
+from grf_mujoco.errors import SimulationError
+from grf_mujoco.limits import check_foot_entered_ground, check_state
 from grf_mujoco.model.build import (
     FOOT_FORCE_SENSOR,
     inertials,
@@ -43,7 +44,7 @@ from grf_mujoco.model.build import (
     offsets,
     rollout_spec,
 )
-from grf_mujoco.params import Params, touchdown_positions, touchdown_velocities
+from grf_mujoco.params import Params, make_params, touchdown_positions, touchdown_velocities
 from grf_mujoco.result import StanceResult, Status, assemble_result
 
 FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what rollout records: time, qpos, qvel
@@ -54,29 +55,24 @@ MIN_WRITABLE = 1e-12
 CHUNK_S = 0.02  # s of stance per rollout call: an end is found within one
 SLOTS_PER_THREAD = 32  # models in flight per thread: enough to keep the pool busy
 
-Outcome = StanceResult | SimulationError | None  # None: MuJoCo warned, rerun the case alone
+Outcome = StanceResult | SimulationError | None  # None: run the case alone (run_cases)
 
 
 class Template:
     """A batch's compiled model, and where in it each parameter goes.
 
-    Args:
-      params: any case of the batch (the structure does not depend on it).
-      kind: ``"4dof"`` or ``"5dof"``.
+    Compiled from the default parameters: the structure does not depend on
+    them, and a case's own numbers, written in, might make MuJoCo warn.
 
-    Raises:
-      ParameterError: MuJoCo cannot compile a model for ``params``.
+    Args:
+      kind: ``"4dof"`` or ``"5dof"``.
     """
 
-    def __init__(self, params: Params, kind: str, *, dt: float, integrator: str,
-                 clamp: bool) -> None:
+    def __init__(self, kind: str, *, dt: float, integrator: str, clamp: bool) -> None:
+        params = make_params()
         spec = rollout_spec(params, kind, dt=dt, integrator=integrator, clamp=clamp)
-        try:
-            with compiling():
-                self.model = spec.compile()
-        except ValueError as exc:
-            detail = " ".join(str(exc).split())
-            raise ParameterError(f"MuJoCo cannot compile this case's model: {detail}") from None
+        with compiling():
+            self.model = spec.compile()
         m = self.model
         self.kind, self.clamp, self.dt = kind, clamp, float(m.opt.timestep)
         self.integrator = integrator_name(m)
@@ -94,8 +90,12 @@ class Template:
     def copy(self) -> mujoco.MjModel:
         return copy.copy(self.model)
 
-    def write(self, m: mujoco.MjModel, p: Params) -> None:
-        """Make ``m`` (a :meth:`copy`) the model a compile of ``p`` gives."""
+    def write(self, m: mujoco.MjModel, p: Params) -> bool:
+        """Make ``m`` (a :meth:`copy`) the model a compile of ``p`` gives; False if MuJoCo warned.
+
+        A compile of ``p`` would then warn too (the same mj_setConst), and
+        only a compile reports it as ``simulate()`` does: run such a case alone.
+        """
         for name, (mass, inertia) in inertials(p, self.kind).items():
             m.body_mass[self._body[name]] = mass
             m.body_inertia[self._body[name]] = inertia
@@ -111,12 +111,15 @@ class Template:
         m.key_qpos[self._key] = touchdown_positions(p, self.kind)
         m.key_qvel[self._key] = touchdown_velocities(p, self.kind)
         m.opt.gravity[:] = (0.0, 0.0, -p.g)
+        for warning in self._data.warning:
+            warning.number = 0
         mujoco.mj_setConst(m, self._data)
         # the compiler's mean of the diagonal of M at qpos0, summed in its order
         total = 0.0
         for value in m.dof_M0:
             total += float(value)
         m.stat.meaninertia = total / m.nv
+        return not any(warning.number for warning in self._data.warning)
 
     def initial_state(self, m: mujoco.MjModel) -> np.ndarray:
         """The touchdown state of ``m`` (its keyframe), as rollout takes it, (nstate,)."""
@@ -145,14 +148,18 @@ class Template:
 
 
 def writable(p: Params, kind: str) -> bool:
-    """Whether a written model of ``p`` equals a compiled one (else compile it: MIN_WRITABLE)."""
+    """Whether a written model of ``p`` equals a compiled one (else run it alone: MIN_WRITABLE)."""
     return all(min(mass, *inertia) >= MIN_WRITABLE for mass, inertia in inertials(p, kind).values())
 
 
 def run_cases(template: Template, cases: Sequence[tuple[int, Params]], *, n_steps: int,
               stop: str, nthread: int | None = None,
               chunk: int | None = None) -> dict[int, Outcome]:
-    """Each case's outcome, by its index: its result, its SimulationError, or None to rerun.
+    """Each case's outcome, by its index: its result, its SimulationError, or None to run alone.
+
+    None: MuJoCo warned while running it or while deriving its model's
+    constants, or its model cannot be written (:func:`writable`): the caller
+    runs it through ``simulate()``, which reports it in its own words.
 
     Args:
       cases: (index, params) pairs, all for ``template``'s kind and numerics.
@@ -164,10 +171,11 @@ def run_cases(template: Template, cases: Sequence[tuple[int, Params]], *, n_step
     """
     nthread = max(1, nthread or os.cpu_count() or 1)
     chunk = max(2, chunk or round(CHUNK_S / template.dt))
-    flight = _Flight(template, cases, min(len(cases), SLOTS_PER_THREAD * nthread),
-                     n_steps=n_steps, stop=stop)
     datas = [mujoco.MjData(template.model) for _ in range(nthread)]
     with exclusive(), rollout.Rollout(nthread=nthread if nthread > 1 else 0) as pool:
+        # in the lock's quiet log: a warning of mj_setConst writes no MUJOCO_LOG.TXT
+        flight = _Flight(template, cases, min(len(cases), SLOTS_PER_THREAD * nthread),
+                         n_steps=n_steps, stop=stop)
         while flight.active().size:
             slots = flight.active()
             states, sensors = pool.rollout([flight.models[j] for j in slots], datas,
@@ -195,13 +203,25 @@ class _Flight:
         return np.array([j for j, run in enumerate(self.runs) if run is not None], dtype=int)
 
     def _start(self, j: int) -> None:
-        case = next(self.pending, None)
+        """Slot j takes the next case it can run; each one it cannot gets its outcome.
+
+        In simulate()'s order: the model (a case MuJoCo warns on, or whose
+        model cannot be written, is run alone), then the time step.
+        """
         self.runs[j] = None
-        if case is None:
-            return
-        index, p = case
         t = self.template
-        t.write(self.models[j], p)
+        for index, p in self.pending:
+            if not (writable(p, t.kind) and t.write(self.models[j], p)):
+                self.outcomes[index] = None
+                continue
+            try:
+                check_time_step(p, t.dt, t.kind)
+            except SimulationError as exc:
+                self.outcomes[index] = exc
+                continue
+            break
+        else:
+            return
         self.current[j] = t.initial_state(self.models[j])
         self.watch.start(j, p)
         self.runs[j] = (index, Progress(p, t.kind, self.current[j].copy(), n_steps=self.n_steps,
@@ -239,6 +259,7 @@ def _outcome(t: Template, m: mujoco.MjModel, run: Progress, end: End) -> Outcome
         if end.how == "unphysical":
             check_state(q[-1], qd[-1], end.sample * t.dt, t.kind)
             raise AssertionError("unphysical_rows and check_state disagree")  # pragma: no cover
+        check_foot_entered_ground(q, qd, t.dt)  # as result_of
         result = assemble_result(
             run.params, t.kind, q, qd, t.dt * np.arange(len(q)), end.liftoff_t, engine="mujoco",
             integrator=t.integrator, dt=t.dt, clamp=t.clamp,
