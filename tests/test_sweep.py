@@ -160,7 +160,7 @@ def test_cli_writes_csv_json_parquet(tmp_path):
     meta = json.loads((out / "sweep.json").read_text())
     assert meta["grid"] == {"sole": ["soft", "hard"], "k1": [5000.0, 7000.0]}
     assert meta["units"]["k1"] == "N/m" and meta["base"]["overrides"] == [["c1", 250.0]]
-    assert meta["statuses"] == {"liftoff": 0, "t_max": 4, "failed": 0}
+    assert meta["statuses"] == {"liftoff": 0, "t_max": 4, "stance_end": 0, "failed": 0}
     assert [r["status"] for r in rows] == ["t_max"] * 4
     table = pq.read_table(out / "sweep.parquet").to_pylist()
     assert [r["impact_peak_bw"] for r in table] == [float(r["impact_peak_bw"]) for r in rows]
@@ -209,7 +209,8 @@ def test_bad_input_found_in_a_worker_is_that_cases_row(tmp_path, capsys):
     assert bad["error"].startswith("ParameterError: ground = 'plugin'") and bad["impact_peak_bw"] == ""
     assert float(good["impact_peak_bw"]) > 1.0
     meta = json.loads((tmp_path / "o" / "sweep.json").read_text())
-    assert meta["failed"] == 1 and meta["statuses"] == {"liftoff": 0, "t_max": 1, "failed": 1}
+    assert meta["failed"] == 1
+    assert meta["statuses"] == {"liftoff": 0, "t_max": 1, "stance_end": 0, "failed": 1}
     # asked to, the same sweep exits 1, after writing every row
     assert main([*argv, "--out", str(tmp_path / "p"), "--fail-on-error"]) == 1
     assert (tmp_path / "p" / "sweep.csv").read_text() == (tmp_path / "o" / "sweep.csv").read_text()
