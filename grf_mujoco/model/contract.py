@@ -246,8 +246,8 @@ def _check_agreement(m: mujoco.MjModel, kind: str, p: Params) -> None:
         for name, numeric in zip(COLE_NAMES, p.cole):
             if _config_number(where, name, config[name]) != numeric:
                 _refuse(f"{where} {name} = {config[name]} but <custom> numeric cole_{name} = "
-                        f"{fmt(numeric)}; they must be equal (the engine uses the first, the "
-                        "reference the second)")
+                        f"{fmt(numeric)}; they must be equal (the plugin reads the numerics, a "
+                        "reader of the file its configuration)")
         clamp = _config_number(where, "clamp", config["clamp"] or "1") != 0.0
         numeric = m.numeric("cole_clamp").data[0] != 0.0 if _has_clamp(m) else True
         if clamp != numeric:
