@@ -184,12 +184,14 @@ def test_cli_bad_input_exit_2_one_line(argv, words, tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_cli_every_case_failed_exits_1_after_writing(tmp_path, capsys):
-    rc = main(["sweep", "--model", "4dof", "--t-max", "0.2", "--set", "c=0", "--grid", "a=1e3", "--out",
-               str(tmp_path), "--workers", "1"])
-    assert rc == 1
+def test_cli_every_case_failed_writes_its_rows_and_exits_1_only_when_asked(tmp_path, capsys):
+    argv = ["sweep", "--model", "4dof", "--t-max", "0.2", "--set", "c=0", "--grid", "a=1e3",
+            "--workers", "1"]
+    assert main([*argv, "--out", str(tmp_path / "a")]) == 0
     assert "1 of 1 cases failed (every case)" in capsys.readouterr().err
-    assert "failed" in (tmp_path / "sweep.csv").read_text()
+    assert "failed" in (tmp_path / "a" / "sweep.csv").read_text()
+    assert main([*argv, "--out", str(tmp_path / "b"), "--fail-on-error"]) == 1
+    assert (tmp_path / "b" / "sweep.csv").read_text() == (tmp_path / "a" / "sweep.csv").read_text()
 
 
 def _rows(out):

@@ -59,7 +59,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _report_failures(table: SweepTable, *, fail_on_error: bool) -> int:
-    """One line on stderr about the failed cases; the exit code (1: all failed, or asked to)."""
+    """One line on stderr about the failed cases; the exit code (1 only when asked to)."""
     n, bad = len(table.outcomes), table.n_failed
     if not bad:
         return 0
@@ -67,7 +67,7 @@ def _report_failures(table: SweepTable, *, fail_on_error: bool) -> int:
     everything = " (every case)" if bad == n else ""
     print(f"grf-mujoco: {bad} of {n} cases failed{everything}, their rows say why (status failed, "
           f"the error column); first: {first.spec.label()}: {first.error}", file=sys.stderr)
-    return 1 if fail_on_error or bad == n else 0
+    return 1 if fail_on_error else 0
 
 
 def add_parser(sub) -> None:
@@ -90,7 +90,7 @@ def add_parser(sub) -> None:
     p.add_argument("--overwrite", action="store_true",
                    help="replace existing outputs in --out (once all new ones are written)")
     p.add_argument("--fail-on-error", action="store_true",
-                   help="exit 1 if any case failed (default: exit 0 once the table is written, "
-                        "unless every case failed; failed cases are rows with status failed)")
+                   help="exit 1 if any case failed (default: exit 0 once the table is written; "
+                        "failed cases are rows with status failed)")
     add_pool_options(p)
     p.set_defaults(func=_cmd_sweep)
