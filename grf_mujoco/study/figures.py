@@ -93,7 +93,8 @@ class Panels:
                     fontsize=7, color="red")
             return
         t_ms, y = outcome.t * 1e3, outcome.grf_bw
-        end = outcome.metrics["stance_end_t_s"] * 1e3
+        end_s = outcome.metrics.get("stance_end_t_s")
+        end = t_ms[-1] if end_s is None else end_s * 1e3  # no stance end: the whole curve is drawn
         i = int(np.searchsorted(t_ms, end, side="right"))
         ax.plot(t_ms[:i], y[:i], color=color, ls=ls, lw=lw, label=label, gid=f"curve:{kind}")
         if i < len(t_ms):

@@ -122,7 +122,8 @@ def plan_frames(
     slowmo = check_number("slowmo", slowmo, "x")
     last = max(float(r.t[-1]) for r in results)
     if t_end is None:
-        t_end = min(max(r.metrics.stance_end_t_s for r in results), last)
+        ends = [r.metrics.stance_end_t_s for r in results]
+        t_end = last if None in ends else min(max(ends), last)  # no stance end: the whole run
     t_end = check_t_end(t_end, last)
     t = frame_times(fps=fps, slowmo=slowmo, t_end=t_end)
     ended = np.stack([t > r.t[-1] + 1e-12 for r in results])

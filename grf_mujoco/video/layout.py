@@ -95,7 +95,8 @@ def peaks_text(result: StanceResult) -> str:
     parts = []
     for name, value, t in (("impact", m.impact_peak_bw, m.impact_peak_t_s),
                            ("active", m.active_peak_bw, m.active_peak_t_s)):
-        parts.append(f"{name} none" if value is None else f"{name} {value:.2f} BW at {t * 1e3:.0f} ms")
+        parts.append(f"{name} none" if value is None or t is None
+                     else f"{name} {value:.2f} BW at {t * 1e3:.0f} ms")
     return ", ".join(parts)
 
 
