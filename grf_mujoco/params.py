@@ -323,16 +323,20 @@ def parse_assignment(text: str) -> tuple[str, float]:
         raise ParameterError(f"--set {text!r}: expected NAME=VALUE")
     if name not in PARAMETERS:
         raise ParameterError(f"{name!r}: unknown parameter; valid: {' '.join(PARAMETERS)}")
-    unit = PARAMETERS[name].unit
+    return name, parse_number(name, value, PARAMETERS[name].unit)
+
+
+def parse_number(name: str, text: str, unit: str) -> float:
+    """A number as typed, or a one-line error naming it: not a number, overflow, underflow."""
     try:
-        number = float(value)
+        number = float(text)
     except ValueError:
-        raise ParameterError(f"{name} = {value.strip()!r} {unit}: not a number") from None
-    if math.isinf(number) and "inf" not in value.lower():
-        raise ParameterError(f"{name} = {value.strip()} {unit}: overflows double precision")
-    if number == 0.0 and any(ch in "123456789" for ch in value.lower().partition("e")[0]):
-        raise ParameterError(f"{name} = {value.strip()} {unit}: underflows to 0 in double precision")
-    return name, number
+        raise ParameterError(f"{name} = {text.strip()!r} {unit}: not a number") from None
+    if math.isinf(number) and "inf" not in text.lower():
+        raise ParameterError(f"{name} = {text.strip()} {unit}: overflows double precision")
+    if number == 0.0 and any(ch in "123456789" for ch in text.lower().partition("e")[0]):
+        raise ParameterError(f"{name} = {text.strip()} {unit}: underflows to 0 in double precision")
+    return number
 
 
 def parse_assignments(texts) -> dict[str, float]:

@@ -108,6 +108,8 @@ def test_failed_case_is_a_row_not_a_crash():
     ("ka", "expected NAME=V1,V2"),
     ("foo=1,2", "unknown name 'foo'"),
     ("ka=1,x", "ka = 'x' N*m/rad/kg: not a number"),
+    ("k1=1,1e-400", "k1 = 1e-400 N/m: underflows to 0 in double precision"),
+    ("k1=1e400", "k1 = 1e400 N/m: overflows double precision"),
     ("ka=1,,2", "empty value"),
     ("sole=soft,rubber", "sole = 'rubber': unknown"),
     ("model=4dof,9dof", "model = '9dof'"),

@@ -25,7 +25,16 @@ from grf_mujoco.engine.stance import DEFAULT_T_MAX
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.metrics import Metrics
 from grf_mujoco.model import KINDS
-from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE, PARAMETERS, PRESETS, SOLES, Params, make_params
+from grf_mujoco.params import (
+    DEFAULT_PRESET,
+    DEFAULT_SOLE,
+    PARAMETERS,
+    PRESETS,
+    SOLES,
+    Params,
+    make_params,
+    parse_number,
+)
 from grf_mujoco.result import Status
 
 #: metric column names, in the order of ``metrics.json``
@@ -284,15 +293,10 @@ def _parse_entry(text: str, grid: Mapping[str, Any]) -> tuple[str, tuple[Any, ..
         raise ParameterError(f"--grid {text!r}: empty value; expected {name}=V1,V2,...")
     if name in CHOICE_NAMES:
         return name, tuple(items)
-    parsed = []
-    for v in items:
-        try:
-            parsed.append(float(v))
-        except ValueError:
-            raise ParameterError(
-                f"--grid {text!r}: {name} = {v!r} {grid_unit(name)}: not a number"
-            ) from None
-    return name, tuple(parsed)
+    try:
+        return name, tuple(parse_number(name, v, grid_unit(name)) for v in items)
+    except ParameterError as exc:
+        raise ParameterError(f"--grid {text!r}: {exc}") from None
 
 
 def parse_grid(texts: Sequence[str]) -> dict[str, tuple[Any, ...]]:
