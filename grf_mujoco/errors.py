@@ -1,4 +1,4 @@
-"""The two errors grf_mujoco raises on purpose."""
+"""The two errors grf_mujoco raises on purpose, and its one warning."""
 
 from __future__ import annotations
 
@@ -19,3 +19,7 @@ class SimulationError(RuntimeError):
         super().__init__(message)
         self.time = time
         self.state = state
+
+
+class AccuracyWarning(UserWarning):
+    """A result whose error estimate exceeds the tolerance asked for (explicit numerics)."""

@@ -72,6 +72,11 @@ class StanceResult:
         None for the reference engines, which evaluate it themselves.
       reference: the reference integrator's settings and dense solution
         (engines "reference" and "printed"); None for MuJoCo runs.
+      error_estimate_bw: the largest vertical-GRF error over the stance
+        against the exact solution of the same equations (BW), as estimated
+        by step doubling (:mod:`grf_mujoco.engine.accuracy`); None where no
+        estimate was made (the reference engines: their own tolerances).
+      tol_bw: the tolerance the run was asked to meet (BW), or None.
     """
 
     t: np.ndarray
@@ -93,6 +98,8 @@ class StanceResult:
     clamp: bool
     ground: str | None = None
     reference: ReferenceInfo | None = None
+    error_estimate_bw: float | None = None
+    tol_bw: float | None = None
 
     @property
     def liftoff(self) -> bool:
@@ -154,13 +161,16 @@ class StanceResult:
             return None if isinstance(v, float) and not math.isfinite(v) else v
 
         data = {k: clean(v) for k, v in self.metrics_dict().items()}
+        data["error_estimate_bw"] = self.error_estimate_bw
+        data["tol_bw"] = self.tol_bw
         return json.dumps(data, indent=2) + "\n"
 
     def run_info(self) -> dict:
         """How the run was made (for reports and metadata files)."""
         return {
             "model": self.kind, "engine": self.engine, "integrator": self.integrator,
-            "dt_s": self.dt, "clamp": self.clamp, "ground": self.ground, "status": str(self.status),
+            "dt_s": self.dt, "steps": len(self.t) - 1, "error_estimate_bw": self.error_estimate_bw,
+            "tol_bw": self.tol_bw, "clamp": self.clamp, "ground": self.ground, "status": str(self.status),
             "message": self.message, "preset": self.params.preset, "sole": self.params.sole,
             "params": self.params.user_values(),
         }
@@ -169,11 +179,12 @@ class StanceResult:
         """A short human summary of the stance; "none" for every metric that is undefined."""
         m, p = self.metrics, self.params
         speed = "" if p.v0 is None else f", {p.v0 * 3.6:g} km/h"
-        dt = "" if self.dt is None else f", dt = {self.dt:g} s"
+        dt = (f", {len(self.t) - 1} adaptive steps" if self.dt is None and self.engine == "mujoco"
+              else "" if self.dt is None else f", dt = {self.dt:g} s")
         lines = [
             f"{self.kind} model, preset {p.preset}, sole {p.sole}{speed} "
             f"({self.engine}, {self.integrator}{dt}): {self.message}",
-            f"  body mass {m.body_mass_kg:.2f} kg, BW {p.body_weight:.1f} N",
+            f"  body mass {m.body_mass_kg:.2f} kg, BW {p.body_weight:.1f} N{self._accuracy()}",
             f"  impact peak  {_at(m.impact_peak_bw, m.impact_peak_t_s)}",
             f"  trough       {_at(m.trough_bw, m.trough_t_s)}",
             f"  active peak  {_at(m.active_peak_bw, m.active_peak_t_s)}",
@@ -187,6 +198,13 @@ class StanceResult:
             lines.append(f"  horizontal GRF {_num(m.min_grf_x_bw, '.3f')}..{_num(m.max_grf_x_bw, '.3f')}"
                          f" BW, required friction {_num(m.required_friction, '.3f')}")
         return "\n".join(lines)
+
+
+    def _accuracy(self) -> str:
+        if self.error_estimate_bw is None:
+            return ""
+        tol = "" if self.tol_bw is None else f" (tolerance {self.tol_bw:.2g})"
+        return f", GRF error estimate {self.error_estimate_bw:.2g} BW{tol}"
 
 
 def _num(x: float | None, spec: str, unit: str = "") -> str:

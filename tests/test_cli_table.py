@@ -130,7 +130,8 @@ def test_unphysical_values_fail_in_one_line_or_run_sanely(name, value, tmp_path,
         assert line.startswith(f"{name} = ") and "must be" in line, line
     else:
         assert code == 1, (code, err)
-        assert line.startswith(("simulation failed at t = ", "dt = ")), line
+        assert line.startswith(("simulation failed at t = ", "dt = ", "this case needs ",
+                                "the GRF error estimate ")), line
         assert not re.search(r"\d{16}", line), line  # numbers formatted sanely
 
 

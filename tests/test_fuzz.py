@@ -24,6 +24,7 @@ import pytest
 from grf_mujoco import simulate, simulate_many
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.params import BODY_MASS_KG, PARAMETERS, PRESETS, SOLES, make_params
+from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.reference import grf_at
 from grf_mujoco.result import StanceResult, Status
 
@@ -231,14 +232,14 @@ def test_a_sample_of_sane_cases_matches_the_reference(reference_errors):
     assert any(err < 1e-4 for _, err, _ in reference_errors)  # the comparison compares
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "issue 10: the default step (RK4, dt = 1e-4 s) is not 1e-3 BW accurate across the accepted "
-    "box; measured on 117 of these sane cases: 11 % beyond 1e-3 BW, 8.5 % beyond 1e-2, worst "
-    "2.7 BW; on other draws up to 1.4e3 BW (25 % of a 5,700 BW peak); refusing or refining "
-    "such runs (tol_bw) will make this pass"))
-def test_default_numerics_meet_1e_3_bw_across_the_box(reference_errors):
+def test_default_numerics_meet_their_tolerance_across_the_box(reference_errors):
+    """Issue 10: the steps the engine picks meet DEFAULT_TOL_BW wherever it returns a result.
+
+    (At the former fixed step, RK4 at 1e-4 s, 11 % of these sane cases were
+    beyond 1e-3 BW, the worst 2.7 BW; on other draws up to 1.4e3 BW.)
+    """
     worst = max(reference_errors, key=lambda row: row[1])
-    assert worst[1] <= 1e-3, f"{worst[0]}: |dGRF| = {worst[1]:.3g} BW"
+    assert worst[1] <= DEFAULT_TOL_BW, f"{worst[0]}: |dGRF| = {worst[1]:.3g} BW"
 
 
 # Found by the fuzz: dampers and touchdown velocities that lift the foot out of
@@ -251,7 +252,8 @@ def test_a_foot_lifted_in_its_first_step_is_an_error_not_a_stance():
     p = make_params("liu_nigg2000", "hard", **LIFTED)
     with pytest.raises(SimulationError, match="rose .* out of the ground in the first step") as one:
         simulate(p, model="4dof", t_max=T_MAX)
-    assert one.value.time == pytest.approx(DT) and one.value.state[0] > 0.0  # x1 above ground
+    # in its first step (whichever the engine picked), x1 above the ground
+    assert 0.0 < one.value.time < 2 * DT and one.value.state[0] > 0.0
     # the exact solution: a touch of 74 us that the samples never see loaded, not a stance
     ref = simulate(p, model="4dof", t_max=T_MAX, engine="reference")
     assert ref.metrics.liftoff_t_s < DT and ref.metrics.peak_bw == 0.0

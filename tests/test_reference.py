@@ -18,6 +18,7 @@ from grf_mujoco.reference import _eom_generated as eom
 from grf_mujoco import reference
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import PAPER_SPEEDS_KMH, PRESETS, make_params
+from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.engine.stance import simulate
 from grf_mujoco.study.validate import observed_order, smooth_window_error, smooth_window_reference
 
@@ -164,22 +165,20 @@ CASES = [(preset, kind, sole, speed)
 
 
 @pytest.mark.parametrize("preset,kind,sole,speed", CASES)
-def test_engine_defaults_match_reference_within_1e3_bw(preset, kind, sole, speed):
+def test_engine_defaults_match_reference_within_their_estimate(preset, kind, sole, speed):
+    """The default: steps the engine picks for DEFAULT_TOL_BW; the true error within its estimate."""
     p = make_params(preset, sole, speed_kmh=speed)
     eng = simulate(p, model=kind, t_max=T_MAX)
-    # on past liftoff (the fast 5-DOF cases lift off), so that the engine's
-    # first sample after liftoff has its counterpart on the same k·dt grid
     ref = simulate(p, model=kind, t_max=T_MAX, engine="reference", stop_at_liftoff=False)
-    assert eng.dt == ref.dt == 1e-4 and eng.integrator == "RK4"
-    n = len(eng.t)
-    np.testing.assert_array_equal(eng.t, ref.t[:n])
-    dgrf = np.abs(eng.grf_bw - ref.grf_bw[:n])
-    assert np.max(dgrf) <= 1e-3
-    # measured: 3e-6..8e-6 BW; far below the promise, so a regression shows
-    assert np.max(dgrf) <= 5e-5
+    assert eng.dt is None and eng.integrator == "RK4" and eng.tol_bw == DEFAULT_TOL_BW
+    exact, exact_x = reference.grf_at(ref, eng.t)
+    dgrf = np.abs(eng.grf_n - exact) / p.body_weight
+    assert np.max(dgrf) <= eng.error_estimate_bw <= DEFAULT_TOL_BW
+    # measured: the true error 1e-6..3e-5 BW, a third or less of the estimate
+    assert np.max(dgrf) >= eng.error_estimate_bw / 100  # the estimate is not vacuous
     assert eng.grf_bw.max() > 1.0  # a real stance, not two zero curves
     if kind == "5dof":
-        fx_ref = ref.grf_x_bw[:n]
+        fx_ref = exact_x / p.body_weight
         assert np.max(np.abs(eng.grf_x_bw - fx_ref)) <= 1e-3
         # the engine's cfrc_int and the momentum rate agree in sign, not just size
         big = np.abs(fx_ref) > 0.05
@@ -203,9 +202,12 @@ def test_liftoff_time_agrees():
     # stiff, lightly damped springs make the model bounce off the ground
     p = make_params(k1=20000, k2=20000, k3=20000, k4=40000, c4=500)
     for kind in ("4dof", "5dof"):
-        eng = simulate(p, model=kind, t_max=0.3)
+        eng = simulate(p, model=kind, t_max=0.3, dt=1e-4)
         ref = simulate(p, model=kind, t_max=0.3, engine="reference")
         assert eng.liftoff and ref.liftoff
+        # at the steps the engine picks, within the step's share of its own estimate
+        adaptive = simulate(p, model=kind, t_max=0.3)
+        assert abs(adaptive.metrics.liftoff_t_s - ref.metrics.liftoff_t_s) < 1e-4
         # the engine interpolates x1 linearly between its samples
         assert abs(eng.metrics.liftoff_t_s - ref.metrics.liftoff_t_s) < 1e-6
         assert ref.t[-1] == ref.metrics.liftoff_t_s and ref.grf_n[-1] == 0.0
@@ -289,7 +291,7 @@ FREE = dict(a=0.0, c=0.0, v1=-0.1, v2=0.5, v3=0.3, v4=-0.3)
 def test_engine_conserves_energy_without_damping_and_ground(kind):
     p = make_params(**FREE, c1=0.0, c2=0.0, c4=0.0)
     for engine in ("mujoco", "reference"):
-        r = simulate(p, model=kind, t_max=0.12, engine=engine, allow_unphysical=True)
+        r = simulate(p, model=kind, t_max=0.12, dt=1e-4, engine=engine, allow_unphysical=True)
         e = reference.energies(r)
         total = e["kinetic"] + e["potential"]
         assert np.all(r.grf_n == 0.0)
@@ -302,7 +304,7 @@ def test_engine_conserves_energy_without_damping_and_ground(kind):
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
 def test_energy_lost_equals_dissipated_power_integrated(kind):
     p = make_params(**FREE)
-    r = simulate(p, model=kind, t_max=0.12, allow_unphysical=True)
+    r = simulate(p, model=kind, t_max=0.12, dt=1e-4, allow_unphysical=True)
     e = reference.energies(r)
     total = e["kinetic"] + e["potential"]
     dissipated = cumulative_simpson(e["dissipated_power"], x=r.t, initial=0.0)
@@ -315,7 +317,7 @@ def test_energy_balance_with_the_ground(kind):
     # dE/dt = F·ẋ1 − P_diss over a real stance; Simpson's rule on the 1e-4 s
     # samples is the limit (F ∝ t^d at touchdown is not smooth).
     p = make_params()
-    r = simulate(p, model=kind, t_max=T_MAX)
+    r = simulate(p, model=kind, t_max=T_MAX, dt=1e-4)
     e = reference.energies(r)
     total = e["kinetic"] + e["potential"]
     net = cumulative_simpson(e["ground_power"] - e["dissipated_power"], x=r.t, initial=0.0)

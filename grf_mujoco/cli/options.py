@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.engine.stance import DEFAULT_T_MAX, INTEGRATORS
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.model import KINDS
@@ -25,7 +26,8 @@ _DEFAULT_OMEGA0_DEG_S = _DEFAULT.omega0_effective / DEG
 _DEFAULT_SPEED_KMH = -_DEFAULT.omega0_effective * _DEFAULT.R3 / KMH
 
 
-def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> None:
+def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True,
+                         tol: float = DEFAULT_TOL_BW) -> None:
     """The options every simulating subcommand shares."""
     if model:
         p.add_argument("--model", default="5dof",
@@ -41,17 +43,21 @@ def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> N
                    help="override a parameter (repeatable); names: " + " ".join(PARAMETERS)
                    + " (theta0 in deg, omega0 in deg/s, v0 in m/s, ka/kk in N*m/rad/kg, rest SI; "
                    "theta0, omega0, v0: 5-DOF only)")
+    p.add_argument("--tol", type=float, default=tol, metavar="BW", dest="tol_bw",
+                   help="the largest vertical-GRF error accepted (BW, against the exact solution; "
+                   f"default {tol:g}): the engine picks its steps to meet it and every result "
+                   "reports its estimate")
     p.add_argument("--dt", type=float, default=None, metavar="SECONDS",
-                   help="time step (default 1e-4 s, or the MJCF's); with --engine reference "
-                   "or printed, the spacing of the output samples k*dt (the solver picks its "
-                   "own steps)")
+                   help="a uniform time step (default: steps picked to meet --tol; an MJCF's own "
+                   "dt; the callback ground 1e-4 s); with --engine reference or printed, the "
+                   "spacing of the output samples k*dt (the solver picks its own steps)")
     p.add_argument("--t-max", type=float, default=DEFAULT_T_MAX, metavar="SECONDS",
                    help=f"end of the run without liftoff (default {DEFAULT_T_MAX} s)")
     p.add_argument("--integrator", default=None, choices=list(INTEGRATORS),
                    help="MuJoCo integrator (default RK4)")
     p.add_argument("--no-clamp", action="store_true", help="do not clip the ground force at F >= 0")
     p.add_argument("--ground", default=None, choices=["callback", "plugin"],
-                   help="apply the Cole force by a Python callback (default) or the native plugin")
+                   help="apply the Cole force by the native plugin (default) or a Python callback")
     p.add_argument("--allow-unphysical", action="store_true",
                    help="run parameters outside a running human's bounds (refused by default; "
                    "the ranges: docs/parameters.md)")
@@ -97,6 +103,7 @@ def simulate_kwargs(args: argparse.Namespace) -> dict:
         t_max=args.t_max,
         integrator=args.integrator,
         clamp=False if args.no_clamp else None,
+        tol_bw=args.tol_bw,
     )
     if args.allow_unphysical:
         kwargs["allow_unphysical"] = True

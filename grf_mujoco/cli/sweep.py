@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from grf_mujoco.cli.options import add_simulate_options
+from grf_mujoco.engine.accuracy import STUDY_TOL_BW
 from grf_mujoco.cli.pool_options import add_pool_options, executor_from_args
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io.outputs import check_out_dir
@@ -36,7 +37,7 @@ def base_from_args(args: argparse.Namespace, grid: Mapping[str, Any]) -> CaseSpe
         overrides=tuple(sorted(overrides.items())), engine=args.engine or "mujoco",
         dt=args.dt, t_max=args.t_max, integrator=args.integrator,
         clamp=False if args.no_clamp else None, ground=getattr(args, "ground", None),
-        allow_unphysical=args.allow_unphysical,
+        allow_unphysical=args.allow_unphysical, tol_bw=args.tol_bw,
     )
 
 
@@ -80,7 +81,7 @@ def add_parser(sub) -> None:
                     "fails is a row with status failed and its error); DIR/sweep.json holds the "
                     "grid and the fixed options (docs/outputs.md).",
     )
-    add_simulate_options(p)
+    add_simulate_options(p, tol=STUDY_TOL_BW)
     p.add_argument("--engine", default=None, help="simulation engine (default mujoco)")
     p.add_argument("--grid", action="append", required=True, metavar="NAME=V1,V2,...",
                    help="values of one parameter (repeatable; the product is swept). NAME: "

@@ -9,5 +9,226 @@ fast setting.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
+import math
+import warnings
+from typing import NamedTuple, Sequence
+
+import numpy as np
+
+from grf_mujoco.checks import check_choice, check_number
+from grf_mujoco.engine.fast import Outcome, Template, run_cases
+from grf_mujoco.engine.loop import PreparedModel, run_stance
+from grf_mujoco.engine.numerics import INTEGRATORS
+from grf_mujoco.engine.schedule import MAX_STEPS, Schedule, adaptive_schedule
+from grf_mujoco.errors import AccuracyWarning, SimulationError
+from grf_mujoco.model import DEFAULT_DT, DEFAULT_INTEGRATOR
+from grf_mujoco.params import Params
+from grf_mujoco.result import StanceResult
+
 DEFAULT_TOL_BW = 1e-4  # simulate() and simulate_many() unless told otherwise
 STUDY_TOL_BW = 1e-3  # the fast setting: sweeps, fits, sensitivity, the explorer
+ADAPTIVE_INTEGRATOR = "RK4"  # the integrator the adaptive schedule is tuned for
+#: halvings of a schedule whose estimate exceeds the tolerance before giving up
+MAX_REFINEMENTS = 4
+MIN_SHARED_SAMPLES = 8  # samples two runs must share for their difference to estimate
+
+
+class Numerics(NamedTuple):
+    """How a run steps: the caller's uniform dt, or (dt None) steps the engine picks for tol_bw."""
+
+    dt: float | None
+    integrator: str
+    clamp: bool
+    tol_bw: float
+
+    @classmethod
+    def of(cls, dt: float | None, integrator: str | None, clamp: bool | None,
+           tol_bw: float | None) -> Numerics:
+        """Checked numerics; an explicit integrator other than RK4 without dt steps at DEFAULT_DT."""
+        tol = DEFAULT_TOL_BW if tol_bw is None else check_number("tol_bw", tol_bw, "BW")
+        if integrator is not None:
+            check_choice("integrator", integrator, INTEGRATORS)
+        if dt is None and integrator not in (None, ADAPTIVE_INTEGRATOR):
+            dt = DEFAULT_DT
+        return cls(None if dt is None else check_number("dt", dt, "s"),
+                   integrator or DEFAULT_INTEGRATOR, True if clamp is None else bool(clamp), tol)
+
+    @property
+    def adaptive(self) -> bool:
+        return self.dt is None
+
+
+def grf_difference(fine: StanceResult, other: StanceResult) -> float:
+    """The largest |ΔGRF| (BW) at the samples two runs share; other's steps are twice fine's.
+
+    Every sample of ``other`` is every second sample of ``fine``
+    (:meth:`~grf_mujoco.engine.schedule.Schedule.doubled`); the runs are
+    compared over the samples both reached; fewer than MIN_SHARED_SAMPLES
+    of them (a contact a few steps long) give no estimate (inf).
+    """
+    a, b = fine.grf_bw[::2], other.grf_bw
+    n = min(len(a), len(b))
+    if n < MIN_SHARED_SAMPLES:  # a contact shorter than a few steps: no estimate yet
+        return math.inf
+    if not np.allclose(fine.t[::2][:n], other.t[:n], rtol=0.0, atol=1e-9):
+        raise AssertionError("the two runs of a step-doubling estimate do not share samples")
+    return float(np.max(np.abs(a[:n] - b[:n])))
+
+
+def with_estimate(result: StanceResult, estimate: float, tol_bw: float) -> StanceResult:
+    """``result`` carrying its error estimate and tolerance."""
+    return dataclasses.replace(result, error_estimate_bw=estimate, tol_bw=tol_bw)
+
+
+def run_adaptive(template: Template, cases: Sequence[tuple[int, Params]], *, tol_bw: float,
+                 t_max: float, stop: str, nthread: int | None = None) -> dict[int, Outcome]:
+    """Each case at steps of its own, refined until its GRF error estimate meets tol_bw.
+
+    A case runs on :func:`~grf_mujoco.engine.schedule.adaptive_schedule`,
+    and on that schedule doubled and quadrupled (a quarter and an eighth of
+    its cost); :func:`observed_estimate` of the three is the finer run's
+    error estimate.  A case whose estimate exceeds tol_bw runs again on its
+    schedule halved, the runs before serving as the coarser ones,
+    while that can succeed within MAX_REFINEMENTS halvings and MAX_STEPS
+    steps (judged from how fast its estimate falls); else it fails with a
+    SimulationError saying so.  Outcomes as :func:`~grf_mujoco.engine.fast.run_cases`.
+    """
+    outcomes: dict[int, Outcome] = {}
+    params = dict(cases)
+    schedules = {i: adaptive_schedule(p, tol_bw) for i, p in cases}
+    quadrupled = {i: s.doubled().doubled() for i, s in schedules.items()}
+    runs = [_run(template, params, quadrupled, t_max, stop, nthread),
+            _run(template, params, {i: s.doubled() for i, s in schedules.items()}, t_max, stop,
+                 nthread)]
+    refinement = _Refinement(tol_bw, t_max)
+    for level in range(MAX_REFINEMENTS + 1):
+        runs.append(_run(template, params, schedules, t_max, stop, nthread))
+        again = {}
+        for i, outcome in runs[-1].items():
+            verdict = refinement.judge(i, outcome, runs[-2].get(i), runs[-3].get(i),
+                                       schedules[i], level)
+            if isinstance(verdict, Schedule):
+                again[i] = verdict
+            else:
+                outcomes[i] = verdict
+        schedules, runs = again, runs[-2:]
+        params = {i: params[i] for i in again}
+        if not again:
+            break
+    return outcomes
+
+
+def observed_estimate(fine: StanceResult, coarse: Outcome, coarser: Outcome) -> float:
+    """The error estimate of ``fine`` from runs at twice and four times its steps (BW).
+
+    Step doubling: the fine run's error is its difference to the coarse one
+    over 2^p − 1, p the order of convergence.  p >= 1 bounds the error by the
+    difference itself; the difference between the two coarser runs over the
+    fine pair's gives 2^p as observed, and where it shows p < 1 (a singular
+    Cole law, d or e far below 1) the estimate grows by 1/(2^p − 1).
+    """
+    if not isinstance(coarse, StanceResult):
+        return math.inf
+    near = grf_difference(fine, coarse)
+    if near == 0.0:
+        return 0.0
+    far = grf_difference(coarse, coarser) if isinstance(coarser, StanceResult) else math.inf
+    ratio = far / near  # 2^p as observed
+    return near * max(1.0, 1.0 / (ratio - 1.0)) if ratio > 1.0 else math.inf
+
+
+class _Refinement:
+    """Whether a case's run meets the tolerance, and if not whether halving its steps can."""
+
+    def __init__(self, tol_bw: float, t_max: float) -> None:
+        self.tol_bw, self.t_max = tol_bw, t_max
+        self.previous: dict[int, float] = {}  # each case's estimate one level coarser
+
+    def judge(self, i: int, outcome: Outcome, coarse: Outcome, coarser: Outcome,
+              schedule: Schedule, level: int) -> Outcome | Schedule:
+        """The outcome to keep, or the schedule to run the case on next."""
+        if not isinstance(outcome, StanceResult):
+            return outcome
+        estimate = observed_estimate(outcome, coarse, coarser)
+        if estimate <= self.tol_bw:
+            return with_estimate(outcome, estimate, self.tol_bw)
+        before, self.previous[i] = self.previous.get(i, math.inf), estimate
+        # halvings still needed at the rate the estimate fell (none known yet: one)
+        fall = before / estimate
+        needed = (math.log(estimate / self.tol_bw) / math.log(fall)) if fall > 1.0 else math.inf
+        finer = schedule.halved()
+        if level == MAX_REFINEMENTS or (math.isfinite(before) and level + needed > MAX_REFINEMENTS) \
+                or finer.steps_to(self.t_max) > MAX_STEPS:
+            return _not_met(outcome, estimate, self.tol_bw, level)
+        return finer
+
+
+def run_fixed(template: Template, cases: Sequence[tuple[int, Params]], *, dt: float,
+              tol_bw: float, t_max: float, stop: str,
+              nthread: int | None = None) -> dict[int, Outcome]:
+    """Each case at the caller's uniform dt, with the estimate of its error from a run at dt/2.
+
+    The finer run's difference bounds the coarser's error as twice itself
+    (order >= 1).  A result whose estimate exceeds tol_bw is returned (the
+    caller chose the numerics) with an AccuracyWarning and its message saying so.
+    """
+    params = dict(cases)
+    runs = _run(template, params, {i: Schedule.uniform(dt) for i in params}, t_max, stop, nthread)
+    finer = _run(template, {i: params[i] for i, r in runs.items() if isinstance(r, StanceResult)},
+                 {i: Schedule.uniform(dt / 2) for i in params}, t_max, stop, nthread)
+    outcomes: dict[int, Outcome] = {}
+    for i, outcome in runs.items():
+        check = finer.get(i)
+        if isinstance(outcome, StanceResult):
+            estimate = (2.0 * grf_difference(check, outcome)
+                        if isinstance(check, StanceResult) else math.inf)
+            outcome = _flag_fixed(with_estimate(outcome, estimate, tol_bw))
+        outcomes[i] = outcome
+    return outcomes
+
+
+def _flag_fixed(result: StanceResult) -> StanceResult:
+    """A warning and a message when a run at the caller's numerics misses its tolerance."""
+    if result.error_estimate_bw <= result.tol_bw:
+        return result
+    note = (f"; its GRF error estimate {result.error_estimate_bw:.2g} BW exceeds the tolerance "
+            f"{result.tol_bw:.2g} BW at dt = {result.dt:g} s ({result.integrator}): use a smaller "
+            "dt, or leave dt and the integrator to the engine")
+    warnings.warn(f"{result.message}{note}", AccuracyWarning, stacklevel=4)
+    return dataclasses.replace(result, message=result.message + note)
+
+
+def _not_met(result: StanceResult, estimate: float, tol_bw: float,
+             halvings: int) -> SimulationError:
+    steps = np.diff(result.t)
+    return SimulationError(
+        f"the GRF error estimate {estimate:.2g} BW exceeds tol_bw = {tol_bw:g} BW after "
+        f"{halvings} halvings of the steps ({len(steps)} steps, smallest {steps.min():.2g} s), "
+        "and halving them further cannot meet it within "
+        f"{MAX_REFINEMENTS} halvings or {MAX_STEPS} steps: the equations are too stiff or "
+        "singular here (a Cole exponent far from the presets?); give a larger tol_bw, or an "
+        "explicit dt to run it with its estimate reported", time=0.0,
+        state=np.concatenate([result.q[0], result.qd[0]]))
+
+
+def _run(template: Template, params: dict[int, Params], schedules: dict[int, Schedule],
+         t_max: float, stop: str, nthread: int | None) -> dict[int, Outcome]:
+    cases = [(i, params[i], schedules[i]) for i in params]
+    if not cases:
+        return {}
+    return run_cases(template, cases, t_max=t_max, stop=stop, nthread=nthread)
+
+
+def estimate_loop(prep: PreparedModel, result: StanceResult, tol_bw: float, *, t_max: float,
+                  stop_at_liftoff: bool) -> StanceResult:
+    """A stepping-loop result with its estimate: the same model run again at dt/2, as run_fixed."""
+    half = prep._replace(model=copy.copy(prep.model))
+    half.model.opt.timestep = prep.dt / 2
+    try:
+        finer = run_stance(half, t_max=t_max, stop_at_liftoff=stop_at_liftoff)
+        estimate = 2.0 * grf_difference(finer, result)
+    except SimulationError:
+        estimate = math.inf
+    return _flag_fixed(with_estimate(result, estimate, tol_bw))

@@ -1,32 +1,33 @@
 """Many stances at once: one compiled model, MuJoCo's ``rollout`` on a C thread pool.
 
-:func:`simulate_many` validates every parameter set, compiles one model for
-the batch and runs each case through the fast path
-(:mod:`grf_mujoco.engine.fast`): its parameters written into a copy of that
-model, the native ground-force plugin (no Python inside a step, so the
-threads really run in parallel), chunks of steps until the case's stance is
-over.  Each result is exactly the :class:`~grf_mujoco.result.StanceResult`
-that :func:`~grf_mujoco.engine.stance.simulate` gives with
-``ground="plugin"``: the same steps, the same liftoff cut, the same checks
-(a test compares them bit for bit); with ``stop="stance"`` it is a prefix of
-it.  A case MuJoCo warned on (it resets the data) is rerun alone, so that it
+:func:`simulate_many` validates every parameter set and runs the batch
+through :func:`run_batch`, which :func:`~grf_mujoco.engine.stance.simulate`
+uses for a single stance too: each case's parameters written into a copy of
+one model compiled per kind (:mod:`grf_mujoco.engine.fast`), the native
+ground-force plugin (no Python inside a step, so the threads really run in
+parallel), chunks of steps until the case's stance is over, at steps the
+engine picks to meet ``tol_bw`` with the error estimated by step doubling
+(:mod:`grf_mujoco.engine.accuracy`), or at the caller's dt with the estimate
+reported.  A case MuJoCo warned on (it resets the data) is rerun alone
+through the stepping loop (:mod:`grf_mujoco.engine.loop`), so that it
 reports its own time, state and MuJoCo's warning text, in its place.
 """
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from typing import Sequence
 
 from grf_mujoco.checks import check_choice, check_number
-from grf_mujoco.engine.fast import Template, run_cases
-from grf_mujoco.engine.stance import DEFAULT_T_MAX, INTEGRATORS, n_steps_of, simulate
+from grf_mujoco.engine.accuracy import Numerics, estimate_loop, run_adaptive, run_fixed
+from grf_mujoco.engine.fast import template_for
+from grf_mujoco.engine.loop import n_steps_of, prepare_model, run_stance
 from grf_mujoco.engine.stop import STOPS
 from grf_mujoco.errors import ParameterError, SimulationError
-from grf_mujoco.model import DEFAULT_DT, DEFAULT_INTEGRATOR, KINDS
-from grf_mujoco.params import Params, check_plausible
+from grf_mujoco.model import DEFAULT_DT, KINDS
+from grf_mujoco.params import DEFAULT_T_MAX, Params, check_plausible
 from grf_mujoco.result import StanceResult
 
-Settings = dict[str, Any]  # what a batch shares: dt, integrator, clamp
+Outcomes = dict[int, StanceResult | ParameterError | SimulationError]
 
 
 def simulate_many(
@@ -42,6 +43,7 @@ def simulate_many(
     errors: str = "raise",
     allow_unphysical: bool = False,
     stop: str | None = None,
+    tol_bw: float | None = None,
 ) -> list[StanceResult | ParameterError | SimulationError]:
     """Simulate one stance per parameter set, in parallel.
 
@@ -49,8 +51,9 @@ def simulate_many(
       params: the parameter sets, length nbatch.
       model: ``"4dof"`` or ``"5dof"`` (one kind per batch: rollout needs
         models of one size).
-      dt, t_max, integrator, clamp, stop_at_liftoff: as in
-        :func:`~grf_mujoco.engine.stance.simulate`, shared by every case.
+      dt, t_max, integrator, clamp, stop_at_liftoff, tol_bw: as in
+        :func:`~grf_mujoco.engine.stance.simulate`, shared by every case
+        (each case gets steps of its own for tol_bw).
       nthread: rollout threads (default: the number of CPUs).
       allow_unphysical: as :func:`~grf_mujoco.engine.stance.simulate`.
       errors: ``"raise"`` the first failure, or ``"return"`` it in its place
@@ -78,17 +81,34 @@ def simulate_many(
     check_choice("errors", errors, ("raise", "return"))
     _check_shared(model, nthread)
     stop = _stop_of(stop, stop_at_liftoff)
-    settings = _settings(dt, integrator, clamp)
-    n_steps = n_steps_of(check_number("t_max", t_max, "s"), settings["dt"])
+    numerics = Numerics.of(dt, integrator, clamp, tol_bw)
+    t_max = check_number("t_max", t_max, "s")
     params = list(params)
     out: list = [None] * len(params)
     accepted = _accepted(params, out, allow_unphysical, errors)
-    outcomes = _run(accepted, model, settings, n_steps, stop, nthread)
-    for i, outcome in sorted(outcomes.items()):
-        if outcome is None:  # MuJoCo warned, or cannot hold it written: the case reports itself
-            outcome = _serial(params[i], model, settings, t_max, stop)
+    for i, outcome in sorted(run_batch(accepted, model, numerics, t_max=t_max, stop=stop,
+                                       nthread=nthread).items()):
         out[i] = outcome if isinstance(outcome, StanceResult) else _fail(outcome, errors)
     return out
+
+
+def run_batch(cases: Sequence[tuple[int, Params]], kind: str, numerics: Numerics, *,
+              t_max: float, stop: str, nthread: int | None = None) -> Outcomes:
+    """Each case's result or error by index, on the fast path (checked cases of one kind)."""
+    if not numerics.adaptive:
+        n_steps_of(t_max, numerics.dt)  # refuses a run beyond MAX_STEPS before any starts
+    if not cases:
+        return {}
+    template = template_for(kind, numerics.integrator, numerics.clamp)
+    run = run_adaptive if numerics.adaptive else run_fixed
+    extra = {} if numerics.adaptive else {"dt": numerics.dt}
+    outcomes = run(template, cases, tol_bw=numerics.tol_bw, t_max=t_max, stop=stop,
+                   nthread=nthread, **extra)
+    params = dict(cases)
+    for i, outcome in outcomes.items():
+        if outcome is None:  # MuJoCo warned, or cannot hold it written: the case reports itself
+            outcomes[i] = _alone(params[i], kind, numerics, t_max, stop)
+    return outcomes
 
 
 def _accepted(params: list, out: list, allow_unphysical: bool,
@@ -128,34 +148,21 @@ def _stop_of(stop: str | None, stop_at_liftoff: bool) -> str:
     return stop
 
 
-def _settings(dt: float | None, integrator: str | None, clamp: bool | None) -> Settings:
-    return dict(
-        dt=DEFAULT_DT if dt is None else check_number("dt", dt, "s"),
-        integrator=DEFAULT_INTEGRATOR if integrator is None
-        else check_choice("integrator", integrator, INTEGRATORS),
-        clamp=True if clamp is None else bool(clamp),
-    )
-
-
-def _run(cases: list[tuple[int, Params]], kind: str, settings: Settings, n_steps: int,
-         stop: str, nthread: int | None) -> dict:
-    """Outcomes by index (engine.fast.run_cases), on one model compiled for the batch."""
-    if not cases:
-        return {}
-    return run_cases(Template(kind, **settings), cases, n_steps=n_steps, stop=stop,
-                     nthread=nthread)
-
-
 def _fail(exc: Exception, errors: str) -> Exception:
     if errors == "raise":
         raise exc
     return exc
 
 
-def _serial(p: Params, kind: str, settings: Settings, t_max: float, stop: str):
+def _alone(p: Params, kind: str, numerics: Numerics, t_max: float, stop: str):
+    """One case through the stepping loop with the plugin (at DEFAULT_DT when the engine picks)."""
+    stop_at_liftoff = stop != "t_max"
     try:
-        return simulate(p, model=kind, t_max=t_max, ground="plugin", stop_at_liftoff=stop != "t_max",
-                        allow_unphysical=True, **settings)  # checked before
+        prep = prepare_model(p, kind, dt=numerics.dt or DEFAULT_DT, integrator=numerics.integrator,
+                             clamp=numerics.clamp, ground="plugin")
+        result = run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff)
+        return estimate_loop(prep, result, numerics.tol_bw, t_max=t_max,
+                             stop_at_liftoff=stop_at_liftoff)
     except (ParameterError, SimulationError) as exc:
         return exc
     except ValueError as exc:  # MuJoCo's compiler refused it (a mass or inertia of ~0)

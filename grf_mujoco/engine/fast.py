@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import os
 from typing import Sequence
 
@@ -31,11 +32,13 @@ import numpy as np
 from mujoco import rollout
 
 from grf_mujoco.engine.callback import compiling, exclusive
-from grf_mujoco.engine.stance import integrator_name
+from grf_mujoco.engine.schedule import Schedule, check_steps
+from grf_mujoco.engine.numerics import integrator_name
 from grf_mujoco.engine.stop import End, Progress, StanceWatch, chunk_events
 from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import SimulationError
 from grf_mujoco.limits import check_foot_entered_ground, check_state
+from grf_mujoco.model import DEFAULT_DT
 from grf_mujoco.model.build import (
     FOOT_FORCE_SENSOR,
     inertials,
@@ -52,10 +55,10 @@ FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what rollout records: time, qpos, 
 #: (1e-15); a case with one below this is compiled, not written, so that it
 #: fails (or runs) exactly as a compile makes it
 MIN_WRITABLE = 1e-12
-CHUNK_S = 0.02  # s of stance per rollout call: an end is found within one
 SLOTS_PER_THREAD = 32  # models in flight per thread: enough to keep the pool busy
 
 Outcome = StanceResult | SimulationError | None  # None: run the case alone (run_cases)
+Case = tuple[int, Params, Schedule]  # a case's index in the batch, parameters and steps
 
 
 class Template:
@@ -111,15 +114,15 @@ class Template:
         m.key_qpos[self._key] = touchdown_positions(p, self.kind)
         m.key_qvel[self._key] = touchdown_velocities(p, self.kind)
         m.opt.gravity[:] = (0.0, 0.0, -p.g)
-        for warning in self._data.warning:
-            warning.number = 0
+        counts = self._data.warning.number  # a view: one array for every warning
+        counts[:] = 0
         mujoco.mj_setConst(m, self._data)
         # the compiler's mean of the diagonal of M at qpos0, summed in its order
         total = 0.0
-        for value in m.dof_M0:
-            total += float(value)
+        for value in m.dof_M0.tolist():
+            total += value
         m.stat.meaninertia = total / m.nv
-        return not any(warning.number for warning in self._data.warning)
+        return not counts.any()
 
     def initial_state(self, m: mujoco.MjModel) -> np.ndarray:
         """The touchdown state of ``m`` (its keyframe), as rollout takes it, (nstate,)."""
@@ -147,14 +150,22 @@ class Template:
         return np.append(recorded, self.foot_force_x(m, run.states(end)[-1]))
 
 
+@functools.lru_cache(maxsize=None)
+def template_for(kind: str, integrator: str, clamp: bool) -> Template:
+    """The one Template of a kind and numerics in this process (each case sets its own steps).
+
+    Shared: every use of its workspace is under the engine lock (run_cases).
+    """
+    return Template(kind, dt=DEFAULT_DT, integrator=integrator, clamp=clamp)
+
+
 def writable(p: Params, kind: str) -> bool:
     """Whether a written model of ``p`` equals a compiled one (else run it alone: MIN_WRITABLE)."""
     return all(min(mass, *inertia) >= MIN_WRITABLE for mass, inertia in inertials(p, kind).values())
 
 
-def run_cases(template: Template, cases: Sequence[tuple[int, Params]], *, n_steps: int,
-              stop: str, nthread: int | None = None,
-              chunk: int | None = None) -> dict[int, Outcome]:
+def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: str,
+              nthread: int | None = None) -> dict[int, Outcome]:
     """Each case's outcome, by its index: its result, its SimulationError, or None to run alone.
 
     None: MuJoCo warned while running it or while deriving its model's
@@ -162,22 +173,27 @@ def run_cases(template: Template, cases: Sequence[tuple[int, Params]], *, n_step
     runs it through ``simulate()``, which reports it in its own words.
 
     Args:
-      cases: (index, params) pairs, all for ``template``'s kind and numerics.
-      n_steps: the steps that reach t_max.
+      cases: (index, params, schedule), all for ``template``'s kind and
+        integrator, every schedule with the same steps per chunk (at least 2,
+        so that a warning at the first step shows as a stalled time).
+      t_max: the end of a run without liftoff (s).
       stop: "liftoff", "t_max" or "stance" (:data:`~grf_mujoco.engine.stop.STOPS`).
       nthread: rollout threads (default: one per CPU).
-      chunk: steps per rollout call (default: CHUNK_S of stance; at least 2,
-        so that a warning at the first step shows as a stalled time).
     """
     nthread = max(1, nthread or os.cpu_count() or 1)
-    chunk = max(2, chunk or round(CHUNK_S / template.dt))
+    chunks = {schedule.chunk for _, _, schedule in cases}
+    if len(chunks) > 1:
+        raise ValueError(f"schedules with {sorted(chunks)} steps per chunk in one call")
+    chunk = chunks.pop() if chunks else 2
     datas = [mujoco.MjData(template.model) for _ in range(nthread)]
     with exclusive(), rollout.Rollout(nthread=nthread if nthread > 1 else 0) as pool:
         # in the lock's quiet log: a warning of mj_setConst writes no MUJOCO_LOG.TXT
         flight = _Flight(template, cases, min(len(cases), SLOTS_PER_THREAD * nthread),
-                         n_steps=n_steps, stop=stop)
+                         t_max=t_max, stop=stop)
         while flight.active().size:
             slots = flight.active()
+            for j in slots:
+                flight.set_step(j)
             states, sensors = pool.rollout([flight.models[j] for j in slots], datas,
                                            flight.current[slots], nstep=chunk)
             flight.advance(slots, states, sensors)
@@ -187,20 +203,26 @@ def run_cases(template: Template, cases: Sequence[tuple[int, Params]], *, n_step
 class _Flight:
     """The models in flight: slot j runs one case at a time, then takes the next one."""
 
-    def __init__(self, template: Template, cases: Sequence[tuple[int, Params]], nslot: int, *,
-                 n_steps: int, stop: str) -> None:
-        self.template, self.n_steps, self.stop = template, n_steps, stop
+    def __init__(self, template: Template, cases: Sequence[Case], nslot: int, *,
+                 t_max: float, stop: str) -> None:
+        self.template, self.t_max, self.stop = template, t_max, stop
         self.pending = iter(cases)
         self.models = [template.copy() for _ in range(nslot)]
         self.current = np.empty((nslot, template.nstate))
+        self.t0 = np.zeros(nslot)  # each slot's touchdown time (the keyframe's)
         self.runs: list[tuple[int, Progress] | None] = [None] * nslot
-        self.watch = StanceWatch(nslot, template.dt, template.clamp)
+        self.watch = StanceWatch(nslot, template.clamp)
         self.outcomes: dict[int, Outcome] = {}
         for j in range(nslot):
             self._start(j)
 
     def active(self) -> np.ndarray:
         return np.array([j for j, run in enumerate(self.runs) if run is not None], dtype=int)
+
+    def set_step(self, j: int) -> None:
+        """Slot j's model steps as its case's schedule says for its next chunk."""
+        run = self.runs[j][1]
+        self.models[j].opt.timestep = run.schedule.step(run.k)
 
     def _start(self, j: int) -> None:
         """Slot j takes the next case it can run; each one it cannot gets its outcome.
@@ -210,12 +232,15 @@ class _Flight:
         """
         self.runs[j] = None
         t = self.template
-        for index, p in self.pending:
+        for index, p, schedule in self.pending:
             if not (writable(p, t.kind) and t.write(self.models[j], p)):
                 self.outcomes[index] = None
                 continue
             try:
-                check_time_step(p, t.dt, t.kind)
+                if schedule.is_uniform:  # a schedule's own steps are stable by construction
+                    check_time_step(p, schedule.first_s, t.kind)
+                else:
+                    check_steps(schedule, self.t_max, p, t.kind)
             except SimulationError as exc:
                 self.outcomes[index] = exc
                 continue
@@ -223,9 +248,10 @@ class _Flight:
         else:
             return
         self.current[j] = t.initial_state(self.models[j])
+        self.t0[j] = self.current[j, 0]
         self.watch.start(j, p)
-        self.runs[j] = (index, Progress(p, t.kind, self.current[j].copy(), n_steps=self.n_steps,
-                                        stop=self.stop, dt=t.dt, clamp=t.clamp))
+        self.runs[j] = (index, Progress(p, t.kind, self.current[j].copy(), t_max=self.t_max,
+                                        stop=self.stop, schedule=schedule, clamp=t.clamp))
 
     def advance(self, slots: np.ndarray, states: np.ndarray, sensors: np.ndarray) -> None:
         """Record a chunk, states (na, k, nstate); each case that ended gives its slot up."""
@@ -233,8 +259,7 @@ class _Flight:
                               liftoff=self.stop != "t_max")
         maybe = np.zeros(len(slots), dtype=bool)
         if self.stop == "stance":
-            first = np.array([self.runs[j][1].n + 1 for j in slots])
-            maybe = self.watch.update(slots, states, first)
+            maybe = self.watch.update(slots, states, states[:, :, 0] - self.t0[slots, None])
         has_sensors = sensors.shape[-1] > 0
         for row, j in enumerate(slots):
             index, run = self.runs[j]
@@ -253,16 +278,18 @@ def _outcome(t: Template, m: mujoco.MjModel, run: Progress, end: End) -> Outcome
     if end.how == "warned":
         return None
     states = run.states(end.sample)
+    times = run.times(states)
     nq = m.nq
     q, qd = states[:, 1:1 + nq].copy(), states[:, 1 + nq:1 + 2 * nq].copy()
+    uniform = run.schedule.is_uniform
     try:
         if end.how == "unphysical":
-            check_state(q[-1], qd[-1], end.sample * t.dt, t.kind)
+            check_state(q[-1], qd[-1], times[-1], t.kind)
             raise AssertionError("unphysical_rows and check_state disagree")  # pragma: no cover
-        check_foot_entered_ground(q, qd, t.dt)  # as result_of
+        check_foot_entered_ground(q, qd, times[min(1, len(times) - 1)])  # as result_of
         result = assemble_result(
-            run.params, t.kind, q, qd, t.dt * np.arange(len(q)), end.liftoff_t, engine="mujoco",
-            integrator=t.integrator, dt=t.dt, clamp=t.clamp,
+            run.params, t.kind, q, qd, times, end.liftoff_t, engine="mujoco",
+            integrator=t.integrator, dt=run.schedule.first_s if uniform else None, clamp=t.clamp,
             grf_x_n=t.horizontal_grf(m, run, end.sample), ground="plugin")
     except SimulationError as exc:
         return exc

@@ -1,202 +1,37 @@
-"""One stance in MuJoCo: touchdown keyframe → steps with the Cole force → result.
+"""One stance: touchdown → liftoff or t_max, at the accuracy the caller asks for.
 
-The run stops at liftoff (the foot back at x1 ≥ 0 after penetrating) or at
-t_max.  Every step is checked (:mod:`grf_mujoco.limits`); a run that goes
-wrong raises :class:`~grf_mujoco.errors.SimulationError` with the time, the
-state and a suggestion, and never returns NaN curves.  :func:`step_states`
-is the one stepping loop: :func:`simulate` and :func:`run_from_state` (a
-run from any state, for convergence studies) both go through it.
+:func:`simulate` runs a built model ("4dof"/"5dof") with the native
+ground-force plugin through the fast path that :func:`~grf_mujoco.engine.
+batch.simulate_many` uses (no Python inside a step; steps picked to meet
+``tol_bw``, the error estimated by step doubling), and the Python callback
+ground or a user's MJCF through the stepping loop
+(:mod:`grf_mujoco.engine.loop`), its error estimated from a run at dt/2.
+The engines "reference" and "printed" are the scipy integrator
+(:mod:`grf_mujoco.reference`).  Every result carries ``error_estimate_bw``
+(MuJoCo) and meets ``tol_bw`` or says it does not.
 """
 
 from __future__ import annotations
 
-import copy
-import math
-import warnings
 from pathlib import Path
-from typing import Callable, ContextManager, NamedTuple
 
 import mujoco
-import numpy as np
 
 from grf_mujoco import model as mjcf
 from grf_mujoco.checks import check_choice, check_number, check_run_types
-from grf_mujoco.engine.callback import compiling, exclusive, ground_force
-from grf_mujoco.engine.timestep import check_time_step
-from grf_mujoco.errors import ParameterError, SimulationError
-from grf_mujoco.limits import check_foot_entered_ground, check_state, simulation_failure
-from grf_mujoco.progress import progress_bar
-from grf_mujoco.params import (DEFAULT_T_MAX, Params, check_plausible, make_params,
-                               touchdown_positions, touchdown_velocities)
-from grf_mujoco.result import StanceResult, assemble_result
+from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW, Numerics, estimate_loop
+from grf_mujoco.engine.batch import run_batch
+from grf_mujoco.engine.loop import (ENGINES, INTEGRATORS, MAX_STEPS, PreparedModel,
+                                    horizontal_grf, integrator_name, liftoff_time, n_steps_of,
+                                    prepare_model, result_of, run_from_state, run_stance,
+                                    step_states, warning_names)
+from grf_mujoco.params import DEFAULT_T_MAX, Params, check_plausible, make_params
+from grf_mujoco.result import StanceResult
 
-__all__ = ["DEFAULT_T_MAX", "ENGINES", "INTEGRATORS", "PreparedModel", "prepare_model",
-           "run_from_state", "run_stance", "simulate", "step_states"]
-
-MAX_STEPS = 5_000_000  # bounds every run
-PROGRESS_EVERY = 1000  # steps between progress-bar updates (a bar update costs ~1 µs)
-INTEGRATORS = mjcf.INTEGRATORS  # MuJoCo's integrators by name (defined with the MJCF)
-ENGINES = ("mujoco", "reference", "printed")  # the last two: grf_mujoco.reference
-
-ForceContext = Callable[[], ContextManager]
-
-
-class PreparedModel(NamedTuple):
-    """A compiled model ready to run, with what it was made from."""
-
-    model: mujoco.MjModel
-    params: Params
-    kind: str  # "4dof" or "5dof"
-    clamp: bool
-    ground: str  # "callback" or "plugin"
-
-    @property
-    def dt(self) -> float:
-        return float(self.model.opt.timestep)
-
-    @property
-    def integrator(self) -> str:
-        return integrator_name(self.model)
-
-    def force(self) -> ForceContext:
-        """A factory of the context under which the model feels the ground force."""
-        if self.ground == "plugin":
-            return exclusive  # the force is in the model; hold the engine lock
-        return lambda: ground_force(self.model, self.params.cole, clamp=self.clamp)
-
-
-def integrator_name(m: mujoco.MjModel) -> str:
-    return next(k for k, v in INTEGRATORS.items() if v == m.opt.integrator)
-
-
-def prepare_model(params: Params | None, model: str | Path | mujoco.MjModel, *,
-                  dt: float | None = None, integrator: str | None = None,
-                  clamp: bool | None = None, ground: str | None = None,
-                  allow_unphysical: bool = True) -> PreparedModel:
-    """The model of a run: built from ``params`` for "4dof"/"5dof", or an MJCF's own (a copy).
-
-    ``allow_unphysical=False`` refuses parameters outside a running human's
-    bounds (:func:`~grf_mujoco.params.check_plausible`), before compiling where
-    it can: MuJoCo warns on some such sets.  A warning MuJoCo gives while
-    compiling is a SimulationError: the model it describes cannot be trusted.
-    """
-    if isinstance(model, (str, Path)) and str(model) in mjcf.KINDS:
-        params = make_params() if params is None else params
-        if not allow_unphysical:
-            check_plausible(params)
-        clamp = True if clamp is None else bool(clamp)
-        ground = check_choice("ground", ground or "callback", mjcf.GROUNDS)
-        m = _compiled(lambda: mjcf.build_model(params, str(model), clamp=clamp, ground=ground),
-                      params, str(model))
-        prep = PreparedModel(m, params, str(model), clamp, ground)
-    else:
-        prep = _prepare_mjcf(params, model, clamp, ground)
-        if not allow_unphysical:
-            check_plausible(prep.params)
-    if dt is not None:
-        prep.model.opt.timestep = check_number("dt", dt, "s")
-    if integrator is not None:
-        prep.model.opt.integrator = INTEGRATORS[check_choice("integrator", integrator, INTEGRATORS)]
-    return prep
-
-
-def _compiled(compile_model: Callable[[], mujoco.MjModel], params: Params | None,
-              kind: str | None) -> mujoco.MjModel:
-    """compile_model()'s model; MuJoCo's warnings while compiling (Python UserWarnings) raise."""
-    with compiling(), warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        m = compile_model()
-    texts = [" ".join(str(w.message).split()) for w in caught if issubclass(w.category, UserWarning)]
-    for w in caught:
-        if not issubclass(w.category, UserWarning):
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    if not texts:
-        return m
-    if params is None:  # an MJCF: its touchdown state is not known before it compiles
-        raise SimulationError(f"MuJoCo warned while compiling the model: {'; '.join(texts)}",
-                              time=0.0)
-    raise simulation_failure(
-        touchdown_positions(params, kind), touchdown_velocities(params, kind), 0.0,
-        f"MuJoCo warned while compiling the model: {'; '.join(texts)}",
-        "check the masses, I_shank and the lever arms R2, R3, R4")
-
-
-def _prepare_mjcf(params, model, clamp, ground) -> PreparedModel:
-    if params is not None:
-        raise ParameterError("params given with an MJCF model: the MJCF holds its own")
-    # a copy: setting dt or the integrator must not change the caller's model
-    m = copy.copy(model) if isinstance(model, mujoco.MjModel) else _compiled(
-        lambda: mjcf.load_model(model), None, None)
-    params, kind = mjcf.params_from_model(m)
-    declared = "plugin" if mjcf.uses_plugin(m) else "callback"
-    in_file = mjcf.numeric(m, "cole_clamp") != 0.0
-    if declared == "plugin" and clamp is not None and bool(clamp) != in_file:
-        # the plugin applies the clamp of its own configuration
-        raise ParameterError(f"clamp = {clamp}: this MJCF's ground-force plugin is configured "
-                             f"with clamp = {int(in_file)}; edit the file to change it")
-    clamp = in_file if clamp is None else clamp
-    if ground not in (None, declared):
-        raise ParameterError(
-            f"ground = {ground!r}: this MJCF {'declares' if declared == 'plugin' else 'lacks'} "
-            "the grf_mujoco.cole plugin"
-        )
-    return PreparedModel(m, params, kind, bool(clamp), declared)
-
-
-def warning_names(d: mujoco.MjData) -> list[str]:
-    """MuJoCo's own text of each warning raised on ``d``, e.g. "mjWARN_BADQACC: Nan, Inf ... DOF 0".
-
-    (``mjtWarning`` is not iterable in the bindings: the warnings are indexed.)
-    """
-    return [f"{mujoco.mjtWarning(i).name}: {mujoco.mju_warningText(i, d.warning[i].lastinfo)}"
-            for i in range(len(d.warning)) if d.warning[i].number]
-
-
-def liftoff_time(i: int, x_before: float, x_at: float, dt: float) -> float:
-    """Liftoff between samples i − 1 (x1 < 0) and i (x1 ≥ 0), linearly interpolated."""
-    return (i - 1 + (-x_before) / (x_at - x_before)) * dt
-
-
-def step_states(prep: PreparedModel, d: mujoco.MjData, n_steps: int, *, t0: float = 0.0,
-                stop_at_liftoff: bool = False, progress: bool | None = False,
-                ) -> tuple[np.ndarray, np.ndarray, float | None]:
-    """Step ``d`` n_steps times, checking every state; (q, qd, liftoff time or None).
-
-    q, qd: shape (n + 1, nq), from d's state on; n = n_steps, or fewer at liftoff.
-    ``progress``: a bar of simulated time (:func:`grf_mujoco.progress.progress_bar`).
-    """
-    m, dt = prep.model, prep.dt
-    q = np.empty((n_steps + 1, m.nq))
-    qd = np.empty((n_steps + 1, m.nv))
-    q[0], qd[0] = d.qpos, d.qvel
-    liftoff_t, n = None, n_steps
-    with prep.force()(), progress_bar(n_steps, enabled=progress, label="stance",
-                                      unit="steps") as bar:
-        for i in range(1, n_steps + 1):
-            if i % PROGRESS_EVERY == 0:
-                bar.update(PROGRESS_EVERY)
-            mujoco.mj_step(m, d)
-            q[i], qd[i] = d.qpos, d.qvel
-            warned = warning_names(d)
-            if warned:  # MuJoCo has reset d: report the state the failing step started from
-                check_state(q[i - 1], qd[i - 1], t0 + (i - 1) * dt, prep.kind, warned)
-            check_state(q[i], qd[i], t0 + i * dt, prep.kind)
-            if stop_at_liftoff and q[i, 0] >= 0.0 and q[i - 1, 0] < 0.0:
-                liftoff_t, n = liftoff_time(i, q[i - 1, 0], q[i, 0], dt), i
-                break
-        bar.update(n - bar.n)
-    return q[: n + 1], qd[: n + 1], liftoff_t
-
-
-def n_steps_of(t_max: float, dt: float) -> int:
-    """Steps of ``dt`` that reach ``t_max``, bounded by MAX_STEPS."""
-    n_steps = int(math.ceil(t_max / dt - 1e-9))
-    if n_steps > MAX_STEPS:
-        raise ParameterError(
-            f"t_max = {t_max:g} s: {n_steps} steps of dt = {dt:g} s exceed {MAX_STEPS}; "
-            "use a larger dt or a shorter t_max"
-        )
-    return n_steps
+__all__ = ["DEFAULT_T_MAX", "DEFAULT_TOL_BW", "ENGINES", "INTEGRATORS", "MAX_STEPS",
+           "PreparedModel", "horizontal_grf", "integrator_name", "liftoff_time", "n_steps_of",
+           "prepare_model", "result_of", "run_from_state", "run_stance", "simulate",
+           "step_states", "warning_names"]
 
 
 def simulate(
@@ -212,6 +47,7 @@ def simulate(
     stop_at_liftoff: bool = True,
     allow_unphysical: bool = False,
     progress: bool | None = False,
+    tol_bw: float | None = None,
 ) -> StanceResult:
     """Simulate one stance from touchdown to liftoff or ``t_max``.
 
@@ -221,24 +57,36 @@ def simulate(
       model: ``"4dof"``, ``"5dof"``, or an MJCF (path or ``MjModel``) built
         like ``models/*.xml``, whose own parameters, Cole numerics, time
         step and integrator are then used.
-      dt: time step (s); default 1e-4 s (or the MJCF's).
+      dt: a uniform time step (s).  None (default): the engine picks its
+        steps (RK4; fine at touchdown, coarser after) to meet ``tol_bw``;
+        an MJCF steps at its own dt.
       t_max: end of the run without liftoff (s).
-      integrator: ``"RK4"`` (default), ``"Euler"``, ``"implicitfast"``, ``"implicit"``.
+      integrator: ``"RK4"`` (default), ``"Euler"``, ``"implicitfast"``,
+        ``"implicit"``; another than RK4 without ``dt`` steps at 1e-4 s.
       clamp: clip the ground force at F ≥ 0 (default True, or the MJCF's).
       engine: ``"mujoco"``; ``"reference"`` or ``"printed"`` run the scipy
         reference integrator (:mod:`grf_mujoco.reference`) instead.
-      ground: how MuJoCo applies the Cole force: ``"callback"`` (default, a
-        Python ``mjcb_passive``) or ``"plugin"`` (the native engine plugin,
-        same force to round-off, no Python inside a step).  An MJCF that
-        declares the plugin uses it.
+      ground: how MuJoCo applies the Cole force: ``"plugin"`` (default, the
+        native engine plugin, no Python inside a step) or ``"callback"`` (a
+        Python ``mjcb_passive``, same force to round-off, stepped from
+        Python at a uniform dt, 1e-4 s unless given).  An MJCF uses what it
+        declares.
       stop_at_liftoff: stop at liftoff (default) or run on to ``t_max``.
       allow_unphysical: run parameters outside a running human's bounds
         (:func:`~grf_mujoco.params.check_plausible`; refused by default).
         The 4-DOF model ignores v0, omega0, theta0 (the CLI refuses them).
-      progress: a progress bar on stderr (None: only on a terminal, past 2 s).
+      progress: a progress bar on stderr for the stepping loop (None: only
+        on a terminal, past 2 s); the fast path takes milliseconds.
+      tol_bw: the largest vertical-GRF error (BW, over the stance, against
+        the exact solution of the same equations) accepted; default
+        :data:`~grf_mujoco.engine.accuracy.DEFAULT_TOL_BW`.  With steps the
+        engine picks, a result meets it or a SimulationError says it cannot;
+        with an explicit dt or integrator the estimate is reported and an
+        :class:`~grf_mujoco.errors.AccuracyWarning` says when it exceeds it.
 
     Returns:
-      A :class:`~grf_mujoco.result.StanceResult`.
+      A :class:`~grf_mujoco.result.StanceResult` with ``error_estimate_bw``
+      (None for the reference engines, which meet their own tolerances).
 
     Raises:
       ParameterError: a bad argument (one line naming it, its value, unit).
@@ -251,71 +99,29 @@ def simulate(
     if engine != "mujoco":
         from grf_mujoco import reference  # lazy: scipy's ODE solvers load only when used
 
+        if tol_bw is not None:
+            check_number("tol_bw", tol_bw, "BW")
         return reference.simulate_engine(
             engine, params, model=model, dt=dt, t_max=t_max, integrator=integrator, clamp=clamp,
             ground=ground, stop_at_liftoff=stop_at_liftoff, allow_unphysical=allow_unphysical)
     t_max = check_number("t_max", t_max, "s")
+    if isinstance(model, (str, Path)) and str(model) in mjcf.KINDS and ground in (None, "plugin"):
+        return _fast(params, str(model), Numerics.of(dt, integrator, clamp, tol_bw), t_max=t_max,
+                     stop_at_liftoff=stop_at_liftoff, allow_unphysical=allow_unphysical)
+    tol = Numerics.of(dt, integrator, clamp, tol_bw).tol_bw
     prep = prepare_model(params, model, dt=dt, integrator=integrator, clamp=clamp, ground=ground,
                          allow_unphysical=allow_unphysical)
-    return run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff, progress=progress)
+    result = run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff, progress=progress)
+    return estimate_loop(prep, result, tol, t_max=t_max, stop_at_liftoff=stop_at_liftoff)
 
 
-def run_stance(prep: PreparedModel, *, t_max: float, stop_at_liftoff: bool = True,
-               progress: bool | None = False) -> StanceResult:
-    """One stance of a prepared model from its touchdown keyframe (simulate()'s MuJoCo half)."""
-    check_time_step(prep.params, prep.dt, prep.kind)
-    n_steps = n_steps_of(t_max, prep.dt)
-    d = mujoco.MjData(prep.model)
-    mujoco.mj_resetDataKeyframe(prep.model, d, prep.model.key("touchdown").id)
-    q, qd, liftoff_t = step_states(prep, d, n_steps, stop_at_liftoff=stop_at_liftoff,
-                                   progress=progress)
-    return result_of(prep, q, qd, liftoff_t)
-
-
-def result_of(prep: PreparedModel, q: np.ndarray, qd: np.ndarray,
-              liftoff_t: float | None) -> StanceResult:
-    """The StanceResult of states q, qd (n, nq) sampled every dt from touchdown."""
-    check_foot_entered_ground(q, qd, prep.dt)
-    return assemble_result(
-        prep.params, prep.kind, q, qd, prep.dt * np.arange(len(q)), liftoff_t,
-        engine="mujoco", integrator=prep.integrator, dt=prep.dt, clamp=prep.clamp,
-        grf_x_n=horizontal_grf(prep, q, qd) if prep.kind == "5dof" else None,
-        ground=prep.ground,
-    )
-
-
-def run_from_state(params: Params, kind: str, q0: np.ndarray, qd0: np.ndarray, *, dt: float,
-                   n_steps: int, integrator: str, clamp: bool = True, ground: str = "callback",
-                   t0: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """The engine from any state (q0, qd0, shape (n,)) at time t0, through the stance's loop.
-
-    :func:`simulate` always starts at touchdown; a convergence measurement on
-    a smooth part of the stance needs to start inside it.  Returns (q, qd),
-    each shape (n_steps + 1, n), sampled every ``dt`` from the start.
-    """
-    check_choice("model", kind, mjcf.KINDS)
-    prep = prepare_model(params, kind, dt=dt, integrator=integrator, clamp=clamp, ground=ground)
-    d = mujoco.MjData(prep.model)
-    d.qpos[:], d.qvel[:] = q0, qd0
-    d.time = t0
-    q, qd, _ = step_states(prep, d, int(n_steps), t0=t0)
-    return q, qd
-
-
-def horizontal_grf(prep: PreparedModel, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-    """Horizontal force of the world on the foot (N, +x forward), per sample, shape (n,).
-
-    The foot's slide transmits it; MuJoCo reports it as the translational part
-    of the foot's interaction force with the world, ``cfrc_int``.
-    """
-    m = prep.model
-    d = mujoco.MjData(m)
-    foot = m.body(mjcf.FOOT_BODY).id
-    out = np.empty(len(q))
-    with prep.force()():
-        for i in range(len(q)):
-            d.qpos[:], d.qvel[:] = q[i], qd[i]
-            mujoco.mj_forward(m, d)
-            mujoco.mj_rnePostConstraint(m, d)
-            out[i] = d.cfrc_int[foot][3]
-    return out
+def _fast(params: Params | None, kind: str, numerics: Numerics, *, t_max: float,
+          stop_at_liftoff: bool, allow_unphysical: bool) -> StanceResult:
+    p = make_params() if params is None else params
+    if not allow_unphysical:
+        check_plausible(p)
+    outcome = run_batch([(0, p)], kind, numerics, t_max=t_max,
+                        stop="liftoff" if stop_at_liftoff else "t_max", nthread=1)[0]
+    if not isinstance(outcome, StanceResult):
+        raise outcome
+    return outcome

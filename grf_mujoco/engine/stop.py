@@ -4,7 +4,7 @@ The fast path (:mod:`grf_mujoco.engine.fast`) records each case chunk by
 chunk and asks :class:`Progress` after each chunk whether the case has
 ended: MuJoCo warned (it resets the data: the recorded time stops rising),
 a state is untrustworthy (:func:`~grf_mujoco.limits.unphysical_rows`, as
-:func:`~grf_mujoco.engine.stance.step_states` checks every step), the foot
+:func:`~grf_mujoco.engine.loop.step_states` checks every step), the foot
 lifted off, t_max was reached, or (``stop="stance"``) the stance's end is
 certain.
 
@@ -26,7 +26,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from grf_mujoco.engine.stance import liftoff_time
+from grf_mujoco.engine.schedule import Schedule
+from grf_mujoco.engine.numerics import liftoff_time
 from grf_mujoco.ground import cole_force
 from grf_mujoco.limits import unphysical_rows
 from grf_mujoco.metrics import (
@@ -81,14 +82,17 @@ class Progress:
 
     Args:
       state0: the touchdown state (mjSTATE_FULLPHYSICS: time, qpos, qvel), (nstate,).
-      n_steps: the steps that reach t_max.
+      t_max: the end of a run without liftoff (s).
       stop: one of :data:`STOPS`.
+      schedule: the steps the case runs with.
     """
 
-    def __init__(self, params: Params, kind: str, state0: np.ndarray, *, n_steps: int,
-                 stop: str, dt: float, clamp: bool) -> None:
-        self.params, self.kind, self.n_steps, self.stop = params, kind, n_steps, stop
-        self.dt, self.clamp = dt, clamp
+    def __init__(self, params: Params, kind: str, state0: np.ndarray, *, t_max: float,
+                 stop: str, schedule: Schedule, clamp: bool) -> None:
+        self.params, self.kind, self.stop = params, kind, stop
+        self.schedule, self.clamp = schedule, clamp
+        self.n_steps = schedule.steps_within(t_max)
+        self.k = 0  # the chunks recorded
         self.nq = (len(state0) - 1) // 2
         self.chunks = [state0[None, :]]
         self.sensors: list[np.ndarray] = []
@@ -97,6 +101,19 @@ class Progress:
     def states(self, end: int) -> np.ndarray:
         """The recorded states of samples 0..end, (end + 1, nstate)."""
         return np.concatenate(self.chunks)[: end + 1]
+
+    def times(self, states: np.ndarray) -> np.ndarray:
+        """The sample times of states 0..n (s), (n + 1,): dt × i for a uniform step, as simulate()."""
+        if self.schedule.is_uniform:
+            return self.schedule.first_s * np.arange(len(states))
+        return states[:, 0] - states[0, 0]
+
+    def liftoff_time(self, i: int, t_before: float, t_at: float, x_before: float,
+                     x_at: float) -> float:
+        """Liftoff between samples i − 1 (x1 < 0) and i (x1 ≥ 0), linearly interpolated."""
+        if self.schedule.is_uniform:
+            return liftoff_time(i, x_before, x_at, self.schedule.first_s)
+        return t_before + (-x_before) / (x_at - x_before) * (t_at - t_before)
 
     def extend(self, states: np.ndarray, sensors: np.ndarray | None, stall: int, liftoff: int,
                bad: int, *, maybe_stance_end: bool = False) -> End | None:
@@ -109,21 +126,24 @@ class Progress:
         end may be certain now (checked exactly here).
         """
         s, k = self.n, len(states)
-        x_before = self.chunks[-1][-1, 1]
+        before = self.chunks[-1][-1]
         self.chunks.append(states)
+        self.k += 1
         if sensors is not None:
             self.sensors.append(sensors)
         self.n += k
         ends = []
         if liftoff < k:
             i = s + 1 + liftoff
-            x_prev = states[liftoff - 1, 1] if liftoff else x_before
-            ends.append(End("liftoff", i, liftoff_time(i, x_prev, states[liftoff, 1], self.dt)))
+            prev = states[liftoff - 1] if liftoff else before
+            ends.append(End("liftoff", i, self.liftoff_time(
+                i, prev[0] - self.chunks[0][0, 0], states[liftoff, 0] - self.chunks[0][0, 0],
+                prev[1], states[liftoff, 1])))
         if self.n >= self.n_steps:
             ends.append(End("t_max", self.n_steps))
         if maybe_stance_end:
             q = self.states(self.n)  # the exact test, on the curve the result will hold
-            certain = certain_stance_end(self.dt * np.arange(len(q)), self._grf_bw(q))
+            certain = certain_stance_end(self.times(q), self._grf_bw(q))
             if certain is not None:
                 ends.append(End("stance_end", certain))
         end = min(ends, key=lambda e: e.sample) if ends else None
@@ -151,8 +171,8 @@ class StanceWatch:
 
     _LOOSE = 1e-9
 
-    def __init__(self, nslot: int, dt: float, clamp: bool) -> None:
-        self.dt, self.clamp = dt, clamp
+    def __init__(self, nslot: int, clamp: bool) -> None:
+        self.clamp = clamp
         self.coeffs = np.zeros((nslot, 6))
         self.body_weight = np.ones(nslot)
         self.peak = np.zeros(nslot)  # the highest GRF so far
@@ -163,13 +183,12 @@ class StanceWatch:
         self.coeffs[j], self.body_weight[j] = params.cole, params.body_weight
         self.peak[j], self.lowest[j], self.triggered[j] = 0.0, np.inf, False
 
-    def update(self, slots: np.ndarray, states: np.ndarray, first: np.ndarray) -> np.ndarray:
-        """Add a chunk, (na, k, nstate) of samples first + 0..k-1; which slots may be done."""
+    def update(self, slots: np.ndarray, states: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Add a chunk, states (na, k, nstate) at times t (na, k) from touchdown; which may be done."""
         nq = (states.shape[2] - 1) // 2
         coeffs = [c[:, None] for c in self.coeffs[slots].T]
         y = cole_force(states[:, :, 1], states[:, :, 1 + nq], *coeffs, clamp=self.clamp)
         y = y / self.body_weight[slots, None]
-        t = (first[:, None] + np.arange(y.shape[1])) * self.dt
         before = np.maximum.accumulate(np.concatenate([self.peak[slots, None], y], axis=1), axis=1)
         late_low = (t >= STANCE_END_EARLIEST_S * (1 - self._LOOSE)) & (
             y < STANCE_END_FRACTION * before[:, :-1] * (1 + self._LOOSE))

@@ -37,8 +37,9 @@ from grf_mujoco.params import (
 )
 from grf_mujoco.result import Status
 
-#: metric column names, in the order of ``metrics.json``
-METRIC_NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Metrics))
+#: metric column names, in the order of ``metrics.json`` (the GRF error estimate last)
+METRIC_NAMES: tuple[str, ...] = (*(f.name for f in dataclasses.fields(Metrics)),
+                                 "error_estimate_bw")
 #: grid names taking text values, and where their valid values come from
 CHOICE_NAMES: tuple[str, ...] = ("sole", "model", "preset", "engine")
 #: every name a grid may vary: the --set names, the speed (km/h) and the choices
@@ -95,6 +96,7 @@ class CaseSpec:
     clamp: bool | None = None
     ground: str | None = None
     allow_unphysical: bool = False
+    tol_bw: float | None = None
 
     def params(self) -> Params:
         """The validated :class:`Params` (raises ParameterError naming a bad value)."""
@@ -137,6 +139,8 @@ class CaseSpec:
             kwargs["ground"] = self.ground
         if self.allow_unphysical:
             kwargs["allow_unphysical"] = True
+        if self.tol_bw is not None:
+            kwargs["tol_bw"] = self.tol_bw
         return kwargs
 
     def label(self) -> str:
@@ -200,16 +204,23 @@ def run_case(spec: CaseSpec, keep_curves: bool = False) -> CaseOutcome:
     try:
         res = simulate(**spec.simulate_kwargs())
     except Exception as exc:  # noqa: BLE001 - every case's error is its row
-        message = " ".join(str(exc).split())
-        return CaseOutcome(spec, None, Status.FAILED, f"{type(exc).__name__}: {message}",
-                           time.perf_counter() - start)
+        return outcome_of(spec, exc, time.perf_counter() - start)
+    return outcome_of(spec, res, time.perf_counter() - start, keep_curves=keep_curves)
+
+
+def outcome_of(spec: CaseSpec, res: Any, seconds: float, *,
+               keep_curves: bool = False) -> CaseOutcome:
+    """The outcome of a case from its StanceResult, or from the exception it raised."""
+    if isinstance(res, Exception):
+        message = " ".join(str(res).split())
+        return CaseOutcome(spec, None, Status.FAILED, f"{type(res).__name__}: {message}", seconds)
     metrics = {k: finite_or_none(v) for k, v in res.metrics_dict().items()}
+    metrics["error_estimate_bw"] = finite_or_none(res.error_estimate_bw)
     curves = {}
     if keep_curves:
         curves = dict(t=np.asarray(res.t, dtype=float), grf_bw=np.asarray(res.grf_bw, dtype=float),
                       grf_x_bw=None if res.grf_x_bw is None else np.asarray(res.grf_x_bw, dtype=float))
-    return CaseOutcome(spec, metrics, Status(res.status), None, time.perf_counter() - start,
-                       **curves)
+    return CaseOutcome(spec, metrics, Status(res.status), None, seconds, **curves)
 
 
 # ---- grids ---------------------------------------------------------------------

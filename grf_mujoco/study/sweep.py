@@ -55,6 +55,7 @@ from grf_mujoco.study.cases import (
     grid_unit,
     run_case,
 )
+from grf_mujoco.study.batched import batchable, chunks, run_chunk
 from grf_mujoco.study.pool import map_cases
 
 STATUS_COLUMNS = ("status", "error")
@@ -148,10 +149,22 @@ def run_cases(
     if keep_curves and curve_bytes(unique) > SIZE_NOTE_BYTES:
         print(f"note: keeping the curves of {len(unique)} cases takes up to "
               f"{human_bytes(curve_bytes(unique))} of memory", file=stream or sys.stderr)
-    outcomes = map_cases(functools.partial(run_case, keep_curves=keep_curves), unique,
+    fast = chunks([spec for spec in unique if batchable(spec)])
+    slow = [spec for spec in unique if not batchable(spec)]
+    done: dict[CaseSpec, CaseOutcome] = {}
+    if fast:
+        # here, one chunk at a time on rollout threads (one per worker asked
+        # for); on an executor, each chunk is one task on one of its workers
+        run = functools.partial(run_chunk, keep_curves=keep_curves,
+                                nthread=None if executor is not None else workers)
+        results = map_cases(run, fast, executor=executor, workers=1, progress=progress,
+                            stream=stream, label="sweep (chunks)")
+        for chunk, outcomes in zip(fast, results):
+            done.update(zip(chunk, outcomes))
+    outcomes = map_cases(functools.partial(run_case, keep_curves=keep_curves), slow,
                          executor=executor, workers=workers, progress=progress, stream=stream,
                          label="sweep")
-    done = dict(zip(unique, outcomes))
+    done.update(zip(slow, outcomes))
     return [done[spec] for spec in cases]
 
 

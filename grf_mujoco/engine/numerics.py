@@ -1,0 +1,18 @@
+"""Small facts about a run's numerics, shared by the stepping loop and the fast path."""
+
+from __future__ import annotations
+
+import mujoco
+
+from grf_mujoco import model as mjcf
+
+INTEGRATORS = mjcf.INTEGRATORS  # MuJoCo's integrators by name (defined with the MJCF)
+
+
+def integrator_name(m: mujoco.MjModel) -> str:
+    return next(k for k, v in INTEGRATORS.items() if v == m.opt.integrator)
+
+
+def liftoff_time(i: int, x_before: float, x_at: float, dt: float) -> float:
+    """Liftoff between samples i − 1 (x1 < 0) and i (x1 ≥ 0), linearly interpolated."""
+    return (i - 1 + (-x_before) / (x_at - x_before)) * dt

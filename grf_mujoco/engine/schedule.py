@@ -1,0 +1,144 @@
+"""The time steps of a stance: fine where the Cole law is singular, coarse after.
+
+At touchdown the ground force grows like t^d (d < 1 for the presets): its
+derivatives are unbounded there, and a uniform step small enough for that
+first millisecond is wasted on the slow rest of the stance.  A
+:class:`Schedule` holds a step per *chunk* of :attr:`Schedule.chunk` steps:
+the first chunk at :attr:`~Schedule.first_s`, each next one
+:attr:`~Schedule.growth` times longer, up to :attr:`~Schedule.largest_s`,
+which the linearised contact's fastest rate bounds
+(:func:`~grf_mujoco.engine.timestep.fastest_rate`) so that every step stays
+stable.  The fast path (:mod:`grf_mujoco.engine.fast`) sets each case's
+step before each chunk it rolls out.
+
+:meth:`Schedule.doubled` and :meth:`Schedule.halved` keep the chunk
+boundaries where they are (twice the step, half the steps per chunk, and
+the reverse), so that every sample of a doubled run is a sample of the
+run it doubles: the error estimate compares the two there
+(:mod:`grf_mujoco.engine.accuracy`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from grf_mujoco.engine.timestep import fastest_rate
+from grf_mujoco.checks import check_number
+from grf_mujoco.errors import SimulationError
+from grf_mujoco.params import Params, touchdown_positions, touchdown_velocities
+
+FIRST_STEP_S = 2e-4  # s: the first chunk's step at the study tolerance (1e-3 BW)
+GROWTH = 2.0  # each chunk's step over the one before
+CHUNK_STEPS = 16  # steps per chunk (even: a doubled schedule has half as many)
+UNIFORM_CHUNK_S = 0.02  # s of stance per chunk when the step is uniform
+#: largest step × fastest rate (the contact linearised at 5 BW, stiffer than
+#: a stance's): RK4 is stable to |λ|·dt ≈ 2.8; the doubled run of the
+#: estimate may pass it, and then its difference refines the case
+LARGEST_LAMBDA_DT = 1.6
+REFERENCE_TOL_BW = 1e-3  # the tolerance FIRST_STEP_S and LARGEST_LAMBDA_DT are tuned for
+MAX_STEPS = 50_000  # steps of one run on a schedule: ~0.3 s of one core
+
+
+@dataclasses.dataclass(frozen=True)
+class Schedule:
+    """The step of each chunk of a run: first_s × growth^k, at most largest_s.
+
+    Attributes:
+      first_s: the step of chunk 0 (s).
+      largest_s: the largest step (s).
+      growth: the ratio of a chunk's step to the one before (1: uniform).
+      chunk: steps per chunk (one rollout call).
+    """
+
+    first_s: float
+    largest_s: float
+    growth: float = GROWTH
+    chunk: int = CHUNK_STEPS
+
+    @classmethod
+    def uniform(cls, dt: float) -> Schedule:
+        """Every step dt, in chunks of UNIFORM_CHUNK_S (at least 2 steps)."""
+        return cls(dt, dt, 1.0, max(2, round(UNIFORM_CHUNK_S / dt)))
+
+    @property
+    def is_uniform(self) -> bool:
+        return self.growth == 1.0 and self.first_s == self.largest_s
+
+    def step(self, k: int) -> float:
+        """The step of chunk k (s)."""
+        if self.is_uniform:
+            return self.first_s
+        return min(self.largest_s, self.first_s * self.growth ** min(k, 200))
+
+    def doubled(self) -> Schedule:
+        """Twice each step, half the steps per chunk: the same chunk boundaries."""
+        if self.chunk % 2:
+            raise ValueError(f"chunk = {self.chunk}: a schedule with an odd chunk cannot double")
+        return dataclasses.replace(self, first_s=2 * self.first_s, largest_s=2 * self.largest_s,
+                                   chunk=self.chunk // 2)
+
+    def halved(self) -> Schedule:
+        """Half each step, twice the steps per chunk: the same chunk boundaries."""
+        return dataclasses.replace(self, first_s=self.first_s / 2, largest_s=self.largest_s / 2,
+                                   chunk=self.chunk * 2)
+
+    def steps_to(self, t_end: float) -> int:
+        """How many steps reach t_end (s) from touchdown (whole chunks of growth, then single steps)."""
+        if self.is_uniform:
+            return int(math.ceil(t_end / self.first_s - 1e-9))
+        n, t, k = 0, 0.0, 0
+        while self.step(k) < self.largest_s:
+            h = self.step(k)
+            if t + self.chunk * h >= t_end * (1 - 1e-12):
+                break
+            n, t, k = n + self.chunk, t + self.chunk * h, k + 1
+        return n + int(math.ceil((t_end - t) / self.step(k) - 1e-9))
+
+
+    def time_at(self, n: int) -> float:
+        """The time (s) after n steps from touchdown."""
+        if self.is_uniform:
+            return n * self.first_s
+        t, k = 0.0, 0
+        while n > 0 and self.step(k) < self.largest_s:
+            m = min(n, self.chunk)
+            t, n, k = t + m * self.step(k), n - m, k + 1
+        return t + n * self.step(k)
+
+    def steps_within(self, t_end: float) -> int:
+        """The steps of a run that ends at t_end (s): to the first sample at or past it for a
+        uniform step (as simulate() always did), to the last one not past it otherwise."""
+        n = self.steps_to(t_end)
+        if self.is_uniform or self.time_at(n) <= t_end * (1 + 1e-12):
+            return n
+        return n - 1
+
+
+def adaptive_schedule(params: Params, tol_bw: float) -> Schedule:
+    """The schedule the engine starts from for a tolerance (BW) on this case.
+
+    Tuned on the presets at REFERENCE_TOL_BW; a tolerance 16× tighter gives
+    steps half as long (the observed order of the GRF error is about 4 away
+    from touchdown).  Whether it meets the tolerance is measured, not assumed
+    (:mod:`grf_mujoco.engine.accuracy` refines it when it does not).
+    """
+    check_number("tol_bw", tol_bw, "BW")
+    scale = min(1.0, (tol_bw / REFERENCE_TOL_BW) ** 0.25)
+    largest = scale * LARGEST_LAMBDA_DT / fastest_rate(params)
+    first = min(scale * FIRST_STEP_S, largest)
+    return Schedule(first, largest)
+
+
+def check_steps(schedule: Schedule, t_max: float, params: Params, kind: str) -> None:
+    """Refuse, before running, a schedule that needs more than MAX_STEPS to reach t_max."""
+    n = schedule.steps_within(t_max)
+    if n > MAX_STEPS:
+        raise SimulationError(
+            f"this case needs {n:.3g} steps (largest {schedule.largest_s:.2g} s, which its "
+            f"contact's stiffness bounds) to reach t_max = {t_max:g} s, over the {MAX_STEPS} a "
+            "run may take: the sole is too stiff for a runner (check Ac, a, b), or give a "
+            "shorter t_max", time=0.0, state=np.concatenate(
+                [touchdown_positions(params, kind), touchdown_velocities(params, kind)]))
