@@ -54,9 +54,15 @@ def label_of(result: StanceResult) -> str:
 def title_of(results: Sequence[StanceResult]) -> str:
     """The figure title: the model(s) and how they were run."""
     models = " vs ".join(dict.fromkeys(MODEL_NAMES.get(r.kind, r.kind) for r in results))
-    how = dict.fromkeys(f"{r.engine} {r.integrator}" + (f", dt = {r.dt:g} s" if r.dt else "")
-                        for r in results)
+    how = dict.fromkeys(f"{r.engine} {r.integrator}" + _steps(r) for r in results)
     return f"Vertical GRF, {models} ({'; '.join(how)})"
+
+
+def _steps(r: StanceResult) -> str:
+    """How a run stepped, for a title: its dt, or the tolerance its own steps met."""
+    if r.dt:
+        return f", dt = {r.dt:g} s"
+    return f", steps for {r.tol_bw:g} BW" if r.tol_bw is not None else ""
 
 
 def _shade_unloaded(ax, result: StanceResult) -> None:

@@ -40,7 +40,7 @@ def test_a_failing_case_reports_like_simulate():
     assert got[0].status is Status.T_MAX
     assert isinstance(got[1], SimulationError) and str(got[1]) == str(one.value)
     assert got[1].time == one.value.time
-    with pytest.raises(SimulationError, match="the foot is 15.0 cm in the ground"):
+    with pytest.raises(SimulationError, match=r"the foot is 15.\d cm in the ground"):
         simulate_many([sinking], model="4dof")
     too_big = simulate_many([make_params()], model="4dof", dt=0.005, errors="return")
     assert "too large for this contact" in str(too_big[0])

@@ -30,7 +30,8 @@ def test_simulate_writes_the_three_files_with_the_documented_keys(tmp_path, caps
     with open(out / "grf.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert {"t_s", "grf_n", "grf_bw"} <= set(rows[0])
-    assert len(rows) == 2501 and float(rows[-1]["t_s"]) == pytest.approx(0.25)
+    assert float(rows[-1]["t_s"]) == pytest.approx(0.25, abs=1e-12)  # steps landing on t_max
+    assert metrics["error_estimate_bw"] <= metrics["tol_bw"] == 1e-4
     peak = max(float(r["grf_bw"]) for r in rows)
     assert peak == pytest.approx(metrics["peak_bw"], rel=1e-8)
     assert float(rows[100]["grf_n"]) == pytest.approx(float(rows[100]["grf_bw"]) * 75.07 * 9.81, rel=1e-7)
@@ -75,9 +76,9 @@ def test_params_json_reruns_the_run_exactly(tmp_path):
     assert main(["simulate", "--sole", "hard", "--speed", "14", "--set", "ka=9", "--set",
                  "theta0=12", "--t-max", "0.15", "--out", str(a)]) == 0
     record = json.loads((a / "params.json").read_text())
-    assert record["settings"] == {"model": "5dof", "engine": "mujoco", "dt": 1e-4, "t_max": 0.15,
-                                  "integrator": "RK4", "clamp": True, "ground": "callback",
-                                  "stop_at_liftoff": True}
+    assert record["settings"] == {"model": "5dof", "engine": "mujoco", "dt": None, "t_max": 0.15,
+                                  "integrator": "RK4", "clamp": True, "ground": "plugin",
+                                  "stop_at_liftoff": True, "tol_bw": 1e-4}
     assert record["changed_from_preset"]["ka"] == 9.0
     assert record["params"]["theta0"] == pytest.approx(12.0)
     assert record["params_si"]["v0"] == pytest.approx(14 / 3.6)
@@ -117,7 +118,7 @@ def test_plot_legend_and_title_say_what_was_run():
     ax = fig.axes[0]
     legend = ax.get_legend().get_texts()[0].get_text()
     assert legend == "5dof, hard sole; ka=9, 14 km/h"
-    assert ax.get_title() == "Vertical GRF, 5-DOF (Andrade et al. 2015) (mujoco RK4, dt = 0.0001 s)"
+    assert ax.get_title() == "Vertical GRF, 5-DOF (Andrade et al. 2015) (mujoco RK4, steps for 0.0001 BW)"
     assert "propulsive, then braking" in fig.axes[1].get_title()
 
 
@@ -139,7 +140,8 @@ def test_a_run_that_would_write_a_huge_csv_says_so_first(tmp_path, capsys, monke
 def test_a_long_stance_shows_a_progress_bar_when_asked(capsys):
     from grf_mujoco import make_params, simulate
 
-    r = simulate(make_params(), model="4dof", t_max=0.25, stop_at_liftoff=False, progress=True)
+    r = simulate(make_params(), model="4dof", t_max=0.25, stop_at_liftoff=False, progress=True,
+                 ground="callback", dt=1e-4)  # the stepping loop: the fast path takes ms
     err = capsys.readouterr().err
     assert "stance" in err and "2500/2500 steps" in err and len(r.t) == 2501
     simulate(make_params(), model="4dof", t_max=0.05)  # the API is silent by default

@@ -32,6 +32,7 @@ import pytest
 from grf_mujoco import simulate
 from grf_mujoco.engine.batch import simulate_many
 from grf_mujoco.engine.fast import Template, run_cases, writable
+from grf_mujoco.engine.schedule import Schedule
 from grf_mujoco.engine.stop import STOP_MARGIN_BW, Progress, certain_stance_end, chunk_events
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.metrics import compute_metrics
@@ -136,9 +137,12 @@ def test_results_do_not_depend_on_the_chunks_threads_or_slots(kind, monkeypatch)
     template = Template(kind, dt=1e-4, integrator="RK4", clamp=True)
     statuses = set()
     for stop in ("liftoff", "stance"):
-        base = run_cases(template, cases, n_steps=3000, stop=stop, nthread=2)
+        base = run_cases(template, [(i, p, Schedule.uniform(1e-4)) for i, p in cases],
+                         t_max=0.3, stop=stop, nthread=2)
         monkeypatch.setattr("grf_mujoco.engine.fast.SLOTS_PER_THREAD", 1)  # slots reused
-        other = run_cases(template, cases, n_steps=3000, stop=stop, nthread=1, chunk=7)
+        chunked = Schedule(1e-4, 1e-4, 1.0, 7)
+        other = run_cases(template, [(i, p, chunked) for i, p in cases], t_max=0.3, stop=stop,
+                          nthread=1)
         monkeypatch.undo()
         assert sorted(base) == sorted(other) == [i for i, _ in cases]
         for i in base:
@@ -185,8 +189,10 @@ def test_a_certain_stance_end_is_final_on_every_prefix():
 def test_stopping_at_the_stance_end_keeps_the_metrics_of_a_run_to_t_max(kind):
     rng = np.random.default_rng(11)
     params = [plausible(rng) for _ in range(20)] + [wide(rng) for _ in range(20)]
+    # at one uniform step: the chunking and the stop are the only differences (with the
+    # engine's own steps, a longer run may be refined for its longer curve)
     run = lambda stop: simulate_many(params, model=kind, stop=stop, errors="return",  # noqa: E731
-                                     allow_unphysical=True)
+                                     allow_unphysical=True, dt=1e-4)
     fast, lift, full = run("stance"), run("liftoff"), run("t_max")
     seen = Counter()
     for f, lo, u in zip(fast, lift, full):
@@ -229,7 +235,7 @@ def test_a_bad_case_anywhere_is_reported_and_the_others_returned(where):
             _same(r, simulate_many([p], model="5dof", stop="stance")[0])
             ref = simulate(p, ground="plugin")
             np.testing.assert_array_equal(r.q, ref.q[:len(r.q)])
-    with pytest.raises(SimulationError, match="the foot is 15.0 cm in the ground"):
+    with pytest.raises(SimulationError, match=r"the foot is 15.\d cm in the ground"):
         simulate_many([good[0], sinking], model="5dof", stop="stance")
 
 
@@ -250,7 +256,8 @@ def test_a_reset_before_the_end_makes_the_case_rerun_alone(reset_at, expected):
     x1[reset_at:] = [0.0] * (len(x1) - reset_at)  # the reset state, repeated by rollout
     times[reset_at:] = [dt] * (len(x1) - reset_at)
     states = _chunk(x1, times)
-    run = Progress(make_params(), "4dof", np.zeros(9), n_steps=100, stop="liftoff", dt=dt, clamp=True)
+    run = Progress(make_params(), "4dof", np.zeros(9), t_max=0.01, stop="liftoff",
+                   schedule=Schedule.uniform(dt), clamp=True)
     events = chunk_events(states[None], np.zeros((1, 9)), "4dof", liftoff=True)
     end = run.extend(states, None, *(int(e[0]) for e in events))
     assert (end.how, end.sample) == expected  # warned: the sample before the stalled time

@@ -16,8 +16,8 @@ from grf_mujoco.params import make_params
 @pytest.mark.parametrize("sole, clamp", [("soft", True), ("hard", True), ("hard", False)])
 def test_plugin_and_callback_give_the_same_stance(kind, sole, clamp):
     p = make_params(sole=sole, speed_kmh=20.0)
-    cb = simulate(p, model=kind, clamp=clamp)
-    pl = simulate(p, model=kind, clamp=clamp, ground="plugin")
+    cb = simulate(p, model=kind, clamp=clamp, dt=1e-4, ground="callback")
+    pl = simulate(p, model=kind, clamp=clamp, dt=1e-4, ground="plugin")
     assert pl.ground == "plugin" and cb.ground == "callback"
     assert len(pl.t) == len(cb.t)
     np.testing.assert_array_equal(pl.q, cb.q)
@@ -44,7 +44,7 @@ def test_plugin_rereads_its_config_when_one_mjdata_serves_several_models():
     states, _ = rollout.rollout(models, mujoco.MjData(models[0]),
                                 np.stack([_initial_state(m) for m in models]), nstep=n)
     for p, st in zip(params, states):
-        ref = simulate(p, model="4dof", t_max=n * 1e-4, stop_at_liftoff=False)
+        ref = simulate(p, model="4dof", t_max=n * 1e-4, dt=1e-4, stop_at_liftoff=False)
         np.testing.assert_array_equal(st[:, 1:5], ref.q[1:])
     assert not np.array_equal(states[0], states[1])
 
@@ -59,7 +59,7 @@ def test_the_plugin_reads_the_sole_from_the_models_numerics():
     m.key("touchdown").qvel[:] = build_model(hard, "5dof").key("touchdown").qvel
     n = 2500
     states, _ = rollout.rollout(m, mujoco.MjData(m), _initial_state(m), nstep=n)
-    ref = simulate(hard, model="5dof", t_max=n * 1e-4, clamp=False, stop_at_liftoff=False)
+    ref = simulate(hard, model="5dof", t_max=n * 1e-4, dt=1e-4, clamp=False, stop_at_liftoff=False)
     np.testing.assert_array_equal(states[0, :, 1:6], ref.q[1:])
     assert np.any(ref.grf_n < 0.0)  # the clamp was lifted too: the raw law pulls at rebound
 
@@ -75,7 +75,7 @@ def test_without_numerics_the_plugin_takes_the_config(tmp_path):
     assert m.nnumeric == 0
     n = 1500
     states, _ = rollout.rollout(m, mujoco.MjData(m), _initial_state(m), nstep=n)
-    ref = simulate(make_params(sole="hard"), model="4dof", t_max=n * 1e-4, stop_at_liftoff=False)
+    ref = simulate(make_params(sole="hard"), model="4dof", t_max=n * 1e-4, dt=1e-4, stop_at_liftoff=False)
     np.testing.assert_array_equal(states[0, :, 1:5], ref.q[1:])
     path.write_text((text[:start] + text[stop:]).replace('<config key="b" value="1.38"/>', ""))
     with pytest.raises(ValueError, match="config 'b' is missing \\(and no numeric 'cole_b'\\)"):
@@ -87,7 +87,7 @@ def test_an_mjcf_file_declaring_the_plugin_uses_it(tmp_path):
     path.write_text(mjcf_string(make_params(sole="hard"), "5dof", ground="plugin"))
     r = simulate(model=path, t_max=0.1)
     assert r.ground == "plugin"
-    ref = simulate(make_params(sole="hard"), model="5dof", t_max=0.1)
+    ref = simulate(make_params(sole="hard"), model="5dof", t_max=0.1, dt=1e-4)
     np.testing.assert_array_equal(r.grf_n, ref.grf_n)
     with pytest.raises(ParameterError, match="this MJCF declares the grf_mujoco.cole plugin"):
         simulate(model=path, ground="callback")

@@ -88,7 +88,7 @@ def test_a_too_large_dt_is_refused_before_running():
 
 
 def test_a_run_that_sinks_through_the_ground_raises_with_time_and_state():
-    with pytest.raises(SimulationError, match=r"at t = 0\.0\d+ s: the foot is 15\.0 cm in the ground") as info:
+    with pytest.raises(SimulationError, match=r"at t = 0\.0\d+ s: the foot is 15\.\d cm in the ground") as info:
         simulate(make_params(a=2000.0, c=10.0))
     assert 0.0 < info.value.time < 0.4 and np.all(np.isfinite(info.value.state))
     assert "Cole coefficients" in str(info.value)
@@ -211,7 +211,7 @@ def test_a_non_finite_force_mid_run_is_caught_not_returned(monkeypatch):
 
     monkeypatch.setattr(callback, "cole_force", poisoned)
     with pytest.raises(SimulationError, match=r"at t = 0\.0\d+ s: (MuJoCo warned: mjWARN_BADQACC|the state is not finite)") as info:
-        simulate(make_params(), model="4dof")
+        simulate(make_params(), model="4dof", ground="callback")  # the Python force, poisoned
     assert 0.0 < info.value.time < 0.05
 
 
@@ -245,7 +245,8 @@ def test_an_unusable_mujoco_gl_breaks_only_rendering(tmp_path):
 def test_plugin_and_callback_runs_in_threads_do_not_disturb_each_other():
     """Installing the Python callback while a plugin run steps raced in MuJoCo ('py_mjcb_passive is null')."""
     soft, hard = make_params(sole="soft"), make_params(sole="hard")
-    ref = {"plugin": simulate(soft, t_max=0.1, ground="plugin"), "callback": simulate(hard, t_max=0.1)}
+    ref = {"plugin": simulate(soft, t_max=0.1, ground="plugin"),
+           "callback": simulate(hard, t_max=0.1, ground="callback")}
     out, errors = {}, []
 
     def run(ground, params):

@@ -40,13 +40,13 @@ EXACT = dict(fps=25.0, slowmo=40.0)
 
 
 @pytest.fixture(scope="module")
-def run5():
-    return simulate(make_params(), model="5dof", t_max=0.05)
+def run5():  # at a uniform step, so that frames fall on samples (the tests index them)
+    return simulate(make_params(), model="5dof", t_max=0.05, dt=1e-4)
 
 
 @pytest.fixture(scope="module")
 def run4():
-    return simulate(make_params(), model="4dof", t_max=0.05)
+    return simulate(make_params(), model="4dof", t_max=0.05, dt=1e-4)
 
 
 @pytest.fixture(scope="module")
@@ -221,7 +221,7 @@ def test_frames_come_from_the_result_not_a_new_simulation(renderer5, run5, monke
 def test_drawn_positions_agree_with_mujoco_kinematics(kind):
     # R4 > 0 and a leaning leg: the NumPy drawing positions (labels, framing)
     # and the ones MuJoCo's kinematics gives the scene must be the same
-    res = simulate(make_params(R4=0.1, theta0=25.0), model=kind, t_max=0.03)
+    res = simulate(make_params(R4=0.1, theta0=25.0), model=kind, t_max=0.03, dt=1e-4)
     plan = rd.plan_frames(res, t_end=0.03, **EXACT)
     with rd.FrameRenderer(plan, size=SMALL) as fr:
         scene = fr.scenes[0]

@@ -38,7 +38,7 @@ def test_summary_with_no_metrics_at_all(run5):
 
 def test_status_and_success(run5):
     assert run5.status is Status.T_MAX and run5.success and not run5.liftoff
-    assert run5.run_info()["status"] == "t_max" and run5.ground == "callback"
+    assert run5.run_info()["status"] == "t_max" and run5.ground == "plugin"  # the default ground
     assert run5.reference is None
     ref = simulate(make_params(), model="4dof", t_max=0.05, engine="reference")
     assert ref.ground is None and ref.reference.equations == "lagrange" and ref.reference.nfev > 0

@@ -14,6 +14,10 @@ T_MAX = 0.3
 
 def _on_common_grid(coarse, fine):
     """Max |ΔGRF| (BW) between two runs on the coarse run's sample times."""
+    if coarse.dt is None:  # the engine's own steps: the fine run interpolated (1e-5 s samples)
+        keep = coarse.t <= fine.t[-1]
+        return float(np.max(np.abs(coarse.grf_bw[keep]
+                                   - np.interp(coarse.t[keep], fine.t, fine.grf_bw))))
     k = int(round(coarse.dt / fine.dt))
     n = min(len(coarse.t), (len(fine.t) - 1) // k + 1)
     np.testing.assert_allclose(coarse.t[:n], fine.t[::k][:n], atol=1e-12)
@@ -40,9 +44,10 @@ def converged():
 @pytest.mark.parametrize("sole", ["soft", "hard"])
 def test_defaults_are_within_1e_3_bw_of_a_converged_run(converged, kind, sole):
     default = simulate(make_params(sole=sole), model=kind, t_max=T_MAX)
-    assert default.dt == 1e-4 and default.integrator == "RK4"
+    assert default.dt is None and default.integrator == "RK4"
     err = _on_common_grid(default, converged[kind, sole])
-    assert err < 5e-5  # measured 7e-6; the accuracy the docs state is 1e-5 BW
+    # the converged run's own error (~1e-7 BW) and its interpolation (~1e-6) aside
+    assert err <= default.error_estimate_bw + 2e-6 and default.error_estimate_bw <= 1e-4
 
 
 def test_error_shrinks_at_the_expected_order_when_dt_halves(converged):
@@ -73,20 +78,27 @@ def test_liftoff_stops_the_run_between_samples():
     assert r.metrics.stance_end_t_s == lo
     assert 0.10 < lo < 0.20
     on = simulate(make_params(speed_kmh=24.0), model="5dof", stop_at_liftoff=False, t_max=0.2)
-    assert on.status is Status.T_MAX and on.t[-1] == pytest.approx(0.2)
-    np.testing.assert_array_equal(on.grf_bw[: len(r.t) - 1], r.grf_bw[:-1])
+    assert on.status is Status.T_MAX and on.t[-1] == pytest.approx(0.2, abs=1e-12)
+    # each at steps of its own (landing on its t_max): the same stance within their estimates
+    assert abs(on.metrics.impact_peak_bw - r.metrics.impact_peak_bw) < 1e-2
+    at_uniform = [simulate(make_params(speed_kmh=24.0), model="5dof", dt=1e-4, t_max=0.2,
+                           stop_at_liftoff=stop) for stop in (True, False)]
+    n = len(at_uniform[0].t) - 1
+    np.testing.assert_array_equal(at_uniform[1].grf_bw[:n], at_uniform[0].grf_bw[:-1])
 
 
 def test_without_liftoff_the_run_reaches_t_max():
     r = simulate(make_params(), model="4dof", t_max=0.25)
     assert r.status is Status.T_MAX and r.metrics.liftoff_t_s is None
-    assert r.t[-1] == pytest.approx(0.25) and len(r.t) == 2501
+    assert r.t[-1] == pytest.approx(0.25, abs=1e-12)  # the last steps land on t_max
+    uniform = simulate(make_params(), model="4dof", t_max=0.25, dt=1e-4)
+    assert uniform.t[-1] == pytest.approx(0.25) and len(uniform.t) == 2501
 
 
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
 def test_the_shipped_mjcf_runs_like_the_preset(kind):
     from_file = simulate(model=model_path(kind), t_max=0.1)
-    from_params = simulate(make_params(), model=kind, t_max=0.1)
+    from_params = simulate(make_params(), model=kind, t_max=0.1, dt=1e-4)  # the file's dt
     np.testing.assert_allclose(from_file.grf_n, from_params.grf_n, rtol=1e-12, atol=1e-9)
 
 

@@ -13,6 +13,8 @@ import distributed  # the test extra installs it (and pyarrow): these tests must
 import pyarrow.parquet as pq
 import pytest
 
+from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
+
 from grf_mujoco.cli import main
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import make_params
@@ -78,7 +80,7 @@ def test_same_table_on_a_dask_local_cluster(serial_table, tmp_path):
         # the CLI's --scheduler reaches the same cluster
         rc = main(["sweep", "--model", "5dof", "--t-max", str(T_MAX), "--grid", "sole=soft,hard",
                    "--grid", "speed=8,24", "--grid", "ka=7.03,18.66", "--out", str(tmp_path),
-                   "--scheduler", cluster.scheduler_address])
+                   "--tol", str(DEFAULT_TOL_BW), "--scheduler", cluster.scheduler_address])
     assert rc == 0
     assert scratch.is_dir()  # the scratch went where it was told
     assert (tmp_path / "sweep.csv").read_text() == serial_table.csv_text()
@@ -247,6 +249,7 @@ def test_any_error_of_a_case_is_its_row(monkeypatch):
         raise ZeroDivisionError("a bug\nover two lines")
 
     monkeypatch.setattr(stance, "simulate", broken)
+    monkeypatch.setattr("grf_mujoco.study.batched.simulate_many", broken)  # the batch too
     (out,) = run_cases([CaseSpec(model="4dof", t_max=T_MAX)], workers=1)
     assert out.status is Status.FAILED and out.error == "ZeroDivisionError: a bug over two lines"
 

@@ -65,16 +65,24 @@ def grf_difference(fine: StanceResult, other: StanceResult) -> float:
 
     Every sample of ``other`` is every second sample of ``fine``
     (:meth:`~grf_mujoco.engine.schedule.Schedule.doubled`); the runs are
-    compared over the samples both reached; fewer than MIN_SHARED_SAMPLES
+    compared over the samples both reached within the stance (to the end of
+    fine's stance, liftoff or the stance wave's end: a run on to t_max is
+    estimated over its stance only); fewer than MIN_SHARED_SAMPLES
     of them (a contact a few steps long) give no estimate (inf).
     """
     a, b = fine.grf_bw[::2], other.grf_bw
-    n = min(len(a), len(b))
+    n = min(len(a), len(b), _stance_samples(fine.t[::2], fine))
     if n < MIN_SHARED_SAMPLES:  # a contact shorter than a few steps: no estimate yet
         return math.inf
     if not np.allclose(fine.t[::2][:n], other.t[:n], rtol=0.0, atol=1e-9):
         raise AssertionError("the two runs of a step-doubling estimate do not share samples")
     return float(np.max(np.abs(a[:n] - b[:n])))
+
+
+def _stance_samples(t: np.ndarray, result: StanceResult) -> int:
+    """How many of the samples t fall within the stance (to its end, and the first past it)."""
+    end = result.metrics.stance_end_t_s
+    return len(t) if end is None else int(np.searchsorted(t, end, side="right")) + 1
 
 
 def with_estimate(result: StanceResult, estimate: float, tol_bw: float) -> StanceResult:
@@ -97,7 +105,7 @@ def run_adaptive(template: Template, cases: Sequence[tuple[int, Params]], *, tol
     """
     outcomes: dict[int, Outcome] = {}
     params = dict(cases)
-    schedules = {i: adaptive_schedule(p, tol_bw) for i, p in cases}
+    schedules = {i: adaptive_schedule(p, tol_bw, t_max) for i, p in cases}
     quadrupled = {i: s.doubled().doubled() for i, s in schedules.items()}
     runs = [_run(template, params, quadrupled, t_max, stop, nthread),
             _run(template, params, {i: s.doubled() for i, s in schedules.items()}, t_max, stop,

@@ -117,7 +117,7 @@ class Schedule:
         return n - 1
 
 
-def adaptive_schedule(params: Params, tol_bw: float) -> Schedule:
+def adaptive_schedule(params: Params, tol_bw: float, t_end: float | None = None) -> Schedule:
     """The schedule the engine starts from for a tolerance (BW) on this case.
 
     Tuned on the presets at REFERENCE_TOL_BW; a tolerance 16× tighter gives
@@ -129,7 +129,40 @@ def adaptive_schedule(params: Params, tol_bw: float) -> Schedule:
     scale = min(1.0, (tol_bw / REFERENCE_TOL_BW) ** 0.25)
     largest = scale * LARGEST_LAMBDA_DT / fastest_rate(params)
     first = min(scale * FIRST_STEP_S, largest)
-    return Schedule(first, largest)
+    schedule = Schedule(first, largest)
+    return schedule if t_end is None else landing_on(schedule, t_end)
+
+
+def _growth_end(schedule: Schedule) -> tuple[float, int]:
+    """(time, chunk) where a schedule's steps stop growing."""
+    t, k = 0.0, 0
+    while schedule.step(k) < schedule.largest_s:
+        t, k = t + schedule.chunk * schedule.step(k), k + 1
+    return t, k
+
+
+def landing_on(schedule: Schedule, t_end: float) -> Schedule:
+    """The schedule with its largest step shortened so that a sample falls on t_end (s).
+
+    The steps after the growth phase become a whole multiple of 4 equal
+    steps to t_end, so that the schedule doubled twice lands there too; a
+    t_end within the growth phase ends it sooner (a smaller largest step).
+    """
+    start, k = _growth_end(schedule)
+    while start >= t_end and schedule.largest_s > schedule.first_s:
+        schedule = dataclasses.replace(schedule, largest_s=max(schedule.first_s,
+                                                               schedule.largest_s / 2))
+        start, k = _growth_end(schedule)
+    landed = schedule
+    for _ in range(8):  # a shorter largest step may end the growth a chunk sooner: again then
+        if start >= t_end:
+            return schedule
+        n = 4 * math.ceil((t_end - start) / landed.largest_s / 4 - 1e-9)
+        landed = dataclasses.replace(landed, largest_s=(t_end - start) / n)
+        if _growth_end(landed) == (start, k):
+            return landed
+        start, k = _growth_end(landed)
+    return schedule
 
 
 def check_steps(schedule: Schedule, t_max: float, params: Params, kind: str) -> None:

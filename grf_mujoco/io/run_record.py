@@ -19,7 +19,8 @@ from grf_mujoco.result import StanceResult
 
 FORMAT = "grf_mujoco.run/1"
 #: simulate() settings a record holds besides the parameters
-SETTINGS = ("model", "engine", "dt", "t_max", "integrator", "clamp", "ground", "stop_at_liftoff")
+SETTINGS = ("model", "engine", "dt", "t_max", "integrator", "clamp", "ground", "stop_at_liftoff",
+            "tol_bw")
 
 
 def run_record(result: StanceResult, *, t_max: float, stop_at_liftoff: bool = True) -> dict[str, Any]:
@@ -31,6 +32,7 @@ def run_record(result: StanceResult, *, t_max: float, stop_at_liftoff: bool = Tr
         "model": result.kind, "engine": result.engine, "dt": result.dt, "t_max": float(t_max),
         "integrator": None if result.engine != "mujoco" else result.integrator,
         "clamp": result.clamp, "ground": result.ground, "stop_at_liftoff": bool(stop_at_liftoff),
+        "tol_bw": result.tol_bw,
     }
     return {
         "format": FORMAT,

@@ -18,7 +18,7 @@ from typing import Sequence
 from grf_mujoco.engine.batch import simulate_many
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.model import KINDS
-from grf_mujoco.study.cases import CaseOutcome, CaseSpec, outcome_of
+from grf_mujoco.study.cases import CaseOutcome, CaseSpec, outcome_of, run_case
 
 BATCH_CASES = 512  # cases per chunk: large enough that compiles and Python overhead vanish
 
@@ -51,11 +51,14 @@ def run_chunk(specs: Sequence[CaseSpec], keep_curves: bool = False,
             params.append((i, spec.params()))
         except ParameterError as exc:
             outcomes[i] = exc
-    results = simulate_many(
-        [p for _, p in params], model=first.model, dt=first.dt, t_max=first.t_max,
-        integrator=first.integrator, clamp=first.clamp, allow_unphysical=first.allow_unphysical,
-        errors="return", stop="liftoff" if keep_curves else "stance", tol_bw=first.tol_bw,
-        nthread=nthread)
+    try:
+        results = simulate_many(
+            [p for _, p in params], model=first.model, dt=first.dt, t_max=first.t_max,
+            integrator=first.integrator, clamp=first.clamp,
+            allow_unphysical=first.allow_unphysical, errors="return",
+            stop="liftoff" if keep_curves else "stance", tol_bw=first.tol_bw, nthread=nthread)
+    except Exception:  # noqa: BLE001 - a bug the batch hit: each case then reports its own
+        return [run_case(spec, keep_curves=keep_curves) for spec in specs]
     outcomes.update({i: r for (i, _), r in zip(params, results)})
     seconds = (time.perf_counter() - start) / len(specs)
     return [outcome_of(spec, outcomes[i], seconds, keep_curves=keep_curves)

@@ -93,6 +93,7 @@ def map_cases(
     progress: bool | None = None,
     stream: TextIO | None = None,
     label: str = "cases",
+    sizes: Sequence[int] | None = None,
 ) -> list[R]:
     """``[fn(item) for item in items]``, run as the module docstring says; results in order.
 
@@ -102,6 +103,8 @@ def map_cases(
       workers: processes of the pool started here (default: one per core);
         1 runs in this process.
       progress, stream, label: the progress bar (see :func:`progress_bar`).
+      sizes: how many cases each item holds (a chunk of a batch), for the bar;
+        default 1 each.
 
     The first exception a case raises propagates; the cases not yet started
     are cancelled.
@@ -110,29 +113,31 @@ def map_cases(
     items = list(items)
     if not items:
         return []
-    with progress_bar(len(items), enabled=progress, stream=stream, label=label) as bar:
+    sizes = [1] * len(items) if sizes is None else list(sizes)
+    with progress_bar(sum(sizes), enabled=progress, stream=stream, label=label) as bar:
         if executor is None and (workers == 1 or len(items) == 1):
             results = []
-            for item in items:
+            for item, size in zip(items, sizes):
                 results.append(fn(item))
-                bar.update(1)
+                bar.update(size)
             return results
         if executor is not None:
-            return _map_on(executor, fn, items, bar)
+            return _map_on(executor, fn, items, bar, sizes)
         with process_pool(min(workers or os.cpu_count() or 1, len(items))) as pool:
             try:
-                return _map_on(pool, fn, items, bar)
+                return _map_on(pool, fn, items, bar, sizes)
             finally:
                 pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _map_on(executor: Executor, fn: Callable[[T], R], items: list[T], bar: tqdm) -> list[R]:
+def _map_on(executor: Executor, fn: Callable[[T], R], items: list[T], bar: tqdm,
+            sizes: list[int]) -> list[R]:
     futures: dict[Future, int] = {executor.submit(fn, item): i for i, item in enumerate(items)}
     results: list[Any] = [None] * len(items)
     try:
         for fut in as_completed(futures):
             results[futures[fut]] = fut.result()
-            bar.update(1)
+            bar.update(sizes[futures[fut]])
     except BaseException:
         for fut in futures:
             fut.cancel()

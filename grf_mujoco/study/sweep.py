@@ -158,7 +158,7 @@ def run_cases(
         run = functools.partial(run_chunk, keep_curves=keep_curves,
                                 nthread=None if executor is not None else workers)
         results = map_cases(run, fast, executor=executor, workers=1, progress=progress,
-                            stream=stream, label="sweep (chunks)")
+                            stream=stream, label="sweep", sizes=[len(c) for c in fast])
         for chunk, outcomes in zip(fast, results):
             done.update(zip(chunk, outcomes))
     outcomes = map_cases(functools.partial(run_case, keep_curves=keep_curves), slow,
