@@ -36,7 +36,7 @@ __all__ = ["DEFAULT_T_MAX", "ENGINES", "INTEGRATORS", "PreparedModel", "prepare_
 MAX_STEPS = 5_000_000  # bounds every run
 PROGRESS_EVERY = 1000  # steps between progress-bar updates (a bar update costs ~1 µs)
 INTEGRATORS = mjcf.INTEGRATORS  # MuJoCo's integrators by name (defined with the MJCF)
-ENGINES = ("mujoco", "reference", "printed")  # the last two: grf_mujoco.reference
+ENGINES = ("mujoco", "reference", "printed", "opensim")  # 2-3: grf_mujoco.reference; 4: .opensim
 
 ForceContext = Callable[[], ContextManager]
 
@@ -226,7 +226,8 @@ def simulate(
       integrator: ``"RK4"`` (default), ``"Euler"``, ``"implicitfast"``, ``"implicit"``.
       clamp: clip the ground force at F ≥ 0 (default True, or the MJCF's).
       engine: ``"mujoco"``; ``"reference"`` or ``"printed"`` run the scipy
-        reference integrator (:mod:`grf_mujoco.reference`) instead.
+        reference integrator (:mod:`grf_mujoco.reference`) instead, ``"opensim"``
+        OpenSim (:mod:`grf_mujoco.opensim`, the optional extra ``opensim``).
       ground: how MuJoCo applies the Cole force: ``"callback"`` (default, a
         Python ``mjcb_passive``) or ``"plugin"`` (the native engine plugin,
         same force to round-off, no Python inside a step).  An MJCF that
@@ -248,6 +249,12 @@ def simulate(
     check_choice("engine", engine, ENGINES)
     check_run_types(params, model, clamp=clamp, stop_at_liftoff=stop_at_liftoff,
                     allow_unphysical=allow_unphysical)
+    if engine == "opensim":
+        from grf_mujoco.opensim.engine import simulate_engine  # lazy: an optional extra
+
+        return simulate_engine(params, model=model, dt=dt, t_max=t_max, integrator=integrator,
+                               clamp=clamp, ground=ground, stop_at_liftoff=stop_at_liftoff,
+                               allow_unphysical=allow_unphysical)
     if engine != "mujoco":
         from grf_mujoco import reference  # lazy: scipy's ODE solvers load only when used
 
