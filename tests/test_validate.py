@@ -24,9 +24,13 @@ def test_validate_command_writes_table_plot_and_passes(tmp_path, capsys):
     for name in validate.OUTPUT_NAMES:
         assert (tmp_path / name).stat().st_size > 0
     rows = list(csv.DictReader((tmp_path / "validate_cases.csv").open()))
-    # Euler and RK4 at 2e-4 and at the always-included default 1e-4
+    # Euler and RK4 at 2e-4 and at the always-included default 1e-4; OpenSim (installed by
+    # the test extra) once per case
     assert sorted((r["integrator"], float(r["dt_s"])) for r in rows) == [
-        ("Euler", 1e-4), ("Euler", 2e-4), ("RK4", 1e-4), ("RK4", 2e-4)]
+        ("Euler", 1e-4), ("Euler", 2e-4), ("OpenSim", 1e-4), ("RK4", 1e-4), ("RK4", 2e-4)]
+    opensim = next(r for r in rows if r["integrator"] == "OpenSim")
+    assert 0 < float(opensim["max_dgrf_bw"]) < 1e-6 and float(opensim["max_dgrf_x_bw"]) < 1e-6
+    assert "OpenSim (Simbody" in out
     default = next(r for r in rows if r["integrator"] == "RK4" and float(r["dt_s"]) == 1e-4)
     assert 0 < float(default["max_dgrf_bw"]) < 1e-3
     assert float(default["max_dgrf_x_bw"]) < 1e-3
@@ -97,7 +101,9 @@ def test_worker_processes_give_the_same_rows():
               dts=[1e-4], integrators=["RK4"], t_max=0.03)
     one = validate.validate(jobs=1, **kw)
     two = validate.validate(jobs=2, **kw)
-    assert len(one.rows) == len(two.rows) == 2
+    # RK4 and OpenSim (installed by the test extra) per case
+    assert [r.integrator for r in one.rows] == ["RK4", "OpenSim"] * 2
+    assert len(one.rows) == len(two.rows) == 4
     for a, b in zip(one.rows, two.rows):
         assert (a.kind, a.max_dgrf_bw, a.smooth_max_dgrf_bw) == (b.kind, b.max_dgrf_bw,
                                                                  b.smooth_max_dgrf_bw)
@@ -107,7 +113,7 @@ def test_worker_processes_give_the_same_rows():
 def test_native_plugin_ground_is_validated_too():
     report = validate.validate(presets=["andrade2015"], kinds=["5dof"], soles=["soft"],
                                speeds=[24.0], dts=[1e-4], integrators=["RK4"], t_max=0.05,
-                               ground="plugin")
+                               ground="plugin", opensim=False)
     (row,) = report.rows
     assert report.ground == "plugin" and not row.error
     assert 0 < row.max_dgrf_bw < 1e-3 and 0 < row.smooth_max_dgrf_bw < 1e-8

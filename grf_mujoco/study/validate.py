@@ -16,8 +16,12 @@ engine's own sample times:
 The 4-DOF model has no rotation, so the running speed does not enter it: its
 cases run once per sole and show speed "any".  A run passes when every case
 at the default setting (RK4, dt = 1e-4 s) is within the tolerance (1e-3 BW)
-of the reference (:meth:`Report.failures`).  The text, table and figure are
-made by :mod:`grf_mujoco.study.validate_report`.
+of the reference (:meth:`Report.failures`).  Where OpenSim is installed (the
+extra ``opensim``), each case also runs once in OpenSim
+(:func:`grf_mujoco.opensim.simulate_opensim`: Runge-Kutta-Merson at accuracy
+1e-10, samples every 1e-4 s), a row with integrator :data:`OPENSIM_ROW`
+under the same gate.  The text, table and figure are made by
+:mod:`grf_mujoco.study.validate_report`.
 """
 
 from __future__ import annotations
@@ -52,6 +56,7 @@ DEFAULT_SETTING = (mjcf.DEFAULT_INTEGRATOR, mjcf.DEFAULT_DT)  # the gate applies
 TOLERANCE_BW = 1e-3
 SOLES = ("soft", "hard")
 OUTPUT_NAMES = ("validate_cases.csv", "validate_summary.md", "validate_convergence.png")
+OPENSIM_ROW = "OpenSim"  # the integrator column of the OpenSim rows
 
 
 @dataclass(frozen=True)
@@ -105,12 +110,13 @@ class Report:
     tolerance_bw: float
     t_max: float
     ground: str = "callback"
+    opensim: bool = False  # the grid ran in OpenSim too
     wall_s: float = 0.0
     slopes: dict[str, dict[str, float | None]] = field(default_factory=dict)
 
     def failures(self) -> list[Row]:
-        """Default-setting rows beyond the tolerance, or that failed to run."""
-        return [r for r in self.rows if r.is_default and (
+        """Default-setting and OpenSim rows beyond the tolerance, or that failed to run."""
+        return [r for r in self.rows if (r.is_default or r.integrator == OPENSIM_ROW) and (
             r.error or r.max_dgrf_bw is None or r.max_dgrf_bw > self.tolerance_bw)]
 
 
@@ -174,9 +180,25 @@ def _engine_row(row: Row, case: Case, params: Params, ref: StanceResult, smooth,
     return row
 
 
+def _opensim_row(row: Row, case: Case, params: Params, ref: StanceResult, *,
+                 t_max: float) -> Row:
+    """Fill ``row`` from one OpenSim run of the case against ``ref``."""
+    from grf_mujoco.opensim import simulate_opensim  # lazy: an optional extra
+
+    try:
+        start = time.perf_counter()
+        run = simulate_opensim(params, model=case.kind, dt=row.dt_s, t_max=t_max)
+        row.engine_s = time.perf_counter() - start
+        for key, value in compare(run, ref).items():
+            setattr(row, key, value)
+    except (ParameterError, SimulationError) as exc:
+        row.error = " ".join(str(exc).split())
+    return row
+
+
 def run_case(case: Case, dts: Sequence[float], integrators: Sequence[str],
-             t_max: float, ground: str = "callback") -> list[Row]:
-    """Every (integrator, dt) of one case against one reference run."""
+             t_max: float, ground: str = "callback", opensim: bool = False) -> list[Row]:
+    """Every (integrator, dt) of one case against one reference run (and OpenSim's, if asked)."""
     params = case.params()
     base = dict(preset=case.preset, kind=case.kind, sole=case.sole, speed=case.speed_label)
     start = time.perf_counter()
@@ -186,11 +208,17 @@ def run_case(case: Case, dts: Sequence[float], integrators: Sequence[str],
         smooth = smooth_window_reference(params, case.kind, ref)
     except (ParameterError, SimulationError) as exc:
         return [Row(**base, integrator=i, dt_s=d, error=f"reference: {exc}")
-                for i in integrators for d in dts]
+                for i in integrators for d in dts] + (
+            [Row(**base, integrator=OPENSIM_ROW, dt_s=DEFAULT_SETTING[1],
+                 error=f"reference: {exc}")] if opensim else [])
     ref_s = time.perf_counter() - start
-    return [_engine_row(Row(**base, integrator=integrator, dt_s=dt, reference_s=ref_s), case,
+    rows = [_engine_row(Row(**base, integrator=integrator, dt_s=dt, reference_s=ref_s), case,
                         params, ref, smooth, t_max=t_max, ground=ground)
             for integrator in integrators for dt in dts]
+    if opensim:
+        row = Row(**base, integrator=OPENSIM_ROW, dt_s=DEFAULT_SETTING[1], reference_s=ref_s)
+        rows.append(_opensim_row(row, case, params, ref, t_max=t_max))
+    return rows
 
 
 def _check_grid(presets, kinds, soles, integrators, ground, dts) -> None:
@@ -217,6 +245,7 @@ def validate(
     jobs: int = 1,
     executor: Executor | None = None,
     progress: bool | None = None,
+    opensim: bool | None = None,
 ) -> Report:
     """Run the cross-validation grid; the default setting (RK4, 1e-4 s) is always included.
 
@@ -228,9 +257,14 @@ def validate(
       ground: how MuJoCo applies the Cole force, "callback" or "plugin".
       jobs: worker processes (1: in this process), unless ``executor`` is given.
       executor, progress: as for :func:`grf_mujoco.study.pool.map_cases`.
+      opensim: also run each case in OpenSim (None: when it is installed).
     """
     _check_grid(presets, kinds, soles, integrators, ground, dts)
     check_workers(jobs, "jobs")
+    if opensim is None:
+        from grf_mujoco.opensim import available
+
+        opensim = available()
     integrators = list(dict.fromkeys([*integrators, DEFAULT_SETTING[0]]))
     dts = sorted(set(dts) | {DEFAULT_SETTING[1]}, reverse=True)
     # Only the default setting's (integrator, dt) pair is forced in: rows of
@@ -238,12 +272,12 @@ def validate(
     cases = grid(presets, kinds, soles, speeds)
     start = time.perf_counter()
     work = functools.partial(run_case, dts=tuple(dts), integrators=tuple(integrators),
-                             t_max=t_max, ground=ground)
+                             t_max=t_max, ground=ground, opensim=bool(opensim))
     chunks = map_cases(work, cases, executor=executor, workers=jobs, progress=progress,
                        label="validate")
     rows = [r for chunk in chunks for r in chunk]
     report = Report(rows=rows, tolerance_bw=tolerance_bw, t_max=t_max, ground=ground,
-                    wall_s=time.perf_counter() - start)
+                    opensim=bool(opensim), wall_s=time.perf_counter() - start)
     for which, attr in (("whole stance", "max_dgrf_bw"), ("smooth window", "smooth_max_dgrf_bw")):
         report.slopes[which] = {
             integ: observed_order(*worst_curve(rows, integ, attr)) for integ in integrators

@@ -15,8 +15,9 @@ from dataclasses import asdict
 from typing import Sequence
 
 from grf_mujoco import reference
+from grf_mujoco.opensim.engine import DEFAULT_ACCURACY, INTEGRATOR
 from grf_mujoco.study.convergence import SLOPE_FLOOR_BW, worst_curve
-from grf_mujoco.study.validate import DEFAULT_SETTING, Report, Row
+from grf_mujoco.study.validate import DEFAULT_SETTING, OPENSIM_ROW, Report, Row
 
 
 def fmt(v: float | None, spec: str = ".2e") -> str:
@@ -45,9 +46,14 @@ def case_table(rows: Sequence[Row]) -> str:
     return "\n".join(lines)
 
 
+def _mujoco_integrators(report: Report) -> list[str]:
+    """The MuJoCo integrators of the rows, in order (OpenSim's rows have no convergence)."""
+    return list(dict.fromkeys(r.integrator for r in report.rows if r.integrator != OPENSIM_ROW))
+
+
 def convergence_table(report: Report) -> str:
     """Worst case over the grid per (integrator, dt), and the fitted orders."""
-    integrators = list(dict.fromkeys(r.integrator for r in report.rows))
+    integrators = _mujoco_integrators(report)
     lines = [f"{'integ':<7}{'dt (s)':>9}{'whole stance (BW)':>19}{'smooth window (BW)':>20}"]
     for integ in integrators:
         dts, whole = worst_curve(report.rows, integ, "max_dgrf_bw")
@@ -63,16 +69,26 @@ def convergence_table(report: Report) -> str:
 def summary_text(report: Report) -> str:
     """The printed (and markdown) summary: default-setting cases, convergence, verdict."""
     default = [r for r in report.rows if r.is_default]
+    opensim = [r for r in report.rows if r.integrator == OPENSIM_ROW]
     fails = report.failures()
-    verdict = (f"PASS: every default-setting case (RK4, dt = {DEFAULT_SETTING[1]:g} s) is within "
-               f"{report.tolerance_bw:g} BW of the reference" if not fails else
-               f"FAIL: {len(fails)} default-setting case(s) beyond {report.tolerance_bw:g} BW "
-               "or failed")
+    also = " and every OpenSim case" if opensim else ""
+    verdict = (f"PASS: every default-setting case (RK4, dt = {DEFAULT_SETTING[1]:g} s){also} is "
+               f"within {report.tolerance_bw:g} BW of the reference" if not fails else
+               f"FAIL: {len(fails)} default-setting{' or OpenSim' if opensim else ''} case(s) "
+               f"beyond {report.tolerance_bw:g} BW or failed")
+    sections = []
+    if opensim:
+        sections.append(f"OpenSim (Simbody, {INTEGRATOR}, accuracy {DEFAULT_ACCURACY:g}, samples "
+                        f"every {DEFAULT_SETTING[1]:g} s) vs reference, per case:\n"
+                        + case_table(opensim))
+    elif not report.opensim:
+        sections.append("OpenSim: not installed, not compared (pip install 'grf_mujoco[opensim]')")
     return "\n\n".join([
         f"Engine (MuJoCo, ground force by {report.ground}) vs reference (scipy "
         f"{reference.METHOD}, rtol {reference.DEFAULT_RTOL:g}), t_max = {report.t_max:g} s; "
         "differences are engine - reference, on the engine's samples.",
         "Default setting, per case:\n" + case_table(default),
+        *sections,
         "Convergence (largest difference over the cases):\n" + convergence_table(report),
         verdict,
     ])
@@ -98,7 +114,7 @@ def convergence_figure(report: Report):
 
     fig = Figure(figsize=(10, 4.4), layout="constrained")
     axes = fig.subplots(1, 2, sharey=True)
-    integrators = list(dict.fromkeys(r.integrator for r in report.rows))
+    integrators = _mujoco_integrators(report)
     colors = {name: f"C{i}" for i, name in enumerate(integrators)}
     cases = sorted({(r.preset, r.kind, r.sole, r.speed) for r in report.rows})
     for ax, (which, attr) in zip(axes, (("whole stance", "max_dgrf_bw"),
