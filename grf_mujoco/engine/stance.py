@@ -225,9 +225,8 @@ def simulate(
       t_max: end of the run without liftoff (s).
       integrator: ``"RK4"`` (default), ``"Euler"``, ``"implicitfast"``, ``"implicit"``.
       clamp: clip the ground force at F ≥ 0 (default True, or the MJCF's).
-      engine: ``"mujoco"``; ``"reference"`` or ``"printed"`` run the scipy
-        reference integrator (:mod:`grf_mujoco.reference`) instead, ``"opensim"``
-        OpenSim (:mod:`grf_mujoco.opensim`, the optional extra ``opensim``).
+      engine: ``"mujoco"``; ``"reference"``, ``"printed"`` (:mod:`grf_mujoco.reference`)
+        or ``"opensim"`` (:mod:`grf_mujoco.opensim`, an optional extra) run instead.
       ground: how MuJoCo applies the Cole force: ``"callback"`` (default, a
         Python ``mjcb_passive``) or ``"plugin"`` (the native engine plugin,
         same force to round-off, no Python inside a step).  An MJCF that
@@ -249,16 +248,11 @@ def simulate(
     check_choice("engine", engine, ENGINES)
     check_run_types(params, model, clamp=clamp, stop_at_liftoff=stop_at_liftoff,
                     allow_unphysical=allow_unphysical)
-    if engine == "opensim":
-        from grf_mujoco.opensim.engine import simulate_engine  # lazy: an optional extra
-
-        return simulate_engine(params, model=model, dt=dt, t_max=t_max, integrator=integrator,
-                               clamp=clamp, ground=ground, stop_at_liftoff=stop_at_liftoff,
-                               allow_unphysical=allow_unphysical)
     if engine != "mujoco":
-        from grf_mujoco import reference  # lazy: scipy's ODE solvers load only when used
+        from grf_mujoco import opensim, reference  # lazy: scipy's ODE solvers load only when used
 
-        return reference.simulate_engine(
+        other = opensim.engine if engine == "opensim" else reference
+        return other.simulate_engine(
             engine, params, model=model, dt=dt, t_max=t_max, integrator=integrator, clamp=clamp,
             ground=ground, stop_at_liftoff=stop_at_liftoff, allow_unphysical=allow_unphysical)
     t_max = check_number("t_max", t_max, "s")

@@ -218,7 +218,8 @@ def opensim_ground_force(m, kind: str, q: np.ndarray, qd: np.ndarray) -> np.ndar
     return out
 
 
-def simulate_engine(params: Params | None = None, *, model="5dof", dt: float | None = None,
+def simulate_engine(engine: str, params: Params | None = None, *, model="5dof",
+                    dt: float | None = None,
                     t_max: float = DEFAULT_T_MAX, integrator: str | None = None,
                     clamp: bool | None = None, ground: str | None = None,
                     stop_at_liftoff: bool = True, allow_unphysical: bool = False) -> StanceResult:
@@ -226,6 +227,8 @@ def simulate_engine(params: Params | None = None, *, model="5dof", dt: float | N
 
     ``integrator`` and ``ground`` are MuJoCo's and must be None (or "RungeKuttaMerson").
     """
+    if engine != "opensim":
+        raise ParameterError(f"engine = {engine!r}: not this module's; valid: opensim")
     if ground is not None:
         raise ParameterError(f"ground = {ground!r}: engine 'opensim' applies the Cole force as "
                              "an OpenSim force; drop --ground (it selects how MuJoCo applies it)")
