@@ -15,10 +15,11 @@ import pytest
 
 from grf_mujoco import reference, simulate
 from grf_mujoco.cli import main
-from grf_mujoco.errors import ParameterError
+from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.opensim import (MOT_COLUMNS, build_osim, cole_expression, load_osim, mot_text,
-                                params_from_osim, simulate_opensim, write_mot, write_osim)
+                                params_from_osim, simulate_opensim, states_text, write_mot,
+                                write_osim)
 from grf_mujoco.opensim.engine import opensim_ground_force
 from grf_mujoco.params import PARAMETERS, make_params
 
@@ -207,16 +208,19 @@ def test_a_written_mot_reads_back_in_opensim_with_the_same_numbers(tmp_path, kin
 
 
 def test_export_osim_command_writes_model_and_grf(tmp_path, capsys):
-    out, mot = tmp_path / "m.osim", tmp_path / "grf" / "g.mot"
+    out, mot, states = tmp_path / "m.osim", tmp_path / "grf" / "g.mot", tmp_path / "s.sto"
     args = ["export-osim", "--model", "5dof", "--sole", "hard", "--speed", "16", "--set", "k1=7000",
             "--out", str(out)]
-    assert main([*args, "--mot", str(mot), "--engine", "opensim", "--t-max", "0.04"]) == 0
+    assert main([*args, "--mot", str(mot), "--states", str(states), "--engine", "opensim",
+                 "--t-max", "0.04"]) == 0
     assert "wrote" in capsys.readouterr().out
     back, kind, _ = params_from_osim(load_osim(out))
     assert (kind, back.sole, back.k1, back.v0) == ("5dof", "hard", 7000.0, 16 / 3.6)
     grf = opensim.TimeSeriesTable(str(mot)).getDependentColumn("ground_force_vy").to_numpy()
     direct = simulate_opensim(make_params(sole="hard", speed_kmh=16, k1=7000), t_max=0.04)
     np.testing.assert_array_equal(grf, direct.grf_n)
+    q = opensim.TimeSeriesTable(str(states)).getDependentColumn("/jointset/theta_pin/theta/value")
+    np.testing.assert_array_equal(q.to_numpy(), direct.coord("theta"))
     assert main(args) == 2  # exists: refused, not replaced
     assert "--overwrite" in capsys.readouterr().err
     assert main([*args, "--overwrite"]) == 0
@@ -225,7 +229,7 @@ def test_export_osim_command_writes_model_and_grf(tmp_path, capsys):
 def test_export_osim_refuses_bad_input_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "m.osim"
     for extra, message in ((["--out", str(tmp_path / "m.xml")], "ends in .osim"),
-                           (["--out", str(out), "--dt", "1e-3"], "--mot run only"),
+                           (["--out", str(out), "--dt", "1e-3"], "--mot/--states run only"),
                            (["--out", str(out), "--mot", str(tmp_path / "g.csv")], ".mot or .sto"),
                            (["--out", str(out), "--mot", str(tmp_path / "g.mot"), "--engine",
                              "opensim", "--ground", "plugin"], "ground = 'plugin'"),
@@ -241,3 +245,31 @@ def test_simulate_command_accepts_engine_opensim(tmp_path, capsys):
                  "--out", str(tmp_path)]) == 0
     assert "(opensim, RungeKuttaMerson" in capsys.readouterr().out
     assert math.isfinite(float((tmp_path / "grf.csv").read_text().splitlines()[-1].split(",")[1]))
+
+
+def test_a_states_file_maps_onto_the_exported_models_states(tmp_path):
+    result = simulate(make_params(speed_kmh=12.0), model="5dof", t_max=0.02)
+    path = tmp_path / "states.sto"
+    path.write_text(states_text(result, name=path.name))
+    m = build_osim(result.params, "5dof")
+    m.initSystem()
+    # every column is one of the model's states and every state has a column
+    traj = opensim.StatesTrajectory.createFromStatesTable(m, opensim.TimeSeriesTable(str(path)))
+    assert traj.getSize() == len(result.t)
+    coords = m.getCoordinateSet()
+    for i in (0, 57, len(result.t) - 1):
+        state = traj.get(i)
+        assert state.getTime() == result.t[i]
+        for j, name in enumerate(result.coords):
+            assert coords.get(name).getValue(state) == result.q[i, j]
+            assert coords.get(name).getSpeedValue(state) == result.qd[i, j]
+
+
+def test_a_run_that_fails_fails_alike_in_mujoco_and_opensim():
+    p = make_params(v1=-40.0, a=1e3, c=0.0)  # the foot sinks through the penetration limit
+    messages = []
+    for engine in ("mujoco", "opensim"):
+        with pytest.raises(SimulationError) as caught:
+            simulate(p, engine=engine, allow_unphysical=True, t_max=0.1)
+        messages.append(str(caught.value).split(";")[0])
+    assert messages[0] == messages[1] and "in the ground" in messages[0]

@@ -82,7 +82,7 @@ def test_unreachable_scheduler_is_a_parameter_error():
 
 def test_validate_runs_on_any_executor():
     kw = dict(presets=["liu_nigg2000"], kinds=["4dof"], soles=["soft", "hard"], dts=[1e-4],
-              integrators=["RK4"], t_max=0.03)
+              integrators=["RK4"], t_max=0.03, opensim=False)
     serial = validate.validate(jobs=1, **kw)
     with ThreadPoolExecutor(max_workers=2) as ex:
         threads = validate.validate(executor=ex, **kw)

@@ -4,8 +4,9 @@ The model takes simulate's parameter options (``--model`` 4dof/5dof or an
 MJCF, ``--preset``, ``--sole``, ``--speed``, ``--set``, ``--no-clamp``);
 ``--mot FILE`` also runs the stance (``--engine``, ``--dt``, ``--t-max``,
 ``--integrator``, ``--ground`` as for simulate) and writes its GRF in
-OpenSim's external-loads layout (:mod:`grf_mujoco.opensim.mot`).  Both files
-are written through the staged writer: a failed run writes neither.
+OpenSim's external-loads layout, ``--states FILE`` its coordinates as an
+OpenSim states file (:mod:`grf_mujoco.opensim.mot`).  The files are written
+through the staged writer: a failed run writes none.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from grf_mujoco.cli.options import add_simulate_options, params_from_args, simul
 from grf_mujoco.engine.stance import ENGINES
 from grf_mujoco.errors import ParameterError
 
-RUN_OPTIONS = ("engine", "dt", "t_max", "integrator", "ground")  # used only with --mot
+RUN_OPTIONS = ("engine", "dt", "t_max", "integrator", "ground")  # used only with a run
 
 
 def add_parser(sub) -> None:
@@ -36,6 +37,9 @@ def add_parser(sub) -> None:
                    help="also simulate the stance and write its GRF as an OpenSim external-loads "
                    "file (.mot or .sto; --engine, --dt, --t-max, --integrator, --ground apply "
                    "to this run only)")
+    p.add_argument("--states", type=Path, default=None, metavar="FILE.sto",
+                   help="also simulate the stance and write its coordinates and speeds as an "
+                   "OpenSim states file of the exported model (to play it back in OpenSim)")
     p.add_argument("--overwrite", action="store_true", help="replace existing files")
     p.set_defaults(func=_cmd_export_osim, parser=p)
 
@@ -43,18 +47,23 @@ def add_parser(sub) -> None:
 def _check_paths(args: argparse.Namespace) -> None:
     if args.out.suffix != ".osim":
         raise ParameterError(f"--out = {str(args.out)!r}: an OpenSim model file ends in .osim")
-    if args.mot is None:
+    if args.mot is None and args.states is None:
         given = [f"--{k.replace('_', '-')}" for k in RUN_OPTIONS
                  if getattr(args, k) != args.parser.get_default(k)]
         if given:
-            raise ParameterError(f"{given[0]}: applies to the --mot run only; add --mot FILE.mot "
-                                 "or drop it")
-        return
-    if args.mot.suffix not in (".mot", ".sto"):
-        raise ParameterError(f"--mot = {str(args.mot)!r}: an OpenSim external-loads file ends "
-                             "in .mot or .sto")
-    if args.mot.resolve() == args.out.resolve():
-        raise ParameterError(f"--mot = {str(args.mot)!r}: the same file as --out")
+            raise ParameterError(f"{given[0]}: applies to the --mot/--states run only; add "
+                                 "--mot FILE.mot or --states FILE.sto, or drop it")
+    seen = {args.out.resolve(): "--out"}
+    for option, path in (("--mot", args.mot), ("--states", args.states)):
+        if path is None:
+            continue
+        if path.suffix not in (".mot", ".sto"):
+            raise ParameterError(f"{option} = {str(path)!r}: an OpenSim data file ends in "
+                                 ".mot or .sto")
+        if path.resolve() in seen:
+            raise ParameterError(f"{option} = {str(path)!r}: the same file as "
+                                 f"{seen[path.resolve()]}")
+        seen[path.resolve()] = option
 
 
 def _model_params(args: argparse.Namespace):
@@ -74,12 +83,12 @@ def _model_params(args: argparse.Namespace):
 
 def _cmd_export_osim(args: argparse.Namespace) -> int:
     from grf_mujoco.io.outputs import check_out_dir, write_files
-    from grf_mujoco.opensim import available, mot_text, write_osim
+    from grf_mujoco.opensim import available, mot_text, states_text, write_osim
 
     _check_paths(args)
     if not available():
         raise ParameterError("export-osim needs OpenSim: pip install 'grf_mujoco[opensim]'")
-    targets = [args.out] + ([args.mot] if args.mot is not None else [])
+    targets = [p for p in (args.out, args.mot, args.states) if p is not None]
     folders: dict[Path, dict] = {}
     for path in targets:
         folders.setdefault(path.parent, {})[path.name] = None
@@ -90,11 +99,13 @@ def _cmd_export_osim(args: argparse.Namespace) -> int:
     folders[args.out.parent][args.out.name] = lambda path: write_osim(params, kind, path,
                                                                       clamp=clamp)
     result = None
-    if args.mot is not None:
+    if len(targets) > 1:
         from grf_mujoco.engine.stance import simulate
 
         result = simulate(**simulate_kwargs(args), progress=None)
-        folders[args.mot.parent][args.mot.name] = mot_text(result, name=args.mot.name)
+        for path, text in ((args.mot, mot_text), (args.states, states_text)):
+            if path is not None:
+                folders[path.parent][path.name] = text(result, name=path.name)
     for folder, files in folders.items():
         write_files(folder, files, overwrite=args.overwrite)
     if result is not None:

@@ -9,7 +9,8 @@ missing, and :func:`available` tells beforehand.
 * :mod:`.read`: :func:`params_from_osim` (the parameters back from a model);
 * :mod:`.engine`: :func:`simulate_opensim` (one stance integrated by
   OpenSim/Simbody, the same :class:`~grf_mujoco.result.StanceResult`);
-* :mod:`.mot`: :func:`write_mot` (the GRF in OpenSim's external-loads layout).
+* :mod:`.mot`: :func:`write_mot` (the GRF in OpenSim's external-loads layout),
+  :func:`states_text` (the coordinates as an OpenSim states file).
 """
 
 from __future__ import annotations
@@ -18,12 +19,12 @@ import importlib.util
 
 from grf_mujoco.opensim.build import build_osim, cole_expression, load_osim, write_osim
 from grf_mujoco.opensim.engine import DEFAULT_ACCURACY, INTEGRATOR, simulate_opensim
-from grf_mujoco.opensim.mot import MOT_COLUMNS, mot_text, write_mot
+from grf_mujoco.opensim.mot import MOT_COLUMNS, mot_text, states_text, write_mot
 from grf_mujoco.opensim.read import params_from_osim
 
 __all__ = ["DEFAULT_ACCURACY", "INTEGRATOR", "MOT_COLUMNS", "available", "build_osim",
            "cole_expression", "load_osim", "mot_text", "params_from_osim", "simulate_opensim",
-           "write_mot", "write_osim"]
+           "states_text", "write_mot", "write_osim"]
 
 
 def available() -> bool:
