@@ -20,8 +20,11 @@ from grf_mujoco.ground import cole_force
 from grf_mujoco.opensim import (MOT_COLUMNS, build_osim, cole_expression, load_osim, mot_text,
                                 params_from_osim, simulate_opensim, states_text, write_mot,
                                 write_osim)
+from grf_mujoco.opensim.build import opensim_module
 from grf_mujoco.opensim.engine import opensim_ground_force
 from grf_mujoco.params import PARAMETERS, make_params
+
+opensim_module()  # OpenSim as the package sets it up: quiet, no opensim.log in the working directory
 
 T_MAX = 0.25  # s: the impact, the active peak and the stance end of the presets
 #: an off-default set: another preset, sole, lever arms, inertia, springs, touchdown state
@@ -273,3 +276,4 @@ def test_a_run_that_fails_fails_alike_in_mujoco_and_opensim():
             simulate(p, engine=engine, allow_unphysical=True, t_max=0.1)
         messages.append(str(caught.value).split(";")[0])
     assert messages[0] == messages[1] and "in the ground" in messages[0]
+

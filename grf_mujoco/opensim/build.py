@@ -67,6 +67,7 @@ def opensim_module():
         raise ParameterError(f"OpenSim is not installed ({exc}): pip install "
                              "'grf_mujoco[opensim]' (the PyPI package opensim)") from None
     opensim.Logger.setLevelString("warn")  # not a Manager report per run on stdout
+    opensim.Logger.removeFileSink()  # no opensim.log left in the user's working directory
     return opensim
 
 
