@@ -39,7 +39,7 @@ __all__ = ["DEFAULT_T_MAX", "ENGINES", "INTEGRATORS", "PreparedModel", "integrat
 
 MAX_STEPS = 5_000_000  # bounds every run
 PROGRESS_EVERY = 1000  # steps between progress-bar updates (a bar update costs ~1 µs)
-ENGINES = ("mujoco", "reference", "printed")  # the last two: grf_mujoco.reference
+ENGINES = ("mujoco", "reference", "printed", "opensim")  # 2-3: grf_mujoco.reference; 4: .opensim
 
 ForceContext = Callable[[], ContextManager]
 

@@ -64,8 +64,9 @@ def simulate(
       integrator: ``"RK4"`` (default), ``"Euler"``, ``"implicitfast"``,
         ``"implicit"``; another than RK4 without ``dt`` steps at 1e-4 s.
       clamp: clip the ground force at F ≥ 0 (default True, or the MJCF's).
-      engine: ``"mujoco"``; ``"reference"`` or ``"printed"`` run the scipy
-        reference integrator (:mod:`grf_mujoco.reference`) instead.
+      engine: ``"mujoco"``; ``"reference"``, ``"printed"`` (the scipy
+        reference integrator, :mod:`grf_mujoco.reference`) or ``"opensim"``
+        (:mod:`grf_mujoco.opensim`, an optional extra) run instead.
       ground: how MuJoCo applies the Cole force: ``"plugin"`` (default, the
         native engine plugin, no Python inside a step) or ``"callback"`` (a
         Python ``mjcb_passive``, same force to round-off, stepped from
@@ -97,11 +98,12 @@ def simulate(
     check_run_types(params, model, clamp=clamp, stop_at_liftoff=stop_at_liftoff,
                     allow_unphysical=allow_unphysical)
     if engine != "mujoco":
-        from grf_mujoco import reference  # lazy: scipy's ODE solvers load only when used
+        from grf_mujoco import opensim, reference  # lazy: scipy's ODE solvers load only when used
 
         if tol_bw is not None:
             check_number("tol_bw", tol_bw, "BW")
-        return reference.simulate_engine(
+        other = opensim.engine if engine == "opensim" else reference
+        return other.simulate_engine(
             engine, params, model=model, dt=dt, t_max=t_max, integrator=integrator, clamp=clamp,
             ground=ground, stop_at_liftoff=stop_at_liftoff, allow_unphysical=allow_unphysical)
     t_max = check_number("t_max", t_max, "s")
