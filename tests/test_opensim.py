@@ -60,9 +60,12 @@ def test_mujoco_and_opensim_agree_within_the_default_accuracy_bound(runs):
     mj, osim, _ = runs
     bw = mj.params.body_weight
     assert np.array_equal(osim.t, mj.t) and osim.grf_bw.max() > 1.5  # a real stance was compared
-    assert np.max(np.abs(osim.grf_n - mj.grf_n)) / bw <= 1e-3
+    # over the stance, where MuJoCo's steps meet its tolerance (a run on past
+    # liftoff lands again at steps chosen for the flight: outside the estimate)
+    stance = mj.t <= mj.metrics.stance_end_t_s
+    assert np.max(np.abs(osim.grf_n - mj.grf_n)[stance]) / bw <= mj.error_estimate_bw <= 1e-3
     if mj.kind == "5dof":
-        assert np.max(np.abs(osim.grf_x_n - mj.grf_x_n)) / bw <= 1e-3
+        assert np.max(np.abs(osim.grf_x_n - mj.grf_x_n)[stance]) / bw <= 1e-3
         assert np.ptp(osim.grf_x_bw) > 0.3
     else:
         assert osim.grf_x_n is None
@@ -271,9 +274,9 @@ def test_a_states_file_maps_onto_the_exported_models_states(tmp_path):
 def test_a_run_that_fails_fails_alike_in_mujoco_and_opensim():
     p = make_params(v1=-40.0, a=1e3, c=0.0)  # the foot sinks through the penetration limit
     messages = []
-    for engine in ("mujoco", "opensim"):
+    for engine in ("mujoco", "opensim"):  # MuJoCo at OpenSim's sample spacing
         with pytest.raises(SimulationError) as caught:
-            simulate(p, engine=engine, allow_unphysical=True, t_max=0.1)
+            simulate(p, engine=engine, allow_unphysical=True, t_max=0.1, dt=1e-4)
         messages.append(str(caught.value).split(";")[0])
     assert messages[0] == messages[1] and "in the ground" in messages[0]
 
