@@ -1,0 +1,171 @@
+"""The explorer's web app (Starlette): the page, its scripts, and a JSON API over the library.
+
+Routes, each a fixed name (no client-given path reaches the file system):
+
+* ``/`` the page; ``/explorer.js``, ``/explorer.css`` beside it in the
+  package; ``/plotly.min.js`` the copy of plotly.js inside the installed
+  ``plotly`` package.  The page loads nothing else (its Content-Security-Policy
+  says so), so it works offline.
+* ``/api/schema`` the controls; ``/api/references`` the measured curves;
+* ``/api/run?STATE`` one stance (:func:`grf_mujoco.explore.state.run`);
+* ``/api/file/NAME?STATE`` that stance's ``grf.csv``, ``metrics.json`` or
+  ``params.json``, as ``grf-mujoco simulate --out`` writes them.
+
+The server keeps no state between requests: a run is a pure function of its
+query, so two tabs (or two users) never see each other's runs, and a link
+reproduces a view.  Bad input is a 400 with ``{"error": one line}``, a failed
+stance a 422, anything else a 500 with its type only (the traceback goes to
+the server's log).
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from importlib import resources
+from typing import Callable
+
+from starlette.applications import Starlette
+from starlette.middleware import Middleware
+from starlette.middleware.trustedhost import TrustedHostMiddleware
+from starlette.requests import Request
+from starlette.responses import JSONResponse, Response
+from starlette.routing import Route
+
+from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.explore.payload import FILES, references, run_files, run_payload, schema
+from grf_mujoco.explore.state import parse_state, run
+
+MAX_QUERY_BYTES = 4096  # a state is ~40 entries of a few characters
+MAX_CONCURRENT_RUNS = 4  # more requests wait: the work in flight stays bounded
+LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "[::1]", "::1")
+CSP = ("default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
+       "img-src 'self' data: blob:; connect-src 'self'; object-src 'none'; base-uri 'none'; "
+       "frame-ancestors 'none'")
+STATIC = {"": ("index.html", "text/html; charset=utf-8"),
+          "explorer.js": ("explorer.js", "text/javascript; charset=utf-8"),
+          "explorer.css": ("explorer.css", "text/css; charset=utf-8")}
+
+log = logging.getLogger("grf_mujoco.explore")
+_RUNS = threading.BoundedSemaphore(MAX_CONCURRENT_RUNS)
+
+
+def _static_text(name: str) -> str:
+    return resources.files("grf_mujoco.explore").joinpath("static", name).read_text("utf-8")
+
+
+def _plotly_js() -> str:
+    from plotly.offline import get_plotlyjs
+
+    return get_plotlyjs()
+
+
+def _error(status: int, message: str) -> JSONResponse:
+    return JSONResponse({"error": " ".join(str(message).split())}, status_code=status)
+
+
+def _guarded(handler: Callable[[Request], Response]) -> Callable[[Request], Response]:
+    """Errors as one line of JSON; the page never gets a traceback."""
+
+    def endpoint(request: Request) -> Response:
+        if len(request.url.query.encode()) > MAX_QUERY_BYTES:
+            return _error(414, f"query: {len(request.url.query)} characters, over the "
+                          f"explorer's {MAX_QUERY_BYTES}")
+        try:
+            return handler(request)
+        except ParameterError as exc:
+            return _error(400, str(exc))
+        except SimulationError as exc:
+            return _error(422, f"the run failed: {exc}")
+        except Exception as exc:  # noqa: BLE001 - a bug must not kill the page; it is logged
+            log.exception("explorer request %s failed", request.url.path)
+            return _error(500, f"internal error ({type(exc).__name__}); see the server's log")
+
+    endpoint.__name__ = handler.__name__
+    return endpoint
+
+
+def _state(request: Request) -> dict[str, str]:
+    state: dict[str, str] = {}
+    for key, value in request.query_params.multi_items():
+        if key in state:
+            raise ParameterError(f"{key}: given twice ({state[key]!r} and {value!r}); give it once")
+        state[key] = value
+    return state
+
+
+def _run(request: Request):
+    checked = parse_state(_state(request))
+    with _RUNS:
+        return checked, run(checked)
+
+
+def api_run(request: Request) -> Response:
+    checked, result = _run(request)
+    return JSONResponse(run_payload(result, checked), headers={"Cache-Control": "no-store"})
+
+
+def api_file(request: Request) -> Response:
+    name = request.path_params["name"]
+    if name not in FILES:
+        return _error(404, f"file = {name!r}: unknown; valid: {', '.join(FILES)}")
+    checked, result = _run(request)
+    media = "text/csv" if name.endswith(".csv") else "application/json"
+    return Response(run_files(result, checked)[name], media_type=media,
+                    headers={"Content-Disposition": f'attachment; filename="{name}"'})
+
+
+def api_schema(request: Request) -> Response:
+    return JSONResponse(schema())
+
+
+def api_references(request: Request) -> Response:
+    return JSONResponse(references())
+
+
+def page(request: Request) -> Response:
+    name, media = STATIC[request.path_params.get("name", "")]
+    return Response(_static_text(name), media_type=media)
+
+
+def plotly_js(request: Request) -> Response:
+    return Response(_plotly_js(), media_type="text/javascript; charset=utf-8",
+                    headers={"Cache-Control": "max-age=86400"})
+
+
+def _headers(app):
+    """Every response: the CSP (nothing from elsewhere) and no sniffing."""
+
+    async def wrapped(scope, receive, send):
+        async def send_with_headers(message):
+            if message["type"] == "http.response.start":
+                message.setdefault("headers", [])
+                message["headers"] += [(b"content-security-policy", CSP.encode()),
+                                       (b"x-content-type-options", b"nosniff")]
+            await send(message)
+
+        await app(scope, receive, send_with_headers)
+
+    return wrapped
+
+
+def create_app(*, allowed_hosts: list[str] | None = None) -> Callable:
+    """The ASGI app.  ``allowed_hosts``: the Host headers answered (default: loopback names only,
+    which keeps another web site from reaching a local explorer through DNS rebinding)."""
+    routes = [
+        Route("/", page), Route("/{name:str}", page_or_404),
+        Route("/api/schema", _guarded(api_schema)), Route("/api/references", _guarded(api_references)),
+        Route("/api/run", _guarded(api_run)), Route("/api/file/{name:str}", _guarded(api_file)),
+    ]
+    hosts = list(allowed_hosts) if allowed_hosts else list(LOOPBACK_HOSTS)
+    app = Starlette(routes=routes, middleware=[Middleware(TrustedHostMiddleware, allowed_hosts=hosts)])
+    return _headers(app)
+
+
+def page_or_404(request: Request) -> Response:
+    name = request.path_params["name"]
+    if name == "plotly.min.js":
+        return plotly_js(request)
+    if name not in STATIC:
+        return _error(404, f"{name!r}: no such page")
+    return page(request)

@@ -1,0 +1,92 @@
+"""Serving the explorer with uvicorn: in the foreground (the command) or in a thread (tests, notebooks)."""
+
+from __future__ import annotations
+
+import contextlib
+import socket
+import threading
+import time
+import webbrowser
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import uvicorn
+
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.explore import DEFAULT_HOST, DEFAULT_PORT
+from grf_mujoco.explore.app import LOOPBACK_HOSTS, create_app
+START_TIMEOUT_S = 20.0
+
+
+@dataclass(frozen=True)
+class Running:
+    """A server started by :func:`running`: its address."""
+
+    url: str
+    host: str
+    port: int
+
+
+def bind(host: str, port: int) -> socket.socket:
+    """A listening socket on (host, port); port 0 picks a free one.  One-line error when taken."""
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+        raise ParameterError(f"--port = {port!r}: must be a whole number in 0..65535")
+    try:
+        info = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)[0]
+    except socket.gaierror as exc:
+        raise ParameterError(f"--host = {host!r}: cannot be resolved ({exc.strerror})") from None
+    sock = socket.socket(info[0], socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind(info[4])
+    except OSError as exc:
+        sock.close()
+        raise ParameterError(f"--port = {port}: cannot listen on {host}:{port} "
+                             f"({exc.strerror or exc}); another --port, or 0 for any free one") from None
+    sock.listen(64)
+    return sock
+
+
+def _url(host: str, sock: socket.socket) -> str:
+    port = sock.getsockname()[1]
+    shown = f"[{host}]" if ":" in host else host
+    return f"http://{shown}:{port}/"
+
+
+def _server(host: str) -> uvicorn.Server:
+    allowed = None if host in LOOPBACK_HOSTS else ["*"]  # a public bind is the user's choice
+    config = uvicorn.Config(create_app(allowed_hosts=allowed), log_level="warning",
+                            access_log=False, lifespan="off")
+    return uvicorn.Server(config)
+
+
+def serve(*, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, open_browser: bool = True) -> None:
+    """Serve until interrupted; prints the address (and opens it in a browser unless told not to)."""
+    sock = bind(host, port)
+    url = _url(host, sock)
+    server = _server(host)
+    print(f"grf-mujoco explore: {url} (Ctrl+C stops)", flush=True)
+    if open_browser:
+        threading.Timer(0.5, webbrowser.open, args=(url,)).start()
+    server.run(sockets=[sock])
+
+
+@contextlib.contextmanager
+def running(*, host: str = DEFAULT_HOST, port: int = 0) -> Iterator[Running]:
+    """The explorer served in a background thread while the block runs."""
+    sock = bind(host, port)
+    server = _server(host)
+    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + START_TIMEOUT_S
+    while not server.started:
+        if not thread.is_alive() or time.monotonic() > deadline:
+            sock.close()
+            raise RuntimeError("the explorer's server did not start")
+        time.sleep(0.01)
+    try:
+        yield Running(url=_url(host, sock), host=host, port=sock.getsockname()[1])
+    finally:
+        server.should_exit = True
+        thread.join(timeout=START_TIMEOUT_S)
+        sock.close()

@@ -1,0 +1,147 @@
+"""What a client may ask the explorer to run, checked as the command line checks it.
+
+A *state* is a flat mapping of text (the page's URL query, or the query of a
+request): ``model``, ``preset``, ``sole``, ``speed`` (km/h), ``body_mass``
+(kg), ``dt``, ``t_max`` (s), ``unphysical`` and any parameter of
+:data:`~grf_mujoco.params.PARAMETERS` in its ``--set`` unit.  An empty or
+missing value means the preset's.  Every number goes through the CLI's
+parser (:func:`~grf_mujoco.params.parse_number`), every parameter set through
+:func:`~grf_mujoco.params.make_params` and, in the run,
+:func:`~grf_mujoco.params.check_plausible`, so a bad value gets the CLI's one
+line.  The explorer bounds the work of one request (``MAX_T_MAX_S``,
+``MIN_DT_S``, ``MAX_RUN_STEPS``); nothing in a state names a file.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+from grf_mujoco.checks import check_choice, fmt
+from grf_mujoco.engine.batch import simulate_many
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.model import DEFAULT_DT, KINDS
+from grf_mujoco.params import (
+    DEFAULT_PRESET,
+    DEFAULT_SOLE,
+    DEFAULT_T_MAX,
+    LEG_ROTATION_INPUTS,
+    PARAMETERS,
+    Params,
+    make_params,
+    parse_number,
+)
+from grf_mujoco.result import StanceResult
+
+MAX_T_MAX_S = 1.0  # s: a stance lasts ~0.2-0.3 s; longer runs are for `grf-mujoco simulate`
+MIN_DT_S = 1e-5  # s: ten times finer than the default step
+MAX_RUN_STEPS = 100_000  # t_max / dt: ~0.1 s of work on the fast path
+MAX_VALUE_CHARS = 40  # one number as typed
+MASSES = ("m1", "m2", "m3", "m4")
+#: the settings a state may hold besides the parameters
+SETTINGS = ("model", "preset", "sole", "speed", "body_mass", "dt", "t_max", "unphysical")
+STATE_KEYS = SETTINGS + tuple(PARAMETERS)
+FLAGS = {"": False, "0": False, "false": False, "1": True, "true": True}
+DEFAULT_MODEL = "5dof"
+
+
+@dataclass(frozen=True)
+class RunRequest:
+    """A checked state: what to run and how.
+
+    ``state`` holds the given (non-empty) entries as typed, in
+    :data:`STATE_KEYS` order: the canonical form of the page's URL.
+    """
+
+    params: Params
+    kind: str
+    dt: float | None
+    t_max: float
+    allow_unphysical: bool
+    state: dict[str, str]
+
+
+def parse_state(raw: Mapping[str, str]) -> RunRequest:
+    """Check a client's state; raises ParameterError (one line) on the first bad entry."""
+    for key, value in raw.items():
+        if key not in STATE_KEYS:
+            raise ParameterError(f"{fmt(key)}: unknown setting; valid: {' '.join(STATE_KEYS)}")
+        if not isinstance(value, str):
+            raise ParameterError(f"{key} = {fmt(value)}: must be text as typed")
+        if len(value) > MAX_VALUE_CHARS:
+            raise ParameterError(f"{key} = {value[:MAX_VALUE_CHARS]!r}...: longer than "
+                                 f"{MAX_VALUE_CHARS} characters")
+    state = {k: raw[k].strip() for k in STATE_KEYS if raw.get(k, "").strip()}
+    kind = check_choice("model", state.get("model", DEFAULT_MODEL), KINDS)
+    overrides = {n: parse_number(n, state[n], PARAMETERS[n].unit) for n in PARAMETERS if n in state}
+    speed = _number(state, "speed", "km/h")
+    if kind == "4dof":
+        _refuse_leg_rotation(speed, overrides)
+    preset = state.get("preset", DEFAULT_PRESET)
+    sole = state.get("sole", DEFAULT_SOLE)
+    params = make_params(preset, sole, speed_kmh=speed, overrides=overrides)
+    body_mass = _number(state, "body_mass", "kg")
+    if body_mass is not None:
+        params = _with_body_mass(params, body_mass, preset, sole, speed, overrides)
+    dt, t_max = _work(state)
+    flag = state.get("unphysical", "").lower()
+    if flag not in FLAGS:
+        raise ParameterError(f"unphysical = {state['unphysical']!r}: must be 1 or 0")
+    return RunRequest(params=params, kind=kind, dt=dt, t_max=t_max, allow_unphysical=FLAGS[flag],
+                      state=state)
+
+
+def _number(state: Mapping[str, str], key: str, unit: str) -> float | None:
+    return parse_number(key, state[key], unit) if key in state else None
+
+
+def _refuse_leg_rotation(speed_kmh: float | None, overrides: Mapping[str, float]) -> None:
+    """As the CLI: the 4-DOF model has no leg rotation, so a speed or touchdown angle would be ignored."""
+    given = [f"speed = {speed_kmh:g} km/h"] if speed_kmh is not None else []
+    given += [f"{n} = {overrides[n]:g} {PARAMETERS[n].unit}" for n in LEG_ROTATION_INPUTS
+              if n in overrides]
+    if given:
+        raise ParameterError(f"{given[0]}: the 4-DOF model has no leg rotation, so it would be "
+                             "ignored (the speed sets the 5-DOF leg's angular velocity at "
+                             "touchdown); use the 5-DOF model, or clear it")
+
+
+def _with_body_mass(params: Params, body_mass: float, preset: str, sole: str,
+                    speed: float | None, overrides: Mapping[str, float]) -> Params:
+    """The same set with m1..m4 scaled in proportion so that they add up to ``body_mass``."""
+    if not (math.isfinite(body_mass) and body_mass > 0):
+        raise ParameterError(f"body_mass = {body_mass:g} kg: must be finite and > 0")
+    factor = body_mass / params.body_mass
+    scaled = dict(overrides, **{m: getattr(params, m) * factor for m in MASSES})
+    return make_params(preset, sole, speed_kmh=speed, overrides=scaled)
+
+
+def _work(state: Mapping[str, str]) -> tuple[float | None, float]:
+    """(dt, t_max) within the explorer's bounds on one request's work."""
+    dt = _number(state, "dt", "s")
+    t_max = _number(state, "t_max", "s")
+    t_max = DEFAULT_T_MAX if t_max is None else t_max
+    if dt is not None and not (math.isfinite(dt) and dt >= MIN_DT_S):
+        raise ParameterError(f"dt = {state['dt']} s: the explorer takes steps of at least "
+                             f"{MIN_DT_S:g} s (grf-mujoco simulate runs finer ones)")
+    if not (math.isfinite(t_max) and 0 < t_max <= MAX_T_MAX_S):
+        raise ParameterError(f"t_max = {state['t_max']} s: the explorer runs 0 < t_max <= "
+                             f"{MAX_T_MAX_S:g} s (grf-mujoco simulate runs longer ones)")
+    steps = t_max / (DEFAULT_DT if dt is None else dt)
+    if steps > MAX_RUN_STEPS:
+        raise ParameterError(f"t_max = {t_max:g} s with dt = {dt:g} s: {steps:.3g} steps, over "
+                             f"the explorer's {MAX_RUN_STEPS} per run; a larger dt or a shorter "
+                             "t_max")
+    return dt, t_max
+
+
+def run(request: RunRequest) -> StanceResult:
+    """The explorer's one simulation call: the fast path, bit for bit ``simulate(ground="plugin")``.
+
+    Raises ParameterError (e.g. implausible values) or SimulationError.
+    """
+    (result,) = simulate_many([request.params], model=request.kind, dt=request.dt,
+                              t_max=request.t_max, allow_unphysical=request.allow_unphysical,
+                              nthread=1, errors="raise")
+    return result
