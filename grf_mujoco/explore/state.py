@@ -35,7 +35,7 @@ from grf_mujoco.params import (
 from grf_mujoco.result import StanceResult
 
 MAX_T_MAX_S = 1.0  # s: a stance lasts ~0.2-0.3 s; longer runs are for `grf-mujoco simulate`
-MIN_DT_S = 1e-5  # s: ten times finer than the default step
+MIN_DT_S = 1e-6  # s: a hundred times finer than the default step (MAX_RUN_STEPS bounds the work)
 MAX_RUN_STEPS = 100_000  # t_max / dt: ~0.1 s of work on the fast path
 MAX_VALUE_CHARS = 40  # one number as typed
 MASSES = ("m1", "m2", "m3", "m4")
