@@ -138,7 +138,7 @@
       box.append(el("div", {}, el("label", {}, c, " " + text)));
     }
     const links = el("div", { class: "buttons", id: "downloads" });
-    for (const name of X.schema.files) links.append(el("a", { id: `dl-${name}`, download: name, text: name }));
+    for (const name of X.schema.files) links.append(el("a", { id: `dl-${name.replace(".", "-")}`, download: name, text: name }));
     const copy = el("button", { type: "button", id: "copy-link", text: "Copy link" });
     copy.addEventListener("click", () => navigator.clipboard && navigator.clipboard.writeText(location.href));
     links.append(copy);
@@ -292,7 +292,9 @@
         text.push(`${label} ${m[`${key}_bw`].toFixed(2)} BW`); symbols.push(sym);
       }
     }
-    const peaks = { x: px, y: py, text, mode: "markers+text", textposition: "top center", meta: `${which}-peaks`,
+    const labelled = which === "current";  // the pinned run's markers only: two sets of labels collide
+    const peaks = { x: px, y: py, text, mode: labelled ? "markers+text" : "markers", textposition: "top center",
+                    meta: `${which}-peaks`,
                     marker: { color, size: 10, symbol: symbols }, showlegend: false, hoverinfo: "text",
                     textfont: { size: 10, color } };
     return [line, peaks];
@@ -405,7 +407,7 @@
     if (!c) return;
     const last = X.latencies.length ? ` · last change drawn in ${X.latencies[X.latencies.length - 1].toFixed(0)} ms` : "";
     $("status").textContent = `${c.label}: ${c.message}${last}`;
-    for (const name of X.schema.files) $(`dl-${name}`).href = `api/file/${name}?${query(c.state)}`;
+    for (const name of X.schema.files) $(`dl-${name.replace(".", "-")}`).href = `api/file/${name}?${query(c.state)}`;
   }
 
   async function render() {

@@ -1,0 +1,255 @@
+"""The explorer in a real headless browser (Debian's chromium driven by Playwright).
+
+What the page plots and tabulates is compared with simulate() for the same
+parameters, number for number; the page is driven as a user drives it
+(sliders, menus, typing, buttons, downloads).  The CSP stays on: the page is
+polled with page.evaluate, which it allows, instead of wait_for_function.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import statistics
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("starlette")
+sync_api = pytest.importorskip("playwright.sync_api")
+
+from grf_mujoco import PARAMETERS, make_params, simulate  # noqa: E402
+from grf_mujoco.explore import running  # noqa: E402
+from grf_mujoco.study.measured import CAVANAGH_LAFORTUNE_1980, stance_ensemble  # noqa: E402
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+if CHROMIUM is None:  # .ci/run installs it; a checkout without it cannot run these
+    pytest.fail("no chromium on PATH: apt-get install -y --no-install-recommends chromium",
+                pytrace=False)
+
+LATENCY_BUDGET_MS = 150.0  # the issue's "a slider change shows the new curve in under 150 ms"
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with running() as server, sync_api.sync_playwright() as pw:
+        chromium = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            yield server, chromium
+        finally:
+            chromium.close()
+
+
+@pytest.fixture(scope="module")
+def page(browser):
+    """One tab for the tests that drive it in turn (each starts from a fresh load)."""
+    server, chromium = browser
+    context = chromium.new_context(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
+    tab = context.new_page()
+    tab.problems = []
+    tab.requests = []
+    tab.on("pageerror", lambda exc: tab.problems.append(str(exc)))
+    refused = "Failed to load resource: the server responded with a status of 400"  # a bad value's answer
+    tab.on("console", lambda msg: msg.type == "error" and not msg.text.startswith(refused)
+           and tab.problems.append(msg.text))
+    tab.on("request", lambda req: tab.requests.append(req.url))
+    yield tab
+    context.close()
+
+
+def wait(page, js: str, timeout: float = 30.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        value = page.evaluate(js)
+        if value:
+            return value
+        time.sleep(0.01)
+    raise AssertionError(f"timed out waiting for {js}; error line: {page.evaluate('explorer.error')}")
+
+
+def load(page, server, query: str = "") -> None:
+    page.goto(server.url + query)
+    wait(page, "window.explorer && window.explorer.ready")
+
+
+def settle(page, runs_before: int) -> None:
+    wait(page, f"explorer.runs > {runs_before} && !explorer.busy")
+
+
+def slide(page, key: str, value: str) -> None:
+    runs = page.evaluate("explorer.runs")
+    page.eval_on_selector(f"#s-{key}", "(s, v) => { s.value = v; s.dispatchEvent(new Event('input')); }",
+                          value)
+    settle(page, runs)
+
+
+def plotted(page, div: str = "grf", meta: str = "current") -> tuple[list, list]:
+    return page.evaluate(f"""(() => {{ const d = document.getElementById('{div}').data
+        .find((t) => t.meta === '{meta}'); return d ? [Array.from(d.x), Array.from(d.y)] : null; }})()""")
+
+
+def table(page) -> dict[str, tuple[float | None, str]]:
+    cells = page.eval_on_selector_all(
+        "#metrics td.current", "cs => cs.map(c => [c.dataset.key, c.dataset.value, c.textContent])")
+    return {key: (json.loads(value), text) for key, value, text in cells}
+
+
+def assert_shows(page, result) -> None:
+    """The plotted curve and the metrics table are exactly the result's."""
+    x, y = plotted(page)
+    assert x == (result.t * 1000).tolist()
+    assert y == result.grf_bw.tolist()
+    shown = table(page)
+    metrics = json.loads(result.metrics_json())
+    for key, (value, text) in shown.items():
+        assert value == metrics[key], key
+    assert shown["impact_peak_bw"][1] == f"{metrics['impact_peak_bw']:.3f}"
+    assert shown["stance_end_t_s"][1] == f"{metrics['stance_end_t_s'] * 1000:.1f}"
+
+
+def test_page_loads_with_every_control_and_the_default_run(page, browser):
+    server, _ = browser
+    load(page, server)
+    for name, info in PARAMETERS.items():
+        row = page.locator(f".row[data-key='{name}']")
+        assert row.count() == 1, name
+        assert row.locator(".unit").text_content() == info.unit
+        shown = re.search(r"plausible (\S+)\.\.(\S+) (\S+)$", row.locator(".range").text_content())
+        assert (float(shown[1]), float(shown[2]), shown[3]) == (*info.plausible, info.unit), name
+    for key in ("model", "preset", "sole", "speed", "body_mass", "dt", "t_max"):
+        assert page.locator(f"[data-key='{key}']").count() == 1, key
+    assert_shows(page, simulate(make_params(), ground="plugin"))
+    assert page.locator("#grf-x").is_visible()
+    assert "5-DOF mechanism: propulsive, then braking" in page.locator("#grf-x").text_content()
+    assert all(url.startswith(server.url) for url in page.requests), set(page.requests)
+    assert page.problems == []
+
+
+def test_speed_and_sole_change_the_curve_and_metrics_exactly(page, browser):
+    server, _ = browser
+    load(page, server)
+    slide(page, "speed", "16")
+    runs = page.evaluate("explorer.runs")
+    page.select_option("#v-sole", "hard")
+    settle(page, runs)
+    assert_shows(page, simulate(make_params(sole="hard", speed_kmh=16), ground="plugin"))
+    assert "speed=16" in page.url and "sole=hard" in page.url
+    runs = page.evaluate("explorer.runs")
+    page.fill("#v-ka", "18.66")
+    page.press("#v-ka", "Enter")
+    settle(page, runs)
+    assert_shows(page, simulate(make_params(sole="hard", speed_kmh=16, ka=18.66), ground="plugin"))
+
+
+def test_bad_value_shows_its_error_and_the_page_keeps_working(page, browser):
+    server, _ = browser
+    load(page, server, "?sole=hard")
+    before = plotted(page)
+    errors = page.evaluate("explorer.errors")
+    page.fill("#v-ka", "abc")
+    page.press("#v-ka", "Enter")
+    wait(page, f"explorer.errors > {errors} && !explorer.busy")
+    assert page.locator("#error").is_visible()
+    assert page.locator("#error").text_content() == "ka = 'abc' N*m/rad/kg: not a number"
+    assert plotted(page) == before  # the last good run stays on screen
+    page.fill("#v-ka", "75")
+    page.press("#v-ka", "Enter")
+    wait(page, f"explorer.errors > {errors + 1} && !explorer.busy")
+    assert page.locator("#error").text_content().startswith(
+        "ka = 75 N*m/rad/kg: outside the plausible range 0..60 N*m/rad/kg")
+    runs = page.evaluate("explorer.runs")
+    page.fill("#v-ka", "15")
+    page.press("#v-ka", "Enter")
+    settle(page, runs)
+    assert page.locator("#error").is_hidden()
+    assert_shows(page, simulate(make_params(sole="hard", ka=15), ground="plugin"))
+    assert page.problems == []
+
+
+def test_downloads_are_the_run_files(page, browser, tmp_path):
+    server, _ = browser
+    load(page, server, "?speed=12&kk=13.86")
+    result = simulate(make_params(speed_kmh=12, kk=13.86), ground="plugin")
+    got = {}
+    for name in ("grf.csv", "metrics.json", "params.json"):
+        with page.expect_download() as info:
+            page.click(f"#dl-{name.replace('.', '-')}")
+        download = info.value
+        assert download.suggested_filename == name
+        download.save_as(tmp_path / name)
+        got[name] = (tmp_path / name).read_text()
+    assert got["grf.csv"] == result.csv_text()
+    assert got["metrics.json"] == result.metrics_json()
+    record = json.loads(got["params.json"])
+    assert record["params"] == result.params.user_values() and record["settings"]["ground"] == "plugin"
+
+
+def test_pin_references_link_animation_and_screenshot(page, browser, tmp_path):
+    server, chromium = browser
+    load(page, server, "?sole=soft&speed=10")
+    page.click("#pin")
+    slide(page, "kk", "13.86")
+    page.check("#ref-fukuchi")
+    page.check("#ref-cavanagh")
+    current = simulate(make_params(speed_kmh=10, kk=13.86), ground="plugin")
+    pinned = simulate(make_params(speed_kmh=10), ground="plugin")
+    assert_shows(page, current)
+    assert plotted(page, meta="pinned")[1] == pinned.grf_bw.tolist()
+    ens = stance_ensemble()
+    assert plotted(page, meta="fukuchi") == [ens.t_ms.tolist(), ens.mean_bw.tolist()]
+    cl = CAVANAGH_LAFORTUNE_1980
+    assert plotted(page, meta="cavanagh")[1] == [cl.impact_peak_bw.mean, cl.active_peak_bw.mean, 0]
+    pinned_cells = page.eval_on_selector_all("#metrics td.pinned", "cs => cs.map(c => c.dataset.value)")
+    assert json.loads(pinned_cells[0]) == pinned.metrics.impact_peak_bw
+    # scrub the animation: the canvas shows the run's own state at that time
+    frame = 40
+    page.eval_on_selector("#scrub", "(s, v) => { s.value = v; s.dispatchEvent(new Event('input')); }", str(frame))
+    assert page.locator("#frame-t").text_content() == f"t = {frame:.1f} ms"
+    x, z = current.mass_positions()[np.searchsorted(current.t, frame / 1000)][3]
+    pixel = page.evaluate(f"""(() => {{ const c = document.getElementById('stage');
+        const s = (c.height - 70) / 1.25; const px = c.width * 0.55 + {x} * s, pz = c.height - 40 - {z} * s;
+        return Array.from(c.getContext('2d').getImageData(Math.round(px), Math.round(pz), 1, 1).data); }})()""")
+    assert pixel[:3] == [0xf2, 0xc1, 0x4e]  # m4's colour, where m4 is at that time
+    shot = tmp_path / "explorer.png"
+    page.screenshot(path=str(shot), full_page=True)
+    assert shot.stat().st_size > 50_000
+    # the link reproduces the view, in another tab that shares nothing with this one
+    other = chromium.new_page()
+    try:
+        load(other, server, "?" + page.url.split("?", 1)[1])
+        assert plotted(other) == plotted(page)
+        assert plotted(other, meta="pinned") == plotted(page, meta="pinned")
+        assert plotted(other, meta="fukuchi") is not None
+        slide(other, "speed", "20")
+        assert plotted(page) == [(current.t * 1000).tolist(), current.grf_bw.tolist()]
+    finally:
+        other.close()
+
+
+def test_four_dof_model(page, browser):
+    server, _ = browser
+    load(page, server)
+    runs = page.evaluate("explorer.runs")
+    page.select_option("#v-model", "4dof")
+    settle(page, runs)
+    assert_shows(page, simulate(make_params(), model="4dof", ground="plugin"))
+    assert page.locator("#grf-x").is_hidden()
+    assert page.locator("#v-speed").is_disabled() and page.locator("#v-theta0").is_disabled()
+
+
+def test_a_slider_change_draws_the_new_curve_within_budget(page, browser):
+    server, _ = browser
+    load(page, server)
+    page.evaluate("explorer.latencies = []; explorer.timings = []")
+    for speed in np.arange(9, 19, 1.0):
+        slide(page, "speed", f"{speed:g}")
+    latencies = page.evaluate("explorer.latencies")
+    timings = page.evaluate("explorer.timings")
+    assert len(latencies) == 10
+    median = statistics.median(latencies)
+    print(f"slider -> new curve: median {median:.0f} ms, max {max(latencies):.0f} ms; "
+          f"fetch median {statistics.median(t['fetch'] for t in timings):.0f} ms, draw median "
+          f"{statistics.median(t['draw'] for t in timings):.0f} ms")
+    assert median < LATENCY_BUDGET_MS
