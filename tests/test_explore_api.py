@@ -52,6 +52,18 @@ def metrics_of(result) -> dict:
     return json.loads(result.metrics_json())  # NaN -> null, as the server sends them
 
 
+def assert_is_simulate(run: dict, ref) -> None:
+    """The page's run is simulate()'s up to the stance's end, bit for bit, with simulate()'s metrics."""
+    n = len(run["t_s"])
+    assert run["t_s"] == ref.t[:n].tolist()
+    assert run["grf_bw"] == ref.grf_bw[:n].tolist()
+    assert run["grf_x_bw"] == (None if ref.grf_x_bw is None else ref.grf_x_bw[:n].tolist())
+    assert run["metrics"] == metrics_of(ref)
+    assert ref.t[n - 1] >= ref.metrics.stance_end_t_s  # the whole stance is there
+    if run["status"] != "stance_end":  # it ran to simulate()'s end: liftoff or t_max
+        assert n == len(ref.t) and run["status"] == str(ref.status)
+
+
 def test_schema_has_every_parameter_with_unit_range_and_defaults(server):
     status, schema = get_json(server, "/api/schema")
     assert status == 200
@@ -81,10 +93,7 @@ def test_run_is_simulate_bit_for_bit(server, state, expected):
     assert status == 200, run
     model = state.get("model", "5dof")
     ref = simulate(make_params(**expected), model=model, ground="plugin")
-    assert run["t_s"] == ref.t.tolist()
-    assert run["grf_bw"] == ref.grf_bw.tolist()
-    assert run["grf_x_bw"] == (None if ref.grf_x_bw is None else ref.grf_x_bw.tolist())
-    assert run["metrics"] == metrics_of(ref)
+    assert_is_simulate(run, ref)
     assert run["state"] == state and run["kind"] == model
     # the animation: the run's own states, sampled every millisecond
     frames = run["frames"]
@@ -106,7 +115,7 @@ def test_body_mass_scales_the_four_masses(server):
                                / base.body_mass, rtol=1e-14)
     ref = simulate(make_params(sole="hard", overrides=dict(zip(("m1", "m2", "m3", "m4"), masses))),
                    ground="plugin")
-    assert run["grf_bw"] == ref.grf_bw.tolist()
+    assert_is_simulate(run, ref)
 
 
 def cli_error(capsys, *argv) -> str:
@@ -155,8 +164,7 @@ def test_unphysical_flag_lets_the_run_through(server):
     assert get_json(server, "/api/run?ka=100")[0] == 400
     status, run = get_json(server, "/api/run?ka=100&unphysical=1")
     assert status == 200
-    ref = simulate(make_params(ka=100), ground="plugin", allow_unphysical=True)
-    assert run["grf_bw"] == ref.grf_bw.tolist()
+    assert_is_simulate(run, simulate(make_params(ka=100), ground="plugin", allow_unphysical=True))
 
 
 def test_failed_run_is_one_line_422(server):
@@ -183,7 +191,7 @@ def test_page_loads_nothing_from_elsewhere(server):
     assert status == 200
     csp = headers["content-security-policy"]
     assert "default-src 'self'" in csp and "connect-src 'self'" in csp
-    for name in ("/", "/explorer.js", "/explorer.css"):
+    for name in ("/", "/explorer.js", "/plots.js", "/stage.js", "/explorer.css"):
         text = get(server, name)[1].decode()
         assert "http://" not in text and "https://" not in text, name
     status, js, _ = get(server, "/plotly.min.js")
@@ -223,7 +231,7 @@ def test_two_sessions_at_once_each_get_their_own_runs(server):
     expected = {}
     for key, params in (("a", [make_params(speed_kmh=s) for s in speeds]),
                         ("b", [make_params(sole="hard", ka=k) for k in kas])):
-        for state, result in zip(clean[key], simulate_many(params)):
+        for state, result in zip(clean[key], simulate_many(params, stop="stance")):
             expected[(key, tuple(sorted(state.items())))] = result
     plans = {key: states * 2 for key, states in clean.items()}
     for plan in plans.values():

@@ -2,12 +2,12 @@
 
 Routes, each a fixed name (no client-given path reaches the file system):
 
-* ``/`` the page; ``/explorer.js``, ``/explorer.css`` beside it in the
+* ``/`` the page; ``/explorer.js``, ``/plots.js``, ``/stage.js``, ``/explorer.css`` beside it in the
   package; ``/plotly.min.js`` the copy of plotly.js inside the installed
   ``plotly`` package.  The page loads nothing else (its Content-Security-Policy
   says so), so it works offline.
 * ``/api/schema`` the controls; ``/api/references`` the measured curves;
-* ``/api/run?STATE`` one stance (:func:`grf_mujoco.explore.state.run`);
+* ``/api/run?STATE`` one stance, up to its end (:func:`grf_mujoco.explore.state.run`);
 * ``/api/file/NAME?STATE`` that stance's ``grf.csv``, ``metrics.json`` or
   ``params.json``, as ``grf-mujoco simulate --out`` writes them.
 
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import logging
 import threading
+import time
 from importlib import resources
 from typing import Callable
 
@@ -44,6 +45,8 @@ CSP = ("default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline';
        "frame-ancestors 'none'")
 STATIC = {"": ("index.html", "text/html; charset=utf-8"),
           "explorer.js": ("explorer.js", "text/javascript; charset=utf-8"),
+          "plots.js": ("plots.js", "text/javascript; charset=utf-8"),
+          "stage.js": ("stage.js", "text/javascript; charset=utf-8"),
           "explorer.css": ("explorer.css", "text/css; charset=utf-8")}
 
 log = logging.getLogger("grf_mujoco.explore")
@@ -94,22 +97,29 @@ def _state(request: Request) -> dict[str, str]:
     return state
 
 
-def _run(request: Request):
+def _run(request: Request, *, whole: bool = False):
     checked = parse_state(_state(request))
     with _RUNS:
-        return checked, run(checked)
+        return checked, run(checked, whole=whole)
 
 
 def api_run(request: Request) -> Response:
+    t0 = time.perf_counter()
     checked, result = _run(request)
-    return JSONResponse(run_payload(result, checked), headers={"Cache-Control": "no-store"})
+    t1 = time.perf_counter()
+    response = JSONResponse(run_payload(result, checked))
+    t2 = time.perf_counter()
+    # the page's status line and the README's latency split: simulation vs the rest
+    response.headers["Server-Timing"] = f"run;dur={(t1 - t0) * 1e3:.1f}, encode;dur={(t2 - t1) * 1e3:.1f}"
+    response.headers["Cache-Control"] = "no-store"
+    return response
 
 
 def api_file(request: Request) -> Response:
     name = request.path_params["name"]
     if name not in FILES:
         return _error(404, f"file = {name!r}: unknown; valid: {', '.join(FILES)}")
-    checked, result = _run(request)
+    checked, result = _run(request, whole=True)
     media = "text/csv" if name.endswith(".csv") else "application/json"
     return Response(run_files(result, checked)[name], media_type=media,
                     headers={"Content-Disposition": f'attachment; filename="{name}"'})

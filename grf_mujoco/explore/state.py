@@ -136,12 +136,19 @@ def _work(state: Mapping[str, str]) -> tuple[float | None, float]:
     return dt, t_max
 
 
-def run(request: RunRequest) -> StanceResult:
-    """The explorer's one simulation call: the fast path, bit for bit ``simulate(ground="plugin")``.
+def run(request: RunRequest, *, whole: bool = False) -> StanceResult:
+    """The explorer's one simulation call, on the fast path (:func:`simulate_many`).
+
+    By default the run stops once its stance is over (``stop="stance"``): its
+    arrays are then the first samples of ``simulate(ground="plugin")``'s, bit
+    for bit, its metrics that run's, and the page is not drawn the leg's
+    tipping over after the stance wave (nor waits for it).  ``whole``: the
+    run to liftoff or t_max, exactly ``simulate(ground="plugin")`` (the
+    downloads: the files ``simulate --out`` writes).
 
     Raises ParameterError (e.g. implausible values) or SimulationError.
     """
     (result,) = simulate_many([request.params], model=request.kind, dt=request.dt,
                               t_max=request.t_max, allow_unphysical=request.allow_unphysical,
-                              nthread=1, errors="raise")
+                              nthread=1, errors="raise", stop="liftoff" if whole else "stance")
     return result
