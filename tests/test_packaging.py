@@ -73,4 +73,6 @@ def test_a_wheel_installs_the_models_and_plugin_and_loads_them_elsewhere(tmp_pat
         assert Path(path).read_text() == (REPO / "models" / MODEL_FILES[kind]).read_text()
     assert got["plugin_models"] == 1
     assert (site / "grf_mujoco" / "models" / "README.md").is_file()
+    static = REPO / "grf_mujoco" / "explore" / "static"  # the explorer's page
+    assert {p.name for p in (site / "grf_mujoco" / "explore" / "static").iterdir()} == {p.name for p in static.iterdir()}
     assert list(elsewhere.iterdir()) == []
