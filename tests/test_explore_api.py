@@ -5,13 +5,11 @@ from __future__ import annotations
 
 import contextlib
 import http.client
-import io
 import json
 import subprocess
 import sys
 import threading
 import urllib.parse
-from pathlib import Path
 
 import numpy as np
 import pytest

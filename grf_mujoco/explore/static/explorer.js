@@ -271,6 +271,7 @@
     if (!c) return;
     const last = X.latencies.length ? ` · last change drawn in ${X.latencies[X.latencies.length - 1].toFixed(0)} ms` : "";
     $("status").textContent = `${c.label}: ${c.message}${last}`;
+    $("status").title = c.summary;
     for (const name of X.schema.files) $(`dl-${name.replace(".", "-")}`).href = `api/file/${name}?${query(c.state)}`;
   }
 
