@@ -261,7 +261,7 @@ def test_two_sessions_at_once_each_get_their_own_runs(server):
     assert get_json(server, "/api/schema")[0] == 200  # still up
 
 
-def test_command_serves_and_refuses_a_taken_port(tmp_path):
+def test_command_serves_and_refuses_a_taken_port(capsys):
     proc = subprocess.Popen([sys.executable, "-m", "grf_mujoco.cli", "explore", "--port", "0",
                              "--no-browser"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -272,12 +272,12 @@ def test_command_serves_and_refuses_a_taken_port(tmp_path):
         conn.request("GET", "/api/run?sole=hard")
         assert json.loads(conn.getresponse().read())["metrics"] == metrics_of(
             simulate(make_params(sole="hard"), ground="plugin"))
-        taken = subprocess.run([sys.executable, "-m", "grf_mujoco.cli", "explore", "--port",
-                                str(url.port), "--no-browser"], capture_output=True, text=True, timeout=60)
-        assert taken.returncode == 2
-        assert taken.stderr.startswith(f"grf-mujoco: error: --port = {url.port}: cannot listen on "
-                                       f"127.0.0.1:{url.port}")
-        assert len(taken.stderr.strip().splitlines()) == 1
+        assert cli_main(["explore", "--port", str(url.port), "--no-browser"]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"grf-mujoco: error: --port = {url.port}: cannot listen on "
+                              f"127.0.0.1:{url.port}") and len(err.strip().splitlines()) == 1
+        assert cli_main(["explore", "--port", "70000", "--no-browser"]) == 2
+        assert "--port = 70000: must be a whole number in 0..65535" in capsys.readouterr().err
     finally:
         proc.terminate()
         proc.wait(timeout=30)
