@@ -159,7 +159,7 @@
     if (!c) return "";
     if (key === "speed") return c.kind === "5dof" ? String(+c.speed_kmh.toFixed(3)) : "";
     if (key === "body_mass") return String(+c.body_mass_kg.toFixed(3));
-    if (key === "dt") return String(c.dt);
+    if (key === "dt") return c.dt === null ? "" : String(c.dt);  // null: the engine chose its steps
     if (key === "t_max") return String(c.t_max);
     const v = c.params[key];
     return v === null || v === undefined ? "" : String(+v.toPrecision(6));
