@@ -231,15 +231,30 @@ def test_pin_references_link_animation_and_screenshot(page, browser, tmp_path):
         other.close()
 
 
-def test_four_dof_model(page, browser):
+def click(page, selector: str) -> None:
+    runs = page.evaluate("explorer.runs")
+    page.click(selector)
+    settle(page, runs)
+
+
+def test_paper_values_four_dof_model_and_reset(page, browser):
     server, _ = browser
     load(page, server)
+    click(page, "[data-chips='speed'] button[data-value='20']")
+    click(page, "[data-chips='ka'] button[data-value='18.66']")
+    assert_shows(page, simulate(make_params(speed_kmh=20, ka=18.66), ground="plugin"))
     runs = page.evaluate("explorer.runs")
     page.select_option("#v-model", "4dof")
     settle(page, runs)
+    # the speed and ka act on the 5-DOF leg only: switching drops them (the CLI refuses a speed)
     assert_shows(page, simulate(make_params(), model="4dof", ground="plugin"))
+    assert page.evaluate("explorer.state") == {"model": "4dof"} and "speed" not in page.url
     assert page.locator("#grf-x").is_hidden()
     assert page.locator("#v-speed").is_disabled() and page.locator("#v-theta0").is_disabled()
+    assert page.locator("[data-chips='speed'] button").first.is_disabled()
+    click(page, "#reset-all")
+    assert_shows(page, simulate(make_params(), ground="plugin"))
+    assert page.locator("#grf-x").is_visible() and "?" not in page.url
 
 
 def test_a_slider_change_draws_the_new_curve_within_budget(page, browser):

@@ -77,6 +77,17 @@
     return row(p.name, p.name, p.unit, range, p.description, slider);
   }
 
+  // one click to the values Andrade et al. (2015) ran
+  function chips(key, values) {
+    const box = el("div", { class: "chips", "data-chips": key }, el("span", { text: "paper:" }));
+    for (const v of values) {
+      const b = el("button", { type: "button", "data-value": String(v), text: String(v) });
+      b.addEventListener("click", () => setValue(key, String(v)));
+      box.append(b);
+    }
+    return box;
+  }
+
   function select(key, label, options) {
     const s = el("select", { id: `v-${key}`, "aria-label": label });
     for (const [value, text] of options) s.append(el("option", { value, text }));
@@ -93,9 +104,11 @@
       select("sole", "sole", S.soles[S.default_preset].map((s) => [s, s])));
     box.append(el("h2", { text: "Runner" }),
       row("speed", "speed", "km/h", SLIDERS.speed.range, "running speed (5-DOF)", SLIDERS.speed),
+      chips("speed", S.paper.speed_kmh),
       row("body_mass", "mass", "kg", SLIDERS.body_mass.range, "body mass m1 + m2 + m3 + m4",
           SLIDERS.body_mass));
-    S.parameters.filter((p) => p.group === "runner").forEach((p) => box.append(paramRow(p)));
+    S.parameters.filter((p) => p.group === "runner").forEach((p) => box.append(paramRow(p),
+                                                                                chips(p.name, S.paper[p.name])));
     box.append(el("h2", { text: "Sole: Cole (1995) ground force" }));
     S.parameters.filter((p) => p.group === "sole").forEach((p) => box.append(paramRow(p)));
     const adv = el("details", { id: "advanced" }, el("summary", { text: "Advanced: every other parameter" }));
@@ -189,6 +202,7 @@
       box.disabled = off;
       if (document.activeElement !== box) box.value = given === undefined ? "" : given;
       box.placeholder = shown;
+      for (const b of document.querySelectorAll(`[data-chips='${key}'] button`)) b.disabled = off;
       const s = $(`s-${key}`);
       if (s) {
         s.disabled = off;
