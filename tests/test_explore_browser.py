@@ -282,3 +282,17 @@ def test_a_slider_change_draws_the_new_curve_within_budget(page, browser):
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores: budget "
           f"{LATENCY_BUDGET_MS * busy:.0f} ms")
     assert min(medians) < LATENCY_BUDGET_MS * busy
+
+
+def test_a_fast_drag_ends_on_the_last_value(page, browser):
+    """30 slider events without waiting (a drag): at most one request in flight, the last one wins."""
+    server, _ = browser
+    load(page, server)
+    runs = page.evaluate("explorer.runs")
+    page.eval_on_selector("#s-kk", """s => { for (let i = 0; i < 30; i++) {
+        s.value = String(5 + 0.25 * i); s.dispatchEvent(new Event('input')); } }""")
+    wait(page, "!explorer.busy && explorer.state.kk === '12.25'")
+    done = page.evaluate("explorer.runs") - runs
+    assert 1 <= done < 30  # coalesced, not one request per event
+    assert_shows(page, simulate(make_params(kk=12.25), ground="plugin"))
+    assert "kk=12.25" in page.url
