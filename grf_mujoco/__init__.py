@@ -37,6 +37,12 @@ except Exception as _exc:  # noqa: BLE001 - whatever the GL backend raised
         del _sys.modules[_name]
     import mujoco as _mujoco  # noqa: F401
 
+# The native ground-force plugin registers with MuJoCo on import, so that plain
+# mujoco.MjModel.from_xml_path loads models/*_plugin.xml; grf_mujoco.plugin.load()
+# is the explicit call.  One that cannot load fails where it is used (PLUGIN_ERROR).
+from grf_mujoco.engine import plugin
+PLUGIN_ERROR: str | None = plugin.register()
+
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import Metrics, compute_metrics
@@ -51,5 +57,6 @@ __version__ = "0.1.0"
 __all__ = [
     "PARAMETERS", "PRESETS", "SOLES", "Metrics", "ParameterError", "Params", "SimulationError",
     "StanceResult", "Status", "build_model", "build_spec", "cole_force", "compute_metrics",
-    "make_params", "mjcf_string", "model_path", "params_from_model", "simulate", "simulate_many",
+    "make_params", "mjcf_string", "model_path", "params_from_model", "plugin", "simulate",
+    "simulate_many",
 ]

@@ -62,7 +62,13 @@ def test_spec_compiles_to_the_old_text_generators_model_bit_for_bit(name, kind, 
     params, settings = PARAMETER_SETS[name]
     if ground == "plugin":
         plugin.load()
-    old = mujoco.MjModel.from_xml_string(mjcf_text(params, kind, ground=ground, **settings))
+    old_text = mjcf_text(params, kind, ground=ground, **settings)
+    if ground == "plugin":  # what the old generator lacked: the instance on the foot, its sensor
+        old_text = old_text.replace('<site name="foot_site"/>',
+                                    '<site name="foot_site"/><plugin instance="ground"/>')
+        old_text = old_text.replace("  <custom>", '  <sensor><plugin name="grf" instance="ground"/>'
+                                    "</sensor>\n  <custom>")
+    old = mujoco.MjModel.from_xml_string(old_text)
     new = mjcf.build_model(params, kind, ground=ground, **settings)
     text = mjcf.mjcf_string(params, kind, ground=ground, **settings)
     reloaded = mujoco.MjModel.from_xml_string(text)
@@ -156,9 +162,11 @@ def test_python_m_grf_mujoco_model_writes_the_checked_in_files(tmp_path):
     done = subprocess.run([sys.executable, "-m", "grf_mujoco.model", str(tmp_path)],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.count("wrote ") == len(mjcf.KINDS)
-    for kind in mjcf.KINDS:
-        assert (tmp_path / mjcf.MODEL_FILES[kind]).read_text() == mjcf.model_path(kind).read_text()
+    assert done.stdout.count("wrote ") == len(mjcf.KINDS) * len(mjcf.GROUNDS)
+    for ground in mjcf.GROUNDS:
+        for kind in mjcf.KINDS:
+            path = mjcf.model_path(kind, ground=ground)
+            assert (tmp_path / path.name).read_text() == path.read_text()
 
 
 def test_the_engine_offers_the_integrators_the_builder_writes():

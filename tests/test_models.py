@@ -11,11 +11,13 @@ from grf_mujoco import model as mjcf
 from grf_mujoco.engine.callback import ground_force
 from grf_mujoco.params import PARAMETERS, make_params
 
-MODELS = sorted(Path(mjcf.MODELS_DIR).glob("*.xml"))
+MODELS = [mjcf.MODELS_DIR / name for name in mjcf.MODEL_FILES.values()]  # the plain files
+GROUNDS_KINDS = [(g, k) for g in mjcf.GROUNDS for k in mjcf.KINDS]
 
 
-def test_every_kind_has_a_file():
-    assert {p.name for p in MODELS} == set(mjcf.MODEL_FILES.values())
+def test_every_kind_has_a_file_and_a_plugin_file():
+    names = {p.name for p in Path(mjcf.MODELS_DIR).glob("*.xml")}
+    assert names == set(mjcf.MODEL_FILES.values()) | set(mjcf.PLUGIN_MODEL_FILES.values())
 
 
 @pytest.mark.parametrize("path", MODELS, ids=lambda p: p.name)
@@ -38,25 +40,26 @@ def test_plain_mujoco_loads_and_steps_without_warnings(path):
     assert -0.05 < min_x1 < -0.005
 
 
-@pytest.mark.parametrize("kind", mjcf.KINDS)
-def test_checked_in_files_are_the_generators_output(kind):
-    assert mjcf.model_path(kind).read_text() == mjcf.mjcf_string(make_params(), kind), (
+@pytest.mark.parametrize("ground, kind", GROUNDS_KINDS)
+def test_checked_in_files_are_the_generators_output(ground, kind):
+    want = mjcf.mjcf_string(make_params(), kind, ground=ground)
+    assert mjcf.model_path(kind, ground=ground).read_text() == want, (
         "models/ is stale: run `python -m grf_mujoco.model`"
     )
 
 
 def test_write_models_writes_the_checked_in_files(tmp_path):
     written = mjcf.write_models(tmp_path)
-    assert [p.name for p in written] == [mjcf.MODEL_FILES[k] for k in mjcf.KINDS]
+    assert [p.name for p in written] == [mjcf.model_path(k, ground=g).name for g, k in GROUNDS_KINDS]
     for path in written:
         assert path.read_text() == (mjcf.MODELS_DIR / path.name).read_text(), path.name
 
 
-@pytest.mark.parametrize("kind", mjcf.KINDS)
-def test_checked_in_files_compile_to_the_builders_model(kind):
+@pytest.mark.parametrize("ground, kind", GROUNDS_KINDS)
+def test_checked_in_files_compile_to_the_builders_model(ground, kind):
     """The file keeps every digit: loading it gives the model build_model compiles, byte for byte."""
-    from_file = mujoco.MjModel.from_xml_path(str(mjcf.model_path(kind)))
-    assert _mjb(from_file) == _mjb(mjcf.build_model(make_params(), kind))
+    from_file = mujoco.MjModel.from_xml_path(str(mjcf.model_path(kind, ground=ground)))
+    assert _mjb(from_file) == _mjb(mjcf.build_model(make_params(), kind, ground=ground))
 
 
 SHARED = [n for n in PARAMETERS if n not in ("k4", "k5", "v0", "omega0", "theta0", "I_shank", "R2", "R3", "R4")]

@@ -163,7 +163,11 @@ def _touchdown(v: dict, kind: str, qpos, qvel) -> dict[str, float]:
 
 
 def load_model(path: str | Path) -> mujoco.MjModel:
-    """Compile an MJCF file, registering the native plugin first if it declares it."""
+    """Compile an MJCF file, registering the native plugin first if it declares it.
+
+    MuJoCo's error for a file whose plugin is not registered gets our line
+    saying what to call (:func:`grf_mujoco.engine.plugin.not_registered_hint`).
+    """
     from grf_mujoco.engine.callback import compiling
 
     path = Path(path)
@@ -176,4 +180,7 @@ def load_model(path: str | Path) -> mujoco.MjModel:
             return mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
         detail = " ".join(str(exc).split()) or "cannot compile"
+        hint = plugin.not_registered_hint(detail)
+        if hint is not None:
+            raise ParameterError(f"model = {str(path)!r}: MuJoCo: {detail}; {hint}") from None
         raise ParameterError(f"model = {str(path)!r}: malformed MJCF: {detail}") from None

@@ -9,6 +9,14 @@ numerics (``cole_Ac`` .. ``cole_e``, ``cole_clamp``) at every force
 evaluation, so that they can be written into a compiled model
 (:mod:`grf_mujoco.engine.fast` does, case by case); its config's copies
 (``Ac`` .. ``e``, ``clamp``) stand in only where a numeric is missing.
+A ``<sensor><plugin instance=.../></sensor>`` of an instance reads the
+same force (the vertical GRF, N).
+
+Registration is per process: ``import grf_mujoco`` calls :func:`register`,
+and :func:`load` (public as ``grf_mujoco.plugin.load()``) is the explicit
+call; after either, plain ``mujoco.MjModel.from_xml_path`` loads a file that
+declares the plugin (``models/*_plugin.xml``).  MuJoCo's own error for an
+unregistered plugin gets our line saying so: :func:`not_registered_hint`.
 """
 
 from __future__ import annotations
@@ -24,7 +32,7 @@ from grf_mujoco.errors import SimulationError
 PLUGIN_NAME = "grf_mujoco.cole"
 BUILT_FOR = "4.0.1"  # the plugin ABI belongs to one MuJoCo version
 _loaded = threading.Lock()
-_state = {"path": None}
+_state: dict[str, str | None] = {"path": None, "error": None}
 
 
 def library_path() -> str:
@@ -40,7 +48,11 @@ def library_path() -> str:
 
 
 def load() -> str:
-    """Register the plugin with MuJoCo once per process; returns the library path."""
+    """Register the plugin with MuJoCo once per process; returns the library path.
+
+    Raises:
+      SimulationError: the library is not built, or built for another MuJoCo.
+    """
     if mujoco.__version__ != BUILT_FOR:
         raise SimulationError(
             f"mujoco {mujoco.__version__} is installed but the ground-force plugin is built "
@@ -52,3 +64,28 @@ def load() -> str:
             mujoco.mj_loadPluginLibrary(path)
             _state["path"] = path
     return _state["path"]
+
+
+def register() -> str | None:
+    """:func:`load`, a failure returned as its one-line reason instead of raised.
+
+    What ``import grf_mujoco`` calls: a plugin that cannot load (not built,
+    another MuJoCo) must not break the rest of the package; it fails where
+    it is used, and :func:`not_registered_hint` gives the reason.
+    """
+    try:
+        load()
+    except SimulationError as exc:
+        _state["error"] = str(exc)
+        return _state["error"]
+    return None
+
+
+def not_registered_hint(mujoco_error: str) -> str | None:
+    """Our line for MuJoCo's error text when it says this plugin is unknown, else None."""
+    if f"plugin {PLUGIN_NAME} not found" not in mujoco_error:
+        return None
+    why = f" (it could not be: {_state['error']})" if _state["error"] else ""
+    return (f"the file declares the native ground-force plugin {PLUGIN_NAME}, not registered "
+            f"with MuJoCo{why}: call grf_mujoco.plugin.load() (import grf_mujoco does) "
+            "before loading it")

@@ -13,8 +13,10 @@
 // (attributes Ac .. e, clamp), where a coefficient is parsed, and refused when
 // it is not a number, even where a numeric overrides it.  The force is added
 // to qfrc_passive of joint "x1" (config "joint") at every force evaluation
-// (each RK4 stage).  Built against MuJoCo 4.0.1 only: the plugin ABI belongs to one
-// version.
+// (each RK4 stage).  A <sensor><plugin instance=.../></sensor> of the instance
+// reads the same force (N, one value) at mj_forward's velocity stage, so a
+// user's own loop sees it without grf_mujoco.  Built against MuJoCo 4.0.1
+// only: the plugin ABI belongs to one version.
 
 #include <math.h>
 #include <stdint.h>
@@ -35,6 +37,7 @@ typedef struct {
   int numadr[kNumValues];  // address of each value in numeric_data, or -1
   int qadr;
   int dofadr;
+  int sensoradr;  // address in sensordata of the instance's sensor, or -1
 } ColeCache;
 
 // The address in numeric_data of the numeric `name`, or -1 if there is none.
@@ -83,6 +86,13 @@ static int read_config(const mjModel* m, int instance, ColeCache* cache) {
   }
   cache->qadr = m->jnt_qposadr[id];
   cache->dofadr = m->jnt_dofadr[id];
+  cache->sensoradr = -1;
+  for (int i = 0; i < m->nsensor; i++) {
+    if (m->sensor_type[i] == mjSENS_PLUGIN && m->sensor_plugin[i] == instance) {
+      cache->sensoradr = m->sensor_adr[i];
+      break;
+    }
+  }
   cache->model = m;
   return 0;
 }
@@ -96,6 +106,9 @@ static double cole_force(double x1, double xdot1, const double* k, int clamp) {
 }
 
 static int cole_nstate(const mjModel* m, int instance) { return 0; }
+
+// the sensor holds one number: the vertical GRF (N)
+static int cole_nsensordata(const mjModel* m, int instance, int sensor_id) { return 1; }
 
 static int cole_init(const mjModel* m, mjData* d, int instance) {
   ColeCache* cache = (ColeCache*)calloc(1, sizeof(ColeCache));
@@ -122,25 +135,29 @@ static void cole_copy(mjData* dest, const mjModel* m, const mjData* src, int ins
 static void cole_reset(const mjModel* m, mjtNum* state, void* data, int instance) {}
 
 static void cole_compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
-  if (!(capability_bit & mjPLUGIN_PASSIVE)) return;
+  if (!(capability_bit & (mjPLUGIN_PASSIVE | mjPLUGIN_SENSOR))) return;
   ColeCache* cache = (ColeCache*)d->plugin_data[instance];
   if (!cache || (cache->model != m && read_config(m, instance, cache) != 0)) return;
+  if ((capability_bit & mjPLUGIN_SENSOR) && cache->sensoradr < 0) return;
   double k[kNumValues];
   for (int i = 0; i < kNumValues; i++) {
     k[i] = cache->numadr[i] >= 0 ? m->numeric_data[cache->numadr[i]] : cache->value[i];
   }
-  d->qfrc_passive[cache->dofadr] +=
-      cole_force(d->qpos[cache->qadr], d->qvel[cache->dofadr], k, k[kNumCoeffs] != 0.0);
+  double f = cole_force(d->qpos[cache->qadr], d->qvel[cache->dofadr], k, k[kNumCoeffs] != 0.0);
+  if (capability_bit & mjPLUGIN_PASSIVE) d->qfrc_passive[cache->dofadr] += f;
+  if (capability_bit & mjPLUGIN_SENSOR) d->sensordata[cache->sensoradr] = f;
 }
 
 mjPLUGIN_LIB_INIT(grf_mujoco_cole) {
   mjpPlugin plugin;
   mjp_defaultPlugin(&plugin);
   plugin.name = "grf_mujoco.cole";
-  plugin.capabilityflags = mjPLUGIN_PASSIVE;
+  plugin.capabilityflags = mjPLUGIN_PASSIVE | mjPLUGIN_SENSOR;
+  plugin.needstage = mjSTAGE_VEL;  // the sensor needs qpos and qvel only
   plugin.nattribute = kNumAttributes;
   plugin.attributes = kAttributes;
   plugin.nstate = cole_nstate;
+  plugin.nsensordata = cole_nsensordata;
   plugin.init = cole_init;
   plugin.destroy = cole_destroy;
   plugin.copy = cole_copy;
