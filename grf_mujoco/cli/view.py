@@ -1,0 +1,38 @@
+"""``grf-mujoco view``: MuJoCo's interactive viewer on one stance, in slow motion
+(:func:`grf_mujoco.viewer.view`)."""
+
+from __future__ import annotations
+
+import argparse
+
+from grf_mujoco.cli.options import add_simulate_options, simulate_kwargs
+from grf_mujoco.viewer import DEFAULT_SLOWDOWN, view
+
+#: simulate()'s arguments the viewer takes (it steps at dt: no tolerance, no other engine)
+_VIEW_ARGUMENTS = ("params", "model", "dt", "t_max", "integrator", "clamp", "ground",
+                   "allow_unphysical")
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    kwargs = {k: v for k, v in simulate_kwargs(args).items() if k in _VIEW_ARGUMENTS}
+    summary = view(**kwargs, slowdown=args.slowdown, max_steps=args.max_steps)
+    print(summary.line())
+    failed = summary.held not in (None, "liftoff", "t_max")
+    return 1 if failed else 0
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register ``grf-mujoco view``."""
+    p = sub.add_parser(
+        "view", help="MuJoCo's interactive viewer on a stance, in slow motion",
+        description="Open MuJoCo's viewer on the model and parameters simulate would run, at "
+                    "touchdown, stepping in slow motion; the overlay shows the vertical GRF "
+                    "(BW) and the time. Backspace restarts at touchdown, Space pauses. Needs a "
+                    "display; `grf-mujoco render` writes a video without one.")
+    add_simulate_options(p)
+    p.add_argument("--slowdown", type=float, default=DEFAULT_SLOWDOWN, metavar="N",
+                   help=f"wall seconds per simulated second (default {DEFAULT_SLOWDOWN:g})")
+    p.add_argument("--max-steps", type=int, default=None, metavar="N",
+                   help="close the viewer after N time steps, or when the stance holds "
+                        "(liftoff, t_max, a failure) if sooner (for scripts and tests)")
+    p.set_defaults(func=_cmd_view)
