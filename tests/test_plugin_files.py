@@ -2,6 +2,7 @@
 
 import subprocess
 import sys
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -97,3 +98,15 @@ def test_without_registering_mujoco_refuses_the_file_and_we_say_what_to_call():
     assert kind == "ParameterError" and _NOT_FOUND in message
     assert message.endswith("call grf_mujoco.plugin.load() (import grf_mujoco does) before "
                             "loading it")
+
+
+def test_the_readmes_own_loop_example_runs_and_prints_simulates_peak(tmp_path):
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = readme[readme.index("## In your own MuJoCo loop"):]
+    block = section[section.index("```python\n") + 10:section.index("```\n", section.index("```python"))]
+    done = subprocess.run([sys.executable, "-c", block], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    ref = simulate(make_params(), model="5dof", t_max=0.25, stop_at_liftoff=False)
+    assert done.stdout == f"peak {np.max(ref.grf_bw):.3f} BW\n" == "peak 2.499 BW\n"
+    assert list(tmp_path.iterdir()) == []
