@@ -54,16 +54,18 @@ class ViewerError(ParameterError):
 @dataclass(frozen=True)
 class ViewSummary:
     """What a viewer session did: its time steps (restarts included), restarts,
-    the simulated time (s) and GRF (BW) it ended at, and why the stance held."""
+    the simulated time (s) and GRF (BW) it ended at, why the stance held
+    there, and the failed state's SimulationError message."""
 
     steps: int
     restarts: int
     t: float
     grf_bw: float
-    held: str | None  # "liftoff", "t_max", a failure's message, or None (still running)
+    held: str | None  # "liftoff", "t_max", "failure", or None (still running)
+    failure: str | None = None
 
     def line(self) -> str:
-        """One line for the terminal."""
+        """One line for the terminal (the failure's message aside)."""
         end = f"; held at {self.held}" if self.held else ""
         return (f"viewer closed after {self.steps} steps, {self.restarts} restart(s) at "
                 f"touchdown, t = {self.t:.6f} s, GRF = {self.grf_bw:.9f} BW{end}")
@@ -177,6 +179,7 @@ class _Stance:
         mujoco.mj_resetDataKeyframe(m, self.d, m.key("touchdown").id)
         mujoco.mj_forward(m, self.d)
         self.held: str | None = None
+        self.failure: str | None = None
         self.entered = False  # the foot has been in the ground (liftoff is leaving it)
         self.wall0 = now
 
@@ -198,7 +201,7 @@ class _Stance:
             try:
                 check_state(d.qpos, d.qvel, d.time, self.prep.kind, warning_names(d))
             except SimulationError as exc:
-                self.held = _first_line(exc)
+                self.held, self.failure = "failure", _first_line(exc)
                 return
             self.entered |= d.qpos[0] < 0.0
             if self.stop_at_liftoff and self.entered and d.qpos[0] >= 0.0:
@@ -210,6 +213,9 @@ class _Stance:
     def texts(self) -> list[tuple]:
         """The overlay: GRF and time top left, the keys bottom left."""
         state = "" if not self.held else f"\nheld at {self.held}"
+        if self.failure:  # what failed and what to try, without the state vector
+            parts = self.failure.split("; ")
+            state += "\n" + "\n".join(parts[:1] + parts[-1:] if len(parts) > 2 else parts)
         return [
             (mujoco.mjtFontScale.mjFONTSCALE_150, mujoco.mjtGridPos.mjGRID_TOPLEFT,
              "GRF\ntime\nslow motion",
@@ -268,7 +274,8 @@ def view_prepared(prep: PreparedModel, *, t_max: float = DEFAULT_T_MAX,
                 keys.restart.clear()
                 stance.restart()
             time.sleep(max(0.0, _FRAME_S - (time.monotonic() - frame_start)))
-    return ViewSummary(stance.steps, stance.restarts, float(d.time), stance.grf_bw(), stance.held)
+    return ViewSummary(stance.steps, stance.restarts, float(d.time), stance.grf_bw(), stance.held,
+                       stance.failure)
 
 
 def view(params: Params | None = None, *, model: str | Path | mujoco.MjModel = "5dof",

@@ -20,7 +20,8 @@ import pytest
 from PIL import Image
 
 from grf_mujoco import simulate
-from grf_mujoco.errors import ParameterError
+from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.params import make_params
 from grf_mujoco.viewer import view
 
 XK_BACKSPACE = 0xFF08
@@ -133,10 +134,22 @@ def test_the_viewer_runs_shows_the_stance_restarts_on_backspace_and_closes(xvfb,
     # restarted at touchdown: the GRF where the window closed is simulate()'s at that time
     t, grf = float(match[3]), float(match[4])
     assert 0.0 < t < steps * dt - 0.01
-    ref = simulate(model="5dof", ground="plugin")
+    ref = simulate(model="5dof", ground="plugin", t_max=steps * dt)
     i = int(round(t / dt))
     assert ref.t[i] == pytest.approx(t, abs=1e-9)
     assert grf == pytest.approx(ref.grf_bw[i], abs=2e-9) and grf > 0.5
+
+
+def test_a_failing_stance_holds_and_exits_1_with_simulates_message(xvfb):
+    """The viewer checks every step as simulate() does: the same failure, the same words."""
+    proc = _view("--set", "Ac=0.01", "--allow-unphysical", "--max-steps", "5000",
+                 "--slowdown", "1", display=xvfb[0])
+    out, err = proc.communicate(timeout=60)
+    with pytest.raises(SimulationError) as failed:
+        simulate(make_params(overrides={"Ac": 0.01}), model="5dof", allow_unphysical=True)
+    assert proc.returncode == 1
+    assert out.endswith("; held at failure\n")
+    assert err == f"grf-mujoco: {failed.value}\n" and "the foot is 15.0 cm in the ground" in err
 
 
 @pytest.mark.parametrize("display", [None, ":65000"], ids=["DISPLAY unset", "no X server"])

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from grf_mujoco.cli.options import add_simulate_options, simulate_kwargs
 from grf_mujoco.viewer import DEFAULT_SLOWDOWN, view
@@ -17,8 +18,10 @@ def _cmd_view(args: argparse.Namespace) -> int:
     kwargs = {k: v for k, v in simulate_kwargs(args).items() if k in _VIEW_ARGUMENTS}
     summary = view(**kwargs, slowdown=args.slowdown, max_steps=args.max_steps)
     print(summary.line())
-    failed = summary.held not in (None, "liftoff", "t_max")
-    return 1 if failed else 0
+    if summary.failure:  # a failed run exits 1, its message on stderr, as simulate's does
+        print(f"grf-mujoco: {summary.failure}", file=sys.stderr)
+        return 1
+    return 0
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
