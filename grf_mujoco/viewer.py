@@ -30,6 +30,7 @@ import numpy as np
 
 from grf_mujoco.checks import check_number
 from grf_mujoco.engine.stance import PreparedModel, prepare_model, warning_names
+from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.limits import check_state
@@ -257,6 +258,7 @@ def view_prepared(prep: PreparedModel, *, t_max: float = DEFAULT_T_MAX,
     if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
                                   or max_steps < 1):
         raise ParameterError(f"max_steps = {max_steps!r}: expected a whole number of steps >= 1")
+    check_time_step(prep.params, prep.dt, prep.kind)  # as simulate() does, before any window
     check_display()
     d = mujoco.MjData(prep.model)
     stance, keys = _Stance(prep, d, t_max=t_max, slowdown=slowdown,

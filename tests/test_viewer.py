@@ -166,3 +166,5 @@ def test_bad_viewer_arguments_are_named_before_any_window():
         view(slowdown=0.0)
     with pytest.raises(ParameterError, match="max_steps = 0"):
         view(max_steps=0)
+    with pytest.raises(SimulationError, match="dt = 0.01 s is too large for this contact"):
+        view(dt=0.01)  # simulate()'s own check, before a window

@@ -7,6 +7,7 @@ import argparse
 import sys
 
 from grf_mujoco.cli.options import add_simulate_options, simulate_kwargs
+from grf_mujoco.errors import ParameterError
 from grf_mujoco.viewer import DEFAULT_SLOWDOWN, view
 
 #: simulate()'s arguments the viewer takes (it steps at dt: no tolerance, no other engine)
@@ -15,6 +16,9 @@ _VIEW_ARGUMENTS = ("params", "model", "dt", "t_max", "integrator", "clamp", "gro
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
+    if getattr(args, "tol", None) is not None:
+        raise ParameterError(f"--tol = {args.tol:g} BW: the viewer steps at the model's time "
+                             "step; set it with --dt")
     kwargs = {k: v for k, v in simulate_kwargs(args).items() if k in _VIEW_ARGUMENTS}
     summary = view(**kwargs, slowdown=args.slowdown, max_steps=args.max_steps)
     print(summary.line())
