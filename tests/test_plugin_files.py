@@ -110,3 +110,40 @@ def test_the_readmes_own_loop_example_runs_and_prints_simulates_peak(tmp_path):
     ref = simulate(make_params(), model="5dof", t_max=0.25, stop_at_liftoff=False)
     assert done.stdout == f"peak {np.max(ref.grf_bw):.3f} BW\n" == "peak 2.499 BW\n"
     assert list(tmp_path.iterdir()) == []
+
+
+def test_any_mujoco_viewer_draws_the_force_as_the_videos_arrow():
+    """The plugin's visualize: one arrow behind the heel, the video's scale and colour."""
+    from grf_mujoco.video import geoms, scene
+
+    m = mujoco.MjModel.from_xml_path(str(mjcf.model_path("5dof", ground="plugin")))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+
+    def arrows(scn):
+        return [scn.geoms[i] for i in range(scn.ngeom)
+                if scn.geoms[i].type == mujoco.mjtGeom.mjGEOM_ARROW]
+
+    def scene_of(data):
+        scn = mujoco.MjvScene(m, maxgeom=200)
+        mujoco.mjv_updateScene(m, data, mujoco.MjvOption(), None, mujoco.MjvCamera(),
+                               mujoco.mjtCatBit.mjCAT_ALL, scn)
+        return scn
+
+    mujoco.mj_forward(m, d)
+    assert arrows(scene_of(d)) == []  # touchdown: no force yet
+    for _ in range(800):
+        mujoco.mj_step(m, d)
+    mujoco.mj_forward(m, d)
+    grf_bw = d.sensor("grf").data[0] / (mujoco.mj_getTotalmass(m) * -m.opt.gravity[2])
+    (drawn,) = arrows(scene_of(d))
+    base = d.xpos[m.body(mjcf.FOOT_BODY).id] + np.array([-0.12, 0.0, 0.0])
+    base[2] = 0.0
+    want = mujoco.MjvScene(m, maxgeom=10)
+    geoms.arrow(want, base, base + np.array([0.0, 0.0, grf_bw * scene.ARROW_M_PER_BW]),
+                scene.FZ_RGBA)
+    assert grf_bw > 2.0
+    np.testing.assert_allclose(drawn.size, want.geoms[0].size, rtol=1e-6)
+    np.testing.assert_allclose(drawn.pos, want.geoms[0].pos, atol=1e-7)
+    np.testing.assert_allclose(drawn.mat, want.geoms[0].mat, atol=1e-6)
+    np.testing.assert_array_equal(drawn.rgba, want.geoms[0].rgba)

@@ -125,6 +125,8 @@ def test_the_viewer_runs_shows_the_stance_restarts_on_backspace_and_closes(xvfb,
     # the window's pixels: the floor fills much of the scene, the bodies and text colour it,
     # and the stance moves between two screenshots half a second apart
     assert _floor(second) > 0.02
+    red = (second[:, :, 0] > 150) & (second[:, :, 1] < 60) & (second[:, :, 2] < 60)
+    assert red.sum() > 50  # the plugin's GRF arrow, drawn by MuJoCo's viewer
     assert len(np.unique(second.reshape(-1, 3), axis=0)) > 200
     assert np.mean(np.any(first != second, axis=2)) > 0.001
     match = re.fullmatch(r"viewer closed after (\d+) steps, (\d+) restart\(s\) at touchdown, "

@@ -10,7 +10,8 @@ evaluation, so that they can be written into a compiled model
 (:mod:`grf_mujoco.engine.fast` does, case by case); its config's copies
 (``Ac`` .. ``e``, ``clamp``) stand in only where a numeric is missing.
 A ``<sensor><plugin instance=.../></sensor>`` of an instance reads the
-same force (the vertical GRF, N).
+same force (the vertical GRF, N), and MuJoCo's viewers draw it as an arrow
+(the plugin's ``visualize``).
 
 Registration is per process: ``import grf_mujoco`` calls :func:`register`,
 and :func:`load` (public as ``grf_mujoco.plugin.load()``) is the explicit

@@ -15,8 +15,9 @@
 // to qfrc_passive of joint "x1" (config "joint") at every force evaluation
 // (each RK4 stage).  A <sensor><plugin instance=.../></sensor> of the instance
 // reads the same force (N, one value) at mj_forward's velocity stage, so a
-// user's own loop sees it without grf_mujoco.  Built against MuJoCo 4.0.1
-// only: the plugin ABI belongs to one version.
+// user's own loop sees it without grf_mujoco, and any MuJoCo viewer draws it
+// as an arrow (visualize).  Built against MuJoCo 4.0.1 only: the plugin ABI
+// belongs to one version.
 
 #include <math.h>
 #include <stdint.h>
@@ -30,6 +31,11 @@ static const char* kAttributes[] = {"Ac", "a", "b", "c", "d", "e", "clamp", "joi
 static const char* kNumerics[] = {"cole_Ac", "cole_a", "cole_b", "cole_c",
                                   "cole_d",  "cole_e", "cole_clamp"};
 enum { kNumCoeffs = 6, kNumValues = 7, kNumAttributes = 8 };
+// The arrow's scale and colour: those of grf_mujoco.video.scene (ARROW_M_PER_BW,
+// FZ_RGBA; tests/test_plugin_files.py checks the scale), and where it stands:
+// behind the heel, up from the ground.
+static const double kArrowMetresPerBW = 0.15, kArrowWidth = 0.016, kArrowBehind = 0.12;
+static const float kArrowRgba[4] = {0.85f, 0.1f, 0.1f, 1.0f};
 
 typedef struct {
   const mjModel* model;  // the model the addresses below were read from
@@ -134,18 +140,42 @@ static void cole_copy(mjData* dest, const mjModel* m, const mjData* src, int ins
 
 static void cole_reset(const mjModel* m, mjtNum* state, void* data, int instance) {}
 
+// The force at d's state, with the coefficients of the numerics (or the config).
+static double current_force(const mjModel* m, const mjData* d, const ColeCache* cache) {
+  double k[kNumValues];
+  for (int i = 0; i < kNumValues; i++) {
+    k[i] = cache->numadr[i] >= 0 ? m->numeric_data[cache->numadr[i]] : cache->value[i];
+  }
+  return cole_force(d->qpos[cache->qadr], d->qvel[cache->dofadr], k, k[kNumCoeffs] != 0.0);
+}
+
 static void cole_compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
   if (!(capability_bit & (mjPLUGIN_PASSIVE | mjPLUGIN_SENSOR))) return;
   ColeCache* cache = (ColeCache*)d->plugin_data[instance];
   if (!cache || (cache->model != m && read_config(m, instance, cache) != 0)) return;
   if ((capability_bit & mjPLUGIN_SENSOR) && cache->sensoradr < 0) return;
-  double k[kNumValues];
-  for (int i = 0; i < kNumValues; i++) {
-    k[i] = cache->numadr[i] >= 0 ? m->numeric_data[cache->numadr[i]] : cache->value[i];
-  }
-  double f = cole_force(d->qpos[cache->qadr], d->qvel[cache->dofadr], k, k[kNumCoeffs] != 0.0);
+  double f = current_force(m, d, cache);
   if (capability_bit & mjPLUGIN_PASSIVE) d->qfrc_passive[cache->dofadr] += f;
   if (capability_bit & mjPLUGIN_SENSOR) d->sensordata[cache->sensoradr] = f;
+}
+
+// The force as an arrow, kArrowMetresPerBW long per body weight.  A viewer may
+// pass a copy of the data without plugin_data: the config is read afresh.
+static void cole_visualize(const mjModel* m, mjData* d, const mjvOption* opt, mjvScene* scn,
+                           int instance) {
+  ColeCache cache;
+  if (scn->ngeom >= scn->maxgeom || read_config(m, instance, &cache) != 0) return;
+  double weight = mj_getTotalmass(m) * -m->opt.gravity[2];
+  double f = current_force(m, d, &cache);
+  if (!(f > 0.0) || !(weight > 0.0)) return;
+  const double* foot = d->xpos + 3 * m->dof_bodyid[cache.dofadr];
+  mjtNum from[3] = {foot[0] - kArrowBehind, foot[1], 0.0};
+  mjtNum to[3] = {from[0], from[1], kArrowMetresPerBW * f / weight};
+  mjvGeom* g = scn->geoms + scn->ngeom++;
+  mjv_initGeom(g, mjGEOM_ARROW, NULL, NULL, NULL, kArrowRgba);
+  mjv_connector(g, mjGEOM_ARROW, kArrowWidth, from, to);
+  g->size[2] *= 2;  // MuJoCo 4.0.1 draws an arrow half as long (as grf_mujoco.video.geoms.arrow)
+  g->category = mjCAT_DECOR;
 }
 
 mjPLUGIN_LIB_INIT(grf_mujoco_cole) {
@@ -163,5 +193,6 @@ mjPLUGIN_LIB_INIT(grf_mujoco_cole) {
   plugin.copy = cole_copy;
   plugin.reset = cole_reset;
   plugin.compute = cole_compute;
+  plugin.visualize = cole_visualize;
   mjp_registerPlugin(&plugin);
 }
