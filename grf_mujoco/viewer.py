@@ -241,7 +241,7 @@ def _sync_was_reset(handle, d: mujoco.MjData) -> bool:
     return d.time == 0.0 and not (np.array_equal(d.qpos, q) and np.array_equal(d.qvel, v))
 
 
-def _side_view(handle, m: mujoco.MjModel) -> None:
+def _side_view(handle) -> None:
     """A free camera (the mouse still moves it) looking at the leg from the side, as render does."""
     with handle.lock():
         handle.cam.type = mujoco.mjtCamera.mjCAMERA_FREE
@@ -264,7 +264,7 @@ def view_prepared(prep: PreparedModel, *, t_max: float = DEFAULT_T_MAX,
     stance, keys = _Stance(prep, d, t_max=t_max, slowdown=slowdown,
                            stop_at_liftoff=stop_at_liftoff), _Keys()
     with prep.force()(), _launched(prep.model, d, keys) as handle:
-        _side_view(handle, prep.model)
+        _side_view(handle)
         stance.wall0 = time.monotonic()  # touchdown when the window is up
         while handle.is_running():
             frame_start = time.monotonic()
