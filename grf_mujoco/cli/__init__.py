@@ -25,6 +25,7 @@ SUBCOMMANDS: list[str] = [
     "grf_mujoco.cli.sweep", "grf_mujoco.cli.reproduce", "grf_mujoco.cli.render",
     "grf_mujoco.cli.export_osim",
     "grf_mujoco.cli.explore",
+    "grf_mujoco.cli.view",
 ]
 
 
