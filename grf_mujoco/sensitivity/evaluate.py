@@ -1,0 +1,165 @@
+"""The GRF model as a function of the sampled inputs: samples -> metric matrix, through the batch path.
+
+:class:`ModelSetup` is the base case (preset, sole, ``--set`` values, speed)
+and the run settings every sample shares; :func:`evaluate_model` turns a
+design ``X`` into :class:`Outputs`: the metrics of every sample, and for
+every sample why a metric is missing, if it is.  The samples run in chunks
+(:class:`Chunk`), each chunk ONE :func:`~grf_mujoco.engine.batch.simulate_many`
+call (one compile, MuJoCo's rollout on all cores), the chunks in this
+process or on an executor (a Dask cluster's) through
+:func:`grf_mujoco.study.pool.map_cases`, with its progress bar.
+
+A metric of a sample is missing (NaN in ``Outputs.Y``) when
+
+* the run failed (status ``failed``, its one-line error kept), or
+* the metric is undefined for the curve (no active peak, ...), or
+* the stance did not end before t_max (``cut``): then the stance end, the
+  impulse and the active peak are not the stance's, and are missing too.
+
+Nothing is dropped here; :mod:`grf_mujoco.sensitivity.analysis` decides,
+and reports, what the estimators do with missing values.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from grf_mujoco.engine.batch import simulate_many
+from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE, DEFAULT_T_MAX
+from grf_mujoco.result import StanceResult, Status
+from grf_mujoco.sensitivity.space import Space, params_of_samples
+from grf_mujoco.study.pool import map_cases
+
+#: the GRF features analysed (names of metrics.json) and how reports name them
+METRICS: dict[str, str] = {
+    "impact_peak_bw": "impact peak (BW)",
+    "impact_peak_t_s": "time of impact peak (s)",
+    "loading_rate_bw_s": "loading rate (BW/s)",
+    "active_peak_bw": "active peak (BW)",
+    "stance_end_t_s": "stance end (s)",
+    "impulse_bw_s": "impulse (BW·s)",
+}
+#: metrics that need the stance's end: missing when the run stopped before it
+AFTER_STANCE_END = frozenset({"active_peak_bw", "active_peak_t_s", "stance_end_t_s",
+                              "impulse_bw_s"})
+CUT = "cut"  # a sample whose stance did not end by t_max
+#: samples per simulate_many call: large enough that a compile per chunk is noise
+#: (~10 ms against ~10 s), small enough for a live progress bar and a Dask task each
+DEFAULT_CHUNK = 512
+
+
+@dataclass(frozen=True)
+class Outputs:
+    """What the model gave for a design of n samples.
+
+    Attributes:
+      metrics: the metric names, length m.
+      Y: shape (n, m); NaN where a sample's metric is missing.
+      status: per sample, a :class:`~grf_mujoco.result.Status` value or
+        :data:`CUT`.
+      error: per sample, the failed run's one-line error (else None).
+    """
+
+    metrics: tuple[str, ...]
+    Y: np.ndarray
+    status: tuple[str, ...]
+    error: tuple[str | None, ...]
+
+    @property
+    def n_failed(self) -> int:
+        return sum(s == Status.FAILED for s in self.status)
+
+
+@dataclass(frozen=True)
+class ModelSetup:
+    """The base case and run settings of every sample (user units, as the CLI's options)."""
+
+    model: str = "5dof"
+    preset: str = DEFAULT_PRESET
+    sole: str = DEFAULT_SOLE
+    fixed: Mapping[str, float] = field(default_factory=dict)  # --set values
+    speed_kmh: float | None = None
+    dt: float | None = None
+    t_max: float = DEFAULT_T_MAX
+    integrator: str | None = None
+    clamp: bool | None = None
+    allow_unphysical: bool = False
+
+    def run_settings(self) -> dict[str, Any]:
+        """simulate_many's shared keyword arguments."""
+        return dict(model=self.model, dt=self.dt, t_max=self.t_max, integrator=self.integrator,
+                    clamp=self.clamp, allow_unphysical=self.allow_unphysical)
+
+    def record(self) -> dict[str, Any]:
+        """The setup as plain data (the run's JSON record)."""
+        return dict(self.run_settings(), preset=self.preset, sole=self.sole,
+                    fixed=dict(self.fixed), speed_kmh=self.speed_kmh)
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """One task: parameter sets run by one simulate_many call (pickles: plain data)."""
+
+    params: tuple
+    settings: Mapping[str, Any]
+    metrics: tuple[str, ...]
+
+
+def run_chunk(chunk: Chunk) -> tuple[np.ndarray, list[str], list[str | None]]:
+    """(Y of shape (len(chunk.params), m), statuses, errors) of one chunk."""
+    outcomes = _batch(list(chunk.params), chunk.settings)
+    Y = np.full((len(outcomes), len(chunk.metrics)), np.nan)
+    status: list[str] = []
+    error: list[str | None] = []
+    for i, out in enumerate(outcomes):
+        if not isinstance(out, StanceResult):
+            status.append(str(Status.FAILED))
+            error.append(" ".join(str(out).split()))
+            continue
+        cut = _cut(out)
+        status.append(CUT if cut else str(out.status))
+        error.append(None)
+        for j, name in enumerate(chunk.metrics):
+            value = getattr(out.metrics, name)
+            if value is not None and math.isfinite(value) and not (cut and name in AFTER_STANCE_END):
+                Y[i, j] = value
+    return Y, status, error
+
+
+def _batch(params: list, settings: Mapping[str, Any]) -> list:
+    """The one batch call of this package (studies run at the study tolerance once it exists)."""
+    return simulate_many(params, errors="return", stop="stance", **settings)
+
+
+def _cut(result: StanceResult) -> bool:
+    """The run reached t_max with the stance wave still going (metrics.py: stance end = t_max)."""
+    return result.status == Status.T_MAX and result.metrics.stance_end_t_s >= result.t[-1]
+
+
+def evaluate_model(space: Space, X: np.ndarray, setup: ModelSetup, *,
+                   metrics: Sequence[str] = tuple(METRICS), executor: Executor | None = None,
+                   chunk_size: int = DEFAULT_CHUNK, progress: bool | None = None) -> Outputs:
+    """The metrics of every row of ``X`` (shape (n, d), user units), as the module says.
+
+    Raises ParameterError for a bad setup (unknown preset, a bad dt, ...)
+    before anything runs; a sample that cannot run is a failed sample.
+    """
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise ParameterError(f"chunk_size = {chunk_size!r}: must be a whole number >= 1")
+    params = params_of_samples(space, X, preset=setup.preset, sole=setup.sole,
+                               fixed=setup.fixed, speed_kmh=setup.speed_kmh)
+    settings = setup.run_settings()
+    _batch([], settings)  # the shared settings checked here, once, before any work
+    chunks = [Chunk(tuple(params[i:i + chunk_size]), settings, tuple(metrics))
+              for i in range(0, len(params), chunk_size)]
+    done = map_cases(run_chunk, chunks, executor=executor, workers=1, progress=progress,
+                     label=f"stances (chunks of {chunk_size})")
+    Y = np.concatenate([d[0] for d in done]) if done else np.empty((0, len(metrics)))
+    return Outputs(tuple(metrics), Y, tuple(s for d in done for s in d[1]),
+                   tuple(e for d in done for e in d[2]))
