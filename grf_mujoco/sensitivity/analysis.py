@@ -35,10 +35,6 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-from SALib.analyze import morris as morris_analyze
-from SALib.analyze import sobol as sobol_analyze
-from SALib.sample import morris as morris_sample
-from SALib.sample import sobol as sobol_sample
 
 from grf_mujoco.checks import check_choice
 from grf_mujoco.errors import ParameterError
@@ -97,6 +93,17 @@ class MetricIndices:
         return 1.0 - self.n_used / self.n_blocks if self.n_blocks else 0.0
 
 
+def salib(part: str):
+    """SALib's ``sample`` or ``analyze`` package, imported when used (SALib is an extra)."""
+    try:
+        import importlib
+
+        return importlib.import_module(f"SALib.{part}")
+    except ImportError:
+        raise ParameterError("sensitivity analysis needs SALib "
+                             "(pip install grf_mujoco[sensitivity])") from None
+
+
 def check_design_args(method: str, n: object, seed: object) -> tuple[str, int, int]:
     """(method, n, seed) checked; one-line errors."""
     check_choice("--method", method, METHODS)
@@ -122,10 +129,13 @@ def sample(space: Space, *, method: str = DEFAULT_METHOD, n: int = DEFAULT_N,
            seed: int = DEFAULT_SEED, second_order: bool = True) -> Design:
     """The design of ``method``: N·(2d+2) (or N·(d+2)) Sobol' rows, or N·(d+1) Morris rows."""
     method, n, seed = check_design_args(method, n, seed)
+    salib("sample")
+    from SALib.sample import morris, sobol
+
     if method == "sobol":
-        X = sobol_sample.sample(space.problem, n, calc_second_order=second_order, seed=seed)
+        X = sobol.sample(space.problem, n, calc_second_order=second_order, seed=seed)
     else:
-        X = morris_sample.sample(space.problem, n, num_levels=MORRIS_LEVELS, seed=seed)
+        X = morris.sample(space.problem, n, num_levels=MORRIS_LEVELS, seed=seed)
     return Design(method, n, seed, second_order and method == "sobol", np.asarray(X, float))
 
 
@@ -164,15 +174,18 @@ def _one_metric(space: Space, design: Design, name: str, y: np.ndarray,
 
 def _estimate(space: Space, design: Design, out: MetricIndices, y: np.ndarray,
               X: np.ndarray) -> None:
+    salib("analyze")
+    from SALib.analyze import morris, sobol
+
     seed = design.seed + 1  # SALib reads a seed of 0 as "no seed"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # a 0/0 of an index is checked below
         if design.method == "sobol":
-            si = sobol_analyze.analyze(space.problem, y, calc_second_order=design.second_order,
+            si = sobol.analyze(space.problem, y, calc_second_order=design.second_order,
                                        num_resamples=RESAMPLES, conf_level=CONF_LEVEL, seed=seed)
             columns = SOBOL_COLUMNS
         else:
-            si = morris_analyze.analyze(space.problem, X, y, num_resamples=RESAMPLES,
+            si = morris.analyze(space.problem, X, y, num_resamples=RESAMPLES,
                                         conf_level=CONF_LEVEL, num_levels=MORRIS_LEVELS,
                                         seed=seed)
             columns = MORRIS_COLUMNS

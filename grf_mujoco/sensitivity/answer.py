@@ -5,14 +5,18 @@ change the GRF little.  Here a parameter *matters* for a metric when its
 total index is above :data:`MATTERS_ST` even at the low end of its
 confidence interval (ST − conf > 0.05: it drives more than 5 % of the
 metric's variance, alone or with others), is *negligible* when ST + conf <
-0.05, and is *unclear* otherwise.  (Morris: mu* relative to the metric's
-largest mu*, the same thresholds, without an interval.)  5 % is the usual
-screening threshold for total indices (Saltelli et al. 2008, Global
-Sensitivity Analysis: The Primer).
+0.05, and is *unclear* otherwise.  5 % is the usual screening threshold
+for total indices (Saltelli et al. 2008, Global Sensitivity Analysis: The
+Primer).  Morris gives effects, not shares of variance: there the value is
+mu* relative to the metric's largest mu* (its interval likewise), and the
+threshold is √0.05 ≈ 0.22, since a share of variance scales with the
+square of an effect (exactly so for an additive model) — a screen, not an
+index.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -21,6 +25,7 @@ from grf_mujoco.sensitivity.evaluate import METRICS
 from grf_mujoco.sensitivity.space import SPEED
 
 MATTERS_ST = 0.05
+MATTERS_MORRIS = math.sqrt(MATTERS_ST)  # relative mu*
 STIFFNESS = ("ka", "kk")
 #: the paper's other factors: running speed and the sole (the Cole law's a, b, d)
 SPEED_AND_SOLE = (SPEED, "v0", "a", "b", "d")
@@ -42,13 +47,14 @@ def influence(m: MetricIndices, param: str) -> Influence:
     """How much ``param`` drives metric ``m`` (module docstring); m must be estimated."""
     v = m.values[param]
     if "ST" in v:
-        value, conf = v["ST"], v["ST_conf"]
+        value, conf, threshold = v["ST"], v["ST_conf"], MATTERS_ST
     else:
         top = max(x["mu_star"] for x in m.values.values())
-        value, conf = (v["mu_star"] / top if top > 0 else 0.0), 0.0
-    if value - conf > MATTERS_ST:
+        scale = 1.0 / top if top > 0 else 0.0
+        value, conf, threshold = v["mu_star"] * scale, v["mu_star_conf"] * scale, MATTERS_MORRIS
+    if value - conf > threshold:
         verdict = MATTERS
-    elif value + conf < MATTERS_ST:
+    elif value + conf < threshold:
         verdict = NEGLIGIBLE
     else:
         verdict = UNCLEAR
@@ -65,10 +71,11 @@ def answer_lines(indices: Sequence[MetricIndices], names: Sequence[str],
     """Markdown: the answer, with the numbers, for the parameters among ``names``."""
     stiff = [p for p in STIFFNESS if p in names]
     other = [p for p in SPEED_AND_SOLE if p in names]
-    what = "total index ST" if method == "sobol" else "mu* relative to the metric's largest"
-    lines = [f"A parameter matters for a metric when its {what} exceeds {MATTERS_ST:g} "
-             f"beyond its confidence interval, and is negligible when it stays below "
-             f"{MATTERS_ST:g} within it.", ""]
+    what, threshold = (("total index ST", MATTERS_ST) if method == "sobol" else
+                       ("mu* relative to the metric's largest (a screen)", MATTERS_MORRIS))
+    lines = [f"A parameter matters for a metric when its {what} exceeds {threshold:.2g} "
+             f"beyond its 95 % interval, and is negligible when it stays below "
+             f"{threshold:.2g} within it.", ""]
     if not stiff or not other:
         return lines + ["Not answered: the analysis needs ka or kk and the speed or a sole "
                         "parameter among --params."]
@@ -86,8 +93,7 @@ def answer_lines(indices: Sequence[MetricIndices], names: Sequence[str],
 
 
 def _cell(r: Influence) -> str:
-    conf = f" ± {r.conf:.3f}" if r.conf else ""
-    return f"{r.value:.3f}{conf} ({r.verdict})"
+    return f"{r.value:.3f} ± {r.conf:.3f} ({r.verdict})"
 
 
 def verdict_sentence(rows: Sequence[Influence], stiff: Sequence[str],

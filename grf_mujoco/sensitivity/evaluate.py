@@ -142,6 +142,13 @@ def _cut(result: StanceResult) -> bool:
     return result.status == Status.T_MAX and result.metrics.stance_end_t_s >= result.t[-1]
 
 
+def check_chunk(chunk_size: object, name: str = "chunk_size") -> int:
+    """Runs per batch: a whole number >= 1; one-line error."""
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise ParameterError(f"{name} = {chunk_size!r}: must be a whole number >= 1")
+    return chunk_size
+
+
 def evaluate_model(space: Space, X: np.ndarray, setup: ModelSetup, *,
                    metrics: Sequence[str] = tuple(METRICS), executor: Executor | None = None,
                    chunk_size: int = DEFAULT_CHUNK, progress: bool | None = None) -> Outputs:
@@ -150,8 +157,7 @@ def evaluate_model(space: Space, X: np.ndarray, setup: ModelSetup, *,
     Raises ParameterError for a bad setup (unknown preset, a bad dt, ...)
     before anything runs; a sample that cannot run is a failed sample.
     """
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise ParameterError(f"chunk_size = {chunk_size!r}: must be a whole number >= 1")
+    check_chunk(chunk_size)
     params = params_of_samples(space, X, preset=setup.preset, sole=setup.sole,
                                fixed=setup.fixed, speed_kmh=setup.speed_kmh)
     settings = setup.run_settings()
