@@ -30,7 +30,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from grf_mujoco.engine.batch import simulate_many
-from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.metrics import STANCE_END_EARLIEST_S, STANCE_END_FRACTION
 from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE, DEFAULT_T_MAX
 from grf_mujoco.result import StanceResult, Status
 from grf_mujoco.sensitivity.space import Space, params_of_samples
@@ -138,8 +139,20 @@ def _batch(params: list, settings: Mapping[str, Any]) -> list:
 
 
 def _cut(result: StanceResult) -> bool:
-    """The run reached t_max with the stance wave still going (metrics.py: stance end = t_max)."""
-    return result.status == Status.T_MAX and result.metrics.stance_end_t_s >= result.t[-1]
+    """A run that reached t_max before its stance wave ended.
+
+    Its stance end is then metrics.py's fallback (the lowest GRF after the
+    peaks, or t_max), not a wave's end: unless it is a minimum the wave-end
+    rule accepts (at or after STANCE_END_EARLIEST_S, inside the run, below
+    STANCE_END_FRACTION of the highest GRF before it), it is cut.
+    """
+    if result.status != Status.T_MAX:
+        return False
+    end = result.metrics.stance_end_t_s
+    if not STANCE_END_EARLIEST_S <= end < result.t[-1]:
+        return True
+    before = result.grf_bw[result.t <= end]
+    return not np.interp(end, result.t, result.grf_bw) < STANCE_END_FRACTION * before.max()
 
 
 def check_chunk(chunk_size: object, name: str = "chunk_size") -> int:

@@ -95,7 +95,8 @@ def summary_markdown(result: SensitivityResult) -> str:
     lines += _setup_lines(result)
     lines += ["", "## Missing values", "",
               f"{out.n_failed} of {len(out.status)} runs failed"
-              + (f" (first: {next(e for e in out.error if e)})" if out.n_failed else "") + ". "
+              + (f" (first: {first})" if (first := next((e for e in out.error if e), None))
+                 else "") + ". "
               f"A block ({d.block} rows of the design) with any missing value is left out of "
               "that metric's estimate; a metric missing in more than "
               f"{result.max_missing:.0%} of the blocks is not estimated.", "",
