@@ -77,6 +77,9 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
     if failed:
         print(f"grf-mujoco: {failed} of {runs} runs failed; samples.csv says why, summary.md how "
               "they were treated", file=sys.stderr)
+    if not any(m.estimated for m in result.indices):
+        print("grf-mujoco: no metric could be estimated; summary.md says why", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -30,7 +30,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from grf_mujoco.engine.batch import simulate_many
-from grf_mujoco.errors import ParameterError
+from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.metrics import STANCE_END_EARLIEST_S, STANCE_END_FRACTION
 from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE, DEFAULT_T_MAX
 from grf_mujoco.result import StanceResult, Status
@@ -53,6 +53,7 @@ CUT = "cut"  # a sample whose stance did not end by t_max
 #: samples per simulate_many call: large enough that a compile per chunk is noise
 #: (~10 ms against ~10 s), small enough for a live progress bar and a Dask task each
 DEFAULT_CHUNK = 512
+CHECK_T_MAX = 0.01  # s: the setup check runs the centre of the box this long
 
 
 @dataclass(frozen=True)
@@ -133,6 +134,21 @@ def run_chunk(chunk: Chunk) -> tuple[np.ndarray, list[str], list[str | None]]:
     return Y, status, error
 
 
+def _check_setup(space: Space, setup: ModelSetup, settings: Mapping[str, Any]) -> None:
+    """Refuse settings no sample can run with (a dt too large, ...) before the work.
+
+    The centre of the box runs for CHECK_T_MAX: an error there (bad input, or
+    a run failing at once) is raised as simulate() would raise it, not
+    repeated for every sample.
+    """
+    centre = np.array([[(lo + hi) / 2 for lo, hi in space.bounds]])
+    (p,) = params_of_samples(space, centre, preset=setup.preset, sole=setup.sole,
+                             fixed=setup.fixed, speed_kmh=setup.speed_kmh)
+    (out,) = _batch([p], dict(settings, t_max=min(settings["t_max"], CHECK_T_MAX)))
+    if isinstance(out, (ParameterError, SimulationError)):
+        raise type(out)(f"at the centre of the ranges: {out}")
+
+
 def _batch(params: list, settings: Mapping[str, Any]) -> list:
     """The one batch call of this package (studies run at the study tolerance once it exists)."""
     return simulate_many(params, errors="return", stop="stance", **settings)
@@ -174,7 +190,7 @@ def evaluate_model(space: Space, X: np.ndarray, setup: ModelSetup, *,
     params = params_of_samples(space, X, preset=setup.preset, sole=setup.sole,
                                fixed=setup.fixed, speed_kmh=setup.speed_kmh)
     settings = setup.run_settings()
-    _batch([], settings)  # the shared settings checked here, once, before any work
+    _check_setup(space, setup, settings)
     chunks = [Chunk(tuple(params[i:i + chunk_size]), settings, tuple(metrics))
               for i in range(0, len(params), chunk_size)]
     done = map_cases(run_chunk, chunks, executor=executor, workers=1, progress=progress,
