@@ -22,6 +22,7 @@ SPEEDS = (8.0, 24.0)
 KA = (7.03, 11.54)
 KK = (8.46, 13.86)
 ENGINES = ("mujoco", "printed")
+SENSITIVITY_N = 8  # the global check of claim 5: 8 * 6 runs
 PNG = b"\x89PNG\r\n\x1a\n"
 FIGURES = ("reproduce_fig3_mujoco.png", "reproduce_fig4_mujoco.png", "reproduce_fig3_printed.png",
            "reproduce_fig4_printed.png", "reproduce_measured.png")
@@ -31,7 +32,7 @@ FIGURES = ("reproduce_fig3_mujoco.png", "reproduce_fig4_mujoco.png", "reproduce_
 def rep(tmp_path_factory):
     out = tmp_path_factory.mktemp("renders")
     return reproduce(out, engines=ENGINES, speeds=SPEEDS, ka_values=KA, kk_values=KK,
-                     t_max=T_MAX, workers=1)
+                     t_max=T_MAX, workers=1, sensitivity_n=SENSITIVITY_N)
 
 
 def counts(fig, panel):
@@ -52,7 +53,8 @@ def counts(fig, panel):
 def test_every_file_written_and_pngs_valid(rep):
     names = {p.name for p in rep.paths}
     assert names == {*FIGURES, "reproduce_metrics.csv", "reproduce_metrics.md",
-                     "reproduce_claims.md", "reproduce_fukuchi2017_mean_sd.csv"}
+                     "reproduce_claims.md", "reproduce_fukuchi2017_mean_sd.csv",
+                     "reproduce_sensitivity.csv", "reproduce_sensitivity.png"}
     for path in rep.paths:
         assert path.is_file() and path.stat().st_size > 0
         if path.suffix == ".png":
@@ -145,7 +147,7 @@ def test_cli_reduced_run_and_bad_input(tmp_path, capsys):
     out = tmp_path / "r"
     rc = main(["reproduce", "--out", str(out), "--engines", "mujoco", "--soles", "hard",
                "--speeds", "8,24", "--ka", "11.54", "--kk", "8.46", "--t-max", "0.05",
-               "--no-measured", "--workers", "1"])
+               "--no-measured", "--workers", "1", "--sensitivity-n", "0"])
     assert rc == 0
     assert {p.name for p in out.iterdir()} == {
         "reproduce_fig3_mujoco.png", "reproduce_fig4_mujoco.png", "reproduce_metrics.csv",
@@ -155,6 +157,27 @@ def test_cli_reduced_run_and_bad_input(tmp_path, capsys):
     assert "--speeds '8,x'" in capsys.readouterr().err
     assert main(["reproduce", "--out", str(out), "--engines", "warp"]) == 2
     assert "engine = 'warp'" in capsys.readouterr().err
+
+
+def test_the_claims_report_cites_the_global_check_for_claim_5(rep):
+    sa = rep.sensitivity
+    assert sa.design.n == SENSITIVITY_N and sa.space.names == ("speed", "a", "ka", "kk")
+    assert sa.space.bounds == ((8.0, 24.0), (0.6e6, 1.0e6), (7.03, 18.66), (6.06, 13.86))
+    assert sa.setup.model == "5dof" and sa.setup.t_max == T_MAX and sa.setup.sole == "soft"
+    report = next(p for p in rep.paths if p.name == "reproduce_claims.md").read_text()
+    section = report.split("## Claim 5:")[1].split("## Claim 6:")[0]
+    assert "### Global check (Sobol', all four varied at once; 48 runs, N = 8" in section
+    impact = sa.metric("impact_peak_bw")
+    cells = " | ".join(f"{impact.values[p]['ST']:.3f} ± {impact.values[p]['ST_conf']:.3f}"
+                       for p in sa.space.names)
+    assert f"| impact peak (BW) | {cells} |" in section
+    # the runs stop at 0.1 s, inside the stance: its end is not estimated, and says why
+    assert "| stance end (s) | not estimated: missing in 100% of the blocks" in section
+    with open(next(p for p in rep.paths if p.name == "reproduce_sensitivity.csv")) as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 6 * 4
+    got = {r["param"]: float(r["ST"]) for r in rows if r["metric"] == "impact_peak_bw"}
+    assert got == {p: impact.values[p]["ST"] for p in sa.space.names}
 
 
 def test_unknown_engine_and_empty_grid_refused(tmp_path):

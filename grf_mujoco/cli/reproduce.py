@@ -9,6 +9,7 @@ from pathlib import Path
 from grf_mujoco.cli.pool_options import add_pool_options, executor_from_args
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import DEFAULT_PRESET, PAPER_KA, PAPER_KK, PAPER_SPEEDS_KMH
+from grf_mujoco.sensitivity.paper import DEFAULT_PAPER_N
 from grf_mujoco.study.paper_cases import SOLES, engine_label
 from grf_mujoco.study.reproduce import DEFAULT_OUT, reproduce
 
@@ -31,7 +32,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         speeds=_floats(args.speeds, "speeds"), ka_values=_floats(args.ka, "ka"),
         kk_values=_floats(args.kk, "kk"), preset=args.preset, t_max=args.t_max, dt=args.dt,
         measured=not args.no_measured, trial=args.trial, workers=args.workers,
-        progress=args.progress,
+        progress=args.progress, sensitivity_n=args.sensitivity_n,
     )
     with executor_from_args(args) as executor:
         rep = reproduce(args.out, executor=executor, **kwargs)
@@ -71,5 +72,8 @@ def add_parser(sub) -> None:
     p.add_argument("--trial", type=Path, default=None, metavar="PATH",
                    help="a Fukuchi et al. (2017) force file (default: the shipped RBDS008 3.5 m/s trial)")
     p.add_argument("--no-measured", action="store_true", help="leave the measured data out")
+    p.add_argument("--sensitivity-n", type=int, default=DEFAULT_PAPER_N, metavar="N",
+                   help="Sobol' base points of the global check of claim 5 (speed, a, ka, kk "
+                        f"varied at once; N*6 runs; default {DEFAULT_PAPER_N}, 0 leaves it out)")
     add_pool_options(p)
     p.set_defaults(func=_cmd_reproduce)

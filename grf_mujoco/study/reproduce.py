@@ -13,7 +13,11 @@ replacing its own files there:
 * ``reproduce_metrics.csv`` / ``.md``: the metrics of every curve
   (:mod:`grf_mujoco.study.paper_report`);
 * ``reproduce_claims.md``: the six claims tested;
-* ``reproduce_fukuchi2017_mean_sd.csv``: the measured mean ± SD curve.
+* ``reproduce_fukuchi2017_mean_sd.csv``: the measured mean ± SD curve;
+* ``reproduce_sensitivity.csv`` / ``.png``: the global answer beside the
+  one-at-a-time series, a small Sobol' analysis over speed, sole stiffness
+  a, ka and kk (:mod:`grf_mujoco.sensitivity.paper`), cited for claim 5
+  (needs SALib, the ``sensitivity`` extra; left out with a note without it).
 
 ``docs/outputs.md`` describes every column of these files.
 """
@@ -30,8 +34,12 @@ from matplotlib.figure import Figure
 
 from grf_mujoco.checks import check_choice
 from grf_mujoco.errors import ParameterError
+from grf_mujoco.io import tables
 from grf_mujoco.io.outputs import Content, write_files
 from grf_mujoco.params import DEFAULT_PRESET, PAPER_KA, PAPER_KK, PAPER_SPEEDS_KMH
+from grf_mujoco.sensitivity import paper as global_sa
+from grf_mujoco.sensitivity.heatmap import heatmap_figure
+from grf_mujoco.sensitivity.report import index_columns, index_rows
 from grf_mujoco.study import claims as claims_mod
 from grf_mujoco.study import measured as meas
 from grf_mujoco.study import paper_report as report
@@ -66,6 +74,7 @@ class Reproduction:
     ensemble: meas.StanceEnsemble | None
     seconds: float = 0.0
     notes: list[str] = field(default_factory=list)
+    sensitivity: Any = None  # the global check's SensitivityResult, when run
 
 
 def _choose_engines(engines: Sequence[str] | None, notes: list[str]) -> list[str]:
@@ -114,17 +123,38 @@ def _check_grids(**grids: Any) -> dict[str, Any]:
 def _files(figures: Mapping[str, Figure], rows: list[dict[str, Any]],
            verdicts: Mapping[str, Sequence[claims_mod.ClaimVerdict]],
            ensemble: meas.StanceEnsemble | None, *, preamble: Sequence[str],
-           appendix: Sequence[str]) -> dict[str, Content]:
+           appendix: Sequence[str], sensitivity: Any = None) -> dict[str, Content]:
     """File name -> content of every output (figures saved when written)."""
     files: dict[str, Content] = {name: (lambda p, fig=fig: save_png(fig, p))
                                  for name, fig in figures.items()}
     files["reproduce_metrics.csv"] = report.metrics_csv(rows)
     files["reproduce_metrics.md"] = report.metrics_markdown(rows)
+    notes = {}
+    if sensitivity is not None:
+        files["reproduce_sensitivity.csv"] = tables.csv_text(index_columns("sobol"),
+                                                             index_rows(sensitivity))
+        fig = heatmap_figure(sensitivity)
+        files["reproduce_sensitivity.png"] = lambda p: save_png(fig, p)
+        notes[5] = global_sa.claim5_lines(sensitivity, files=SENSITIVITY_FILES)
     files["reproduce_claims.md"] = claims_mod.claims_markdown(
-        verdicts, engine_labels=ENGINE_LABELS, preamble=preamble, appendix=appendix)
+        verdicts, engine_labels=ENGINE_LABELS, preamble=preamble, appendix=appendix, notes=notes)
     if ensemble is not None:
         files["reproduce_fukuchi2017_mean_sd.csv"] = ensemble.csv_text()
     return files
+
+
+SENSITIVITY_FILES = ("reproduce_sensitivity.csv", "reproduce_sensitivity.png")
+
+
+def _global_check(n: int | None, notes: list[str], **kwargs: Any):
+    """The global sensitivity check of claim 5 (None when not asked for, or without SALib)."""
+    if not n:
+        return None
+    if not global_sa.available():
+        notes.append("the global sensitivity check of claim 5 needs SALib "
+                     "(pip install grf_mujoco[sensitivity]); left out")
+        return None
+    return global_sa.paper_sensitivity(n=n, **kwargs)
 
 
 def _ensemble(measured: bool, trial: meas.Trial | str | Path | None) -> meas.StanceEnsemble | None:
@@ -152,6 +182,7 @@ def reproduce(
     workers: int | None = None,
     progress: bool | None = None,
     write: bool = True,
+    sensitivity_n: int | None = global_sa.DEFAULT_PAPER_N,
 ) -> Reproduction:
     """Run the study and write its figures, tables and claims report to ``out``.
 
@@ -171,6 +202,9 @@ def reproduce(
         Fukuchi et al. 2017 trial).
       executor, workers, progress: as for :func:`grf_mujoco.study.pool.map_cases`.
       write: False builds everything but writes nothing (``paths`` empty).
+      sensitivity_n: Sobol' base points of the global check of claim 5
+        (N·6 runs of the 5-DOF model, first sole, mujoco's t_max); 0 or None
+        leaves it out.
     """
     start = time.perf_counter()
     notes: list[str] = []
@@ -183,6 +217,9 @@ def reproduce(
     outcomes = run_cases([c.spec for c in cases], executor=executor, workers=workers,
                          keep_curves=True, progress=progress)
     rows = [report.case_row(c, o) for c, o in zip(cases, outcomes)]
+    sensitivity = _global_check(sensitivity_n, notes, preset=preset, dt=dt, executor=executor,
+                                sole=grids["soles"][0],
+                                t_max=engine_t_max(t_max, "mujoco"), progress=progress)
     notes += [f"{c.engine} {c.model} {c.sole} {c.series} (ka {c.ka:g}, kk {c.kk:g}, "
               f"speed {c.speed_kmh}): {o.error}" for c, o in zip(cases, outcomes) if not o.ok]
     all_rows = rows + (report.measured_rows(ensemble) if measured else [])
@@ -191,10 +228,11 @@ def reproduce(
                        soles=grids["soles"], preset=preset, t_max=t_max)
     files = _files(figures, all_rows, verdicts, ensemble,
                    preamble=report.preamble(**grids, engines=engines, notes=notes),
-                   appendix=report.measured_comparison(all_rows, ensemble, engines) if measured else ())
-    paths = write_files(Path(out), files, overwrite=True) if write else []
+                   appendix=report.measured_comparison(all_rows, ensemble, engines) if measured else (),
+                   sensitivity=sensitivity)
+    paths = write_files(Path(out), files, overwrite=True, owned=SENSITIVITY_FILES) if write else []
     return Reproduction(paths, figures, all_rows, verdicts, cases, outcomes, ensemble,
-                        time.perf_counter() - start, notes)
+                        time.perf_counter() - start, notes, sensitivity)
 
 
 def reproduce_stage(out: Path) -> list[Path]:

@@ -13,10 +13,13 @@ def claims_markdown(
     engine_labels: Mapping[str, str] | None = None,
     preamble: Sequence[str] = (),
     appendix: Sequence[str] = (),
+    notes: Mapping[int, Sequence[str]] | None = None,
 ) -> str:
     """The claims report: a summary table, then each claim with its numbers.
 
-    ``verdicts`` maps an engine name to its :func:`evaluate_claims` list.
+    ``verdicts`` maps an engine name to its :func:`evaluate_claims` list;
+    ``notes``: claim number -> Markdown lines closing that claim's section
+    (e.g. the global sensitivity check of claim 5).
     """
     labels = dict(engine_labels or {})
     engines = list(verdicts)
@@ -47,5 +50,7 @@ def claims_markdown(
             if v.reasons:
                 out += [""] + [f"- {r}" for r in v.reasons]
             out.append("")
+        if notes and i in notes:
+            out += [*notes[i], ""]
     out += list(appendix)
     return "\n".join(out).rstrip() + "\n"

@@ -1,0 +1,76 @@
+"""The global answer beside the paper's one-at-a-time curves (``reproduce``, claim 5).
+
+A small Sobol' analysis of the 5-DOF model (MuJoCo, the consistent
+mechanics) over the paper's factors at their tested ranges: running speed
+8-24 km/h, the sole's stiffness a, ka and kk (:data:`PAPER_PARAMS`);
+first-order and total indices only (N·(d+2) runs: 384 at the default N =
+64), so that ``reproduce`` stays affordable.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from concurrent.futures import Executor
+from typing import Sequence
+
+from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE
+from grf_mujoco.sensitivity.analysis import DEFAULT_SEED
+from grf_mujoco.sensitivity.answer import MATTERS, NEGLIGIBLE, STIFFNESS, influences
+from grf_mujoco.sensitivity.evaluate import METRICS, ModelSetup
+from grf_mujoco.sensitivity.pipeline import SensitivityResult, model_evaluator, run_sensitivity
+from grf_mujoco.sensitivity.space import SPEED, model_space
+
+PAPER_PARAMS = (SPEED, "a", "ka", "kk")
+DEFAULT_PAPER_N = 64
+
+
+def available() -> bool:
+    """SALib is installed (the ``sensitivity`` extra)."""
+    return importlib.util.find_spec("SALib") is not None
+
+
+def paper_sensitivity(*, n: int = DEFAULT_PAPER_N, preset: str = DEFAULT_PRESET,
+                      sole: str = DEFAULT_SOLE, t_max: float, dt: float | None = None,
+                      seed: int = DEFAULT_SEED, executor: Executor | None = None,
+                      progress: bool | None = None) -> SensitivityResult:
+    """The Sobol' indices of the 5-DOF model over :data:`PAPER_PARAMS` (default ranges)."""
+    setup = ModelSetup(model="5dof", preset=preset, sole=sole, t_max=t_max, dt=dt)
+    space = model_space(PAPER_PARAMS, model="5dof", preset=preset, sole=sole)
+    evaluate = model_evaluator(setup, space=space, executor=executor, progress=progress)
+    return run_sensitivity(space, evaluate, n=n, seed=seed, second_order=False, setup=setup)
+
+
+def claim5_lines(result: SensitivityResult, *, files: Sequence[str] = ()) -> list[str]:
+    """Markdown for the claims report: the global check of claim 5, with its numbers."""
+    d, s = result.design, result.setup
+    ranges = ", ".join(f"{n} {lo:g}-{hi:g} {u}" for n, (lo, hi), u in
+                       zip(result.space.names, result.space.bounds, result.space.units))
+    lines = [f"### Global check (Sobol', all four varied at once; {result.outputs.Y.shape[0]} "
+             f"runs, N = {d.n}, seed {d.seed})", "",
+             f"The 5-DOF model (MuJoCo), {s.sole} sole, t_max {s.t_max:g} s, uniform over "
+             f"{ranges}. Total index ST ± 95 % interval per metric; a parameter "
+             "matters above ST = 0.05 (grf_mujoco.sensitivity.answer)"
+             + (f"; {', '.join(files)}" if files else "") + ".", "",
+             "| metric | " + " | ".join(result.space.names) + " |",
+             "|---|" + "---|" * len(result.space.names)]
+    for m in result.indices:
+        label = METRICS.get(m.metric, m.metric)
+        if not m.estimated:
+            lines.append(f"| {label} | not estimated: {m.reason} |" + " |" * (d.X.shape[1] - 1))
+            continue
+        cells = [f"{m.values[p]['ST']:.3f} ± {m.values[p]['ST_conf']:.3f}" for p in m.values]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    rows = influences(result.indices, result.space.names)
+    stiff = [r for r in rows if r.param in STIFFNESS]
+    other = [r for r in rows if r.param not in STIFFNESS]
+    if stiff and other:
+        top_s, top_o = max(stiff, key=lambda r: r.value), max(other, key=lambda r: r.value)
+        verdicts = {r.verdict for r in stiff}
+        agree = ("agrees with" if verdicts == {NEGLIGIBLE} else "does not bear out"
+                 if MATTERS in verdicts else "neither confirms nor refutes (an interval "
+                 "straddles the threshold)")
+        lines += ["", f"Globally, the largest total index of ka or kk is {top_s.value:.3f} "
+                  f"({top_s.param} on {METRICS[top_s.metric]}), against {top_o.value:.3f} for "
+                  f"speed or sole ({top_o.param} on {METRICS[top_o.metric]}): this {agree} the "
+                  "one-at-a-time finding that ka and kk change the GRF little."]
+    return lines
