@@ -194,7 +194,7 @@ def evaluate_model(space: Space, X: np.ndarray, setup: ModelSetup, *,
     chunks = [Chunk(tuple(params[i:i + chunk_size]), settings, tuple(metrics))
               for i in range(0, len(params), chunk_size)]
     done = map_cases(run_chunk, chunks, executor=executor, workers=1, progress=progress,
-                     label=f"stances (chunks of {chunk_size})")
+                     label=f"chunks of {chunk_size} runs")
     Y = np.concatenate([d[0] for d in done]) if done else np.empty((0, len(metrics)))
     return Outputs(tuple(metrics), Y, tuple(s for d in done for s in d[1]),
                    tuple(e for d in done for e in d[2]))
