@@ -74,6 +74,21 @@ def test_values_missing_at_random_drop_whole_blocks_and_keep_the_indices():
     assert f"| f | {m.n_used} of 1024 | conditional on the metric being defined |" in text
 
 
+def test_values_missing_where_an_input_is_high_are_reported_as_not_at_random():
+    def fn(X):
+        out = ishigami(X)
+        y = np.where(X[:, 1] > 2.5, np.nan, out.Y[:, 0])  # x2 beyond 2.5: the top 10 %
+        return Outputs(("f",), y[:, None], out.status, out.error)
+
+    res = run_sensitivity(ISHIGAMI, fn, n=256, seed=1, second_order=False)
+    text = summary_markdown(res)
+    line = next(s for s in text.splitlines() if s.startswith("| f |"))
+    assert "conditional on the metric being defined" in line
+    assert "mostly at high x2" in line and "not at random" in line
+    full = run_sensitivity(ISHIGAMI, ishigami, n=256, seed=1, second_order=False)
+    assert "| f | 256 of 256 |  |  |" in summary_markdown(full)
+
+
 def test_a_metric_missing_too_often_or_constant_is_not_estimated():
     def fn(X):
         out = ishigami(X, drop=0.2)
@@ -185,14 +200,23 @@ def test_failed_runs_are_counted_and_leave_out_their_blocks():
 
 
 def test_default_ranges():
-    assert default_range("speed", preset="andrade2015") == (8.0, 24.0)
-    assert default_range("ka", preset="andrade2015") == (7.03, 18.66)
-    assert default_range("kk", preset="andrade2015") == (6.06, 13.86)
-    assert default_range("a", preset="andrade2015") == (0.6e6, 1.0e6)
-    assert default_range("b", preset="andrade2015") == (1.38, 1.56)
-    assert default_range("k1", preset="andrade2015") == pytest.approx((4200.0, 7800.0))
-    assert default_range("v1", preset="andrade2015") == pytest.approx((-1.248, -0.672))
-    # +-30 % of theta0 = 15 deg, in degrees; Ac = 2 +- 30 %
-    assert default_range("theta0", preset="andrade2015") == pytest.approx((10.5, 19.5))
+    def rng(name, preset="andrade2015", sole="soft"):
+        return default_range(name, preset=preset, sole=sole)
+
+    # the paper's tested ranges, and the sole's between the sources' two soles
+    assert rng("speed") == (8.0, 24.0) and rng("v0") == pytest.approx((8 / 3.6, 24 / 3.6))
+    assert rng("ka") == (7.03, 18.66) and rng("kk") == (6.06, 13.86)
+    assert rng("a") == (0.6e6, 1.0e6) and rng("b") == (1.38, 1.56) and rng("d") == (0.73, 0.75)
+    # +-30 % of the preset's value elsewhere, in the user's unit (theta0 = 15 deg)
+    assert rng("k1") == pytest.approx((4200.0, 7800.0))
+    assert rng("k2", preset="liu_nigg2000") == pytest.approx((4200.0, 7800.0))
+    assert rng("v1") == pytest.approx((-1.248, -0.672))
+    assert rng("theta0") == pytest.approx((10.5, 19.5))
+    assert rng("Ac", sole="hard") == pytest.approx((1.4, 2.6))  # a sole's, not a preset's, value
+    # omega0 in deg/s; a range given replaces the default, the rest keep theirs
+    assert rng("omega0") == pytest.approx((-195.0, -105.0))
+    space = model_space(["ka", "g"], preset="andrade2015", sole="soft",
+                        ranges={"ka": (0.0, 60.0)})
+    assert space.bounds == ((0.0, 60.0), pytest.approx((6.867, 12.753)))
     with pytest.raises(ParameterError, match="k5"):
-        default_range("k5", preset="andrade2015")
+        rng("k5")

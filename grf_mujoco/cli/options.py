@@ -25,8 +25,9 @@ _DEFAULT_OMEGA0_DEG_S = _DEFAULT.omega0_effective / DEG
 _DEFAULT_SPEED_KMH = -_DEFAULT.omega0_effective * _DEFAULT.R3 / KMH
 
 
-def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> None:
-    """The options every simulating subcommand shares."""
+def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True,
+                         t_max: float = DEFAULT_T_MAX) -> None:
+    """The options every simulating subcommand shares (``t_max``: this command's default)."""
     if model:
         p.add_argument("--model", default="5dof",
                        help="4dof, 5dof, or a path to an MJCF file (default 5dof)")
@@ -45,8 +46,8 @@ def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True) -> N
                    help="time step (default 1e-4 s, or the MJCF's); with --engine reference "
                    "or printed, the spacing of the output samples k*dt (the solver picks its "
                    "own steps)")
-    p.add_argument("--t-max", type=float, default=DEFAULT_T_MAX, metavar="SECONDS",
-                   help=f"end of the run without liftoff (default {DEFAULT_T_MAX} s)")
+    p.add_argument("--t-max", type=float, default=t_max, metavar="SECONDS",
+                   help=f"end of the run without liftoff (default {t_max:g} s)")
     p.add_argument("--integrator", default=None, choices=list(INTEGRATORS),
                    help="MuJoCo integrator (default RK4)")
     p.add_argument("--no-clamp", action="store_true", help="do not clip the ground force at F >= 0")

@@ -23,7 +23,7 @@ from grf_mujoco.sensitivity.analysis import (
     check_design_args,
     check_max_missing,
 )
-from grf_mujoco.sensitivity.evaluate import DEFAULT_CHUNK, check_chunk
+from grf_mujoco.sensitivity.evaluate import DEFAULT_CHUNK, SENSITIVITY_T_MAX, check_chunk
 from grf_mujoco.sensitivity.report import FILES
 from grf_mujoco.sensitivity.space import parse_range
 from grf_mujoco.study.pool import dask_executor
@@ -91,7 +91,7 @@ def add_parser(sub) -> None:
                     "the batched fast path and write each GRF metric's Sobol' indices (S1, ST "
                     "with 95 % intervals; S2) or Morris mu* to --out (docs/sensitivity.md).",
     )
-    add_simulate_options(p)
+    add_simulate_options(p, t_max=SENSITIVITY_T_MAX)
     p.add_argument("--params", required=True, metavar="K1,K2,...",
                    help="the parameters to vary: speed (km/h) or any --set name")
     p.add_argument("--ranges", action="extend", nargs="+", default=[], metavar="NAME=LO:HI",

@@ -32,7 +32,7 @@ import numpy as np
 from grf_mujoco.engine.batch import simulate_many
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.metrics import STANCE_END_EARLIEST_S, STANCE_END_FRACTION
-from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE, DEFAULT_T_MAX
+from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE
 from grf_mujoco.result import StanceResult, Status
 from grf_mujoco.sensitivity.space import Space, params_of_samples
 from grf_mujoco.study.pool import map_cases
@@ -53,6 +53,11 @@ CUT = "cut"  # a sample whose stance did not end by t_max
 #: samples per simulate_many call: large enough that a compile per chunk is noise
 #: (~10 ms against ~10 s), small enough for a live progress bar and a Dask task each
 DEFAULT_CHUNK = 512
+#: s: t_max of a sensitivity run.  Inside the default ranges a 5-DOF stance lasts up to
+#: 0.63 s (slow, stiff ankle, soft leg spring); simulate's 0.4 s would cut those, and leave
+#: out, not at random, the very blocks where ka lengthens the stance.  Runs stop at their
+#: stance's end, so only the long stances pay for it.
+SENSITIVITY_T_MAX = 0.8
 CHECK_T_MAX = 0.01  # s: the setup check runs the centre of the box this long
 
 
@@ -88,7 +93,7 @@ class ModelSetup:
     fixed: Mapping[str, float] = field(default_factory=dict)  # --set values
     speed_kmh: float | None = None
     dt: float | None = None
-    t_max: float = DEFAULT_T_MAX
+    t_max: float = SENSITIVITY_T_MAX
     integrator: str | None = None
     clamp: bool | None = None
     allow_unphysical: bool = False

@@ -16,7 +16,7 @@ from typing import Sequence
 from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE
 from grf_mujoco.sensitivity.analysis import DEFAULT_SEED
 from grf_mujoco.sensitivity.answer import MATTERS, NEGLIGIBLE, STIFFNESS, influences
-from grf_mujoco.sensitivity.evaluate import METRICS, ModelSetup
+from grf_mujoco.sensitivity.evaluate import METRICS, SENSITIVITY_T_MAX, ModelSetup
 from grf_mujoco.sensitivity.pipeline import SensitivityResult, model_evaluator, run_sensitivity
 from grf_mujoco.sensitivity.space import SPEED, model_space
 
@@ -30,7 +30,8 @@ def available() -> bool:
 
 
 def paper_sensitivity(*, n: int = DEFAULT_PAPER_N, preset: str = DEFAULT_PRESET,
-                      sole: str = DEFAULT_SOLE, t_max: float, dt: float | None = None,
+                      sole: str = DEFAULT_SOLE, t_max: float = SENSITIVITY_T_MAX,
+                      dt: float | None = None,
                       seed: int = DEFAULT_SEED, executor: Executor | None = None,
                       progress: bool | None = None) -> SensitivityResult:
     """The Sobol' indices of the 5-DOF model over :data:`PAPER_PARAMS` (default ranges)."""

@@ -24,6 +24,8 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from grf_mujoco.io import tables
 from grf_mujoco.io.outputs import Content, write_files
 from grf_mujoco.sensitivity.analysis import MORRIS_COLUMNS, SOBOL_COLUMNS, finite_or_none
@@ -100,15 +102,39 @@ def summary_markdown(result: SensitivityResult) -> str:
               f"A block ({d.block} rows of the design) with any missing value is left out of "
               "that metric's estimate; a metric missing in more than "
               f"{result.max_missing:.0%} of the blocks is not estimated.", "",
-              "| metric | blocks used | note |", "|---|---|---|"]
-    for m in result.indices:
+              "| metric | blocks used | note | where the missing values lie |",
+              "|---|---|---|---|"]
+    for j, m in enumerate(result.indices):
         note = m.reason or ("conditional on the metric being defined" if m.n_used < m.n_blocks
                             else "")
-        lines.append(f"| {METRICS.get(m.metric, m.metric)} | {m.n_used} of {m.n_blocks} | {note} |")
+        lines.append(f"| {METRICS.get(m.metric, m.metric)} | {m.n_used} of {m.n_blocks} | {note} "
+                     f"| {missing_shift(result, j)} |")
     lines += ["", "## Rankings", ""] + _ranking_lines(result)
     lines += ["", "## Do ka and kk matter compared to speed and sole?", ""]
     lines += answer_lines(result.indices, result.space.names, d.method)
     return "\n".join(lines) + "\n"
+
+
+#: a parameter whose mean over the missing runs is this share of its range off the
+#: design's mean makes the missing values depend on the inputs (not missing at random)
+SHIFT_SHARE = 0.1
+
+
+def missing_shift(result: SensitivityResult, j: int) -> str:
+    """Where metric ``j`` is missing: the parameter whose values there differ most, or ''."""
+    missing = ~np.isfinite(result.outputs.Y[:, j])
+    X = result.design.X
+    if not missing.any() or missing.all():
+        return ""
+    widths = np.array([hi - lo for lo, hi in result.space.bounds])
+    shift = (X[missing].mean(axis=0) - X.mean(axis=0)) / widths
+    k = int(np.argmax(np.abs(shift)))
+    if abs(shift[k]) < SHIFT_SHARE:
+        return "spread over the ranges"
+    name, unit = result.space.names[k], result.space.units[k]
+    side = "high" if shift[k] > 0 else "low"
+    return (f"mostly at {side} {name} (mean {X[missing, k].mean():.4g} there, "
+            f"{X[:, k].mean():.4g} overall, {unit}): not at random")
 
 
 def _setup_lines(result: SensitivityResult) -> list[str]:

@@ -34,7 +34,6 @@ from grf_mujoco.params import (
     PAPER_KK,
     PAPER_SPEEDS_KMH,
     PARAMETERS,
-    PRESETS,
     SOLES,
     Params,
     check_plausible,
@@ -98,16 +97,15 @@ def unit_of(name: str) -> str:
     return SPEED_UNIT if name == SPEED else PARAMETERS[name].unit
 
 
-def default_range(name: str, *, preset: str) -> tuple[float, float]:
+def default_range(name: str, *, preset: str, sole: str) -> tuple[float, float]:
     """The default range of ``name`` (user units), see the module docstring."""
     if name in TESTED_RANGES:
         return TESTED_RANGES[name]
     info = PARAMETERS[name]
-    value = PRESETS[preset][name]
+    value = make_params(preset, sole).user_values()[name]
     if value is None or value == 0:
         raise ParameterError(f"--params {name}: its preset value is {value} {info.unit}, so ±30 % "
                              f"is no range; give one with --ranges {name}=LO:HI")
-    value /= info.to_si
     lo, hi = sorted((value * (1 - SPREAD), value * (1 + SPREAD)))
     low, high = info.plausible
     return (max(lo, low), min(hi, high))
@@ -152,7 +150,7 @@ def model_space(names: Sequence[str], *, ranges: Mapping[str, tuple[float, float
     _check_base(names, model, fixed or {}, speed_kmh)
     bounds = []
     for name in names:
-        lo, hi = ranges[name] if name in ranges else default_range(name, preset=preset)
+        lo, hi = ranges[name] if name in ranges else default_range(name, preset=preset, sole=sole)
         _check_bounds(name, lo, hi, preset=preset, sole=sole, allow_unphysical=allow_unphysical)
         bounds.append((float(lo), float(hi)))
     return Space(tuple(names), tuple(bounds), tuple(unit_of(n) for n in names))

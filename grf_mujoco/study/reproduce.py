@@ -38,6 +38,7 @@ from grf_mujoco.io import tables
 from grf_mujoco.io.outputs import Content, write_files
 from grf_mujoco.params import DEFAULT_PRESET, PAPER_KA, PAPER_KK, PAPER_SPEEDS_KMH
 from grf_mujoco.sensitivity import paper as global_sa
+from grf_mujoco.sensitivity.evaluate import SENSITIVITY_T_MAX
 from grf_mujoco.sensitivity.heatmap import heatmap_figure
 from grf_mujoco.sensitivity.report import index_columns, index_rows
 from grf_mujoco.study import claims as claims_mod
@@ -203,7 +204,8 @@ def reproduce(
       executor, workers, progress: as for :func:`grf_mujoco.study.pool.map_cases`.
       write: False builds everything but writes nothing (``paths`` empty).
       sensitivity_n: Sobol' base points of the global check of claim 5
-        (N·6 runs of the 5-DOF model, first sole, mujoco's t_max); 0 or None
+        (N·6 runs of the 5-DOF model, first sole; t_max: ``t_max``'s for mujoco,
+        else :data:`~grf_mujoco.sensitivity.evaluate.SENSITIVITY_T_MAX`); 0 or None
         leaves it out.
     """
     start = time.perf_counter()
@@ -219,7 +221,8 @@ def reproduce(
     rows = [report.case_row(c, o) for c, o in zip(cases, outcomes)]
     sensitivity = _global_check(sensitivity_n, notes, preset=preset, dt=dt, executor=executor,
                                 sole=grids["soles"][0],
-                                t_max=engine_t_max(t_max, "mujoco"), progress=progress)
+                                t_max=SENSITIVITY_T_MAX if t_max is None
+                                else engine_t_max(t_max, "mujoco"), progress=progress)
     notes += [f"{c.engine} {c.model} {c.sole} {c.series} (ka {c.ka:g}, kk {c.kk:g}, "
               f"speed {c.speed_kmh}): {o.error}" for c, o in zip(cases, outcomes) if not o.ok]
     all_rows = rows + (report.measured_rows(ensemble) if measured else [])
