@@ -121,41 +121,47 @@ def _check_grids(**grids: Any) -> dict[str, Any]:
     return grids
 
 
-def _files(figures: Mapping[str, Figure], rows: list[dict[str, Any]],
-           verdicts: Mapping[str, Sequence[claims_mod.ClaimVerdict]],
-           ensemble: meas.StanceEnsemble | None, *, preamble: Sequence[str],
-           appendix: Sequence[str], sensitivity: Any = None) -> dict[str, Content]:
+def _files(rep: Reproduction, grids: Mapping[str, Any], engines: Sequence[str],
+           measured: bool) -> dict[str, Content]:
     """File name -> content of every output (figures saved when written)."""
     files: dict[str, Content] = {name: (lambda p, fig=fig: save_png(fig, p))
-                                 for name, fig in figures.items()}
-    files["reproduce_metrics.csv"] = report.metrics_csv(rows)
-    files["reproduce_metrics.md"] = report.metrics_markdown(rows)
+                                 for name, fig in rep.figures.items()}
+    files["reproduce_metrics.csv"] = report.metrics_csv(rep.rows)
+    files["reproduce_metrics.md"] = report.metrics_markdown(rep.rows)
     notes = {}
-    if sensitivity is not None:
+    if rep.sensitivity is not None:
         files["reproduce_sensitivity.csv"] = tables.csv_text(index_columns("sobol"),
-                                                             index_rows(sensitivity))
-        fig = heatmap_figure(sensitivity)
+                                                             index_rows(rep.sensitivity))
+        fig = heatmap_figure(rep.sensitivity)
         files["reproduce_sensitivity.png"] = lambda p: save_png(fig, p)
-        notes[5] = global_sa.claim5_lines(sensitivity, files=SENSITIVITY_FILES)
+        notes[5] = global_sa.claim5_lines(rep.sensitivity, files=SENSITIVITY_FILES)
     files["reproduce_claims.md"] = claims_mod.claims_markdown(
-        verdicts, engine_labels=ENGINE_LABELS, preamble=preamble, appendix=appendix, notes=notes)
-    if ensemble is not None:
-        files["reproduce_fukuchi2017_mean_sd.csv"] = ensemble.csv_text()
+        rep.verdicts, engine_labels=ENGINE_LABELS, notes=notes,
+        preamble=report.preamble(**grids, engines=engines, notes=rep.notes),
+        appendix=report.measured_comparison(rep.rows, rep.ensemble, engines) if measured else ())
+    if rep.ensemble is not None:
+        files["reproduce_fukuchi2017_mean_sd.csv"] = rep.ensemble.csv_text()
     return files
 
 
 SENSITIVITY_FILES = ("reproduce_sensitivity.csv", "reproduce_sensitivity.png")
 
 
-def _global_check(n: int | None, notes: list[str], **kwargs: Any):
-    """The global sensitivity check of claim 5 (None when not asked for, or without SALib)."""
+def _global_check(n: int | None, notes: list[str], *,
+                  t_max: float | Mapping[str, float] | None, **kwargs: Any):
+    """The global sensitivity check of claim 5 (None when not asked for, or without SALib).
+
+    Its t_max: the one given for mujoco, else SENSITIVITY_T_MAX (stances in
+    its ranges outlast the curves' 0.4 s).
+    """
     if not n:
         return None
     if not global_sa.available():
         notes.append("the global sensitivity check of claim 5 needs SALib "
                      "(pip install grf_mujoco[sensitivity]); left out")
         return None
-    return global_sa.paper_sensitivity(n=n, **kwargs)
+    end = SENSITIVITY_T_MAX if t_max is None else engine_t_max(t_max, "mujoco")
+    return global_sa.paper_sensitivity(n=n, t_max=end, **kwargs)
 
 
 def _ensemble(measured: bool, trial: meas.Trial | str | Path | None) -> meas.StanceEnsemble | None:
@@ -213,29 +219,36 @@ def reproduce(
     engines = _choose_engines(engines, notes)
     grids = _check_grids(soles=soles, speeds=speeds, ka_values=ka_values, kk_values=kk_values,
                          preset=preset, t_max=t_max, dt=dt)
+    rep = _run_study(engines, grids, notes, measured=measured, trial=trial, executor=executor,
+                     workers=workers, progress=progress, sensitivity_n=sensitivity_n)
+    rep.paths = write_files(Path(out), _files(rep, grids, engines, measured), overwrite=True,
+                            owned=SENSITIVITY_FILES) if write else []
+    rep.seconds = time.perf_counter() - start
+    return rep
+
+
+def _run_study(engines: list[str], grids: dict[str, Any], notes: list[str], *, measured: bool,
+               trial: meas.Trial | str | Path | None, executor: Executor | None,
+               workers: int | None, progress: bool | None,
+               sensitivity_n: int | None) -> Reproduction:
+    """The runs, rows, verdicts and figures of :func:`reproduce` (nothing written)."""
     cases = study_cases(engines=engines, **grids,
                         compare_speeds=(FUKUCHI_SPEED_KMH, CL_SPEED_KMH) if measured else ())
     ensemble = _ensemble(measured, trial)
     outcomes = run_cases([c.spec for c in cases], executor=executor, workers=workers,
                          keep_curves=True, progress=progress)
     rows = [report.case_row(c, o) for c, o in zip(cases, outcomes)]
-    sensitivity = _global_check(sensitivity_n, notes, preset=preset, dt=dt, executor=executor,
-                                sole=grids["soles"][0],
-                                t_max=SENSITIVITY_T_MAX if t_max is None
-                                else engine_t_max(t_max, "mujoco"), progress=progress)
+    sensitivity = _global_check(sensitivity_n, notes, preset=grids["preset"], dt=grids["dt"],
+                                executor=executor, sole=grids["soles"][0],
+                                t_max=grids["t_max"], progress=progress)
     notes += [f"{c.engine} {c.model} {c.sole} {c.series} (ka {c.ka:g}, kk {c.kk:g}, "
               f"speed {c.speed_kmh}): {o.error}" for c, o in zip(cases, outcomes) if not o.ok]
     all_rows = rows + (report.measured_rows(ensemble) if measured else [])
     verdicts = {e: claims_mod.evaluate_claims(rows, engine=e) for e in engines}
     figures = _figures(cases, outcomes, engines=engines, ensemble=ensemble, measured=measured,
-                       soles=grids["soles"], preset=preset, t_max=t_max)
-    files = _files(figures, all_rows, verdicts, ensemble,
-                   preamble=report.preamble(**grids, engines=engines, notes=notes),
-                   appendix=report.measured_comparison(all_rows, ensemble, engines) if measured else (),
-                   sensitivity=sensitivity)
-    paths = write_files(Path(out), files, overwrite=True, owned=SENSITIVITY_FILES) if write else []
-    return Reproduction(paths, figures, all_rows, verdicts, cases, outcomes, ensemble,
-                        time.perf_counter() - start, notes, sensitivity)
+                       soles=grids["soles"], preset=grids["preset"], t_max=grids["t_max"])
+    return Reproduction([], figures, all_rows, verdicts, cases, outcomes, ensemble, 0.0, notes,
+                        sensitivity)
 
 
 def reproduce_stage(out: Path) -> list[Path]:
