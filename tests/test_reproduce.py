@@ -171,6 +171,9 @@ def test_the_claims_report_cites_the_global_check_for_claim_5(rep):
     cells = " | ".join(f"{impact.values[p]['ST']:.3f} ± {impact.values[p]['ST_conf']:.3f}"
                        for p in sa.space.names)
     assert f"| impact peak (BW) | {cells} |" in section
+    top = max(impact.values[p]["ST"] for p in ("ka", "kk"))
+    assert (f"On the peaks (impact peak (BW)), the largest total index of ka or kk is {top:.3f}"
+            in section)  # claim 5 is about the peaks; the active peak is cut at 0.1 s
     # the runs stop at 0.1 s, inside the stance: its end is not estimated, and says why
     assert "| stance end (s) | not estimated: missing in 100% of the blocks" in section
     with open(next(p for p in rep.paths if p.name == "reproduce_sensitivity.csv")) as f:

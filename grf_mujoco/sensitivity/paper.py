@@ -21,6 +21,7 @@ from grf_mujoco.sensitivity.pipeline import SensitivityResult, model_evaluator, 
 from grf_mujoco.sensitivity.space import SPEED, model_space
 
 PAPER_PARAMS = (SPEED, "a", "ka", "kk")
+PEAKS = ("impact_peak_bw", "active_peak_bw")  # what claim 5 is about
 DEFAULT_PAPER_N = 64
 
 
@@ -61,17 +62,32 @@ def claim5_lines(result: SensitivityResult, *, files: Sequence[str] = ()) -> lis
             continue
         cells = [f"{m.values[p]['ST']:.3f} ± {m.values[p]['ST_conf']:.3f}" for p in m.values]
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines + _claim5_sentences(result)
+
+
+def _claim5_sentences(result: SensitivityResult) -> list[str]:
+    """Claim 5 is about the peaks: the verdict on them, then what else ka and kk drive."""
     rows = influences(result.indices, result.space.names)
-    stiff = [r for r in rows if r.param in STIFFNESS]
-    other = [r for r in rows if r.param not in STIFFNESS]
-    if stiff and other:
-        top_s, top_o = max(stiff, key=lambda r: r.value), max(other, key=lambda r: r.value)
-        verdicts = {r.verdict for r in stiff}
-        agree = ("agrees with" if verdicts == {NEGLIGIBLE} else "does not bear out"
-                 if MATTERS in verdicts else "neither confirms nor refutes (an interval "
-                 "straddles the threshold)")
-        lines += ["", f"Globally, the largest total index of ka or kk is {top_s.value:.3f} "
-                  f"({top_s.param} on {METRICS[top_s.metric]}), against {top_o.value:.3f} for "
-                  f"speed or sole ({top_o.param} on {METRICS[top_o.metric]}): this {agree} the "
-                  "one-at-a-time finding that ka and kk change the GRF little."]
-    return lines
+    peaks = [r for r in rows if r.metric in PEAKS]
+    stiff = [r for r in peaks if r.param in STIFFNESS]
+    other = [r for r in peaks if r.param not in STIFFNESS]
+    if not stiff or not other:
+        return ["", "No peak could be estimated: the global check says nothing on claim 5."]
+    top_s, top_o = max(stiff, key=lambda r: r.value), max(other, key=lambda r: r.value)
+    verdicts = {r.verdict for r in stiff}
+    agree = ("agrees with" if verdicts == {NEGLIGIBLE} else "does not bear out"
+             if MATTERS in verdicts else "neither confirms nor refutes (an interval "
+             "straddles the threshold)")
+    peaks_done = sorted({METRICS[r.metric] for r in peaks})
+    out = ["", f"On the peaks ({', '.join(peaks_done)}), the largest total index of ka or kk is "
+           f"{top_s.value:.3f} ({top_s.param} on {METRICS[top_s.metric]}), against "
+           f"{top_o.value:.3f} for speed or sole ({top_o.param} on {METRICS[top_o.metric]}): "
+           f"this {agree} the one-at-a-time finding that ka and kk change the peaks little."]
+    beyond = [r for r in rows if r.param in STIFFNESS and r.metric not in PEAKS
+              and r.verdict == MATTERS]
+    if beyond:
+        out.append("Beyond the peaks (not claim 5), ka and kk do matter: " + ", ".join(
+            f"{r.param} on {METRICS[r.metric]} ST {r.value:.3f} ± {r.conf:.3f} (S1 "
+            f"{result.metric(r.metric).values[r.param]['S1']:.3f})" for r in beyond)
+            + "; S1 is the share alone, ST − S1 the share through interactions.")
+    return out
