@@ -54,7 +54,7 @@ CUT = "cut"  # a sample whose stance did not end by t_max
 #: (~10 ms against ~10 s), small enough for a live progress bar and a Dask task each
 DEFAULT_CHUNK = 512
 #: s: t_max of a sensitivity run.  Inside the default ranges a 5-DOF stance lasts up to
-#: 0.63 s (slow, stiff ankle, soft leg spring); simulate's 0.4 s would cut those, and leave
+#: 0.67 s (slow, stiff ankle, soft leg spring); simulate's 0.4 s would cut those, and leave
 #: out, not at random, the very blocks where ka lengthens the stance.  Runs stop at their
 #: stance's end, so only the long stances pay for it.
 SENSITIVITY_T_MAX = 0.8
