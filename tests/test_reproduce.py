@@ -192,3 +192,14 @@ def test_unknown_engine_and_empty_grid_refused(tmp_path):
 
 def test_demo_runs_the_reproduction():
     assert reproduce_stage in demo.DEMO_STAGES
+
+
+def test_without_salib_the_global_check_is_left_out_with_a_note(monkeypatch, tmp_path):
+    from grf_mujoco.sensitivity import paper
+
+    monkeypatch.setattr(paper, "available", lambda: False)
+    rep = reproduce(tmp_path, engines=["mujoco"], soles=["hard"], speeds=(8.0,),
+                    ka_values=(11.54,), kk_values=(8.46,), t_max=0.05, measured=False,
+                    workers=1, write=False)
+    assert rep.sensitivity is None
+    assert any("needs SALib" in n for n in rep.notes)
