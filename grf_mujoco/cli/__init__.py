@@ -26,6 +26,7 @@ SUBCOMMANDS: list[str] = [
     "grf_mujoco.cli.export_osim",
     "grf_mujoco.cli.explore",
     "grf_mujoco.cli.view",
+    "grf_mujoco.cli.sensitivity",
 ]
 
 

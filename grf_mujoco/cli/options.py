@@ -27,8 +27,8 @@ _DEFAULT_SPEED_KMH = -_DEFAULT.omega0_effective * _DEFAULT.R3 / KMH
 
 
 def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True,
-                         tol: float = DEFAULT_TOL_BW) -> None:
-    """The options every simulating subcommand shares."""
+                         tol: float = DEFAULT_TOL_BW, t_max: float = DEFAULT_T_MAX) -> None:
+    """The options every simulating subcommand shares (``tol``, ``t_max``: this command's defaults)."""
     if model:
         p.add_argument("--model", default="5dof",
                        help="4dof, 5dof, or a path to an MJCF file (default 5dof)")
@@ -51,8 +51,8 @@ def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True,
                    help="a uniform time step (default: steps picked to meet --tol; an MJCF's own "
                    "dt; the callback ground 1e-4 s); with --engine reference or printed, the "
                    "spacing of the output samples k*dt (the solver picks its own steps)")
-    p.add_argument("--t-max", type=float, default=DEFAULT_T_MAX, metavar="SECONDS",
-                   help=f"end of the run without liftoff (default {DEFAULT_T_MAX} s)")
+    p.add_argument("--t-max", type=float, default=t_max, metavar="SECONDS",
+                   help=f"end of the run without liftoff (default {t_max:g} s)")
     p.add_argument("--integrator", default=None, choices=list(INTEGRATORS),
                    help="MuJoCo integrator (default RK4)")
     p.add_argument("--no-clamp", action="store_true", help="do not clip the ground force at F >= 0")
