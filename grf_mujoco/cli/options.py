@@ -27,8 +27,9 @@ _DEFAULT_SPEED_KMH = -_DEFAULT.omega0_effective * _DEFAULT.R3 / KMH
 
 
 def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True,
-                         tol: float = DEFAULT_TOL_BW, t_max: float = DEFAULT_T_MAX) -> None:
-    """The options every simulating subcommand shares (``tol``, ``t_max``: this command's defaults)."""
+                         tol: float | None = DEFAULT_TOL_BW, t_max: float = DEFAULT_T_MAX) -> None:
+    """The options every simulating subcommand shares (``tol``, ``t_max``: this command's defaults;
+    ``tol`` None: a command that steps at dt, without ``--tol``)."""
     if model:
         p.add_argument("--model", default="5dof",
                        help="4dof, 5dof, or a path to an MJCF file (default 5dof)")
@@ -43,10 +44,11 @@ def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True,
                    help="override a parameter (repeatable); names: " + " ".join(PARAMETERS)
                    + " (theta0 in deg, omega0 in deg/s, v0 in m/s, ka/kk in N*m/rad/kg, rest SI; "
                    "theta0, omega0, v0: 5-DOF only)")
-    p.add_argument("--tol", type=float, default=tol, metavar="BW", dest="tol_bw",
-                   help="the largest vertical-GRF error accepted (BW, against the exact solution; "
-                   f"default {tol:g}): the engine picks its steps to meet it and every result "
-                   "reports its estimate")
+    if tol is not None:
+        p.add_argument("--tol", type=float, default=tol, metavar="BW", dest="tol_bw",
+                       help="the largest vertical-GRF error accepted (BW, against the exact "
+                       f"solution; default {tol:g}): the engine picks its steps to meet it and "
+                       "every result reports its estimate")
     p.add_argument("--dt", type=float, default=None, metavar="SECONDS",
                    help="a uniform time step (default: steps picked to meet --tol; an MJCF's own "
                    "dt; the callback ground 1e-4 s); with --engine reference or printed, the "
@@ -103,7 +105,7 @@ def simulate_kwargs(args: argparse.Namespace) -> dict:
         t_max=args.t_max,
         integrator=args.integrator,
         clamp=False if args.no_clamp else None,
-        tol_bw=args.tol_bw,
+        tol_bw=getattr(args, "tol_bw", None),
     )
     if args.allow_unphysical:
         kwargs["allow_unphysical"] = True

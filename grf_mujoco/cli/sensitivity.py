@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from grf_mujoco.cli.options import add_simulate_options, params_from_args
+from grf_mujoco.engine.accuracy import STUDY_TOL_BW
 from grf_mujoco.cli.pool_options import add_progress_option
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io.outputs import check_out_dir
@@ -51,7 +52,7 @@ def _setup(args: argparse.Namespace) -> lib.ModelSetup:
                           fixed=parse_assignments(args.set), speed_kmh=args.speed, dt=args.dt,
                           t_max=args.t_max, integrator=args.integrator,
                           clamp=False if args.no_clamp else None,
-                          allow_unphysical=args.allow_unphysical)
+                          allow_unphysical=args.allow_unphysical, tol_bw=args.tol_bw)
 
 
 def _cmd_sensitivity(args: argparse.Namespace) -> int:
@@ -91,7 +92,7 @@ def add_parser(sub) -> None:
                     "the batched fast path and write each GRF metric's Sobol' indices (S1, ST "
                     "with 95 % intervals; S2) or Morris mu* to --out (docs/sensitivity.md).",
     )
-    add_simulate_options(p, t_max=SENSITIVITY_T_MAX)
+    add_simulate_options(p, t_max=SENSITIVITY_T_MAX, tol=STUDY_TOL_BW)
     p.add_argument("--params", required=True, metavar="K1,K2,...",
                    help="the parameters to vary: speed (km/h) or any --set name")
     p.add_argument("--ranges", action="extend", nargs="+", default=[], metavar="NAME=LO:HI",

@@ -7,7 +7,6 @@ import argparse
 import sys
 
 from grf_mujoco.cli.options import add_simulate_options, simulate_kwargs
-from grf_mujoco.errors import ParameterError
 from grf_mujoco.viewer import DEFAULT_SLOWDOWN, view
 
 #: simulate()'s arguments the viewer takes (it steps at dt: no tolerance, no other engine)
@@ -16,9 +15,6 @@ _VIEW_ARGUMENTS = ("params", "model", "dt", "t_max", "integrator", "clamp", "gro
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    if getattr(args, "tol", None) is not None:
-        raise ParameterError(f"--tol = {args.tol:g} BW: the viewer steps at the model's time "
-                             "step; set it with --dt")
     kwargs = {k: v for k, v in simulate_kwargs(args).items() if k in _VIEW_ARGUMENTS}
     summary = view(**kwargs, slowdown=args.slowdown, max_steps=args.max_steps)
     print(summary.line())
@@ -36,7 +32,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                     "touchdown, stepping in slow motion; the overlay shows the vertical GRF "
                     "(BW) and the time. Backspace restarts at touchdown, Space pauses. Needs a "
                     "display; `grf-mujoco render` writes a video without one.")
-    add_simulate_options(p)
+    add_simulate_options(p, tol=None)  # it steps at dt, live: no tolerance to meet
     p.add_argument("--slowdown", type=float, default=DEFAULT_SLOWDOWN, metavar="N",
                    help=f"wall seconds per simulated second (default {DEFAULT_SLOWDOWN:g})")
     p.add_argument("--max-steps", type=int, default=None, metavar="N",

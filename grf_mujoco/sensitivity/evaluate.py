@@ -29,6 +29,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from grf_mujoco.engine.accuracy import STUDY_TOL_BW
 from grf_mujoco.engine.batch import simulate_many
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.metrics import STANCE_END_EARLIEST_S, STANCE_END_FRACTION
@@ -97,11 +98,12 @@ class ModelSetup:
     integrator: str | None = None
     clamp: bool | None = None
     allow_unphysical: bool = False
+    tol_bw: float = STUDY_TOL_BW
 
     def run_settings(self) -> dict[str, Any]:
         """simulate_many's shared keyword arguments."""
         return dict(model=self.model, dt=self.dt, t_max=self.t_max, integrator=self.integrator,
-                    clamp=self.clamp, allow_unphysical=self.allow_unphysical)
+                    clamp=self.clamp, allow_unphysical=self.allow_unphysical, tol_bw=self.tol_bw)
 
     def record(self) -> dict[str, Any]:
         """The setup as plain data (the run's JSON record)."""
