@@ -52,42 +52,34 @@ def simulate(
     """Simulate one stance from touchdown to liftoff or ``t_max``.
 
     Args:
-      params: the parameters (:func:`~grf_mujoco.params.make_params`); the
-        default preset when None.  Must be None when ``model`` is an MJCF.
-      model: ``"4dof"``, ``"5dof"``, or an MJCF (path or ``MjModel``) built
-        like ``models/*.xml``, whose own parameters, Cole numerics, time
-        step and integrator are then used.
-      dt: a uniform time step (s).  None (default): the engine picks its
-        steps (RK4; fine at touchdown, coarser after) to meet ``tol_bw``;
-        an MJCF steps at its own dt.
+      params: the parameters (:func:`~grf_mujoco.params.make_params`; None: the
+        default preset).  None when ``model`` is an MJCF.
+      model: ``"4dof"``, ``"5dof"``, or an MJCF (path or ``MjModel``) built like
+        ``models/*.xml``: its own parameters, Cole numerics, dt and integrator.
+      dt: a uniform time step (s).  None: the engine picks its steps (RK4, fine
+        at touchdown, coarser after) to meet ``tol_bw``; an MJCF steps at its dt.
       t_max: end of the run without liftoff (s).
       integrator: ``"RK4"`` (default), ``"Euler"``, ``"implicitfast"``,
         ``"implicit"``; another than RK4 without ``dt`` steps at 1e-4 s.
       clamp: clip the ground force at F ≥ 0 (default True, or the MJCF's).
-      engine: ``"mujoco"``; ``"reference"``, ``"printed"`` (the scipy
-        reference integrator, :mod:`grf_mujoco.reference`) or ``"opensim"``
-        (:mod:`grf_mujoco.opensim`, an optional extra) run instead.
-      ground: how MuJoCo applies the Cole force: ``"plugin"`` (default, the
-        native engine plugin, no Python inside a step) or ``"callback"`` (a
-        Python ``mjcb_passive``, same force to round-off, stepped from
-        Python at a uniform dt, 1e-4 s unless given).  An MJCF uses what it
-        declares.
+      engine: ``"mujoco"``; ``"reference"``, ``"printed"`` (the scipy reference,
+        :mod:`grf_mujoco.reference`) or ``"opensim"`` (an optional extra).
+      ground: ``"plugin"`` (default: the native plugin, no Python in a step) or
+        ``"callback"`` (a Python ``mjcb_passive``, the same force to round-off,
+        stepped at a uniform dt, 1e-4 s unless given); an MJCF's own.
       stop_at_liftoff: stop at liftoff (default) or run on to ``t_max``.
-      allow_unphysical: run parameters outside a running human's bounds
+      allow_unphysical: run parameters outside a runner's bounds
         (:func:`~grf_mujoco.params.check_plausible`; refused by default).
-        The 4-DOF model ignores v0, omega0, theta0 (the CLI refuses them).
-      progress: a progress bar on stderr for the stepping loop (None: only
-        on a terminal, past 2 s); the fast path takes milliseconds.
-      tol_bw: the largest vertical-GRF error (BW, over the stance, against
-        the exact solution of the same equations) accepted; default
-        :data:`~grf_mujoco.engine.accuracy.DEFAULT_TOL_BW`.  With steps the
-        engine picks, a result meets it or a SimulationError says it cannot;
-        with an explicit dt or integrator the estimate is reported and an
-        :class:`~grf_mujoco.errors.AccuracyWarning` says when it exceeds it.
+      progress: a bar on stderr for the stepping loop (None: on a terminal, past 2 s).
+      tol_bw: the largest vertical-GRF error (BW, over the stance, against the
+        exact solution of the same equations) accepted; default
+        :data:`~grf_mujoco.engine.accuracy.DEFAULT_TOL_BW`.  At the engine's
+        steps a result meets it or a SimulationError says it cannot; at an
+        explicit dt or integrator an AccuracyWarning says when it does not.
 
     Returns:
       A :class:`~grf_mujoco.result.StanceResult` with ``error_estimate_bw``
-      (None for the reference engines, which meet their own tolerances).
+      (None for the other engines, which meet their own tolerances).
 
     Raises:
       ParameterError: a bad argument (one line naming it, its value, unit).
@@ -97,24 +89,29 @@ def simulate(
     check_choice("engine", engine, ENGINES)
     check_run_types(params, model, clamp=clamp, stop_at_liftoff=stop_at_liftoff,
                     allow_unphysical=allow_unphysical)
+    run = dict(dt=dt, t_max=t_max, integrator=integrator, clamp=clamp, ground=ground,
+               stop_at_liftoff=stop_at_liftoff, allow_unphysical=allow_unphysical)
     if engine != "mujoco":
-        from grf_mujoco import opensim, reference  # lazy: scipy's ODE solvers load only when used
-
         if tol_bw is not None:
             check_number("tol_bw", tol_bw, "BW")
-        other = opensim.engine if engine == "opensim" else reference
-        return other.simulate_engine(
-            engine, params, model=model, dt=dt, t_max=t_max, integrator=integrator, clamp=clamp,
-            ground=ground, stop_at_liftoff=stop_at_liftoff, allow_unphysical=allow_unphysical)
+        return _other_engine(engine, params, model, run)
     t_max = check_number("t_max", t_max, "s")
+    numerics = Numerics.of(dt, integrator, clamp, tol_bw)
     if isinstance(model, (str, Path)) and str(model) in mjcf.KINDS and ground in (None, "plugin"):
-        return _fast(params, str(model), Numerics.of(dt, integrator, clamp, tol_bw), t_max=t_max,
-                     stop_at_liftoff=stop_at_liftoff, allow_unphysical=allow_unphysical)
-    tol = Numerics.of(dt, integrator, clamp, tol_bw).tol_bw
+        return _fast(params, str(model), numerics, t_max=t_max, stop_at_liftoff=stop_at_liftoff,
+                     allow_unphysical=allow_unphysical)
     prep = prepare_model(params, model, dt=dt, integrator=integrator, clamp=clamp, ground=ground,
                          allow_unphysical=allow_unphysical)
     result = run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff, progress=progress)
-    return estimate_loop(prep, result, tol, t_max=t_max, stop_at_liftoff=stop_at_liftoff)
+    return estimate_loop(prep, result, numerics.tol_bw, t_max=t_max,
+                         stop_at_liftoff=stop_at_liftoff)
+
+
+def _other_engine(engine: str, params: Params | None, model, run: dict) -> StanceResult:
+    from grf_mujoco import opensim, reference  # lazy: scipy's ODE solvers load only when used
+
+    other = opensim.engine if engine == "opensim" else reference
+    return other.simulate_engine(engine, params, model=model, **run)
 
 
 def _fast(params: Params | None, kind: str, numerics: Numerics, *, t_max: float,
