@@ -34,21 +34,11 @@ __all__ = ["DEFAULT_T_MAX", "DEFAULT_TOL_BW", "ENGINES", "INTEGRATORS", "MAX_STE
            "step_states", "warning_names"]
 
 
-def simulate(
-    params: Params | None = None,
-    *,
-    model: str | Path | mujoco.MjModel = "5dof",
-    dt: float | None = None,
-    t_max: float = DEFAULT_T_MAX,
-    integrator: str | None = None,
-    clamp: bool | None = None,
-    engine: str = "mujoco",
-    ground: str | None = None,
-    stop_at_liftoff: bool = True,
-    allow_unphysical: bool = False,
-    progress: bool | None = False,
-    tol_bw: float | None = None,
-) -> StanceResult:
+def simulate(params: Params | None = None, *, model: str | Path | mujoco.MjModel = "5dof",
+             dt: float | None = None, t_max: float = DEFAULT_T_MAX, integrator: str | None = None,
+             clamp: bool | None = None, engine: str = "mujoco", ground: str | None = None,
+             stop_at_liftoff: bool = True, allow_unphysical: bool = False,
+             progress: bool | None = False, tol_bw: float | None = None) -> StanceResult:
     """Simulate one stance from touchdown to liftoff or ``t_max``.
 
     Args:
@@ -77,14 +67,11 @@ def simulate(
         steps a result meets it or a SimulationError says it cannot; at an
         explicit dt or integrator an AccuracyWarning says when it does not.
 
-    Returns:
-      A :class:`~grf_mujoco.result.StanceResult` with ``error_estimate_bw``
-      (None for the other engines, which meet their own tolerances).
-
-    Raises:
-      ParameterError: a bad argument (one line naming it, its value, unit).
-      TypeError: an argument of the wrong type (named).
-      SimulationError: the run failed (time, state and a suggestion).
+    Returns a :class:`~grf_mujoco.result.StanceResult` with ``error_estimate_bw``
+    (None for the other engines: they meet their own tolerances).  Raises
+    ParameterError (a bad argument, one line naming it, its value and unit),
+    TypeError (a wrong type, named) or SimulationError (a failed run: time,
+    state and a suggestion).
     """
     check_choice("engine", engine, ENGINES)
     check_run_types(params, model, clamp=clamp, stop_at_liftoff=stop_at_liftoff,
