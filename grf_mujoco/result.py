@@ -156,13 +156,16 @@ class StanceResult:
     def metrics_dict(self) -> dict:
         return self.metrics.to_dict()
 
+    def metrics_record(self) -> dict:
+        """The metrics with the run's GRF error estimate and tolerance: ``metrics.json``'s keys."""
+        return {**self.metrics_dict(), "error_estimate_bw": self.error_estimate_bw,
+                "tol_bw": self.tol_bw}
+
     def metrics_json(self) -> str:
         def clean(v):
             return None if isinstance(v, float) and not math.isfinite(v) else v
 
-        data = {k: clean(v) for k, v in self.metrics_dict().items()}
-        data["error_estimate_bw"] = self.error_estimate_bw
-        data["tol_bw"] = self.tol_bw
+        data = {k: clean(v) for k, v in self.metrics_record().items()}
         return json.dumps(data, indent=2) + "\n"
 
     def run_info(self) -> dict:

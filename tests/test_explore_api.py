@@ -99,8 +99,11 @@ def test_run_is_simulate_bit_for_bit(server, state, expected):
     k = np.searchsorted(ref.t, 0.02)
     assert frames["t_s"][0] == 0.0 and frames["pos"][0] == pos[0].tolist()
     i = int(np.argmin(np.abs(np.asarray(frames["t_s"]) - ref.t[k])))
-    np.testing.assert_allclose(frames["pos"][i], pos[k], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(frames["grf_bw"][i], ref.grf_bw[k], rtol=0, atol=1e-9)
+    # interpolated on the run's own (uneven) samples at the frame's time
+    at = frames["t_s"][i]
+    expected_pos = [[np.interp(at, ref.t, pos[:, m, c]) for c in range(2)] for m in range(4)]
+    np.testing.assert_allclose(frames["pos"][i], expected_pos, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(frames["grf_bw"][i], np.interp(at, ref.t, ref.grf_bw), rtol=0, atol=1e-9)
 
 
 def test_body_mass_scales_the_four_masses(server):
@@ -168,7 +171,9 @@ def test_unphysical_flag_lets_the_run_through(server):
 def test_failed_run_is_one_line_422(server):
     status, body = get_json(server, "/api/run?unphysical=1&m4=1000&a=1000")
     assert status == 422
-    assert body["error"].startswith("the run failed: dt = 0.0001 s is too large for this contact")
+    # a 1,000 kg body on a sole 1,000x too soft: it sinks through the ground
+    assert body["error"].startswith("the run failed: simulation failed at t = ")
+    assert "in the ground" in body["error"]
     assert "\n" not in body["error"] and "Traceback" not in body["error"]
 
 

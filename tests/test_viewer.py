@@ -136,7 +136,7 @@ def test_the_viewer_runs_shows_the_stance_restarts_on_backspace_and_closes(xvfb,
     # restarted at touchdown: the GRF where the window closed is simulate()'s at that time
     t, grf = float(match[3]), float(match[4])
     assert 0.0 < t < steps * dt - 0.01
-    ref = simulate(model="5dof", ground="plugin", t_max=steps * dt)
+    ref = simulate(model="5dof", ground="plugin", t_max=steps * dt, dt=dt)
     i = int(round(t / dt))
     assert ref.t[i] == pytest.approx(t, abs=1e-9)
     assert grf == pytest.approx(ref.grf_bw[i], abs=2e-9) and grf > 0.5
@@ -148,7 +148,7 @@ def test_a_failing_stance_holds_and_exits_1_with_simulates_message(xvfb):
                  "--slowdown", "1", display=xvfb[0])
     out, err = proc.communicate(timeout=60)
     with pytest.raises(SimulationError) as failed:
-        simulate(make_params(overrides={"Ac": 0.01}), model="5dof", allow_unphysical=True)
+        simulate(make_params(overrides={"Ac": 0.01}), model="5dof", allow_unphysical=True, dt=1e-4)
     assert proc.returncode == 1
     assert out.endswith("; held at failure\n")
     assert err == f"grf-mujoco: {failed.value}\n" and "the foot is 15.0 cm in the ground" in err

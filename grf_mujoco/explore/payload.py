@@ -120,7 +120,7 @@ def run_payload(result: StanceResult, request: RunRequest) -> dict[str, Any]:
         "summary": result.summary(), "dt": result.dt, "t_max": request.t_max,
         "t_s": result.t.tolist(), "grf_bw": result.grf_bw.tolist(),
         "grf_x_bw": None if result.grf_x_bw is None else result.grf_x_bw.tolist(),
-        "metrics": {k: _clean(v) for k, v in result.metrics_dict().items()},
+        "metrics": {k: _clean(v) for k, v in result.metrics_record().items()},
         "params": p.user_values(), "body_mass_kg": p.body_mass,
         "speed_kmh": -p.omega0_effective * p.R3 / KMH,
         "masses_kg": [p.m1, p.m2, p.m3, p.m4], "frames": frames(result),
