@@ -1,0 +1,47 @@
+"""Force-plate input: records read from files, their stances found and averaged.
+
+:mod:`.readers` reads the vertical force of CSV/TSV and OpenSim ``.mot``/
+``.sto`` files (:class:`Recording`), :mod:`.steps` finds the stance phases
+(a threshold with hysteresis; partial and double-counted steps rejected),
+:mod:`.ensemble` puts them in BW on an absolute time base and averages them
+(:class:`StanceSet`).  :func:`load_stances` does the three for one or more
+files.  Imports ``study.measured`` (the shipped trial's facts, the peak
+definitions), ``checks``, ``errors``.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from typing import Sequence
+
+from grf_mujoco.forceplate.ensemble import StanceSet, stance_set
+from grf_mujoco.forceplate.readers import UNITS, Recording, read_recording
+from grf_mujoco.forceplate.steps import Detection, Steps, detect_steps
+from grf_mujoco.study.measured import G, TRIAL_RESOURCE
+
+
+def shipped_trial() -> Path:
+    """The path of the shipped Fukuchi et al. (2017) trial (subject RBDS008, 3.5 m/s, 69 kg)."""
+    return Path(str(resources.files("grf_mujoco").joinpath(*TRIAL_RESOURCE)))
+
+
+def load_stances(paths: str | Path | Sequence[str | Path], *, mass_kg: float,
+                 column: str | int | None = None, rate_hz: float | None = None, unit: str = "N",
+                 detection: Detection | None = None, g: float = G) -> StanceSet:
+    """Read one or more records (several trials of one runner) and pool their stances.
+
+    Args:
+      paths: one file or several (read with the same column, rate and unit).
+      mass_kg: the runner's mass (kg): BW = mass_kg × g.
+      column, rate_hz, unit: as :func:`read_recording`.
+      detection: the stance detection's levels (default :class:`Detection`).
+    """
+    paths = [paths] if isinstance(paths, (str, Path)) else list(paths)
+    recs = [read_recording(p, mass_kg=mass_kg, column=column, rate_hz=rate_hz, unit=unit)
+            for p in paths]
+    return stance_set(recs, mass_kg=mass_kg, detection=detection, g=g)
+
+
+__all__ = ["UNITS", "Detection", "Recording", "StanceSet", "Steps", "detect_steps", "load_stances",
+           "read_recording", "shipped_trial", "stance_set"]

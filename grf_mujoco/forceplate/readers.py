@@ -1,0 +1,197 @@
+"""Reading force-plate records: delimited text (CSV, TSV), OpenSim ``.mot``/``.sto``.
+
+Every reader ends in one :class:`Recording`: the vertical force in newtons
+at a uniform sampling rate.  The choices, fixed here:
+
+* **Layout** by the file name: ``.mot`` and ``.sto`` are OpenSim storage
+  files (a header ending in ``endheader``, then a tab-separated table whose
+  first column is ``time``), read as plain text (no OpenSim needed); anything
+  else is delimited text with one header line, the delimiter (tab, comma,
+  semicolon, whitespace) taken from that line.  ``.gz`` files are
+  decompressed first.
+* **Column**: ``column`` (a name, or a 1-based number) when given; else the
+  only force column; else, in an OpenSim file, the only ``*_vy`` column
+  (OpenSim's Y is up: ``ground_force_vy`` of an external-loads file); else,
+  in the Fukuchi et al. (2017) layout (``Time Fx Fy Fz COPx ...``), ``Fy``.
+  Anything else is ambiguous and refused, listing the columns.
+* **Rate**: ``rate_hz`` when given; else from a time column (``time``,
+  ``Time``, ``t``, ``t_s``; uniform to 1 %); else, for a file of the Fukuchi
+  dataset (named ``RBDS<n>run...``), its treadmill rate, 300 Hz.
+* **Units**: ``unit`` is what the column holds: ``N`` (default), ``kN``,
+  ``lbf``, or ``BW`` (already divided by body weight; multiplied back by
+  ``mass_kg`` × g).
+"""
+
+from __future__ import annotations
+
+import gzip
+import io
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from grf_mujoco.checks import check_choice, check_positive, fmt
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.study.measured import FUKUCHI_RATE_HZ, G
+
+#: force units a column may hold -> newtons per unit (BW: times the body weight)
+UNITS = {"N": 1.0, "kN": 1000.0, "lbf": 4.4482216152605, "BW": None}
+TIME_COLUMNS = ("time", "Time", "t", "t_s", "time_s")
+OPENSIM_SUFFIXES = (".mot", ".sto")
+#: a time column may deviate this much (relative) from a uniform sampling
+RATE_TOLERANCE = 0.01
+#: Fukuchi et al. (2017): RBDS<subject>run<T|O><speed in 0.1 m/s>..., treadmill forces at 300 Hz
+FUKUCHI_NAME = re.compile(r"RBDS\d+run[TO](\d{2})")
+
+
+@dataclass(frozen=True)
+class Recording:
+    """One force record.
+
+    Attributes:
+      force_n: vertical force (N), shape (n,).
+      rate_hz: sampling rate (Hz).
+      source: the file name (or a caption), for reports.
+      column: the column read.
+      speed_ms: the running speed the file name states (Fukuchi names), else None.
+    """
+
+    force_n: np.ndarray
+    rate_hz: float
+    source: str
+    column: str
+    speed_ms: float | None = None
+
+    @property
+    def t_s(self) -> np.ndarray:
+        """Sample times (s) from the first sample, shape (n,)."""
+        return np.arange(len(self.force_n)) / self.rate_hz
+
+
+def read_recording(path: str | Path, *, mass_kg: float | None = None, column: str | int | None = None,
+                   rate_hz: float | None = None, unit: str = "N") -> Recording:
+    """Read the vertical force of one file (see the module text for the rules).
+
+    Args:
+      path: a ``.csv``, ``.tsv``, ``.txt``, ``.mot`` or ``.sto`` file (``.gz`` too).
+      mass_kg: the runner's mass; needed only with ``unit="BW"``.
+      column: the vertical force column, by name or 1-based number.
+      rate_hz: the sampling rate, when the file has no time column.
+      unit: what the column holds: N, kN, lbf or BW.
+
+    Raises:
+      ParameterError: a missing or unreadable file, an unknown or ambiguous
+        column, no rate, a non-uniform time column, a bad unit.
+    """
+    unit = check_choice("unit", unit, UNITS)
+    p = Path(path)
+    if not p.is_file():
+        raise ParameterError(f"data = {str(p)!r}: no such file")
+    raw = p.read_bytes()
+    name = p.name[:-3] if p.name.endswith(".gz") else p.name
+    if p.name.endswith(".gz"):
+        try:
+            raw = gzip.decompress(raw)
+        except (OSError, EOFError) as exc:
+            raise ParameterError(f"data = {p.name!r}: not a gzip file ({exc})") from None
+    text = raw.decode("utf-8", errors="replace")
+    opensim = name.lower().endswith(OPENSIM_SUFFIXES)
+    header, table = _split_opensim(text, p.name) if opensim else _split_delimited(text, p.name)
+    j = _column_index(header, column, p.name, opensim=opensim)
+    data = _numbers(table, len(header), p.name)
+    force = data[:, j] * _newtons_per_unit(unit, mass_kg)
+    speed = _fukuchi_speed(p.name)
+    rate = _rate(header, data, rate_hz, p.name, fukuchi=speed is not None)
+    if not np.all(np.isfinite(force)):
+        raise ParameterError(f"data = {p.name!r}: column {header[j]!r} holds non-finite values")
+    return Recording(force_n=force, rate_hz=rate, source=p.name, column=header[j], speed_ms=speed)
+
+
+def _newtons_per_unit(unit: str, mass_kg: float | None) -> float:
+    if UNITS[unit] is not None:
+        return UNITS[unit]
+    if mass_kg is None:
+        raise ParameterError("unit = 'BW': the force is in body weights; give the mass (kg)")
+    return check_positive("mass", mass_kg, "kg") * G
+
+
+def _fukuchi_speed(name: str) -> float | None:
+    match = FUKUCHI_NAME.match(name)
+    return None if match is None else int(match.group(1)) / 10.0
+
+
+def _split_opensim(text: str, name: str) -> tuple[list[str], list[str]]:
+    lines = text.splitlines()
+    ends = [i for i, ln in enumerate(lines) if ln.strip().lower() == "endheader"]
+    if not ends:
+        raise ParameterError(f"data = {name!r}: an OpenSim file needs a header ending in 'endheader'")
+    rest = [ln for ln in lines[ends[0] + 1:] if ln.strip()]
+    if len(rest) < 2:
+        raise ParameterError(f"data = {name!r}: no data rows after 'endheader'")
+    header = [h.strip() for h in re.split(r"\t|\s+", rest[0].strip())]
+    return header, rest[1:]
+
+
+def _split_delimited(text: str, name: str) -> tuple[list[str], list[str]]:
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    if len(lines) < 2:
+        raise ParameterError(f"data = {name!r}: no data rows (one header line, then numbers)")
+    first = lines[0]
+    sep = next((s for s in ("\t", ",", ";") if s in first), None)
+    header = [h.strip() for h in (first.split(sep) if sep else first.split())]
+    rows = [ln.replace(sep, " ") if sep else ln for ln in lines[1:]]
+    return header, rows
+
+
+def _column_index(header: list[str], column: str | int | None, name: str, *, opensim: bool) -> int:
+    listed = ", ".join(header)
+    if isinstance(column, int) and not isinstance(column, bool):
+        if not 1 <= column <= len(header):
+            raise ParameterError(f"column = {column}: {name!r} has columns 1..{len(header)} ({listed})")
+        return column - 1
+    if column is not None:
+        for wanted in (str(column), f"{column}_N"):
+            if wanted in header:
+                return header.index(wanted)
+        raise ParameterError(f"column = {fmt(column)}: not in {name!r}; columns: {listed}")
+    forces = [h for h in header if h not in TIME_COLUMNS]
+    candidates = (forces if len(forces) == 1
+                  else [h for h in forces if h.endswith("_vy")] if opensim
+                  else [h for h in ("Fy",) if h in header and "COPx" in header])
+    if len(candidates) != 1:
+        raise ParameterError(f"column = None: {name!r} has several columns ({listed}); "
+                             "name the vertical force (--column)")
+    return header.index(candidates[0])
+
+
+def _numbers(rows: list[str], n_columns: int, name: str) -> np.ndarray:
+    try:
+        data = np.loadtxt(io.StringIO("\n".join(rows)), ndmin=2)
+    except ValueError as exc:
+        raise ParameterError(f"data = {name!r}: unreadable numbers ({exc})") from None
+    if data.shape[1] != n_columns:
+        raise ParameterError(f"data = {name!r}: {data.shape[1]} numbers a row, "
+                             f"{n_columns} column names")
+    return data
+
+
+def _rate(header: list[str], data: np.ndarray, rate_hz: float | None, name: str, *,
+          fukuchi: bool) -> float:
+    if rate_hz is not None:
+        return check_positive("rate", rate_hz, "Hz")
+    times = [header.index(h) for h in TIME_COLUMNS if h in header]
+    if not times:
+        if fukuchi:
+            return FUKUCHI_RATE_HZ
+        raise ParameterError(f"rate = None Hz: {name!r} has no time column; give the sampling "
+                             "rate (--rate)")
+    step = np.diff(data[:, times[0]])
+    if step.size == 0 or not np.all(step > 0):
+        raise ParameterError(f"data = {name!r}: the time column {header[times[0]]!r} must increase")
+    mean = float(step.mean())
+    if np.max(np.abs(step - mean)) > RATE_TOLERANCE * mean:
+        raise ParameterError(f"data = {name!r}: the time column {header[times[0]]!r} is not "
+                             f"uniform (steps {step.min():g}..{step.max():g} s); resample it")
+    return 1.0 / mean
