@@ -23,6 +23,7 @@ from grf_mujoco.io.outputs import OutputError
 SUBCOMMANDS: list[str] = [
     "grf_mujoco.cli.simulate", "grf_mujoco.cli.demo", "grf_mujoco.cli.validate",
     "grf_mujoco.cli.sweep", "grf_mujoco.cli.reproduce", "grf_mujoco.cli.render",
+    "grf_mujoco.cli.fit",
 ]
 
 

@@ -1,0 +1,113 @@
+"""``grf-mujoco fit``: model parameters from a runner's force-plate data; fit.json, fit.png, ..."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.forceplate.readers import UNITS
+from grf_mujoco.forceplate.steps import DEFAULT_OFF_N, DEFAULT_ON_N
+from grf_mujoco.model import KINDS
+from grf_mujoco.params import (DEFAULT_PRESET, DEFAULT_SOLE, PARAMETERS, PRESETS, parse_assignments,
+                               parse_number)
+
+
+def parse_bounds(texts: list[str]) -> dict[str, tuple[float, float]]:
+    """``NAME=LO:HI`` texts -> {name: (lo, hi)} (user units), one-line errors."""
+    out: dict[str, tuple[float, float]] = {}
+    for text in texts:
+        name, sep, rest = text.partition("=")
+        name = name.strip()
+        lo, colon, hi = rest.partition(":")
+        if not sep or not colon or not name:
+            raise ParameterError(f"--bounds {text!r}: expected NAME=LO:HI")
+        if name not in PARAMETERS:
+            raise ParameterError(f"--bounds {name!r}: unknown parameter; valid: {' '.join(PARAMETERS)}")
+        if name in out:
+            raise ParameterError(f"--bounds {name}: given twice")
+        unit = PARAMETERS[name].unit
+        out[name] = (parse_number(name, lo, unit), parse_number(name, hi, unit))
+    return out
+
+
+def _column(text: str | None) -> str | int | None:
+    return int(text) if text is not None and text.isdigit() else text
+
+
+def _cmd_fit(args: argparse.Namespace) -> int:
+    from grf_mujoco.checks import check_positive
+    from grf_mujoco.fit import DEFAULT_MAX_NFEV, fit
+    from grf_mujoco.fit.report import OUTPUTS, fit_csv, fit_figure, fit_json, fit_markdown, params_json
+    from grf_mujoco.forceplate import Detection
+    from grf_mujoco.io.outputs import check_out_dir, write_files
+
+    check_positive("--mass", args.mass, "kg")
+    free = None if args.free is None else [n.strip() for n in args.free.split(",") if n.strip()]
+    bounds = parse_bounds([b for group in args.bounds for b in group])
+    overrides = parse_assignments(args.set)
+    check_out_dir(args.out, OUTPUTS, overwrite=args.overwrite)  # refuse before working
+    fr = fit(args.data, mass_kg=args.mass, speed_kmh=args.speed, model=args.model, free=free,
+             bounds=bounds, preset=args.preset, sole=args.sole, overrides=overrides,
+             impact_weight=args.impact_weight, starts=args.starts,
+             max_nfev=DEFAULT_MAX_NFEV if args.max_nfev is None else args.max_nfev,
+             seed=args.seed, allow_unphysical=args.allow_unphysical, column=_column(args.column),
+             rate_hz=args.rate, unit=args.unit, detection=Detection(on_n=args.on, off_n=args.off),
+             progress=None)
+    fig = fit_figure(fr)
+    write_files(args.out, {
+        "fit.json": fit_json(fr),
+        "fit.csv": fit_csv(fr),
+        "params.json": params_json(fr, path_hint=str(Path(args.out) / "params.json")),
+        "fit.png": lambda path: fig.savefig(path, dpi=130),
+        "fit.md": fit_markdown(fr),
+    }, overwrite=args.overwrite)
+    print(f"fit of {', '.join(fr.space.names)} to {fr.stances.n_steps} stances: RMSE "
+          f"{fr.rmse_bw:.4f} BW (preset {fr.rmse_bw_start:.4f} BW), {fr.n_sims} stances, "
+          f"{fr.wall_s:.1f} s")
+    print(f"wrote {', '.join(str(Path(args.out) / n) for n in OUTPUTS)}")
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("fit", help="fit model parameters to force-plate data; write fit.json, "
+                       "fit.csv, params.json, fit.png, fit.md")
+    p.add_argument("--data", nargs="+", required=True, type=Path, metavar="FILE",
+                   help="force-plate file(s): CSV/TSV (.gz too), OpenSim .mot/.sto; several "
+                   "files are trials of one runner, their stances pooled")
+    p.add_argument("--mass", type=float, required=True, metavar="KG", help="the runner's mass (kg)")
+    p.add_argument("--speed", type=float, default=None, metavar="KMH",
+                   help="running speed (km/h; 5-DOF: sets omega0 = -v0/R3); default: the file "
+                   "name's (Fukuchi et al. 2017 names), else the preset's omega0")
+    p.add_argument("--model", default="5dof", choices=list(KINDS), help="default 5dof")
+    p.add_argument("--preset", default=DEFAULT_PRESET, help=f"the start: {', '.join(PRESETS)} "
+                   f"(default {DEFAULT_PRESET}; masses scaled to --mass)")
+    p.add_argument("--sole", default=DEFAULT_SOLE, help=f"soft or hard (default {DEFAULT_SOLE})")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="a start (or fixed) value, in simulate --set units (repeatable)")
+    p.add_argument("--free", default=None, metavar="NAME,...",
+                   help="the parameters to fit (default: docs/fitting.md)")
+    p.add_argument("--bounds", action="append", nargs="+", default=[], metavar="NAME=LO:HI",
+                   help="bounds of free parameters, user units (default: docs/fitting.md)")
+    p.add_argument("--impact-weight", type=float, default=1.0, metavar="W",
+                   help="weight of the residuals up to 50 ms (default 1: none)")
+    p.add_argument("--starts", type=int, default=1, metavar="N",
+                   help="1: from the preset (default); N: and N-1 Latin-hypercube points")
+    p.add_argument("--max-nfev", type=int, default=None, metavar="N",
+                   help="residual evaluations a start (default: grf_mujoco.fit.DEFAULT_MAX_NFEV)")
+    p.add_argument("--seed", type=int, default=0, help="of the extra starts (default 0)")
+    p.add_argument("--column", default=None, metavar="NAME|N",
+                   help="the vertical force column (name or 1-based number; default: see "
+                   "docs/fitting.md)")
+    p.add_argument("--rate", type=float, default=None, metavar="HZ",
+                   help="sampling rate, for files without a time column")
+    p.add_argument("--unit", default="N", choices=list(UNITS), help="the column's unit (default N)")
+    p.add_argument("--on", type=float, default=DEFAULT_ON_N, metavar="N",
+                   help=f"stance detection: upper level (default {DEFAULT_ON_N:g} N)")
+    p.add_argument("--off", type=float, default=DEFAULT_OFF_N, metavar="N",
+                   help=f"stance detection: lower level (default {DEFAULT_OFF_N:g} N)")
+    p.add_argument("--allow-unphysical", action="store_true",
+                   help="allow bounds and runs beyond the plausible ranges (docs/parameters.md)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument("--overwrite", action="store_true", help="replace existing outputs in --out")
+    p.set_defaults(func=_cmd_fit)

@@ -1,0 +1,175 @@
+"""A fit's outputs: ``fit.json``, ``fit.csv``, ``params.json``, ``fit.png``, ``fit.md``.
+
+``fit.json`` holds every parameter in the units ``grf-mujoco simulate --set``
+takes (``command`` is that line; ``params.json`` reruns it bit for bit with
+``--params``), the free ones with their bounds and standard errors, the RMSE
+of the fit and of the unfitted preset on the same curve, and the peak value
+and time errors.  Measured peaks are the medians over the stances (each
+stance's peaks by :func:`grf_mujoco.study.measured.step_peaks`), the model's
+are its metrics (:mod:`grf_mujoco.metrics`), times from the touchdown both
+are aligned on.  Stance time: the measured stances' mean; the model's
+liftoff, else the end of its stance wave.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+from matplotlib.figure import Figure
+
+from grf_mujoco.fit.objective import touchdown_time
+from grf_mujoco.fit.solve import FitResult
+from grf_mujoco.io.run_record import record_json, run_record
+from grf_mujoco.params import PARAMETERS
+from grf_mujoco.result import StanceResult
+
+FORMAT = "grf_mujoco.fit/1"
+OUTPUTS = ("fit.json", "fit.csv", "params.json", "fit.png", "fit.md")
+#: (fit.json key, measured StepPeaks field, model Metrics field, scale to the unit of the key)
+PEAKS = (("impact_peak_bw", "impact_peak_bw", "impact_peak_bw", 1.0),
+         ("impact_peak_t_ms", "impact_peak_t_s", "impact_peak_t_s", 1e3),
+         ("active_peak_bw", "active_peak_bw", "active_peak_bw", 1.0),
+         ("active_peak_t_ms", "active_peak_t_s", "active_peak_t_s", 1e3))
+
+
+def _clean(v: Any) -> Any:
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def model_stance_s(result: StanceResult, on_bw: float) -> float:
+    """The model's stance time from its touchdown (the measured definition's level)."""
+    m = result.metrics
+    end = m.liftoff_t_s if m.liftoff_t_s is not None else m.stance_end_t_s
+    return float(end - (touchdown_time(result, on_bw) or 0.0))
+
+
+def peak_errors(fr: FitResult, result: StanceResult) -> dict[str, dict[str, float | None]]:
+    """Measured (median, SD over stances) and model peaks, and model − measured."""
+    t0 = touchdown_time(result, fr.target.on_bw) or 0.0
+    out = {}
+    for key, measured_field, model_field, scale in PEAKS:
+        med, sd, _ = fr.stances.peak_summary(measured_field)
+        model = getattr(result.metrics, model_field)
+        if model is not None and model_field.endswith("_t_s"):
+            model -= t0
+        value = None if model is None else model * scale
+        meas = None if med is None else med * scale
+        out[key] = {"measured": meas, "measured_sd": None if sd is None else sd * scale,
+                    "model": value,
+                    "error": None if value is None or meas is None else value - meas}
+    s = fr.stances
+    model = model_stance_s(result, fr.target.on_bw)
+    out["stance_s"] = {"measured": s.mean_stance_s, "measured_sd": float(s.stance_s.std(ddof=1))
+                       if s.n_steps > 1 else None, "model": model, "error": model - s.mean_stance_s}
+    return out
+
+
+def rerun_command(fr: FitResult) -> str:
+    """The ``grf-mujoco simulate`` line that reruns the fitted stance."""
+    sets = " ".join(f"--set {n}={v!r}" for n, v in fr.params.user_values().items() if v is not None)
+    return (f"grf-mujoco simulate --model {fr.model} --ground plugin --t-max {fr.target.t_max!r} "
+            f"{sets} --out DIR")
+
+
+def fit_record(fr: FitResult) -> dict[str, Any]:
+    """The content of ``fit.json``."""
+    s, space = fr.stances, fr.space
+    start = space.start.user_values()
+    return {
+        "format": FORMAT, "model": fr.model, "preset": space.start.preset, "sole": space.start.sole,
+        "data": {"sources": list(s.sources), "steps_per_source": list(s.per_source),
+                 "rejected": s.rejected, "mass_kg": s.mass_kg, "bw_n": s.bw_n,
+                 "speed_ms": s.speed_ms, "touchdown_level_bw": s.on_bw},
+        "params": fr.params.user_values(),
+        "units": {n: info.unit for n, info in PARAMETERS.items()},
+        "free": list(space.names),
+        "start": {n: start[n] for n in space.names},
+        "bounds": {n: [float(lo), float(hi)] for n, lo, hi in zip(space.names, space.lo, space.hi)},
+        "stderr": {n: _clean(float(e)) for n, e in zip(space.names, fr.stderr)},
+        "at_bound": list(fr.at_bound),
+        "rmse_bw": fr.rmse_bw, "rmse_bw_preset": fr.rmse_bw_start,
+        "improvement": fr.rmse_bw_start / fr.rmse_bw if fr.rmse_bw > 0 else None,
+        "peaks": peak_errors(fr, fr.result), "peaks_preset": peak_errors(fr, fr.start_result),
+        "n_steps": s.n_steps, "stance_s": s.mean_stance_s,
+        "n_sims": fr.n_sims, "n_failed": fr.n_failed, "wall_s": fr.wall_s,
+        "starts": [{"cost": o.cost, "nfev": o.nfev, "message": o.message} for o in fr.starts],
+        "t_max_s": fr.target.t_max,
+        "command": rerun_command(fr),
+    }
+
+
+def fit_json(fr: FitResult) -> str:
+    return json.dumps(fit_record(fr), indent=2) + "\n"
+
+
+def params_json(fr: FitResult, *, path_hint: str) -> str:
+    """``params.json``: the fitted run's record (``simulate --params`` reruns it exactly)."""
+    return record_json(run_record(fr.result, t_max=fr.target.t_max), path_hint=path_hint)
+
+
+def fit_csv(fr: FitResult) -> str:
+    """t_s, measured mean and SD, fit and preset on the measured times (BW)."""
+    rows = ["t_s,measured_mean_bw,measured_sd_bw,fit_bw,preset_bw"]
+    cols = (fr.target.t_s, fr.stances.mean_bw, fr.stances.sd_bw, fr.curve_bw, fr.start_curve_bw)
+    rows += [",".join(f"{v:.6g}" for v in row) for row in zip(*cols)]
+    return "\n".join(rows) + "\n"
+
+
+def fit_figure(fr: FitResult) -> Figure:
+    """Measured mean ± SD, the preset and the fit (top); the residuals (bottom)."""
+    fig = Figure(figsize=(8, 6.4))
+    top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1.3]})
+    t = fr.target.t_s * 1e3
+    mean, sd = fr.stances.mean_bw, fr.stances.sd_bw
+    top.fill_between(t, mean - sd, mean + sd, color="0.8", label="measured ± SD")
+    top.plot(t, mean, color="k", lw=2, label=f"measured mean (n = {fr.stances.n_steps})")
+    top.plot(t, fr.start_curve_bw, color="tab:blue", ls="--",
+             label=f"preset (RMSE {fr.rmse_bw_start:.3f} BW)")
+    top.plot(t, fr.curve_bw, color="tab:red", label=f"fit (RMSE {fr.rmse_bw:.3f} BW)")
+    top.set_ylabel("vertical GRF (BW)")
+    top.set_title(f"{fr.model} fit of {', '.join(fr.space.names)}\nto {', '.join(fr.stances.sources)}",
+                  fontsize=9)
+    top.legend(fontsize=8)
+    bottom.fill_between(t, -sd, sd, color="0.85", label="± SD")
+    bottom.plot(t, fr.curve_bw - mean, color="tab:red", label="fit − measured")
+    bottom.axhline(0.0, color="k", lw=0.8)
+    bottom.set_xlabel("time from touchdown (ms)")
+    bottom.set_ylabel("residual (BW)")
+    bottom.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def _fmt(v: float | None, spec: str = ".4g") -> str:
+    return "–" if v is None else format(v, spec)
+
+
+def fit_markdown(fr: FitResult) -> str:
+    """The short report, ``fit.md``."""
+    rec = fit_record(fr)
+    lines = [f"# {fr.model} fit to {', '.join(fr.stances.sources)}", "",
+             f"{fr.stances.n_steps} stances (rejected: {rec['data']['rejected'] or 'none'}), "
+             f"runner {fr.stances.mass_kg:g} kg, mean stance {fr.stances.mean_stance_s * 1e3:.0f} ms.",
+             f"RMSE against the measured mean: **{fr.rmse_bw:.3f} BW** (preset "
+             f"{fr.rmse_bw_start:.3f} BW); {fr.n_sims} stances in {fr.wall_s:.1f} s.", "",
+             "| parameter | unit | start | fitted | stderr | bounds |", "|---|---|---|---|---|---|"]
+    for n in fr.space.names:
+        lo, hi = rec["bounds"][n]
+        flag = " (at bound)" if n in fr.at_bound else ""
+        lines.append(f"| {n} | {PARAMETERS[n].unit} | {_fmt(rec['start'][n])} | "
+                     f"{_fmt(rec['params'][n])}{flag} | {_fmt(rec['stderr'][n], '.2g')} | "
+                     f"{lo:g}..{hi:g} |")
+    lines += ["", "| landmark | measured | fit | error | preset |", "|---|---|---|---|---|"]
+    for key, row in rec["peaks"].items():
+        lines.append(f"| {key} | {_fmt(row['measured'])} | {_fmt(row['model'])} | "
+                     f"{_fmt(row['error'])} | {_fmt(rec['peaks_preset'][key]['model'])} |")
+    lines += ["", "Standard errors are from the Jacobian at the fit; the residuals of one curve "
+              "are correlated, so they are lower bounds. The passive model has no push-off and "
+              "its GRF need not return to zero (docs/fitting.md).", "",
+              f"Rerun: `{rec['command']}` (or `grf-mujoco simulate --params params.json`).", ""]
+    return "\n".join(lines)
+
