@@ -48,8 +48,19 @@ from grf_mujoco.engine.stance import simulate
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str):
+    # grf_mujoco.fit(...) (a callable package) is imported on first use: it pulls in scipy.optimize
+    if name == "fit":
+        import importlib
+
+        return importlib.import_module("grf_mujoco.fit")
+    raise AttributeError(f"module 'grf_mujoco' has no attribute {name!r}")
+
+
 __all__ = [
     "PARAMETERS", "PRESETS", "SOLES", "Metrics", "ParameterError", "Params", "SimulationError",
     "StanceResult", "Status", "build_model", "build_spec", "cole_force", "compute_metrics",
     "make_params", "mjcf_string", "model_path", "params_from_model", "simulate", "simulate_many",
+    "fit",
 ]

@@ -20,7 +20,6 @@ from typing import Mapping, Sequence
 
 import numpy as np
 from scipy.optimize import least_squares
-from scipy.stats import qmc
 
 from grf_mujoco.checks import check_choice
 from grf_mujoco.errors import ParameterError
@@ -116,6 +115,8 @@ def start_params(*, mass_kg: float, model: str, speed_kmh: float | None, preset:
 def _multistarts(space: Space, z0: np.ndarray, starts: int, seed: int) -> list[np.ndarray]:
     if starts == 1:
         return [z0]
+    from scipy.stats import qmc  # only here: scipy.stats is slow to import
+
     zlo, zhi = space.z_bounds
     u = qmc.LatinHypercube(d=len(z0), seed=seed).random(starts - 1)
     logged = (zlo > 0) & (zhi > 10 * zlo)
