@@ -1,0 +1,222 @@
+"""Fitting: parameter recovery, the fit on the shipped trial, its outputs, bad input."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import shlex
+
+import numpy as np
+import pytest
+
+import grf_mujoco
+from grf_mujoco import make_params, simulate
+from grf_mujoco.cli import main
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.fit import DEFAULT_FREE, default_bounds, start_params
+from grf_mujoco.fit import objective
+from grf_mujoco.fit.objective import model_curve
+from grf_mujoco.fit.space import make_space
+from grf_mujoco.forceplate import Recording, shipped_trial, stance_set
+from grf_mujoco.params import PARAMETERS
+
+RATE = 1000.0
+MASS = 69.0
+#: near the fit to the shipped trial (docs/fitting.md): a curve that looks like running
+TRUE = dict(m1=1.56, m2=2.87, m3=10.2, m4=MASS - 1.56 - 2.87 - 10.2, k1=12000.0, k2=177000.0,
+            k3=8600.0, k4=148000.0, a=7.9e5, b=2.49, c=635.0, v1=-3.34, v3=-0.034, v4=-1.55)
+NOISE_BW = 0.01
+
+
+def synthetic_stances(params, *, n_steps=6, seed=1):
+    """A 1 kHz force record of ``n_steps`` model stances plus white noise, read as measured."""
+    r = simulate(params, t_max=0.4, ground="plugin")
+    end = r.metrics.stance_end_t_s
+    rng = np.random.default_rng(seed)
+    parts = [np.zeros(100)]
+    for k in range(n_steps):
+        t = (0.1 + 0.13 * k) / RATE + np.arange(int(end * RATE)) / RATE  # touchdowns between samples
+        parts += [np.zeros(1), np.interp(t, r.t, r.grf_n), np.zeros(120)]
+    force = np.concatenate(parts)
+    force += rng.normal(0.0, NOISE_BW * params.body_weight, force.size)
+    return stance_set([Recording(force, RATE, "synthetic", "Fz")], mass_kg=MASS)
+
+
+@pytest.fixture(scope="module")
+def truth():
+    return start_params(mass_kg=MASS, model="5dof", speed_kmh=12.6, preset="andrade2015",
+                        sole="soft", overrides=TRUE)
+
+
+@pytest.fixture(scope="module")
+def synthetic(truth):
+    return synthetic_stances(truth)
+
+
+def test_recovers_known_parameters_from_a_noisy_curve_started_35_percent_off(synthetic):
+    free = ("k1", "k4", "a")
+    start = dict(TRUE, **{n: 0.65 * TRUE[n] for n in free})
+    fr = grf_mujoco.fit(synthetic, mass_kg=MASS, speed_kmh=12.6, free=free, overrides=start,
+                        max_nfev=30)
+    for name in free:
+        assert fr.values[name] == pytest.approx(TRUE[name], rel=0.03), name
+    # at the noise floor: the mean of 6 stances has noise 0.01/sqrt(6) = 0.004 BW
+    assert fr.rmse_bw < 1.5 * NOISE_BW / np.sqrt(6)
+    assert fr.rmse_bw_start > 20 * fr.rmse_bw
+    assert np.all(fr.stderr > 0) and np.all(fr.stderr < 0.05 * np.array([TRUE[n] for n in free]))
+
+
+def test_each_jacobian_is_one_batch(synthetic, monkeypatch):
+    sizes = []
+    real = objective.simulate_many
+
+    def counting(params, **kw):
+        sizes.append(len(params))
+        return real(params, **kw)
+
+    monkeypatch.setattr(objective, "simulate_many", counting)
+    fr = grf_mujoco.fit(synthetic, mass_kg=MASS, speed_kmh=12.6, free=("k1", "a"),
+                        overrides=dict(TRUE, k1=9000.0), max_nfev=4)
+    n = 2
+    assert sizes[-2:] == [n + 1, 1]  # the end: the Jacobian at the fit with its point; the preset
+    assert set(sizes[:-2]) <= {1, n, n + 1}  # each residual alone, each Jacobian one batch
+    assert sizes[:-2].count(1) == fr.starts[0].nfev
+    assert sizes[:-2].count(n) >= 1
+    assert sum(sizes) == fr.n_sims
+
+
+def test_several_starts_keep_the_best(synthetic):
+    fr = grf_mujoco.fit(synthetic, mass_kg=MASS, speed_kmh=12.6, free=("k1", "a"),
+                        overrides=TRUE, starts=3, max_nfev=3, seed=4)
+    assert len(fr.starts) == 3
+    z0 = np.array([o.z0 for o in fr.starts])
+    assert len({tuple(z) for z in z0}) == 3
+    lo, hi = fr.space.z_bounds
+    assert np.all((z0 >= lo) & (z0 <= hi))
+    best = min(fr.starts, key=lambda o: o.cost)
+    np.testing.assert_allclose(np.array(list(fr.values.values())) / fr.space.ref, best.z, rtol=1e-12)
+
+
+def test_model_curve_reads_a_non_uniform_time_base(truth, synthetic):
+    r = simulate(truth, t_max=0.3, ground="plugin")
+    target = objective.make_target(synthetic)
+    uniform = model_curve(r, target)
+    # keep every sample in the steep first 5 ms, then every 7th: as an adaptive integrator would
+    keep = np.unique(np.concatenate([np.arange(50), np.arange(50, len(r.t), 7), [len(r.t) - 1]]))
+    sparse = dataclasses.replace(r, t=r.t[keep], grf_bw=r.grf_bw[keep])
+    assert np.ptp(np.diff(sparse.t)) > 5e-4
+    np.testing.assert_allclose(model_curve(sparse, target), uniform, atol=2e-3)
+
+
+# ---- the shipped trial, through the command line --------------------------------------------
+
+FIT_NFEV = 20  # a cheaper fit than the default (docs/fitting.md gives both)
+
+
+@pytest.fixture(scope="module")
+def shipped_fit(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fit") / "out"
+    code = main(["fit", "--data", str(shipped_trial()), "--mass", "69", "--max-nfev", str(FIT_NFEV),
+                 "--out", str(out)])
+    assert code == 0
+    return out, json.loads((out / "fit.json").read_text())
+
+
+def test_shipped_fit_meets_its_rmse_and_beats_the_preset(shipped_fit):
+    out, rec = shipped_fit
+    assert rec["rmse_bw"] < 0.05  # the issue's target: 0.10 BW
+    assert rec["rmse_bw_preset"] > 10 * rec["rmse_bw"]
+    assert rec["n_steps"] == 81 and rec["free"] == list(DEFAULT_FREE)
+    assert rec["model"] == "5dof" and rec["params"]["v0"] == 3.5  # the speed from the file name
+    assert sum(rec["params"][m] for m in ("m1", "m2", "m3", "m4")) == pytest.approx(69.0)
+    assert rec["peaks"]["active_peak_t_ms"]["measured"] == pytest.approx(100, abs=5)
+    assert abs(rec["peaks"]["stance_s"]["error"]) < 0.04
+    for name in ("fit.csv", "params.json", "fit.png", "fit.md"):
+        assert (out / name).stat().st_size > 100
+    assert f"{rec['rmse_bw']:.3f} BW" in (out / "fit.md").read_text()
+
+
+def test_fit_json_is_what_resimulating_its_params_gives(shipped_fit, tmp_path):
+    out, rec = shipped_fit
+    user = {k: v for k, v in rec["params"].items() if v is not None}
+    params = make_params(overrides=user)
+    stances = stance_set_of_shipped()
+    target = objective.make_target(stances)
+    r = simulate(params, t_max=rec["t_max_s"], ground="plugin")
+    curve = model_curve(r, target)
+    rmse = float(np.sqrt(np.mean((curve - stances.mean_bw) ** 2)))
+    assert rmse == pytest.approx(rec["rmse_bw"], rel=1e-9)
+    fitted = np.loadtxt(out / "fit.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(fitted[:, 3], curve, atol=1e-5)
+    # the command it writes reruns it, --set by --set
+    argv = shlex.split(rec["command"].replace("DIR", str(tmp_path / "rerun")))[1:]
+    assert main(argv) == 0
+    rerun = json.loads((tmp_path / "rerun" / "metrics.json").read_text())
+    assert rerun["peak_bw"] == pytest.approx(r.metrics.peak_bw, rel=1e-9)
+    assert main(["simulate", "--params", str(out / "params.json"), "--out", str(tmp_path / "p")]) == 0
+    again = json.loads((tmp_path / "p" / "metrics.json").read_text())
+    assert again["peak_bw"] == r.metrics.peak_bw
+
+
+def stance_set_of_shipped():
+    from grf_mujoco.forceplate import load_stances
+
+    return load_stances(shipped_trial(), mass_kg=69.0)
+
+
+# ---- bad input: one line, exit 2, nothing written -----------------------------------------
+
+@pytest.mark.parametrize("extra, message", [
+    (["--mass", "0"], "--mass = 0.0 kg: must be finite and > 0"),
+    (["--mass", "69", "--column", "Fz"], "column = 'Fz': not in"),
+    (["--mass", "69", "--bounds", "k1=-5:1e4"], "bounds k1 = -5:10000 N/m: outside the accepted range"),
+    (["--mass", "69", "--bounds", "k1=0:2e6"], "outside the plausible range 0..1e+06 N/m"),
+    (["--mass", "69", "--bounds", "k5=0:1e4"], "bounds k5: 'k5' is not a free parameter"),
+    (["--mass", "69", "--free", "k1,zz"], "free 'zz': unknown parameter"),
+    (["--mass", "69", "--model", "4dof", "--free", "theta0"], "the 4-DOF model has no leg rotation"),
+    (["--mass", "69", "--bounds", "k1=1e3"], "expected NAME=LO:HI"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, extra, message):
+    out = tmp_path / "out"
+    code = main(["fit", "--data", str(shipped_trial()), *extra, "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and message in err, err
+    assert not out.exists()
+
+
+def test_no_steps_found_is_one_line_and_exit_2(tmp_path, capsys):
+    (tmp_path / "flat.csv").write_text("time,Fz\n" + "".join(f"{i / 300!r},0\n" for i in range(900)))
+    code = main(["fit", "--data", str(tmp_path / "flat.csv"), "--mass", "69", "--out",
+                 str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "no stance phase found" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_default_bounds_lie_inside_the_plausible_ranges():
+    for mass in (40.0, 69.0, 120.0):
+        for name, info in PARAMETERS.items():
+            lo, hi = default_bounds(name, mass)
+            p_lo, p_hi = info.plausible
+            assert p_lo <= lo < hi <= p_hi, name
+    start = start_params(mass_kg=MASS, model="5dof", speed_kmh=12.6, preset="andrade2015",
+                         sole="soft", overrides=None)
+    space = make_space(start, model="5dof", mass_kg=MASS)
+    assert space.names == DEFAULT_FREE
+    # the start (the preset scaled to the runner) lies inside the default bounds
+    assert np.all((space.lo <= space.x0) & (space.x0 <= space.hi))
+    np.testing.assert_allclose(space.params_at(space.x0 / space.ref).body_mass, MASS)
+
+
+def test_library_errors_name_the_argument(synthetic):
+    with pytest.raises(ParameterError, match="bounds a = 5:10 N/m\\^b: outside the plausible"):
+        grf_mujoco.fit(synthetic, mass_kg=MASS, bounds={"a": (5.0, 10.0)})
+    with pytest.raises(ParameterError, match="bounds k1 = 10:5 N/m: needs finite low < high"):
+        grf_mujoco.fit(synthetic, mass_kg=MASS, bounds={"k1": (10.0, 5.0)})
+    with pytest.raises(ParameterError, match="starts = 0"):
+        grf_mujoco.fit(synthetic, mass_kg=MASS, starts=0)
+    with pytest.raises(ParameterError, match="impact_weight = -1"):
+        grf_mujoco.fit(synthetic, mass_kg=MASS, impact_weight=-1)
+    with pytest.raises(ParameterError, match="the stances were normalised with 69 kg"):
+        grf_mujoco.fit(synthetic, mass_kg=70.0)
