@@ -153,7 +153,8 @@ def _write_formats(tmp_path, y, rate):
         f"{float(a)!r},{float(b)!r},{float(c)!r}\n" for a, b, c in zip(t, zeros, y)))
     files["plain.csv"] = dict(column="Fz")
     cols = ["Time", "Fx", "Fy", "Fz", "COPx", "COPy", "COPz", "Ty"]
-    rows = np.column_stack([t, zeros, y, zeros, zeros, zeros, zeros, zeros])
+    # the dataset's own layout: Time is the sample number 1..n, not seconds
+    rows = np.column_stack([np.arange(1, len(y) + 1), zeros, y, zeros, zeros, zeros, zeros, zeros])
     (tmp_path / "RBDS001runT35forces.txt").write_text(
         "\t".join(cols) + "\n" + "".join("\t".join(repr(float(v)) for v in r) + "\n" for r in rows))
     files["RBDS001runT35forces.txt"] = {}

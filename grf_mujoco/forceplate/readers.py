@@ -14,9 +14,11 @@ at a uniform sampling rate.  The choices, fixed here:
   (OpenSim's Y is up: ``ground_force_vy`` of an external-loads file); else,
   in the Fukuchi et al. (2017) layout (``Time Fx Fy Fz COPx ...``), ``Fy``.
   Anything else is ambiguous and refused, listing the columns.
-* **Rate**: ``rate_hz`` when given; else from a time column (``time``,
-  ``Time``, ``t``, ``t_s``; uniform to 1 %); else, for a file of the Fukuchi
-  dataset (named ``RBDS<n>run...``), its treadmill rate, 300 Hz.
+* **Rate**: ``rate_hz`` when given; else, for a file of the Fukuchi dataset
+  (named ``RBDS<n>run...``, or with its header ``Time Fx Fy Fz COPx ...``,
+  whose ``Time`` is the sample number, not seconds), its treadmill rate,
+  300 Hz; else from a time column in seconds (``time``, ``Time``, ``t``,
+  ``t_s``; uniform to 1 %).
 * **Units**: ``unit`` is what the column holds: ``N`` (default), ``kN``,
   ``lbf``, or ``BW`` (already divided by body weight; multiplied back by
   ``mass_kg`` × g).
@@ -42,8 +44,9 @@ TIME_COLUMNS = ("time", "Time", "t", "t_s", "time_s")
 OPENSIM_SUFFIXES = (".mot", ".sto")
 #: a time column may deviate this much (relative) from a uniform sampling
 RATE_TOLERANCE = 0.01
-#: Fukuchi et al. (2017): RBDS<subject>run<T|O><speed in 0.1 m/s>..., treadmill forces at 300 Hz
-FUKUCHI_NAME = re.compile(r"RBDS\d+run[TO](\d{2})")
+#: Fukuchi et al. (2017): RBDS<subject>runT<speed in 0.1 m/s>...: treadmill forces at 300 Hz
+FUKUCHI_NAME = re.compile(r"RBDS\d+runT(\d{2})")
+FUKUCHI_HEADER = ("Time", "Fx", "Fy", "Fz", "COPx")
 
 
 @dataclass(frozen=True)
@@ -103,7 +106,8 @@ def read_recording(path: str | Path, *, mass_kg: float | None = None, column: st
     data = _numbers(table, len(header), p.name)
     force = data[:, j] * _newtons_per_unit(unit, mass_kg)
     speed = _fukuchi_speed(p.name)
-    rate = _rate(header, data, rate_hz, p.name, fukuchi=speed is not None)
+    fukuchi = speed is not None or tuple(header[:len(FUKUCHI_HEADER)]) == FUKUCHI_HEADER
+    rate = _rate(header, data, rate_hz, p.name, fukuchi=fukuchi)
     if not np.all(np.isfinite(force)):
         raise ParameterError(f"data = {p.name!r}: column {header[j]!r} holds non-finite values")
     return Recording(force_n=force, rate_hz=rate, source=p.name, column=header[j], speed_ms=speed)
@@ -159,7 +163,7 @@ def _column_index(header: list[str], column: str | int | None, name: str, *, ope
     forces = [h for h in header if h not in TIME_COLUMNS]
     candidates = (forces if len(forces) == 1
                   else [h for h in forces if h.endswith("_vy")] if opensim
-                  else [h for h in ("Fy",) if h in header and "COPx" in header])
+                  else ["Fy"] if tuple(header[:len(FUKUCHI_HEADER)]) == FUKUCHI_HEADER else [])
     if len(candidates) != 1:
         raise ParameterError(f"column = None: {name!r} has several columns ({listed}); "
                              "name the vertical force (--column)")
@@ -181,10 +185,10 @@ def _rate(header: list[str], data: np.ndarray, rate_hz: float | None, name: str,
           fukuchi: bool) -> float:
     if rate_hz is not None:
         return check_positive("rate", rate_hz, "Hz")
+    if fukuchi:  # its Time column counts samples
+        return FUKUCHI_RATE_HZ
     times = [header.index(h) for h in TIME_COLUMNS if h in header]
     if not times:
-        if fukuchi:
-            return FUKUCHI_RATE_HZ
         raise ParameterError(f"rate = None Hz: {name!r} has no time column; give the sampling "
                              "rate (--rate)")
     step = np.diff(data[:, times[0]])
