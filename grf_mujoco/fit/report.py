@@ -4,11 +4,13 @@
 takes (``command`` is that line; ``params.json`` reruns it bit for bit with
 ``--params``), the free ones with their bounds and standard errors, the RMSE
 of the fit and of the unfitted preset on the same curve, and the peak value
-and time errors.  Measured peaks are the medians over the stances (each
-stance's peaks by :func:`grf_mujoco.study.measured.step_peaks`), the model's
-are its metrics (:mod:`grf_mujoco.metrics`), times from the touchdown both
-are aligned on.  Stance time: the measured stances' mean; the model's
-liftoff, else the end of its stance wave.
+and time errors.  Both curves' landmarks have one definition,
+:func:`grf_mujoco.study.measured.step_peaks` (the model's impact and active
+peak, :mod:`grf_mujoco.metrics`, with a prominence that ignores measurement
+noise), plus the highest GRF and its time; measured values are medians over
+the stances, the model's from its curve, times from the touchdown both are
+aligned on.  Stance time: the measured stances' mean; the model's liftoff,
+else the end of its stance wave (:mod:`grf_mujoco.metrics`).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import json
 import math
 from typing import Any
 
+import numpy as np
 from matplotlib.figure import Figure
 
 from grf_mujoco.fit.objective import touchdown_time
@@ -24,14 +27,13 @@ from grf_mujoco.fit.solve import FitResult
 from grf_mujoco.io.run_record import record_json, run_record
 from grf_mujoco.params import PARAMETERS
 from grf_mujoco.result import StanceResult
+from grf_mujoco.study.measured import StepPeaks, step_peaks
 
 FORMAT = "grf_mujoco.fit/1"
 OUTPUTS = ("fit.json", "fit.csv", "params.json", "fit.png", "fit.md")
-#: (fit.json key, measured StepPeaks field, model Metrics field, scale to the unit of the key)
-PEAKS = (("impact_peak_bw", "impact_peak_bw", "impact_peak_bw", 1.0),
-         ("impact_peak_t_ms", "impact_peak_t_s", "impact_peak_t_s", 1e3),
-         ("active_peak_bw", "active_peak_bw", "active_peak_bw", 1.0),
-         ("active_peak_t_ms", "active_peak_t_s", "active_peak_t_s", 1e3))
+#: fit.json key -> (StepPeaks field, scale to the key's unit)
+PEAKS = {"impact_peak_bw": ("impact_peak_bw", 1.0), "impact_peak_t_ms": ("impact_peak_t_s", 1e3),
+         "active_peak_bw": ("active_peak_bw", 1.0), "active_peak_t_ms": ("active_peak_t_s", 1e3)}
 
 
 def _clean(v: Any) -> Any:
@@ -47,25 +49,43 @@ def model_stance_s(result: StanceResult, on_bw: float) -> float:
     return float(end - (touchdown_time(result, on_bw) or 0.0))
 
 
+def model_peaks(result: StanceResult, on_bw: float) -> tuple[StepPeaks, float, float]:
+    """The model's landmarks by the measured definitions, and its highest GRF (BW) and its time (s).
+
+    Over its stance, from its touchdown (the rise through ``on_bw``).
+    """
+    t0 = touchdown_time(result, on_bw) or 0.0
+    end = t0 + model_stance_s(result, on_bw)
+    inside = (result.t >= t0) & (result.t <= end)
+    t, y = result.t[inside] - t0, result.grf_bw[inside]
+    return step_peaks(t, y), float(y.max()), float(t[np.argmax(y)])
+
+
 def peak_errors(fr: FitResult, result: StanceResult) -> dict[str, dict[str, float | None]]:
-    """Measured (median, SD over stances) and model peaks, and model − measured."""
-    t0 = touchdown_time(result, fr.target.on_bw) or 0.0
-    out = {}
-    for key, measured_field, model_field, scale in PEAKS:
-        med, sd, _ = fr.stances.peak_summary(measured_field)
-        model = getattr(result.metrics, model_field)
-        if model is not None and model_field.endswith("_t_s"):
-            model -= t0
-        value = None if model is None else model * scale
-        meas = None if med is None else med * scale
-        out[key] = {"measured": meas, "measured_sd": None if sd is None else sd * scale,
-                    "model": value,
-                    "error": None if value is None or meas is None else value - meas}
+    """Landmarks, measured (median and SD over the stances) and model, and model − measured."""
     s = fr.stances
-    model = model_stance_s(result, fr.target.on_bw)
-    out["stance_s"] = {"measured": s.mean_stance_s, "measured_sd": float(s.stance_s.std(ddof=1))
-                       if s.n_steps > 1 else None, "model": model, "error": model - s.mean_stance_s}
-    return out
+    peaks, top, t_top = model_peaks(result, fr.target.on_bw)
+    rows: dict[str, tuple[tuple[float | None, float | None], float | None]] = {}
+    for key, (name, scale) in PEAKS.items():
+        med, sd, _ = s.peak_summary(name)
+        model = getattr(peaks, name)
+        rows[key] = ((_scaled(med, scale), _scaled(sd, scale)), _scaled(model, scale))
+    tops = s.curves_bw.max(axis=1)
+    t_tops = s.t_s[np.argmax(s.curves_bw, axis=1)] * 1e3
+    rows["peak_bw"] = ((float(np.median(tops)), _sd(tops)), top)
+    rows["peak_t_ms"] = ((float(np.median(t_tops)), _sd(t_tops)), t_top * 1e3)
+    rows["stance_s"] = ((s.mean_stance_s, _sd(s.stance_s)), model_stance_s(result, fr.target.on_bw))
+    return {key: {"measured": m, "measured_sd": sd, "model": model,
+                  "error": None if model is None or m is None else model - m}
+            for key, ((m, sd), model) in rows.items()}
+
+
+def _scaled(v: float | None, scale: float) -> float | None:
+    return None if v is None else v * scale
+
+
+def _sd(values: np.ndarray) -> float | None:
+    return float(values.std(ddof=1)) if values.size > 1 else None
 
 
 def rerun_command(fr: FitResult) -> str:
@@ -91,6 +111,7 @@ def fit_record(fr: FitResult) -> dict[str, Any]:
         "bounds": {n: [float(lo), float(hi)] for n, lo, hi in zip(space.names, space.lo, space.hi)},
         "stderr": {n: _clean(float(e)) for n, e in zip(space.names, fr.stderr)},
         "at_bound": list(fr.at_bound),
+        "jacobian_condition": _clean(fr.condition),
         "rmse_bw": fr.rmse_bw, "rmse_bw_preset": fr.rmse_bw_start,
         "improvement": fr.rmse_bw_start / fr.rmse_bw if fr.rmse_bw > 0 else None,
         "peaks": peak_errors(fr, fr.result), "peaks_preset": peak_errors(fr, fr.start_result),
@@ -167,8 +188,10 @@ def fit_markdown(fr: FitResult) -> str:
     for key, row in rec["peaks"].items():
         lines.append(f"| {key} | {_fmt(row['measured'])} | {_fmt(row['model'])} | "
                      f"{_fmt(row['error'])} | {_fmt(rec['peaks_preset'][key]['model'])} |")
-    lines += ["", "Standard errors are from the Jacobian at the fit; the residuals of one curve "
-              "are correlated, so they are lower bounds. The passive model has no push-off and "
+    lines += ["", f"Standard errors are from the Jacobian at the fit (condition number "
+              f"{fr.condition:.2g}: the free parameters trade off against each other); the "
+              "residuals of one curve are correlated, so they are lower bounds. The passive model "
+              "has no push-off and "
               "its GRF need not return to zero (docs/fitting.md).", "",
               f"Rerun: `{rec['command']}` (or `grf-mujoco simulate --params params.json`).", ""]
     return "\n".join(lines)

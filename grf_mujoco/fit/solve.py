@@ -55,6 +55,8 @@ class FitResult:
       params, start: the fitted and the starting (preset) parameter sets.
       space: the free parameters, bounds and scaling.
       stderr: each free parameter's standard error (user units), shape (n,).
+      condition: the condition number of the (scaled) Jacobian at the fit:
+        large means the free parameters trade off against each other.
       result, start_result: the fitted and the preset stance (full runs).
       curve_bw, start_curve_bw: them on the measured times, shape (p,).
       stances, target: the measured data and the fitted curve.
@@ -67,6 +69,7 @@ class FitResult:
     start: Params
     space: Space
     stderr: np.ndarray
+    condition: float
     result: StanceResult
     start_result: StanceResult
     curve_bw: np.ndarray
@@ -89,10 +92,11 @@ class FitResult:
 
     @property
     def at_bound(self) -> tuple[str, ...]:
-        """Free parameters that ended on a bound (within 0.1 % of its span)."""
+        """Free parameters that ended on a bound (within 1e-4 of its size, or of the scale at 0)."""
         x = np.array(list(self.values.values()))
-        tol = 1e-3 * (self.space.hi - self.space.lo)
-        hit = (x - self.space.lo <= tol) | (self.space.hi - x <= tol)
+        lo, hi, ref = self.space.lo, self.space.hi, self.space.ref
+        hit = ((x - lo <= 1e-4 * np.where(lo != 0, np.abs(lo), ref))
+               | (hi - x <= 1e-4 * np.where(hi != 0, np.abs(hi), ref)))
         return tuple(n for n, h in zip(self.space.names, hit) if h)
 
 
@@ -258,7 +262,8 @@ def _finish(evaluate: Evaluator, best: StartOutcome, outcomes: tuple[StartOutcom
     fitted, at_start = curve(rows[0]), curve(start_rows[0])
     return FitResult(
         params=results[0].params, start=space.start, space=space,
-        stderr=_stderr(jac, rows[0], space.ref), result=results[0],
+        stderr=_stderr(jac, rows[0], space.ref), condition=float(np.linalg.cond(jac)),
+        result=results[0],
         start_result=start_results[0], curve_bw=fitted, start_curve_bw=at_start,
         stances=stances, target=target, model=model,
         rmse_bw=_rmse(fitted - target.mean_bw), rmse_bw_start=_rmse(at_start - target.mean_bw),
