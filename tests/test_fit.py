@@ -220,3 +220,18 @@ def test_library_errors_name_the_argument(synthetic):
         grf_mujoco.fit(synthetic, mass_kg=MASS, impact_weight=-1)
     with pytest.raises(ParameterError, match="the stances were normalised with 69 kg"):
         grf_mujoco.fit(synthetic, mass_kg=70.0)
+
+
+def test_start_masses_make_up_the_runner():
+    start = start_params(mass_kg=80.0, model="5dof", speed_kmh=None, preset="andrade2015",
+                         sole="soft", overrides={"m1": 3.0})
+    preset = make_params()
+    assert start.m1 == 3.0 and start.body_mass == pytest.approx(80.0)
+    # the others keep the preset's proportions
+    assert start.m2 / start.m4 == pytest.approx(preset.m2 / preset.m4)
+    with pytest.raises(ParameterError, match="mass = 10 kg: the masses set \\(m1, m2\\) leave -2 kg"):
+        start_params(mass_kg=10.0, model="5dof", speed_kmh=None, preset="andrade2015",
+                     sole="soft", overrides={"m1": 6.0, "m2": 6.0})
+    with pytest.raises(ParameterError, match="4-DOF model has no leg rotation"):
+        start_params(mass_kg=70.0, model="4dof", speed_kmh=12.0, preset="andrade2015",
+                     sole="soft", overrides=None)

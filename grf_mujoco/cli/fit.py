@@ -81,7 +81,7 @@ def add_parser(sub) -> None:
                    "name's (Fukuchi et al. 2017 names), else the preset's omega0")
     p.add_argument("--model", default="5dof", choices=list(KINDS), help="default 5dof")
     p.add_argument("--preset", default=DEFAULT_PRESET, help=f"the start: {', '.join(PRESETS)} "
-                   f"(default {DEFAULT_PRESET}; masses scaled to --mass)")
+                   f"(default {DEFAULT_PRESET}; the masses not --set scaled to make up --mass)")
     p.add_argument("--sole", default=DEFAULT_SOLE, help=f"soft or hard (default {DEFAULT_SOLE})")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="a start (or fixed) value, in simulate --set units (repeatable)")

@@ -102,15 +102,21 @@ class FitResult:
 
 def start_params(*, mass_kg: float, model: str, speed_kmh: float | None, preset: str, sole: str,
                  overrides: Mapping[str, float] | None) -> Params:
-    """The preset (with overrides), its four masses scaled to the runner's ``mass_kg``."""
+    """The preset with ``overrides``; the masses not overridden scaled to make up ``mass_kg``."""
     if model == "4dof" and speed_kmh is not None:
         raise ParameterError(f"speed = {speed_kmh:g} km/h: the 4-DOF model has no leg rotation, so "
                              "it would be ignored; use model 5dof, or drop it")
+    overrides = dict(overrides or {})
     base = make_params(preset, sole, speed_kmh=speed_kmh, overrides=overrides)
-    scale = mass_kg / base.body_mass
-    masses = {m: getattr(base, m) * scale for m in MASSES}
+    given = [m for m in MASSES if m in overrides]
+    rest = mass_kg - sum(overrides[m] for m in given)
+    scaled = [m for m in MASSES if m not in given]
+    if scaled and rest <= 0 or not scaled and abs(rest) > 1e-9 * mass_kg:
+        raise ParameterError(f"mass = {mass_kg:g} kg: the masses set ({', '.join(given)}) "
+                             f"leave {rest:g} kg for the rest of the body")
+    scale = rest / sum(getattr(base, m) for m in scaled) if scaled else 1.0
     user = {k: v for k, v in base.user_values().items() if v is not None}
-    user.update(masses)
+    user.update({m: getattr(base, m) * scale for m in scaled})
     if base.omega0 is None:
         user.pop("omega0", None)
     return make_params(preset, sole, overrides=user)
@@ -208,7 +214,8 @@ def fit(data, *, mass_kg: float, speed_kmh: float | None = None, model: str = "5
       model: "4dof" or "5dof".
       free, bounds: the fitted parameters and their (low, high) in user units
         (defaults: :mod:`grf_mujoco.fit.space`).
-      preset, sole, overrides: the start (and every fixed value); masses scaled to ``mass_kg``.
+      preset, sole, overrides: the start (and every fixed value); the masses not in
+        ``overrides`` scaled so that the four make up ``mass_kg``.
       impact_weight: residual weight up to 50 ms (1: none).
       starts: 1 (from the preset) or more (and Latin-hypercube points, ``seed``).
       max_nfev: residual evaluations a start.
