@@ -109,6 +109,8 @@ def test_stances_on_an_absolute_time_base():
                      for d, lag_i in zip(durations, lag)], axis=0)
     np.testing.assert_allclose(s.mean_bw[: len(t)], truth, atol=2e-3)
     assert np.all(s.curves_bw[0][s.t_s > 0.23] == 0.0)  # the shortest stance: zero after its end
+    table = np.loadtxt(s.csv_text().splitlines(), delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(table, np.column_stack([s.t_s, s.mean_bw, s.sd_bw]))
     sd = np.std([1500.0 / BW * np.sin(np.pi * np.clip(t + li, 0, d) / d)
                  for d, li in zip(durations, lag)], axis=0, ddof=1)
     np.testing.assert_allclose(s.sd_bw[: len(t)], sd, atol=2e-3)

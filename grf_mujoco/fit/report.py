@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 
 from grf_mujoco.fit.objective import touchdown_time
 from grf_mujoco.fit.solve import FitResult
+from grf_mujoco.io import tables
 from grf_mujoco.io.run_record import record_json, run_record
 from grf_mujoco.params import PARAMETERS
 from grf_mujoco.result import StanceResult
@@ -89,10 +90,11 @@ def _sd(values: np.ndarray) -> float | None:
 
 
 def rerun_command(fr: FitResult) -> str:
-    """The ``grf-mujoco simulate`` line that reruns the fitted stance."""
-    sets = " ".join(f"--set {n}={v!r}" for n, v in fr.params.user_values().items() if v is not None)
-    return (f"grf-mujoco simulate --model {fr.model} --ground plugin --t-max {fr.target.t_max!r} "
-            f"{sets} --out DIR")
+    """The ``grf-mujoco simulate`` line that reruns the fitted stance (what differs from the preset)."""
+    p = fr.params
+    sets = " ".join(f"--set {n}={v!r}" for n, v in p.changed().items() if v is not None)
+    return (f"grf-mujoco simulate --model {fr.model} --preset {p.preset} --sole {p.sole} "
+            f"--ground plugin --t-max {fr.target.t_max!r} {sets} --out DIR")
 
 
 def fit_record(fr: FitResult) -> dict[str, Any]:
@@ -133,11 +135,11 @@ def params_json(fr: FitResult, *, path_hint: str) -> str:
 
 
 def fit_csv(fr: FitResult) -> str:
-    """t_s, measured mean and SD, fit and preset on the measured times (BW)."""
-    rows = ["t_s,measured_mean_bw,measured_sd_bw,fit_bw,preset_bw"]
-    cols = (fr.target.t_s, fr.stances.mean_bw, fr.stances.sd_bw, fr.curve_bw, fr.start_curve_bw)
-    rows += [",".join(f"{v:.6g}" for v in row) for row in zip(*cols)]
-    return "\n".join(rows) + "\n"
+    """t_s, measured mean and SD, fit and preset on the measured times (BW), exact floats."""
+    columns = ("t_s", "measured_mean_bw", "measured_sd_bw", "fit_bw", "preset_bw")
+    data = (fr.target.t_s, fr.stances.mean_bw, fr.stances.sd_bw, fr.curve_bw, fr.start_curve_bw)
+    rows = [dict(zip(columns, map(float, row))) for row in zip(*data)]
+    return tables.csv_text(columns, rows)
 
 
 def fit_figure(fr: FitResult) -> Figure:

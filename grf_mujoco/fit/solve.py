@@ -23,7 +23,8 @@ from scipy.optimize import least_squares
 
 from grf_mujoco.checks import check_choice
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.fit.objective import DEFAULT_IMPACT_WEIGHT, Evaluator, Target, make_target
+from grf_mujoco.fit.objective import (DEFAULT_IMPACT_WEIGHT, Evaluator, Target, make_target,
+                                      model_curve)
 from grf_mujoco.fit.space import MASSES, Space, make_space
 from grf_mujoco.forceplate import Detection, StanceSet, load_stances
 from grf_mujoco.model import KINDS
@@ -262,11 +263,7 @@ def _finish(evaluate: Evaluator, best: StartOutcome, outcomes: tuple[StartOutcom
         raise ParameterError("fit: the start (preset) does not run on this data; set other "
                              "values (overrides) or allow_unphysical")
     jac = ((rows[1:] - rows[0]).T / h)
-
-    def curve(r):
-        return r / target.weight + target.mean_bw
-
-    fitted, at_start = curve(rows[0]), curve(start_rows[0])
+    fitted, at_start = model_curve(results[0], target), model_curve(start_results[0], target)
     return FitResult(
         params=results[0].params, start=space.start, space=space,
         stderr=_stderr(jac, rows[0], space.ref), condition=float(np.linalg.cond(jac)),

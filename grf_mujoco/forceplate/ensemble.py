@@ -24,6 +24,7 @@ import numpy as np
 from grf_mujoco.checks import check_positive
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate.readers import Recording
+from grf_mujoco.io import tables
 from grf_mujoco.forceplate.steps import Detection, Steps, detect_steps
 from grf_mujoco.study.measured import G, StepPeaks, step_peaks
 
@@ -89,10 +90,10 @@ class StanceSet:
         return float(np.median(values)), sd, int(values.size)
 
     def csv_text(self) -> str:
-        """t_s, mean_bw, sd_bw, one row per time."""
-        rows = ["t_s,mean_bw,sd_bw"] + [f"{t:.6g},{m:.6g},{s:.6g}"
-                                        for t, m, s in zip(self.t_s, self.mean_bw, self.sd_bw)]
-        return "\n".join(rows) + "\n"
+        """t_s, mean_bw, sd_bw, one row per time (exact floats)."""
+        columns = ("t_s", "mean_bw", "sd_bw")
+        rows = [dict(zip(columns, map(float, r))) for r in zip(self.t_s, self.mean_bw, self.sd_bw)]
+        return tables.csv_text(columns, rows)
 
 
 def _stance_duration(y: np.ndarray, s: int, e: int, level: float, touchdown_s: float,
