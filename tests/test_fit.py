@@ -174,7 +174,7 @@ def stance_set_of_shipped():
 
 @pytest.mark.parametrize("extra, message", [
     (["--mass", "0"], "--mass = 0.0 kg: must be finite and > 0"),
-    (["--mass", "69", "--column", "Fz"], "column = 'Fz': not in"),
+    (["--mass", "69", "--column", "Fz"], "has no column 'Fz'"),
     (["--mass", "69", "--bounds", "k1=-5:1e4"], "bounds k1 = -5:10000 N/m: outside the accepted range"),
     (["--mass", "69", "--bounds", "k1=0:2e6"], "outside the plausible range 0..1e+06 N/m"),
     (["--mass", "69", "--bounds", "k5=0:1e4"], "bounds k5: 'k5' is not a free parameter"),

@@ -208,7 +208,8 @@ def test_several_trials_pool_their_stances(tmp_path, shipped):
 
 
 @pytest.mark.parametrize("text, options, message", [
-    ("time,Fx,Fz\n0,1,2\n0.001,1,2\n", dict(column="Fy"), "column = 'Fy': not in 'f.csv'; columns: time, Fx, Fz"),
+    ("time,Fx,Fz\n0,1,2\n0.001,1,2\n", dict(column="Fy"),
+     "column = 'Fy': 'f.csv' has no column 'Fy'; columns: time, Fx, Fz"),
     ("time,Fx,Fz\n0,1,2\n0.001,1,2\n", {}, "several columns"),
     ("Fz\n1\n2\n", {}, "no time column; give the sampling rate"),
     ("time,Fz\n0,1\n0.001,2\n0.003,2\n", {}, "is not uniform"),

@@ -5,7 +5,7 @@ takes (``command`` is that line; ``params.json`` reruns it bit for bit with
 ``--params``), the free ones with their bounds and standard errors, the RMSE
 of the fit and of the unfitted preset on the same curve, and the peak value
 and time errors.  Both curves' landmarks have one definition,
-:func:`grf_mujoco.study.measured.step_peaks` (the model's impact and active
+:func:`grf_mujoco.forceplate.peaks.step_peaks` (the model's impact and active
 peak, :mod:`grf_mujoco.metrics`, with a prominence that ignores measurement
 noise), plus the highest GRF and its time; measured values are medians over
 the stances, the model's from its curve, times from the touchdown both are
@@ -28,7 +28,7 @@ from grf_mujoco.io import tables
 from grf_mujoco.io.run_record import record_json, run_record
 from grf_mujoco.params import PARAMETERS
 from grf_mujoco.result import StanceResult
-from grf_mujoco.study.measured import StepPeaks, step_peaks
+from grf_mujoco.forceplate.peaks import StepPeaks, step_peaks
 
 FORMAT = "grf_mujoco.fit/1"
 OUTPUTS = ("fit.json", "fit.csv", "params.json", "fit.png", "fit.md")

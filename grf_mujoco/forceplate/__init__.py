@@ -4,9 +4,10 @@
 ``.sto`` files (:class:`Recording`), :mod:`.steps` finds the stance phases
 (a threshold with hysteresis; partial and double-counted steps rejected),
 :mod:`.ensemble` puts them in BW on an absolute time base and averages them
-(:class:`StanceSet`).  :func:`load_stances` does the three for one or more
-files.  Imports ``study.measured`` (the shipped trial's facts, the peak
-definitions), ``checks``, ``errors``.
+(:class:`StanceSet`), :mod:`.peaks` finds a stance's impact and active peak.
+:func:`load_stances` does it all for one or more files.  Imports
+``checks``, ``errors``, ``metrics`` (the peak definitions), ``io.tables``;
+``study.measured`` (the figures' time-normalised curves) builds on it.
 """
 
 from __future__ import annotations
@@ -16,9 +17,9 @@ from pathlib import Path
 from typing import Sequence
 
 from grf_mujoco.forceplate.ensemble import StanceSet, stance_set
-from grf_mujoco.forceplate.readers import UNITS, Recording, read_recording
+from grf_mujoco.forceplate.peaks import StepPeaks, step_peaks
+from grf_mujoco.forceplate.readers import G, TRIAL_RESOURCE, UNITS, Recording, read_recording
 from grf_mujoco.forceplate.steps import Detection, Steps, detect_steps
-from grf_mujoco.study.measured import G, TRIAL_RESOURCE
 
 
 def shipped_trial() -> Path:
@@ -43,5 +44,5 @@ def load_stances(paths: str | Path | Sequence[str | Path], *, mass_kg: float,
     return stance_set(recs, mass_kg=mass_kg, detection=detection, g=g)
 
 
-__all__ = ["UNITS", "Detection", "Recording", "StanceSet", "Steps", "detect_steps", "load_stances",
-           "read_recording", "shipped_trial", "stance_set"]
+__all__ = ["G", "TRIAL_RESOURCE", "UNITS", "Detection", "Recording", "StanceSet", "StepPeaks", "Steps",
+           "detect_steps", "load_stances", "read_recording", "shipped_trial", "stance_set", "step_peaks"]

@@ -23,10 +23,10 @@ import numpy as np
 
 from grf_mujoco.checks import check_positive
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.forceplate.readers import Recording
+from grf_mujoco.forceplate.peaks import StepPeaks, step_peaks
+from grf_mujoco.forceplate.readers import G, Recording
 from grf_mujoco.io import tables
 from grf_mujoco.forceplate.steps import Detection, Steps, detect_steps
-from grf_mujoco.study.measured import G, StepPeaks, step_peaks
 
 
 @dataclass(frozen=True)

@@ -36,8 +36,12 @@ import numpy as np
 
 from grf_mujoco.checks import check_choice, check_positive, fmt
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.study.measured import FUKUCHI_RATE_HZ, G
 
+#: m/s², the presets' g: BW = m·g, as the models define it
+G = 9.81
+#: the shipped trial (Fukuchi et al. 2017, RBDS008, 3.5 m/s), relative to the package
+TRIAL_RESOURCE = ("data", "fukuchi2017", "RBDS008runT35_Fy.csv.gz")
+FUKUCHI_RATE_HZ = 300.0
 #: force units a column may hold -> newtons per unit (BW: times the body weight)
 UNITS = {"N": 1.0, "kN": 1000.0, "lbf": 4.4482216152605, "BW": None}
 TIME_COLUMNS = ("time", "Time", "t", "t_s", "time_s")
@@ -159,7 +163,8 @@ def _column_index(header: list[str], column: str | int | None, name: str, *, ope
         for wanted in (str(column), f"{column}_N"):
             if wanted in header:
                 return header.index(wanted)
-        raise ParameterError(f"column = {fmt(column)}: not in {name!r}; columns: {listed}")
+        raise ParameterError(f"column = {fmt(column)}: {name!r} has no column {fmt(column)}; "
+                             f"columns: {listed}")
     forces = [h for h in header if h not in TIME_COLUMNS]
     candidates = (forces if len(forces) == 1
                   else [h for h in forces if h.endswith("_vy")] if opensim

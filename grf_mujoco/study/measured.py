@@ -33,25 +33,22 @@ Choices, fixed here:
 
 from __future__ import annotations
 
-import gzip
-import io
 import math
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from scipy.signal import find_peaks
 
 from grf_mujoco.checks import check_positive
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.metrics import IMPACT_WINDOW_S
+from grf_mujoco.forceplate import shipped_trial
+from grf_mujoco.forceplate.ensemble import G
+from grf_mujoco.forceplate.peaks import MEASURED_PROMINENCE_BW, StepPeaks, step_peaks
+from grf_mujoco.forceplate.readers import FUKUCHI_RATE_HZ, TRIAL_RESOURCE, read_recording
 
-G = 9.81  # m/s², as in the presets
+__all__ = ["CAVANAGH_LAFORTUNE_1980", "FUKUCHI_RATE_HZ", "G", "MEASURED_PROMINENCE_BW", "StepPeaks",
+           "TRIAL_RESOURCE", "detect_steps", "load_trial", "stance_ensemble", "step_peaks"]
 
-#: the shipped trial, relative to the package
-TRIAL_RESOURCE = ("data", "fukuchi2017", "RBDS008runT35_Fy.csv.gz")
-FUKUCHI_RATE_HZ = 300.0
 FUKUCHI_MASS_KG = 69.0
 FUKUCHI_SPEED_MS = 3.5
 FUKUCHI_CITATION = (
@@ -63,9 +60,6 @@ DEFAULT_THRESHOLD_N = 50.0
 DEFAULT_MIN_STANCE_S = 0.10  # a running stance lasts ~0.15-0.3 s; flight ~0.1 s
 DEFAULT_MAX_GAP_S = 0.010  # 3 samples at 300 Hz: far shorter than any flight phase
 DEFAULT_POINTS = 101  # 0, 1, ..., 100 % of stance
-# Measured curves carry noise of a few hundredths of BW; the models' 0.005 BW
-# prominence would call those wiggles peaks (an "active peak" at 40 ms).
-MEASURED_PROMINENCE_BW = 0.05
 
 
 @dataclass(frozen=True)
@@ -103,39 +97,6 @@ CAVANAGH_LAFORTUNE_1980 = MeasuredPeaks(
     active_peak_t_ms=PeakValue(83.0, 8.0),
     contact_time_ms=PeakValue(188.0, 16.0),
 )
-
-
-@dataclass(frozen=True)
-class StepPeaks:
-    """Landmarks of one measured stance (None where the curve has none).
-
-    impact: the first local maximum within the first 50 ms (as for the
-    models); active: the highest local maximum after it (after touchdown
-    when there is no impact peak).  Both need ``MEASURED_PROMINENCE_BW``.
-    """
-
-    impact_peak_bw: float | None
-    impact_peak_t_s: float | None
-    active_peak_bw: float | None
-    active_peak_t_s: float | None
-    stance_s: float
-
-
-def step_peaks(t_s: np.ndarray, grf_bw: np.ndarray) -> StepPeaks:
-    """Impact and active peak of one measured stance; t_s, grf_bw shape (n,)."""
-    t = np.asarray(t_s, dtype=float)
-    y = np.asarray(grf_bw, dtype=float)
-    maxima, _ = find_peaks(y, prominence=MEASURED_PROMINENCE_BW)
-    early = maxima[t[maxima] <= IMPACT_WINDOW_S]
-    i_imp = int(early[0]) if early.size else None
-    later = maxima[maxima > (i_imp if i_imp is not None else 0)]
-    i_act = int(later[np.argmax(y[later])]) if later.size else None
-
-    def at(i):
-        return (None, None) if i is None else (float(y[i]), float(t[i]))
-
-    (imp, t_imp), (act, t_act) = at(i_imp), at(i_act)
-    return StepPeaks(imp, t_imp, act, t_act, float(t[-1] - t[0]))
 
 
 @dataclass(frozen=True)
@@ -274,58 +235,24 @@ def load_trial(
     *,
     rate_hz: float = FUKUCHI_RATE_HZ,
     mass_kg: float | None = FUKUCHI_MASS_KG,
-    column: str = "Fy",
+    column: str | int | None = None,
 ) -> Trial:
     """Read a force record; by default the shipped Fukuchi et al. (2017) trial.
 
-    ``path`` may be a file of the Fukuchi dataset (tab-separated, header
-    ``Time Fx Fy Fz ...``, Fy vertical) or a one-column CSV like the shipped
-    ``RBDS008runT35_Fy.csv.gz`` (``.gz`` files are decompressed).  ``column``
-    names the vertical force column in a multi-column file.  ``rate_hz`` and
-    ``mass_kg`` describe the record (defaults: the shipped trial's).
+    ``path`` is read by :func:`grf_mujoco.forceplate.read_recording`: a file
+    of the Fukuchi dataset (tab-separated, header ``Time Fx Fy Fz ...``, Fy
+    vertical), a one-column CSV like the shipped ``RBDS008runT35_Fy.csv.gz``
+    (``.gz`` files are decompressed), any CSV/TSV or OpenSim file.
+    ``column`` names the vertical force column where the file has several
+    (default: the one the reader picks).  ``rate_hz`` and ``mass_kg``
+    describe the record (defaults: the shipped trial's).
     """
     rate_hz = check_positive("rate_hz", rate_hz, "Hz")
     if mass_kg is not None:
         mass_kg = check_positive("mass_kg", mass_kg, "kg")
-    if path is None:
-        ref = resources.files("grf_mujoco").joinpath(*TRIAL_RESOURCE)
-        raw = ref.read_bytes()
-        source = FUKUCHI_CITATION
-        name = TRIAL_RESOURCE[-1]
-    else:
-        p = Path(path)
-        if not p.is_file():
-            raise ParameterError(f"trial = {str(p)!r}: no such file")
-        raw = p.read_bytes()
-        source = p.name
-        name = p.name
-    if name.endswith(".gz"):
-        raw = gzip.decompress(raw)
-    force = _parse_force(raw.decode("utf-8", errors="replace"), column, name)
-    return Trial(force_n=force, rate_hz=rate_hz, mass_kg=mass_kg, source=source)
-
-
-def _parse_force(text: str, column: str, name: str) -> np.ndarray:
-    lines = [ln for ln in text.splitlines() if ln.strip()]
-    if len(lines) < 2:
-        raise ParameterError(f"trial = {name!r}: no data rows")
-    sep = "\t" if "\t" in lines[0] else ","
-    header = [h.strip() for h in lines[0].split(sep)]
-    if len(header) == 1:
-        j = 0  # a one-column file is the vertical force
-    else:
-        wanted = [column, f"{column}_N"]
-        found = [h for h in wanted if h in header]
-        if not found:
-            raise ParameterError(
-                f"trial = {name!r}: no column {column!r}; columns: {', '.join(header)}"
-            )
-        j = header.index(found[0])
-    try:
-        data = np.loadtxt(io.StringIO("\n".join(lines[1:])), delimiter=sep, usecols=[j], ndmin=1)
-    except ValueError as exc:
-        raise ParameterError(f"trial = {name!r}: unreadable numbers ({exc})") from None
-    return np.asarray(data, dtype=float)
+    rec = read_recording(shipped_trial() if path is None else path, column=column, rate_hz=rate_hz)
+    source = FUKUCHI_CITATION if path is None else rec.source
+    return Trial(force_n=rec.force_n, rate_hz=rate_hz, mass_kg=mass_kg, source=source)
 
 
 def stance_ensemble(
