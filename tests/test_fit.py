@@ -241,3 +241,52 @@ def test_start_masses_make_up_the_runner():
     with pytest.raises(ParameterError, match="4-DOF model has no leg rotation"):
         start_params(mass_kg=70.0, model="4dof", speed_kmh=12.0, preset="andrade2015",
                      sole="soft", overrides=None)
+
+
+def test_impact_weight_weighs_the_first_50_ms(synthetic):
+    target = objective.make_target(synthetic, impact_weight=4.0)
+    early = synthetic.t_s <= 0.050
+    np.testing.assert_array_equal(target.weight[early], 2.0)  # sqrt: least squares squares it
+    np.testing.assert_array_equal(target.weight[~early], 1.0)
+
+
+def test_a_failing_parameter_set_gets_the_zero_curve_residual(truth, synthetic):
+    target = objective.make_target(synthetic)
+    space = make_space(truth, model="5dof", mass_kg=MASS, free=("a",),
+                       bounds={"a": (1e3, 1e7)})
+    evaluate = objective.Evaluator(space, target, model="5dof", allow_unphysical=False)
+    # a = 1e3 N/m^b: the sole cannot hold the body, the foot sinks 15 cm: the run fails
+    rows, results = evaluate([np.array([1e3]) / space.ref, np.array([1.0])])
+    assert results[0] is None and results[1] is not None
+    np.testing.assert_array_equal(rows[0], -synthetic.mean_bw)
+    assert evaluate.n_failed == 1 and evaluate.n_sims == 2
+
+
+def test_progress_bar_on_request(synthetic, capsys):
+    grf_mujoco.fit(synthetic, mass_kg=MASS, speed_kmh=12.6, free=("k1",), overrides=TRUE,
+                   max_nfev=2, progress=True)
+    err = capsys.readouterr().err
+    assert "fit" in err and "evaluations" in err
+
+
+def test_cli_pools_several_opensim_trials(tmp_path, truth):
+    r = simulate(truth, t_max=0.4, ground="plugin")
+    end = r.metrics.stance_end_t_s
+    names = ["time", "ground_force_vx", "ground_force_vy", "ground_force_vz"]
+    for i in range(2):
+        t = np.arange(int((0.1 + 3 * (end + 0.12)) * RATE)) / RATE
+        phase = (t - 0.1 - 0.0004 * (i + 1)) % (end + 0.12)  # three stances, each from touchdown
+        vy = np.where((t > 0.1) & (phase <= end), np.interp(phase, r.t, r.grf_n), 0.0)
+        rows = "".join(f"{float(a)!r}\t0.0\t{float(b)!r}\t0.0\n" for a, b in zip(t, vy))
+        (tmp_path / f"trial{i}.mot").write_text(
+            "ExternalLoads\nversion=1\nendheader\n" + "\t".join(names) + "\n" + rows)
+    out = tmp_path / "out"
+    code = main(["fit", "--data", str(tmp_path / "trial0.mot"), str(tmp_path / "trial1.mot"),
+                 "--mass", str(MASS), "--speed", "12.6", "--free", "k1", "--max-nfev", "3",
+                 *[f"--set={n}={v!r}" for n, v in TRUE.items()], "--out", str(out)])
+    assert code == 0
+    rec = json.loads((out / "fit.json").read_text())
+    assert rec["data"]["sources"] == ["trial0.mot", "trial1.mot"]
+    assert rec["data"]["steps_per_source"] == [3, 3] and rec["n_steps"] == 6
+    assert rec["params"]["k1"] == pytest.approx(TRUE["k1"], rel=0.01)  # started at the truth
+    assert rec["rmse_bw"] < 0.01
