@@ -98,7 +98,7 @@ def test_several_starts_keep_the_best(synthetic):
 
 
 def test_model_curve_reads_a_non_uniform_time_base(truth, synthetic):
-    r = simulate(truth, t_max=0.3, ground="plugin")
+    r = simulate(truth, t_max=0.3, ground="plugin", dt=1e-4)  # uniform steps
     target = objective.make_target(synthetic)
     uniform = model_curve(r, target)
     # keep every sample in the steep first 5 ms, then every 7th: as an adaptive integrator would
