@@ -290,3 +290,16 @@ def test_cli_pools_several_opensim_trials(tmp_path, truth):
     assert rec["data"]["steps_per_source"] == [3, 3] and rec["n_steps"] == 6
     assert rec["params"]["k1"] == pytest.approx(TRUE["k1"], rel=0.01)  # started at the truth
     assert rec["rmse_bw"] < 0.01
+
+
+def test_tol_reaches_every_stance_of_the_fit(synthetic, tmp_path):
+    fr = grf_mujoco.fit(synthetic, mass_kg=MASS, speed_kmh=12.6, free=("k1",), overrides=TRUE,
+                        max_nfev=2, tol_bw=1e-3)
+    assert fr.result.tol_bw == fr.start_result.tol_bw == 1e-3
+    assert fr.result.error_estimate_bw <= 1e-3
+    from grf_mujoco.fit.report import fit_record
+
+    rec = fit_record(fr)
+    assert rec["tol_bw"] == 1e-3 and "--tol 0.001 " in rec["command"]
+    with pytest.raises(ParameterError, match="tol_bw = 0 BW"):
+        grf_mujoco.fit(synthetic, mass_kg=MASS, tol_bw=0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate.readers import UNITS
 from grf_mujoco.forceplate.steps import DEFAULT_OFF_N, DEFAULT_ON_N
@@ -53,7 +54,7 @@ def _cmd_fit(args: argparse.Namespace) -> int:
              max_nfev=DEFAULT_MAX_NFEV if args.max_nfev is None else args.max_nfev,
              seed=args.seed, allow_unphysical=args.allow_unphysical, column=_column(args.column),
              rate_hz=args.rate, unit=args.unit, detection=Detection(on_n=args.on, off_n=args.off),
-             progress=None)
+             tol_bw=args.tol_bw, progress=None)
     fig = fit_figure(fr)
     write_files(args.out, {
         "fit.json": fit_json(fr),
@@ -106,6 +107,9 @@ def add_parser(sub) -> None:
                    help=f"stance detection: upper level (default {DEFAULT_ON_N:g} N)")
     p.add_argument("--off", type=float, default=DEFAULT_OFF_N, metavar="N",
                    help=f"stance detection: lower level (default {DEFAULT_OFF_N:g} N)")
+    p.add_argument("--tol", type=float, default=DEFAULT_TOL_BW, metavar="BW", dest="tol_bw",
+                   help="the engine's vertical-GRF tolerance for every stance of the fit (BW; "
+                   f"default {DEFAULT_TOL_BW:g}, simulate's, so that it reruns the fit exactly)")
     p.add_argument("--allow-unphysical", action="store_true",
                    help="allow bounds and runs beyond the plausible ranges (docs/parameters.md)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")

@@ -9,7 +9,10 @@ zero after its liftoff.  The residual at each measured time is weighted by
 ``impact_weight`` up to the end of the impact window (50 ms), by 1 after.
 
 Every batch of stances a fit runs goes through :func:`run_batch`, one
-``simulate_many`` call.  A parameter set that fails (MuJoCo refused it, the
+``simulate_many`` call, at the fit's ``tol_bw`` (default the engine's,
+:data:`~grf_mujoco.engine.accuracy.DEFAULT_TOL_BW`, so that ``simulate``
+with its defaults reruns a fit's stance exactly; the steps the engine picks
+are not uniform, hence ``np.interp``).  A parameter set that fails (MuJoCo refused it, the
 run failed, the GRF never reaches ``on_bw``) gets the residual of a zero
 curve, which is worse than any stance's, so the solver steps back from it.
 """
@@ -21,6 +24,7 @@ from typing import Sequence
 
 import numpy as np
 
+from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.engine.batch import simulate_many
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.fit.space import Space
@@ -85,11 +89,11 @@ def model_curve(result: StanceResult, target: Target) -> np.ndarray | None:
     return np.interp(target.t_s + t0, result.t, result.grf_bw, right=0.0)
 
 
-def run_batch(params: Sequence[Params], *, model: str, target: Target,
-              allow_unphysical: bool) -> list[StanceResult | None]:
+def run_batch(params: Sequence[Params], *, model: str, target: Target, allow_unphysical: bool,
+              tol_bw: float) -> list[StanceResult | None]:
     """One simulate_many batch over ``params``: each a result, or None where it failed."""
     outcomes = simulate_many(params, model=model, t_max=target.t_max, errors="return",
-                             allow_unphysical=allow_unphysical)
+                             allow_unphysical=allow_unphysical, tol_bw=tol_bw)
     return [r if isinstance(r, StanceResult) else None for r in outcomes]
 
 
@@ -111,9 +115,10 @@ class Evaluator:
     Counts the stances it ran (``n_sims``) and those that failed (``n_failed``).
     """
 
-    def __init__(self, space: Space, target: Target, *, model: str, allow_unphysical: bool) -> None:
+    def __init__(self, space: Space, target: Target, *, model: str, allow_unphysical: bool,
+                 tol_bw: float = DEFAULT_TOL_BW) -> None:
         self.space, self.target, self.model = space, target, model
-        self.allow_unphysical = allow_unphysical
+        self.allow_unphysical, self.tol_bw = allow_unphysical, tol_bw
         self.n_sims = 0
         self.n_failed = 0
 
@@ -132,7 +137,8 @@ class Evaluator:
         """As calling it, for complete parameter sets (None: an invalid one)."""
         valid = [p for p in params if p is not None]
         ran = iter(run_batch(valid, model=self.model, target=self.target,
-                             allow_unphysical=self.allow_unphysical) if valid else [])
+                             allow_unphysical=self.allow_unphysical, tol_bw=self.tol_bw)
+                   if valid else [])
         results = [None if p is None else next(ran) for p in params]
         self.n_sims += len(valid)
         r, failed = residuals(results, self.target)

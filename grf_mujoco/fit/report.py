@@ -94,7 +94,8 @@ def rerun_command(fr: FitResult) -> str:
     p = fr.params
     sets = " ".join(f"--set {n}={v!r}" for n, v in p.changed().items() if v is not None)
     return (f"grf-mujoco simulate --model {fr.model} --preset {p.preset} --sole {p.sole} "
-            f"--ground plugin --t-max {fr.target.t_max!r} {sets} --out DIR")
+            f"--ground plugin --tol {fr.result.tol_bw!r} --t-max {fr.target.t_max!r} {sets} "
+            "--out DIR")
 
 
 def fit_record(fr: FitResult) -> dict[str, Any]:
@@ -120,7 +121,7 @@ def fit_record(fr: FitResult) -> dict[str, Any]:
         "n_steps": s.n_steps, "stance_s": s.mean_stance_s,
         "n_sims": fr.n_sims, "n_failed": fr.n_failed, "wall_s": fr.wall_s,
         "starts": [{"cost": o.cost, "nfev": o.nfev, "message": o.message} for o in fr.starts],
-        "t_max_s": fr.target.t_max,
+        "t_max_s": fr.target.t_max, "tol_bw": fr.result.tol_bw,
         "command": rerun_command(fr),
     }
 

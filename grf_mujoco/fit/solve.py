@@ -21,7 +21,8 @@ from typing import Mapping, Sequence
 import numpy as np
 from scipy.optimize import least_squares
 
-from grf_mujoco.checks import check_choice
+from grf_mujoco.checks import check_choice, check_number
+from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.fit.objective import (DEFAULT_IMPACT_WEIGHT, Evaluator, Target, make_target,
                                       model_curve)
@@ -203,7 +204,7 @@ def fit(data, *, mass_kg: float, speed_kmh: float | None = None, model: str = "5
         starts: int = 1, max_nfev: int = DEFAULT_MAX_NFEV, seed: int = 0,
         allow_unphysical: bool = False, column: str | int | None = None,
         rate_hz: float | None = None, unit: str = "N", detection: Detection | None = None,
-        progress: bool | None = None) -> FitResult:
+        tol_bw: float = DEFAULT_TOL_BW, progress: bool | None = None) -> FitResult:
     """Fit model parameters to a runner's measured vertical GRF.
 
     Args:
@@ -222,6 +223,7 @@ def fit(data, *, mass_kg: float, speed_kmh: float | None = None, model: str = "5
       max_nfev: residual evaluations a start.
       allow_unphysical: bounds and runs beyond the plausible ranges.
       column, rate_hz, unit, detection: how to read the files (:mod:`grf_mujoco.forceplate`).
+      tol_bw: the engine's GRF tolerance (BW) for every stance of the fit.
       progress: a bar on stderr (None: on a terminal, past 2 s).
 
     Raises:
@@ -241,7 +243,9 @@ def fit(data, *, mass_kg: float, speed_kmh: float | None = None, model: str = "5
     space = make_space(start, model=model, mass_kg=mass_kg, free=free, bounds=bounds,
                        allow_unphysical=allow_unphysical)
     target = make_target(stances, impact_weight=impact_weight)
-    evaluate = Evaluator(space, target, model=model, allow_unphysical=allow_unphysical)
+    tol_bw = check_number("tol_bw", tol_bw, "BW")
+    evaluate = Evaluator(space, target, model=model, allow_unphysical=allow_unphysical,
+                         tol_bw=tol_bw)
     with progress_bar(starts * max_nfev, enabled=progress, label="fit",
                       unit="evaluations") as bar:
         outcomes = _solve(_Problem(evaluate, bar), _multistarts(space, space.x0 / space.ref, starts,
