@@ -27,6 +27,7 @@ SUBCOMMANDS: list[str] = [
     "grf_mujoco.cli.explore",
     "grf_mujoco.cli.view",
     "grf_mujoco.cli.sensitivity",
+    "grf_mujoco.cli.fit",
 ]
 
 
