@@ -10,6 +10,7 @@ import pytest
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 
+from grf_mujoco.reference import grf_at
 from grf_mujoco import make_params, simulate, simulate_many  # noqa: E402
 from grf_mujoco.params import PAPER_SPEEDS_KMH  # noqa: E402
 
@@ -70,8 +71,9 @@ def test_the_cross_check_and_the_sweep_are_the_librarys(executed):
     nb, _ = executed
     params = make_params("andrade2015", "soft", speed_kmh=12)
     result, ref = simulate(params), simulate(params, engine="reference")
-    diff = np.abs(np.interp(ref.t, result.t, result.grf_bw) - ref.grf_bw).max()
-    assert diff < 1e-3
+    exact, _ = grf_at(ref, result.t)
+    diff = np.abs(result.grf_n - exact).max() / params.body_weight
+    assert diff <= result.error_estimate_bw <= 1e-4
     assert f"largest |MuJoCo - reference| = {diff:.2e} BW" in text_of(cell_with(nb, 'engine="reference"'))
     lines = text_of(cell_with(nb, "simulate_many(")).strip().splitlines()
     cases = [(s, v) for s in ("soft", "hard") for v in PAPER_SPEEDS_KMH]
