@@ -18,7 +18,7 @@ from typing import NamedTuple, Sequence
 import numpy as np
 
 from grf_mujoco.checks import check_choice, check_number
-from grf_mujoco.engine.fast import Outcome, Template, run_cases
+from grf_mujoco.engine.fast import Curve, Outcome, Template, run_cases
 from grf_mujoco.engine.loop import PreparedModel, run_stance
 from grf_mujoco.engine.numerics import INTEGRATORS
 from grf_mujoco.engine.schedule import MAX_STEPS, Schedule, adaptive_schedule
@@ -60,7 +60,8 @@ class Numerics(NamedTuple):
         return self.dt is None
 
 
-def grf_difference(fine: StanceResult, other: StanceResult) -> float:
+def grf_difference(fine: StanceResult | Curve, other: StanceResult | Curve, *,
+                   until: float | None) -> float:
     """The largest |ΔGRF| (BW) at the samples two runs share; other's steps are twice fine's.
 
     Every sample of ``other`` is every second sample of ``fine``
@@ -71,7 +72,7 @@ def grf_difference(fine: StanceResult, other: StanceResult) -> float:
     of them (a contact a few steps long) give no estimate (inf).
     """
     a, b = fine.grf_bw[::2], other.grf_bw
-    n = min(len(a), len(b), _stance_samples(fine.t[::2], fine))
+    n = min(len(a), len(b), _stance_samples(fine.t[::2], until))
     if n < MIN_SHARED_SAMPLES:  # a contact shorter than a few steps: no estimate yet
         return math.inf
     if not np.allclose(fine.t[::2][:n], other.t[:n], rtol=0.0, atol=1e-9):
@@ -79,9 +80,8 @@ def grf_difference(fine: StanceResult, other: StanceResult) -> float:
     return float(np.max(np.abs(a[:n] - b[:n])))
 
 
-def _stance_samples(t: np.ndarray, result: StanceResult) -> int:
-    """How many of the samples t fall within the stance (to its end, and the first past it)."""
-    end = result.metrics.stance_end_t_s
+def _stance_samples(t: np.ndarray, end: float | None) -> int:
+    """How many of the samples t fall within a stance ending at ``end`` (s), and the first past it."""
     return len(t) if end is None else int(np.searchsorted(t, end, side="right")) + 1
 
 
@@ -107,9 +107,9 @@ def run_adaptive(template: Template, cases: Sequence[tuple[int, Params]], *, tol
     params = dict(cases)
     schedules = {i: adaptive_schedule(p, tol_bw, t_max) for i, p in cases}
     quadrupled = {i: s.doubled().doubled() for i, s in schedules.items()}
-    runs = [_run(template, params, quadrupled, t_max, stop, nthread),
-            _run(template, params, {i: s.doubled() for i, s in schedules.items()}, t_max, stop,
-                 nthread)]
+    doubled = {i: s.doubled() for i, s in schedules.items()}
+    runs = [_run(template, params, quadrupled, t_max, stop, nthread, curves_only=True),
+            _run(template, params, doubled, t_max, stop, nthread, curves_only=True)]
     refinement = _Refinement(tol_bw, t_max)
     for level in range(MAX_REFINEMENTS + 1):
         runs.append(_run(template, params, schedules, t_max, stop, nthread))
@@ -137,12 +137,14 @@ def observed_estimate(fine: StanceResult, coarse: Outcome, coarser: Outcome) -> 
     fine pair's gives 2^p as observed, and where it shows p < 1 (a singular
     Cole law, d or e far below 1) the estimate grows by 1/(2^p − 1).
     """
-    if not isinstance(coarse, StanceResult):
+    if not isinstance(coarse, (StanceResult, Curve)):
         return math.inf
-    near = grf_difference(fine, coarse)
+    until = fine.metrics.stance_end_t_s
+    near = grf_difference(fine, coarse, until=until)
     if near == 0.0:
         return 0.0
-    far = grf_difference(coarse, coarser) if isinstance(coarser, StanceResult) else math.inf
+    far = (grf_difference(coarse, coarser, until=until)
+           if isinstance(coarser, (StanceResult, Curve)) else math.inf)
     ratio = far / near  # 2^p as observed
     return near * max(1.0, 1.0 / (ratio - 1.0)) if ratio > 1.0 else math.inf
 
@@ -190,7 +192,8 @@ def run_fixed(template: Template, cases: Sequence[tuple[int, Params]], *, dt: fl
     for i, outcome in runs.items():
         check = finer.get(i)
         if isinstance(outcome, StanceResult):
-            estimate = (2.0 * grf_difference(check, outcome)
+            estimate = (2.0 * grf_difference(check, outcome,
+                                             until=outcome.metrics.stance_end_t_s)
                         if isinstance(check, StanceResult) else math.inf)
             outcome = _flag_fixed(with_estimate(outcome, estimate, tol_bw))
         outcomes[i] = outcome
@@ -222,11 +225,13 @@ def _not_met(result: StanceResult, estimate: float, tol_bw: float,
 
 
 def _run(template: Template, params: dict[int, Params], schedules: dict[int, Schedule],
-         t_max: float, stop: str, nthread: int | None) -> dict[int, Outcome]:
+         t_max: float, stop: str, nthread: int | None, *,
+         curves_only: bool = False) -> dict[int, Outcome]:
     cases = [(i, params[i], schedules[i]) for i in params]
     if not cases:
         return {}
-    return run_cases(template, cases, t_max=t_max, stop=stop, nthread=nthread)
+    return run_cases(template, cases, t_max=t_max, stop=stop, nthread=nthread,
+                     curves_only=curves_only)
 
 
 def estimate_loop(prep: PreparedModel, result: StanceResult, tol_bw: float, *, t_max: float,
@@ -236,7 +241,7 @@ def estimate_loop(prep: PreparedModel, result: StanceResult, tol_bw: float, *, t
     half.model.opt.timestep = prep.dt / 2
     try:
         finer = run_stance(half, t_max=t_max, stop_at_liftoff=stop_at_liftoff)
-        estimate = 2.0 * grf_difference(finer, result)
+        estimate = 2.0 * grf_difference(finer, result, until=result.metrics.stance_end_t_s)
     except SimulationError:
         estimate = math.inf
     return _flag_fixed(with_estimate(result, estimate, tol_bw))

@@ -25,7 +25,7 @@ import copy
 import dataclasses
 import functools
 import os
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import mujoco
 import numpy as np
@@ -37,6 +37,7 @@ from grf_mujoco.engine.numerics import integrator_name
 from grf_mujoco.engine.stop import End, Progress, StanceWatch, chunk_events
 from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import SimulationError
+from grf_mujoco.ground import cole_force
 from grf_mujoco.limits import check_foot_entered_ground, check_state
 from grf_mujoco.model import DEFAULT_DT
 from grf_mujoco.model.build import (
@@ -57,7 +58,14 @@ FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what rollout records: time, qpos, 
 MIN_WRITABLE = 1e-12
 SLOTS_PER_THREAD = 32  # models in flight per thread: enough to keep the pool busy
 
-Outcome = StanceResult | SimulationError | None  # None: run the case alone (run_cases)
+class Curve(NamedTuple):
+    """What a check run of the error estimate keeps: its sample times (s) and GRF (BW), (n,)."""
+
+    t: np.ndarray
+    grf_bw: np.ndarray
+
+
+Outcome = StanceResult | Curve | SimulationError | None  # None: run the case alone (run_cases)
 Case = tuple[int, Params, Schedule]  # a case's index in the batch, parameters and steps
 
 
@@ -165,7 +173,7 @@ def writable(p: Params, kind: str) -> bool:
 
 
 def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: str,
-              nthread: int | None = None) -> dict[int, Outcome]:
+              nthread: int | None = None, curves_only: bool = False) -> dict[int, Outcome]:
     """Each case's outcome, by its index: its result, its SimulationError, or None to run alone.
 
     None: MuJoCo warned while running it or while deriving its model's
@@ -179,6 +187,8 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
       t_max: the end of a run without liftoff (s).
       stop: "liftoff", "t_max" or "stance" (:data:`~grf_mujoco.engine.stop.STOPS`).
       nthread: rollout threads (default: one per CPU).
+      curves_only: each result a :class:`Curve` (the runs of an error estimate
+        need no metrics), checked as a result is.
     """
     nthread = max(1, nthread or os.cpu_count() or 1)
     chunks = {schedule.chunk for _, _, schedule in cases}
@@ -190,6 +200,7 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
         # in the lock's quiet log: a warning of mj_setConst writes no MUJOCO_LOG.TXT
         flight = _Flight(template, cases, min(len(cases), SLOTS_PER_THREAD * nthread),
                          t_max=t_max, stop=stop)
+        flight.curves_only = curves_only
         while flight.active().size:
             slots = flight.active()
             for j in slots:
@@ -213,6 +224,7 @@ class _Flight:
         self.runs: list[tuple[int, Progress] | None] = [None] * nslot
         self.watch = StanceWatch(nslot, template.clamp)
         self.outcomes: dict[int, Outcome] = {}
+        self.curves_only = False
         for j in range(nslot):
             self._start(j)
 
@@ -269,11 +281,13 @@ class _Flight:
             if end is None:
                 self.current[j] = states[row, -1]
                 continue
-            self.outcomes[index] = _outcome(self.template, self.models[j], run, end)
+            self.outcomes[index] = _outcome(self.template, self.models[j], run, end,
+                                            self.curves_only)
             self._start(j)
 
 
-def _outcome(t: Template, m: mujoco.MjModel, run: Progress, end: End) -> Outcome:
+def _outcome(t: Template, m: mujoco.MjModel, run: Progress, end: End,
+             curves_only: bool = False) -> Outcome:
     """The result (or error) of a case that ended; None when MuJoCo warned on it."""
     if end.how == "warned":
         return None
@@ -287,6 +301,9 @@ def _outcome(t: Template, m: mujoco.MjModel, run: Progress, end: End) -> Outcome
             check_state(q[-1], qd[-1], times[-1], t.kind)
             raise AssertionError("unphysical_rows and check_state disagree")  # pragma: no cover
         check_foot_entered_ground(q, qd, times[min(1, len(times) - 1)])  # as result_of
+        if curves_only:
+            grf = cole_force(q[:, 0], qd[:, 0], *run.params.cole, clamp=t.clamp)
+            return Curve(times, grf / run.params.body_weight)
         result = assemble_result(
             run.params, t.kind, q, qd, times, end.liftoff_t, engine="mujoco",
             integrator=t.integrator, dt=run.schedule.first_s if uniform else None, clamp=t.clamp,

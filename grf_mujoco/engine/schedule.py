@@ -67,11 +67,17 @@ class Schedule:
     def is_uniform(self) -> bool:
         return self.growth == 1.0 and self.first_s == self.largest_s
 
+    def __post_init__(self) -> None:
+        # the growing steps, once: step() is asked for every case before every chunk
+        growing, h = [], self.first_s
+        while self.growth > 1.0 and h < self.largest_s and len(growing) < 200:
+            growing.append(h)
+            h *= self.growth
+        object.__setattr__(self, "_growing", tuple(growing))
+
     def step(self, k: int) -> float:
         """The step of chunk k (s)."""
-        if self.is_uniform:
-            return self.first_s
-        return min(self.largest_s, self.first_s * self.growth ** min(k, 200))
+        return self._growing[k] if k < len(self._growing) else self.largest_s
 
     def doubled(self) -> Schedule:
         """Twice each step, half the steps per chunk: the same chunk boundaries."""
