@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import functools
 import time
+import warnings
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Sequence
@@ -38,7 +39,7 @@ from grf_mujoco import model as mjcf
 from grf_mujoco import reference
 from grf_mujoco.checks import check_choice, check_number
 from grf_mujoco.engine.stance import DEFAULT_T_MAX, INTEGRATORS, simulate
-from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.errors import AccuracyWarning, ParameterError, SimulationError
 from grf_mujoco.metrics import compute_metrics
 from grf_mujoco.params import PAPER_SPEEDS_KMH, PRESETS, Params, make_params
 from grf_mujoco.result import StanceResult
@@ -167,8 +168,10 @@ def _engine_row(row: Row, case: Case, params: Params, ref: StanceResult, smooth,
     """Fill ``row`` (its integrator and dt set) from one engine run against ``ref``."""
     try:
         start = time.perf_counter()
-        eng = simulate(params, model=case.kind, dt=row.dt_s, integrator=row.integrator,
-                       t_max=t_max, ground=ground)
+        with warnings.catch_warnings():  # the coarse steps are the point: their error is the row's
+            warnings.simplefilter("ignore", AccuracyWarning)
+            eng = simulate(params, model=case.kind, dt=row.dt_s, integrator=row.integrator,
+                           t_max=t_max, ground=ground)
         row.engine_s = time.perf_counter() - start
         for key, value in compare(eng, ref).items():
             setattr(row, key, value)
