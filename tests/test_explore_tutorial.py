@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -92,3 +93,14 @@ def test_the_video_is_shown_inline(executed):
     html = "".join(o.get("data", {}).get("text/html", "") for o in cell.outputs)
     assert "<video" in html and "data:video/mp4;base64," in html
     assert text_of(cell).startswith("15 frames of 480x270 px at 12 fps")  # 0.12 s x 10 x 12 fps + 1
+
+
+def test_the_fit_is_the_librarys_and_reruns(executed):
+    """Section 7: the shipped trial fitted well below the issue's 0.10 BW, and rerun exactly."""
+    nb, _ = executed
+    text = text_of(cell_with(nb, "grf_mujoco.fit(shipped_trial()")).strip().splitlines()
+    match = re.fullmatch(r"(\d+) steps; RMSE against their mean: fit ([\d.]+) BW, preset "
+                         r"([\d.]+) BW \(\d+ stances in \d+ s\)", text[0])
+    assert match, text
+    assert int(match[1]) == 81 and float(match[2]) < 0.10 and float(match[3]) > 5 * float(match[2])
+    assert text[1] == "the fitted stance rerun: True"
