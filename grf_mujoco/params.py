@@ -12,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
@@ -388,6 +388,22 @@ def touchdown_positions(params: Params, kind: str) -> np.ndarray:
 
 #: inputs that act only through the 5-DOF model's leg rotation (the 4-DOF model ignores them)
 LEG_ROTATION_INPUTS = ("v0", "omega0", "theta0")
+
+
+def refuse_leg_rotation(speed_kmh: float | None, overrides: Mapping[str, float], *,
+                        speed_as: Callable[[float], str], value_as: Callable[[str, float], str],
+                        instead: str) -> None:
+    """Refuse, for the 4-DOF model, a speed or leg input it has no rotation to take (one line).
+
+    ``speed_as``, ``value_as``: how the caller's user names the input (``--speed``, a field);
+    ``instead``: what to do.
+    """
+    given = [speed_as(speed_kmh)] if speed_kmh is not None else []
+    given += [value_as(n, overrides[n]) for n in LEG_ROTATION_INPUTS if n in overrides]
+    if given:
+        raise ParameterError(f"{given[0]}: the 4-DOF model has no leg rotation, so it would be "
+                             "ignored (the speed sets the 5-DOF leg's angular velocity at "
+                             f"touchdown); {instead}")
 
 
 

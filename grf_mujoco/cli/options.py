@@ -13,11 +13,11 @@ from grf_mujoco.params import (
     DEFAULT_SOLE,
     DEG,
     KMH,
-    LEG_ROTATION_INPUTS,
     PARAMETERS,
     PRESETS,
     make_params,
     parse_assignments,
+    refuse_leg_rotation,
 )
 
 
@@ -76,20 +76,10 @@ def params_from_args(args: argparse.Namespace):
         return None
     overrides = parse_assignments(args.set)
     if args.model == "4dof":
-        _refuse_leg_rotation(args.speed, overrides)
+        refuse_leg_rotation(args.speed, overrides, speed_as=lambda v: f"--speed = {v:g} km/h",
+                            value_as=lambda n, v: f"--set {n}={v:g}",
+                            instead="use --model 5dof, or drop it")
     return make_params(args.preset, args.sole, speed_kmh=args.speed, overrides=overrides)
-
-
-def _refuse_leg_rotation(speed_kmh: float | None, overrides: dict[str, float]) -> None:
-    """The 4-DOF model has no leg rotation: a speed or touchdown leg angle would be ignored."""
-    given = [f"--speed = {speed_kmh:g} km/h"] if speed_kmh is not None else []
-    given += [f"--set {n}={overrides[n]:g}" for n in LEG_ROTATION_INPUTS if n in overrides]
-    if given:
-        raise ParameterError(
-            f"{given[0]}: the 4-DOF model has no leg rotation, so it would be ignored "
-            "(the speed sets the 5-DOF leg's angular velocity at touchdown); use --model 5dof, "
-            "or drop it"
-        )
 
 
 def _is_builtin(model: str) -> bool:

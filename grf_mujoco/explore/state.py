@@ -26,11 +26,11 @@ from grf_mujoco.params import (
     DEFAULT_PRESET,
     DEFAULT_SOLE,
     DEFAULT_T_MAX,
-    LEG_ROTATION_INPUTS,
     PARAMETERS,
     Params,
     make_params,
     parse_number,
+    refuse_leg_rotation,
 )
 from grf_mujoco.result import StanceResult
 
@@ -77,7 +77,9 @@ def parse_state(raw: Mapping[str, str]) -> RunRequest:
     overrides = {n: parse_number(n, state[n], PARAMETERS[n].unit) for n in PARAMETERS if n in state}
     speed = _number(state, "speed", "km/h")
     if kind == "4dof":
-        _refuse_leg_rotation(speed, overrides)
+        refuse_leg_rotation(speed, overrides, speed_as=lambda v: f"speed = {v:g} km/h",
+                            value_as=lambda n, v: f"{n} = {v:g} {PARAMETERS[n].unit}",
+                            instead="use the 5-DOF model, or clear it")
     preset = state.get("preset", DEFAULT_PRESET)
     sole = state.get("sole", DEFAULT_SOLE)
     params = make_params(preset, sole, speed_kmh=speed, overrides=overrides)
@@ -94,17 +96,6 @@ def parse_state(raw: Mapping[str, str]) -> RunRequest:
 
 def _number(state: Mapping[str, str], key: str, unit: str) -> float | None:
     return parse_number(key, state[key], unit) if key in state else None
-
-
-def _refuse_leg_rotation(speed_kmh: float | None, overrides: Mapping[str, float]) -> None:
-    """As the CLI: the 4-DOF model has no leg rotation, so a speed or touchdown angle would be ignored."""
-    given = [f"speed = {speed_kmh:g} km/h"] if speed_kmh is not None else []
-    given += [f"{n} = {overrides[n]:g} {PARAMETERS[n].unit}" for n in LEG_ROTATION_INPUTS
-              if n in overrides]
-    if given:
-        raise ParameterError(f"{given[0]}: the 4-DOF model has no leg rotation, so it would be "
-                             "ignored (the speed sets the 5-DOF leg's angular velocity at "
-                             "touchdown); use the 5-DOF model, or clear it")
 
 
 def _with_body_mass(params: Params, body_mass: float, preset: str, sole: str,
