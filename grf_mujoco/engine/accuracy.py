@@ -187,14 +187,15 @@ def run_fixed(template: Template, cases: Sequence[tuple[int, Params]], *, dt: fl
     params = dict(cases)
     runs = _run(template, params, {i: Schedule.uniform(dt) for i in params}, t_max, stop, nthread)
     finer = _run(template, {i: params[i] for i, r in runs.items() if isinstance(r, StanceResult)},
-                 {i: Schedule.uniform(dt / 2) for i in params}, t_max, stop, nthread)
+                 {i: Schedule.uniform(dt / 2) for i in params}, t_max, stop, nthread,
+                 curves_only=True)
     outcomes: dict[int, Outcome] = {}
     for i, outcome in runs.items():
         check = finer.get(i)
         if isinstance(outcome, StanceResult):
             estimate = (2.0 * grf_difference(check, outcome,
                                              until=outcome.metrics.stance_end_t_s)
-                        if isinstance(check, StanceResult) else math.inf)
+                        if isinstance(check, Curve) else math.inf)
             outcome = _flag_fixed(with_estimate(outcome, estimate, tol_bw))
         outcomes[i] = outcome
     return outcomes
