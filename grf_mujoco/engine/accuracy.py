@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 import warnings
 from typing import NamedTuple, Sequence
@@ -18,10 +19,11 @@ from typing import NamedTuple, Sequence
 import numpy as np
 
 from grf_mujoco.checks import check_choice, check_number
-from grf_mujoco.engine.fast import Curve, Outcome, Template, run_cases
+from grf_mujoco.engine.fast import Curve, Image, Outcome, Template, run_cases
 from grf_mujoco.engine.loop import PreparedModel, run_stance
 from grf_mujoco.engine.numerics import INTEGRATORS
 from grf_mujoco.engine.schedule import MAX_STEPS, Schedule, adaptive_schedule
+from grf_mujoco.engine.timestep import fastest_rates
 from grf_mujoco.errors import AccuracyWarning, SimulationError
 from grf_mujoco.model import DEFAULT_DT, DEFAULT_INTEGRATOR
 from grf_mujoco.params import Params
@@ -75,7 +77,7 @@ def grf_difference(fine: StanceResult | Curve, other: StanceResult | Curve, *,
     n = min(len(a), len(b), _stance_samples(fine.t[::2], until))
     if n < MIN_SHARED_SAMPLES:  # a contact shorter than a few steps: no estimate yet
         return math.inf
-    if not np.allclose(fine.t[::2][:n], other.t[:n], rtol=0.0, atol=1e-9):
+    if np.max(np.abs(fine.t[::2][:n] - other.t[:n])) > 1e-9:
         raise AssertionError("the two runs of a step-doubling estimate do not share samples")
     return float(np.max(np.abs(a[:n] - b[:n])))
 
@@ -105,14 +107,17 @@ def run_adaptive(template: Template, cases: Sequence[tuple[int, Params]], *, tol
     """
     outcomes: dict[int, Outcome] = {}
     params = dict(cases)
-    schedules = {i: adaptive_schedule(p, tol_bw, t_max) for i, p in cases}
+    rates = fastest_rates(list(params.values()))
+    schedules = {i: adaptive_schedule(p, tol_bw, t_max, rate=rate)
+                 for (i, p), rate in zip(params.items(), rates)}
     quadrupled = {i: s.doubled().doubled() for i, s in schedules.items()}
     doubled = {i: s.doubled() for i, s in schedules.items()}
-    runs = [_run(template, params, quadrupled, t_max, stop, nthread, curves_only=True),
-            _run(template, params, doubled, t_max, stop, nthread, curves_only=True)]
+    run = functools.partial(_run, template, t_max=t_max, stop=stop, nthread=nthread,
+                            images={i: template.image(p) for i, p in params.items()})
+    runs = [run(params, quadrupled, curves_only=True), run(params, doubled, curves_only=True)]
     refinement = _Refinement(tol_bw, t_max)
     for level in range(MAX_REFINEMENTS + 1):
-        runs.append(_run(template, params, schedules, t_max, stop, nthread))
+        runs.append(run(params, schedules))
         again = {}
         for i, outcome in runs[-1].items():
             verdict = refinement.judge(i, outcome, runs[-2].get(i), runs[-3].get(i),
@@ -185,10 +190,11 @@ def run_fixed(template: Template, cases: Sequence[tuple[int, Params]], *, dt: fl
     caller chose the numerics) with an AccuracyWarning and its message saying so.
     """
     params = dict(cases)
-    runs = _run(template, params, {i: Schedule.uniform(dt) for i in params}, t_max, stop, nthread)
-    finer = _run(template, {i: params[i] for i, r in runs.items() if isinstance(r, StanceResult)},
-                 {i: Schedule.uniform(dt / 2) for i in params}, t_max, stop, nthread,
-                 curves_only=True)
+    run = functools.partial(_run, template, t_max=t_max, stop=stop, nthread=nthread,
+                            images={i: template.image(p) for i, p in params.items()})
+    runs = run(params, {i: Schedule.uniform(dt) for i in params})
+    finer = run({i: params[i] for i, r in runs.items() if isinstance(r, StanceResult)},
+                {i: Schedule.uniform(dt / 2) for i in params}, curves_only=True)
     outcomes: dict[int, Outcome] = {}
     for i, outcome in runs.items():
         check = finer.get(i)
@@ -225,14 +231,14 @@ def _not_met(result: StanceResult, estimate: float, tol_bw: float,
         state=np.concatenate([result.q[0], result.qd[0]]))
 
 
-def _run(template: Template, params: dict[int, Params], schedules: dict[int, Schedule],
-         t_max: float, stop: str, nthread: int | None, *,
-         curves_only: bool = False) -> dict[int, Outcome]:
+def _run(template: Template, params: dict[int, Params], schedules: dict[int, Schedule], *,
+         t_max: float, stop: str, nthread: int | None, curves_only: bool = False,
+         images: dict[int, Image] | None = None) -> dict[int, Outcome]:
     cases = [(i, params[i], schedules[i]) for i in params]
     if not cases:
         return {}
     return run_cases(template, cases, t_max=t_max, stop=stop, nthread=nthread,
-                     curves_only=curves_only)
+                     curves_only=curves_only, images=images)
 
 
 def estimate_loop(prep: PreparedModel, result: StanceResult, tol_bw: float, *, t_max: float,

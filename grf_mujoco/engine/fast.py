@@ -25,7 +25,7 @@ import copy
 import dataclasses
 import functools
 import os
-from typing import NamedTuple, Sequence
+from typing import Mapping, NamedTuple, Sequence
 
 import mujoco
 import numpy as np
@@ -65,6 +65,22 @@ class Curve(NamedTuple):
     grf_bw: np.ndarray
 
 
+class Image(NamedTuple):
+    """A case's numbers as its written model holds them (:meth:`Template.image`), SI units."""
+
+    writable: bool  # every moving mass and inertia at least MIN_WRITABLE
+    mass: np.ndarray  # kg, by moving body
+    inertia: np.ndarray  # kg·m², (nbody, 3)
+    offsets: np.ndarray  # m: R2, R3, R4
+    stiffness: np.ndarray  # by sprung joint
+    damping: np.ndarray
+    k3: float
+    numerics: np.ndarray  # the <custom> numerics
+    qpos: np.ndarray  # touchdown, (nq,)
+    qvel: np.ndarray  # (nv,)
+    gravity: np.ndarray  # m/s², (3,)
+
+
 Outcome = StanceResult | Curve | SimulationError | None  # None: run the case alone (run_cases)
 Case = tuple[int, Params, Schedule]  # a case's index in the batch, parameters and steps
 
@@ -93,35 +109,59 @@ class Template:
         self._k3 = m.tendon("k3").id
         self._numeric = {name: int(m.numeric_adr[m.numeric(name).id])
                          for name in numerics(params, clamp)}
+        self._body_ids = np.array(list(self._body.values()))
+        self._offset_ids = np.array([self._body[name] for name in offsets(params)])
+        self._joint_ids = np.array([joint for joint, _ in self._joint.values()])
+        self._dof_ids = np.array([dof for _, dof in self._joint.values()])
+        self._numeric_adr = np.array(list(self._numeric.values()))
         self._key = m.key("touchdown").id
         self._sensor = int(m.sensor(FOOT_FORCE_SENSOR).adr[0]) if kind == "5dof" else None
         self._data = mujoco.MjData(m)  # workspace of mj_setConst and of single evaluations
         self.nstate = mujoco.mj_stateSize(m, FULL)
+        self._slots: list[mujoco.MjModel] = []
 
     def copy(self) -> mujoco.MjModel:
         return copy.copy(self.model)
 
-    def write(self, m: mujoco.MjModel, p: Params) -> bool:
+    def slots(self, n: int) -> list[mujoco.MjModel]:
+        """n copies to write cases into, kept for the next batch (a written model holds
+        nothing of the case before it); used under the engine lock only (run_cases)."""
+        while len(self._slots) < n:
+            self._slots.append(self.copy())
+        return self._slots[:n]
+
+    def image(self, p: Params) -> Image:
+        """The numbers a written model of ``p`` holds, once for all of a case's runs."""
+        inertial = inertials(p, self.kind)
+        springs = joint_springs(p, self.kind)
+        return Image(
+            writable=_all_writable(inertial.values()),
+            mass=np.array([inertial[name].mass for name in self._body]),
+            inertia=np.array([inertial[name].inertia for name in self._body]),
+            offsets=np.array(list(offsets(p).values())),
+            stiffness=np.array([springs[name][0] for name in self._joint]),
+            damping=np.array([springs[name][1] for name in self._joint]),
+            k3=p.k3, numerics=np.array(list(numerics(p, self.clamp).values())),
+            qpos=touchdown_positions(p, self.kind), qvel=touchdown_velocities(p, self.kind),
+            gravity=np.array([0.0, 0.0, -p.g]))
+
+    def write(self, m: mujoco.MjModel, p: Params | Image) -> bool:
         """Make ``m`` (a :meth:`copy`) the model a compile of ``p`` gives; False if MuJoCo warned.
 
         A compile of ``p`` would then warn too (the same mj_setConst), and
         only a compile reports it as ``simulate()`` does: run such a case alone.
         """
-        for name, (mass, inertia) in inertials(p, self.kind).items():
-            m.body_mass[self._body[name]] = mass
-            m.body_inertia[self._body[name]] = inertia
-        for name, along in offsets(p).items():
-            m.body_pos[self._body[name]] = (0.0, 0.0, along)
-        for name, (stiffness, damping) in joint_springs(p, self.kind).items():
-            joint, dof = self._joint[name]
-            m.jnt_stiffness[joint] = stiffness
-            m.dof_damping[dof] = damping
-        m.tendon_stiffness[self._k3] = p.k3
-        for name, value in numerics(p, self.clamp).items():
-            m.numeric_data[self._numeric[name]] = value
-        m.key_qpos[self._key] = touchdown_positions(p, self.kind)
-        m.key_qvel[self._key] = touchdown_velocities(p, self.kind)
-        m.opt.gravity[:] = (0.0, 0.0, -p.g)
+        image = p if isinstance(p, Image) else self.image(p)
+        m.body_mass[self._body_ids] = image.mass
+        m.body_inertia[self._body_ids] = image.inertia
+        m.body_pos[self._offset_ids, 2] = image.offsets
+        m.jnt_stiffness[self._joint_ids] = image.stiffness
+        m.dof_damping[self._dof_ids] = image.damping
+        m.tendon_stiffness[self._k3] = image.k3
+        m.numeric_data[self._numeric_adr] = image.numerics
+        m.key_qpos[self._key] = image.qpos
+        m.key_qvel[self._key] = image.qvel
+        m.opt.gravity[:] = image.gravity
         counts = self._data.warning.number  # a view: one array for every warning
         counts[:] = 0
         mujoco.mj_setConst(m, self._data)
@@ -151,7 +191,7 @@ class Template:
         """The horizontal GRF of samples 0..end (N), (end + 1,); None for the 4-DOF model."""
         if self._sensor is None:
             return None
-        recorded = np.concatenate(run.sensors)[: end + 1, self._sensor]
+        recorded = run.sensors(end)[:, self._sensor]
         if len(recorded) == end + 1:
             return recorded.copy()
         # the last sample's sensor is computed only by the step after it
@@ -169,11 +209,16 @@ def template_for(kind: str, integrator: str, clamp: bool) -> Template:
 
 def writable(p: Params, kind: str) -> bool:
     """Whether a written model of ``p`` equals a compiled one (else run it alone: MIN_WRITABLE)."""
-    return all(min(mass, *inertia) >= MIN_WRITABLE for mass, inertia in inertials(p, kind).values())
+    return _all_writable(inertials(p, kind).values())
+
+
+def _all_writable(inertial) -> bool:
+    return all(min(mass, *inertia) >= MIN_WRITABLE for mass, inertia in inertial)
 
 
 def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: str,
-              nthread: int | None = None, curves_only: bool = False) -> dict[int, Outcome]:
+              nthread: int | None = None, curves_only: bool = False,
+              images: Mapping[int, Image] | None = None) -> dict[int, Outcome]:
     """Each case's outcome, by its index: its result, its SimulationError, or None to run alone.
 
     None: MuJoCo warned while running it or while deriving its model's
@@ -189,6 +234,8 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
       nthread: rollout threads (default: one per CPU).
       curves_only: each result a :class:`Curve` (the runs of an error estimate
         need no metrics), checked as a result is.
+      images: each case's :meth:`Template.image` by index, where the caller
+        has it (the runs of one case share it).
     """
     nthread = max(1, nthread or os.cpu_count() or 1)
     chunks = {schedule.chunk for _, _, schedule in cases}
@@ -199,11 +246,10 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
     with exclusive(), rollout.Rollout(nthread=nthread if nthread > 1 else 0) as pool:
         # in the lock's quiet log: a warning of mj_setConst writes no MUJOCO_LOG.TXT
         flight = _Flight(template, cases, min(len(cases), SLOTS_PER_THREAD * nthread),
-                         t_max=t_max, stop=stop)
-        flight.curves_only = curves_only
-        while flight.active().size:
-            slots = flight.active()
-            for j in slots:
+                         t_max=t_max, stop=stop, curves_only=curves_only, images=images or {})
+        while flight.active:
+            slots = np.array(sorted(flight.active))
+            for j in slots.tolist():
                 flight.set_step(j)
             states, sensors = pool.rollout([flight.models[j] for j in slots], datas,
                                            flight.current[slots], nstep=chunk)
@@ -215,21 +261,20 @@ class _Flight:
     """The models in flight: slot j runs one case at a time, then takes the next one."""
 
     def __init__(self, template: Template, cases: Sequence[Case], nslot: int, *,
-                 t_max: float, stop: str) -> None:
+                 t_max: float, stop: str, curves_only: bool,
+                 images: Mapping[int, Image]) -> None:
         self.template, self.t_max, self.stop = template, t_max, stop
+        self.curves_only, self.images = curves_only, images
         self.pending = iter(cases)
-        self.models = [template.copy() for _ in range(nslot)]
+        self.models = template.slots(nslot)
         self.current = np.empty((nslot, template.nstate))
         self.t0 = np.zeros(nslot)  # each slot's touchdown time (the keyframe's)
         self.runs: list[tuple[int, Progress] | None] = [None] * nslot
+        self.active: set[int] = set()
         self.watch = StanceWatch(nslot, template.clamp)
         self.outcomes: dict[int, Outcome] = {}
-        self.curves_only = False
         for j in range(nslot):
             self._start(j)
-
-    def active(self) -> np.ndarray:
-        return np.array([j for j, run in enumerate(self.runs) if run is not None], dtype=int)
 
     def set_step(self, j: int) -> None:
         """Slot j's model steps as its case's schedule says for its next chunk."""
@@ -243,16 +288,17 @@ class _Flight:
         model cannot be written, is run alone), then the time step.
         """
         self.runs[j] = None
+        self.active.discard(j)
         t = self.template
         for index, p, schedule in self.pending:
-            if not (writable(p, t.kind) and t.write(self.models[j], p)):
+            image = self.images.get(index) or t.image(p)
+            if not (image.writable and t.write(self.models[j], image)):
                 self.outcomes[index] = None
                 continue
             try:
                 if schedule.is_uniform:  # a schedule's own steps are stable by construction
                     check_time_step(p, schedule.first_s, t.kind)
-                else:
-                    check_steps(schedule, self.t_max, p, t.kind)
+                n_steps = check_steps(schedule, self.t_max, p, t.kind)
             except SimulationError as exc:
                 self.outcomes[index] = exc
                 continue
@@ -263,23 +309,31 @@ class _Flight:
         self.t0[j] = self.current[j, 0]
         self.watch.start(j, p)
         self.runs[j] = (index, Progress(p, t.kind, self.current[j].copy(), t_max=self.t_max,
-                                        stop=self.stop, schedule=schedule, clamp=t.clamp))
+                                        stop=self.stop, schedule=schedule, clamp=t.clamp,
+                                        n_steps=n_steps))
+        self.active.add(j)
 
     def advance(self, slots: np.ndarray, states: np.ndarray, sensors: np.ndarray) -> None:
         """Record a chunk, states (na, k, nstate); each case that ended gives its slot up."""
+        k = states.shape[1]
         events = chunk_events(states, self.current[slots], self.template.kind,
                               liftoff=self.stop != "t_max")
         maybe = np.zeros(len(slots), dtype=bool)
         if self.stop == "stance":
             maybe = self.watch.update(slots, states, states[:, :, 0] - self.t0[slots, None])
+        quiet = ((events.stall == k) & (events.liftoff == k) & (events.bad == k) & ~maybe).tolist()
+        self.current[slots] = states[:, -1]
         has_sensors = sensors.shape[-1] > 0
-        for row, j in enumerate(slots):
+        for row, j in enumerate(slots.tolist()):
             index, run = self.runs[j]
-            end = run.extend(states[row], sensors[row] if has_sensors else None,
-                             int(events.stall[row]), int(events.liftoff[row]),
-                             int(events.bad[row]), maybe_stance_end=bool(maybe[row]))
+            chunk_sensors = sensors[row] if has_sensors else None
+            if quiet[row] and run.n + k < run.n_steps:  # the common case: nothing happened
+                run.append(states[row], chunk_sensors)
+                continue
+            end = run.extend(states[row], chunk_sensors, int(events.stall[row]),
+                             int(events.liftoff[row]), int(events.bad[row]),
+                             maybe_stance_end=bool(maybe[row]))
             if end is None:
-                self.current[j] = states[row, -1]
                 continue
             self.outcomes[index] = _outcome(self.template, self.models[j], run, end,
                                             self.curves_only)

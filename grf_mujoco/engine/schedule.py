@@ -123,17 +123,19 @@ class Schedule:
         return n - 1
 
 
-def adaptive_schedule(params: Params, tol_bw: float, t_end: float | None = None) -> Schedule:
+def adaptive_schedule(params: Params, tol_bw: float, t_end: float | None = None, *,
+                      rate: float | None = None) -> Schedule:
     """The schedule the engine starts from for a tolerance (BW) on this case.
 
     Tuned on the presets at REFERENCE_TOL_BW; a tolerance 16× tighter gives
     steps half as long (the observed order of the GRF error is about 4 away
     from touchdown).  Whether it meets the tolerance is measured, not assumed
-    (:mod:`grf_mujoco.engine.accuracy` refines it when it does not).
+    (:mod:`grf_mujoco.engine.accuracy` refines it when it does not).  ``rate``:
+    the case's :func:`~grf_mujoco.engine.timestep.fastest_rate`, if known.
     """
     check_number("tol_bw", tol_bw, "BW")
     scale = min(1.0, (tol_bw / REFERENCE_TOL_BW) ** 0.25)
-    largest = scale * LARGEST_LAMBDA_DT / fastest_rate(params)
+    largest = scale * LARGEST_LAMBDA_DT / (fastest_rate(params) if rate is None else rate)
     first = min(scale * FIRST_STEP_S, largest)
     schedule = Schedule(first, largest)
     return schedule if t_end is None else landing_on(schedule, t_end)
@@ -171,8 +173,8 @@ def landing_on(schedule: Schedule, t_end: float) -> Schedule:
     return schedule
 
 
-def check_steps(schedule: Schedule, t_max: float, params: Params, kind: str) -> None:
-    """Refuse, before running, a schedule that needs more than MAX_STEPS to reach t_max."""
+def check_steps(schedule: Schedule, t_max: float, params: Params, kind: str) -> int:
+    """The steps of a run to t_max; refused, before running, over MAX_STEPS."""
     n = schedule.steps_within(t_max)
     if n > MAX_STEPS:
         raise SimulationError(
@@ -181,3 +183,4 @@ def check_steps(schedule: Schedule, t_max: float, params: Params, kind: str) -> 
             "run may take: the sole is too stiff for a runner (check Ac, a, b), or give a "
             "shorter t_max", time=0.0, state=np.concatenate(
                 [touchdown_positions(params, kind), touchdown_velocities(params, kind)]))
+    return n

@@ -42,6 +42,14 @@ STOPS = ("liftoff", "t_max", "stance")
 #: the rise above the deep minimum that makes the stance's end certain: any
 #: margin >= PROMINENCE_BW is exact; twice it leaves room for round-off
 STOP_MARGIN_BW = 2.0 * PROMINENCE_BW
+INITIAL_ROWS = 256  # samples a run's record holds before it first grows
+
+
+def _grown(rows: np.ndarray, need: int) -> np.ndarray:
+    """``rows`` copied into an array of at least ``need`` rows (twice as many, or more)."""
+    out = np.empty((max(need, 2 * len(rows)), rows.shape[1]))
+    out[:len(rows)] = rows
+    return out
 
 
 class End(NamedTuple):
@@ -85,22 +93,43 @@ class Progress:
       t_max: the end of a run without liftoff (s).
       stop: one of :data:`STOPS`.
       schedule: the steps the case runs with.
+      n_steps: the steps to t_max (``schedule.steps_within(t_max)``, if the caller has it).
     """
 
     def __init__(self, params: Params, kind: str, state0: np.ndarray, *, t_max: float,
-                 stop: str, schedule: Schedule, clamp: bool) -> None:
+                 stop: str, schedule: Schedule, clamp: bool, n_steps: int | None = None) -> None:
         self.params, self.kind, self.stop = params, kind, stop
         self.schedule, self.clamp = schedule, clamp
-        self.n_steps = schedule.steps_within(t_max)
+        self.n_steps = schedule.steps_within(t_max) if n_steps is None else n_steps
         self.k = 0  # the chunks recorded
         self.nq = (len(state0) - 1) // 2
-        self.chunks = [state0[None, :]]
-        self.sensors: list[np.ndarray] = []
+        # rows grow by doubling: most stances end long before t_max
+        self._states = np.empty((min(self.n_steps, INITIAL_ROWS) + 1, len(state0)))
+        self._states[0] = state0
+        self._sensors: np.ndarray | None = None  # row r computed at sample r
         self.n = 0  # the last recorded sample
 
     def states(self, end: int) -> np.ndarray:
-        """The recorded states of samples 0..end, (end + 1, nstate)."""
-        return np.concatenate(self.chunks)[: end + 1]
+        """The recorded states of samples 0..end, (end + 1, nstate) (a view)."""
+        return self._states[: end + 1]
+
+    def sensors(self, end: int) -> np.ndarray:
+        """The recorded sensor rows of samples 0..end (fewer if not yet computed), (≤ end + 1, nsensordata)."""
+        return self._sensors[: min(end + 1, self.n)]
+
+    def append(self, states: np.ndarray, sensors: np.ndarray | None) -> None:
+        """Record a chunk after the last sample, (k, nstate), and its sensors (k, nsensordata)."""
+        k, n = len(states), self.n
+        if n + 1 + k > len(self._states):
+            self._states = _grown(self._states, n + 1 + k)
+        self._states[n + 1:n + 1 + k] = states
+        if sensors is not None:
+            if self._sensors is None:
+                self._sensors = np.empty((len(self._states), sensors.shape[1]))
+            elif n + k > len(self._sensors):
+                self._sensors = _grown(self._sensors, n + k)
+            self._sensors[n:n + k] = sensors
+        self.n, self.k = n + k, self.k + 1
 
     def times(self, states: np.ndarray) -> np.ndarray:
         """The sample times of states 0..n (s), (n + 1,): dt × i for a uniform step, as simulate()."""
@@ -126,19 +155,15 @@ class Progress:
         end may be certain now (checked exactly here).
         """
         s, k = self.n, len(states)
-        before = self.chunks[-1][-1]
-        self.chunks.append(states)
-        self.k += 1
-        if sensors is not None:
-            self.sensors.append(sensors)
-        self.n += k
+        before = self._states[s].copy()
+        self.append(states, sensors)
+        t0 = self._states[0, 0]
         ends = []
         if liftoff < k:
             i = s + 1 + liftoff
             prev = states[liftoff - 1] if liftoff else before
             ends.append(End("liftoff", i, self.liftoff_time(
-                i, prev[0] - self.chunks[0][0, 0], states[liftoff, 0] - self.chunks[0][0, 0],
-                prev[1], states[liftoff, 1])))
+                i, prev[0] - t0, states[liftoff, 0] - t0, prev[1], states[liftoff, 1])))
         if self.n >= self.n_steps:
             ends.append(End("t_max", self.n_steps))
         if maybe_stance_end:

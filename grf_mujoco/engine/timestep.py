@@ -7,6 +7,8 @@ instead of a run that blows up halfway.
 
 from __future__ import annotations
 
+from typing import Sequence
+
 import numpy as np
 
 from grf_mujoco.errors import SimulationError
@@ -39,12 +41,22 @@ def fastest_rate(params: Params) -> float:
     spring part carries STIFFNESS_LOAD_BW body weights, added to the 4-DOF
     chain's own springs and dampers.
     """
-    p = params
+    return float(fastest_rates([params])[0])
+
+
+def fastest_rates(params: Sequence[Params]) -> np.ndarray:
+    """:func:`fastest_rate` of each set, (n,): one eigenvalue call for the batch."""
+    if not params:
+        return np.zeros(0)
+    return np.max(np.abs(np.linalg.eigvals(np.stack([_linearised(p) for p in params]))), axis=1)
+
+
+def _linearised(p: Params) -> np.ndarray:
+    """The chain's state matrix (8, 8) at the STIFFNESS_LOAD_BW contact."""
     pen = (STIFFNESS_LOAD_BW * p.body_weight / (p.Ac * p.a)) ** (1.0 / p.b) if p.a > 0 else 0.02
     K, C = _chain_matrices(p, p.Ac * p.a * p.b * pen ** (p.b - 1.0), p.Ac * p.c * pen**p.d)
     minv = np.diag(1.0 / np.array([p.m1, p.m2, p.m3, p.m4]))
-    A = np.block([[np.zeros((4, 4)), np.eye(4)], [-minv @ K, -minv @ C]])
-    return float(np.max(np.abs(np.linalg.eigvals(A))))
+    return np.block([[np.zeros((4, 4)), np.eye(4)], [-minv @ K, -minv @ C]])
 
 
 def check_time_step(params: Params, dt: float, kind: str) -> None:
