@@ -135,7 +135,7 @@ def test_adaptive_steps_are_mujoco_steps_a_user_can_repeat(kind):
     """mj_step by hand at the result's own steps, the plugin model: the same GRF."""
     r = simulate(make_params(sole="hard"), model=kind, t_max=0.1, stop_at_liftoff=False)
     steps = np.diff(r.t)
-    assert r.dt is None and steps.max() / steps.min() > 10  # fine at touchdown, coarse after
+    assert r.dt is None and steps.max() / steps.min() > 4  # fine at touchdown, coarse after
     m = build_model(r.params, kind, ground="plugin")
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("touchdown").id)

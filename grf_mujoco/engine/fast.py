@@ -56,7 +56,7 @@ FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what rollout records: time, qpos, 
 #: (1e-15); a case with one below this is compiled, not written, so that it
 #: fails (or runs) exactly as a compile makes it
 MIN_WRITABLE = 1e-12
-SLOTS_PER_THREAD = 32  # models in flight per thread: enough to keep the pool busy
+SLOTS_PER_THREAD = 256  # models in flight per thread: enough to keep the pool busy
 
 class Curve(NamedTuple):
     """What a check run of the error estimate keeps: its sample times (s) and GRF (BW), (n,)."""

@@ -30,15 +30,19 @@ from grf_mujoco.checks import check_number
 from grf_mujoco.errors import SimulationError
 from grf_mujoco.params import Params, touchdown_positions, touchdown_velocities
 
-FIRST_STEP_S = 2e-4  # s: the first chunk's step at the study tolerance (1e-3 BW)
+FIRST_STEP_S = 6e-4  # s: the first chunk's step at the study tolerance (1e-3 BW)
 GROWTH = 2.0  # each chunk's step over the one before
 CHUNK_STEPS = 16  # steps per chunk (even: a doubled schedule has half as many)
 UNIFORM_CHUNK_S = 0.02  # s of stance per chunk when the step is uniform
 #: largest step × fastest rate (the contact linearised at 5 BW, stiffer than
 #: a stance's): RK4 is stable to |λ|·dt ≈ 2.8; the doubled run of the
 #: estimate may pass it, and then its difference refines the case
-LARGEST_LAMBDA_DT = 1.6
-REFERENCE_TOL_BW = 1e-3  # the tolerance FIRST_STEP_S and LARGEST_LAMBDA_DT are tuned for
+LARGEST_LAMBDA_DT = 1.28
+#: the tolerance FIRST_STEP_S and LARGEST_LAMBDA_DT are tuned for: the fewest
+#: MuJoCo steps per stance, refinements included, on jittered presets and a
+#: speed x ka x sole grid (a coarser start refines more cases, each at twice
+#: the cost; the estimate's honesty is tested over the whole box)
+REFERENCE_TOL_BW = 1e-3
 MAX_STEPS = 50_000  # steps of one run on a schedule: ~0.3 s of one core
 
 
