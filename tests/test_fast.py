@@ -139,7 +139,7 @@ def test_results_do_not_depend_on_the_chunks_threads_or_slots(kind, monkeypatch)
     for stop in ("liftoff", "stance"):
         base = run_cases(template, [(i, p, Schedule.uniform(1e-4)) for i, p in cases],
                          t_max=0.3, stop=stop, nthread=2)
-        monkeypatch.setattr("grf_mujoco.engine.fast.SLOTS_PER_THREAD", 1)  # slots reused
+        monkeypatch.setattr("grf_mujoco.engine.fast.SLOTS_PER_LANE", 1)  # slots reused
         chunked = Schedule(1e-4, 1e-4, 1.0, 7)
         other = run_cases(template, [(i, p, chunked) for i, p in cases], t_max=0.3, stop=stop,
                           nthread=1)

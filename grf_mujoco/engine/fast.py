@@ -25,6 +25,8 @@ import copy
 import dataclasses
 import functools
 import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from typing import Mapping, NamedTuple, Sequence
 
 import mujoco
@@ -56,7 +58,7 @@ FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what rollout records: time, qpos, 
 #: (1e-15); a case with one below this is compiled, not written, so that it
 #: fails (or runs) exactly as a compile makes it
 MIN_WRITABLE = 1e-12
-SLOTS_PER_THREAD = 256  # models in flight per thread: enough to keep the pool busy
+SLOTS_PER_LANE = 256  # models in flight per lane: few rollout calls, each a long one
 
 class Curve(NamedTuple):
     """What a check run of the error estimate keeps: its sample times (s) and GRF (BW), (n,)."""
@@ -116,19 +118,28 @@ class Template:
         self._numeric_adr = np.array(list(self._numeric.values()))
         self._key = m.key("touchdown").id
         self._sensor = int(m.sensor(FOOT_FORCE_SENSOR).adr[0]) if kind == "5dof" else None
-        self._data = mujoco.MjData(m)  # workspace of mj_setConst and of single evaluations
+        self._local = threading.local()  # each lane's workspace (see _data)
         self.nstate = mujoco.mj_stateSize(m, FULL)
-        self._slots: list[mujoco.MjModel] = []
+        self._slots: dict[int, list[mujoco.MjModel]] = {}
 
     def copy(self) -> mujoco.MjModel:
         return copy.copy(self.model)
 
-    def slots(self, n: int) -> list[mujoco.MjModel]:
-        """n copies to write cases into, kept for the next batch (a written model holds
-        nothing of the case before it); used under the engine lock only (run_cases)."""
-        while len(self._slots) < n:
-            self._slots.append(self.copy())
-        return self._slots[:n]
+    def slots(self, n: int, lane: int = 0) -> list[mujoco.MjModel]:
+        """n copies to write a lane's cases into, kept for the next batch (a written model
+        holds nothing of the case before it); used under the engine lock only (run_cases)."""
+        models = self._slots.setdefault(lane, [])
+        while len(models) < n:
+            models.append(self.copy())
+        return models[:n]
+
+    @property
+    def _data(self) -> mujoco.MjData:
+        """This thread's workspace, for mj_setConst and single evaluations."""
+        data = getattr(self._local, "data", None)
+        if data is None:
+            data = self._local.data = mujoco.MjData(self.model)
+        return data
 
     def image(self, p: Params) -> Image:
         """The numbers a written model of ``p`` holds, once for all of a case's runs."""
@@ -242,16 +253,36 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
     if len(chunks) > 1:
         raise ValueError(f"schedules with {sorted(chunks)} steps per chunk in one call")
     chunk = chunks.pop() if chunks else 2
-    datas = [mujoco.MjData(template.model) for _ in range(nthread)]
-    with exclusive(), rollout.Rollout(nthread=nthread if nthread > 1 else 0) as pool:
-        # in the lock's quiet log: a warning of mj_setConst writes no MUJOCO_LOG.TXT
-        flight = _Flight(template, cases, min(len(cases), SLOTS_PER_THREAD * nthread),
-                         t_max=t_max, stop=stop, curves_only=curves_only, images=images or {})
+    lanes = [list(cases[i::nthread]) for i in range(min(nthread, len(cases)))]
+    fly = functools.partial(_fly, template, t_max=t_max, stop=stop, chunk=chunk,
+                            curves_only=curves_only, images=images or {})
+    outcomes: dict[int, Outcome] = {}
+    # in the lock's quiet log: a warning of mj_setConst writes no MUJOCO_LOG.TXT
+    with exclusive():
+        if len(lanes) <= 1:
+            return fly(0, lanes[0] if lanes else [])
+        with ThreadPoolExecutor(len(lanes)) as pool:
+            for part in pool.map(fly, range(len(lanes)), lanes):
+                outcomes.update(part)
+    return outcomes
+
+
+def _fly(template: Template, lane: int, cases: Sequence[Case], *, t_max: float, stop: str,
+         chunk: int, curves_only: bool, images: Mapping[int, Image]) -> dict[int, Outcome]:
+    """One lane of run_cases: its cases rolled out on this thread, chunk after chunk.
+
+    Each lane rolls out on its own thread (rollout releases the GIL), so one
+    lane's bookkeeping in Python runs while the others' steps run in C.
+    """
+    data = [mujoco.MjData(template.model)]
+    with rollout.Rollout(nthread=0) as pool:
+        flight = _Flight(template, cases, min(len(cases), SLOTS_PER_LANE), lane=lane,
+                         t_max=t_max, stop=stop, curves_only=curves_only, images=images)
         while flight.active:
             slots = np.array(sorted(flight.active))
             for j in slots.tolist():
                 flight.set_step(j)
-            states, sensors = pool.rollout([flight.models[j] for j in slots], datas,
+            states, sensors = pool.rollout([flight.models[j] for j in slots], data,
                                            flight.current[slots], nstep=chunk)
             flight.advance(slots, states, sensors)
     return flight.outcomes
@@ -260,13 +291,13 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
 class _Flight:
     """The models in flight: slot j runs one case at a time, then takes the next one."""
 
-    def __init__(self, template: Template, cases: Sequence[Case], nslot: int, *,
+    def __init__(self, template: Template, cases: Sequence[Case], nslot: int, *, lane: int,
                  t_max: float, stop: str, curves_only: bool,
                  images: Mapping[int, Image]) -> None:
         self.template, self.t_max, self.stop = template, t_max, stop
         self.curves_only, self.images = curves_only, images
         self.pending = iter(cases)
-        self.models = template.slots(nslot)
+        self.models = template.slots(nslot, lane)
         self.current = np.empty((nslot, template.nstate))
         self.t0 = np.zeros(nslot)  # each slot's touchdown time (the keyframe's)
         self.runs: list[tuple[int, Progress] | None] = [None] * nslot
