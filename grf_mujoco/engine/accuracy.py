@@ -112,8 +112,7 @@ def run_adaptive(template: Template, cases: Sequence[tuple[int, Params]], *, tol
                  for (i, p), rate in zip(params.items(), rates)}
     quadrupled = {i: s.doubled().doubled() for i, s in schedules.items()}
     doubled = {i: s.doubled() for i, s in schedules.items()}
-    run = functools.partial(_run, template, t_max=t_max, stop=stop, nthread=nthread,
-                            images={i: template.image(p) for i, p in params.items()})
+    run = functools.partial(_run, template, t_max=t_max, stop=stop, nthread=nthread, images={})
     runs = [run(params, quadrupled, curves_only=True), run(params, doubled, curves_only=True)]
     refinement = _Refinement(tol_bw, t_max)
     for level in range(MAX_REFINEMENTS + 1):
@@ -190,8 +189,7 @@ def run_fixed(template: Template, cases: Sequence[tuple[int, Params]], *, dt: fl
     caller chose the numerics) with an AccuracyWarning and its message saying so.
     """
     params = dict(cases)
-    run = functools.partial(_run, template, t_max=t_max, stop=stop, nthread=nthread,
-                            images={i: template.image(p) for i, p in params.items()})
+    run = functools.partial(_run, template, t_max=t_max, stop=stop, nthread=nthread, images={})
     runs = run(params, {i: Schedule.uniform(dt) for i in params})
     finer = run({i: params[i] for i, r in runs.items() if isinstance(r, StanceResult)},
                 {i: Schedule.uniform(dt / 2) for i in params}, curves_only=True)

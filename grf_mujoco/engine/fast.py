@@ -27,7 +27,7 @@ import functools
 import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
-from typing import Mapping, NamedTuple, Sequence
+from typing import NamedTuple, Sequence
 
 import mujoco
 import numpy as np
@@ -229,7 +229,7 @@ def _all_writable(inertial) -> bool:
 
 def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: str,
               nthread: int | None = None, curves_only: bool = False,
-              images: Mapping[int, Image] | None = None) -> dict[int, Outcome]:
+              images: dict[int, Image] | None = None) -> dict[int, Outcome]:
     """Each case's outcome, by its index: its result, its SimulationError, or None to run alone.
 
     None: MuJoCo warned while running it or while deriving its model's
@@ -246,7 +246,7 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
       curves_only: each result a :class:`Curve` (the runs of an error estimate
         need no metrics), checked as a result is.
       images: each case's :meth:`Template.image` by index, where the caller
-        has it (the runs of one case share it).
+        has it; the images computed here are added (the runs of one case share them).
     """
     nthread = max(1, nthread or os.cpu_count() or 1)
     chunks = {schedule.chunk for _, _, schedule in cases}
@@ -255,7 +255,7 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
     chunk = chunks.pop() if chunks else 2
     lanes = [list(cases[i::nthread]) for i in range(min(nthread, len(cases)))]
     fly = functools.partial(_fly, template, t_max=t_max, stop=stop, chunk=chunk,
-                            curves_only=curves_only, images=images or {})
+                            curves_only=curves_only, images={} if images is None else images)
     outcomes: dict[int, Outcome] = {}
     # in the lock's quiet log: a warning of mj_setConst writes no MUJOCO_LOG.TXT
     with exclusive():
@@ -268,7 +268,7 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
 
 
 def _fly(template: Template, lane: int, cases: Sequence[Case], *, t_max: float, stop: str,
-         chunk: int, curves_only: bool, images: Mapping[int, Image]) -> dict[int, Outcome]:
+         chunk: int, curves_only: bool, images: dict[int, Image]) -> dict[int, Outcome]:
     """One lane of run_cases: its cases rolled out on this thread, chunk after chunk.
 
     Each lane rolls out on its own thread (rollout releases the GIL), so one
@@ -293,7 +293,7 @@ class _Flight:
 
     def __init__(self, template: Template, cases: Sequence[Case], nslot: int, *, lane: int,
                  t_max: float, stop: str, curves_only: bool,
-                 images: Mapping[int, Image]) -> None:
+                 images: dict[int, Image]) -> None:
         self.template, self.t_max, self.stop = template, t_max, stop
         self.curves_only, self.images = curves_only, images
         self.pending = iter(cases)
@@ -322,7 +322,9 @@ class _Flight:
         self.active.discard(j)
         t = self.template
         for index, p, schedule in self.pending:
-            image = self.images.get(index) or t.image(p)
+            image = self.images.get(index)
+            if image is None:  # kept for the case's other runs (each lane writes its own keys)
+                image = self.images[index] = t.image(p)
             if not (image.writable and t.write(self.models[j], image)):
                 self.outcomes[index] = None
                 continue

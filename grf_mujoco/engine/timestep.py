@@ -18,19 +18,24 @@ STIFFNESS_LOAD_BW = 5.0  # linearise the contact where it carries this load
 MAX_LAMBDA_DT = 1.0  # |λ|·dt above this: the step is too large for the contact
 
 
-def _chain_matrices(p: Params, k_contact: float, c_contact: float) -> tuple[np.ndarray, np.ndarray]:
-    """Stiffness and damping matrices (4, 4) of the vertical chain in x1..x4."""
-    K = np.zeros((4, 4))
-    C = np.zeros((4, 4))
-    for (i, j, k, c) in ((0, 2, p.k1, p.c1), (0, 1, p.k2, p.c2), (1, 2, p.k3, 0.0),
-                         (2, 3, p.k45, p.c4)):
-        for mat, v in ((K, k), (C, c)):
-            mat[i, i] += v
-            mat[j, j] += v
-            mat[i, j] -= v
-            mat[j, i] -= v
-    K[0, 0] += k_contact
-    C[0, 0] += c_contact
+#: the vertical chain's springs and dampers: (from mass, to mass, stiffness, damping) in x1..x4
+_LINKS = ((0, 2, "k1", "c1"), (0, 1, "k2", "c2"), (1, 2, "k3", None), (2, 3, "k45", "c4"))
+
+
+def _chain_matrices(params: Sequence[Params], k_contact: np.ndarray,
+                    c_contact: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Stiffness and damping matrices (n, 4, 4) of the vertical chain in x1..x4, per set."""
+    n = len(params)
+    K, C = np.zeros((n, 4, 4)), np.zeros((n, 4, 4))
+    for i, j, k_name, c_name in _LINKS:
+        for mat, name in ((K, k_name), (C, c_name)):
+            v = np.array([getattr(p, name) for p in params]) if name else np.zeros(n)
+            mat[:, i, i] += v
+            mat[:, j, j] += v
+            mat[:, i, j] -= v
+            mat[:, j, i] -= v
+    K[:, 0, 0] += k_contact
+    C[:, 0, 0] += c_contact
     return K, C
 
 
@@ -45,18 +50,21 @@ def fastest_rate(params: Params) -> float:
 
 
 def fastest_rates(params: Sequence[Params]) -> np.ndarray:
-    """:func:`fastest_rate` of each set, (n,): one eigenvalue call for the batch."""
+    """:func:`fastest_rate` of each set, (n,): the batch's matrices and eigenvalues at once."""
+    params = list(params)
     if not params:
         return np.zeros(0)
-    return np.max(np.abs(np.linalg.eigvals(np.stack([_linearised(p) for p in params]))), axis=1)
-
-
-def _linearised(p: Params) -> np.ndarray:
-    """The chain's state matrix (8, 8) at the STIFFNESS_LOAD_BW contact."""
-    pen = (STIFFNESS_LOAD_BW * p.body_weight / (p.Ac * p.a)) ** (1.0 / p.b) if p.a > 0 else 0.02
-    K, C = _chain_matrices(p, p.Ac * p.a * p.b * pen ** (p.b - 1.0), p.Ac * p.c * pen**p.d)
-    minv = np.diag(1.0 / np.array([p.m1, p.m2, p.m3, p.m4]))
-    return np.block([[np.zeros((4, 4)), np.eye(4)], [-minv @ K, -minv @ C]])
+    Ac, a, b, c, d = (np.array([getattr(p, name) for p in params]) for name in "Ac a b c d".split())
+    weight = np.array([p.body_weight for p in params])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pen = np.where(a > 0, (STIFFNESS_LOAD_BW * weight / (Ac * a)) ** (1.0 / b), 0.02)
+    K, C = _chain_matrices(params, Ac * a * b * pen ** (b - 1.0), Ac * c * pen**d)
+    minv = 1.0 / np.array([[p.m1, p.m2, p.m3, p.m4] for p in params])
+    A = np.zeros((len(params), 8, 8))
+    A[:, :4, 4:] = np.eye(4)
+    A[:, 4:, :4] = -minv[:, :, None] * K
+    A[:, 4:, 4:] = -minv[:, :, None] * C
+    return np.max(np.abs(np.linalg.eigvals(A)), axis=1)
 
 
 def check_time_step(params: Params, dt: float, kind: str) -> None:
