@@ -15,10 +15,12 @@ presets and soles at 5-30 km/h, each parameter jittered by up to 10 %):
 * each row's largest vertical-GRF error against the reference on a sample
   of the cases, and its largest own estimate (``error_estimate_bw``);
 * the floor: MuJoCo's ``rollout`` of the steps the 1e-3 path took per stance
-  (its run and the two coarser ones of the estimate), nothing else;
-* end to end: ``grf-mujoco sweep --tol 1e-3`` of 10,000 5-DOF cases and the
-  ``reproduce`` model grid (the MuJoCo cases; the printed equations and the
-  measured data aside).
+  (its run and the two coarser ones of the estimate), nothing else, on 1
+  thread and on all cores;
+* end to end: ``grf-mujoco sweep --tol 1e-3`` of 10,000 5-DOF cases, a
+  6-parameter Sobol' study at N = 1024 with second order (14,336 stances), and
+  the ``reproduce`` model grid (the MuJoCo cases; the printed equations and
+  the measured data aside).
 
 Prints a table and writes it to ``--out`` (Markdown, with the machine).
 Rates are wall clock; the machine may be shared, so compare rows of one run
@@ -28,6 +30,7 @@ only.
 from __future__ import annotations
 
 import argparse
+import copy
 import os
 import platform
 import subprocess
@@ -138,22 +141,27 @@ def bench_kind(kind: str, sizes: list[int], cores: int) -> list[tuple]:
             results = b.add(f"simulate_many, tol {tol:g}", f"{cores} threads, {n}", n,
                             lambda: run(cases), run if n == sizes[0] else None)
     steps = float(np.mean([1.75 * (len(r.t) - 1) for r in results]))  # its run and the 2 coarser
-    b.rows.append((f"floor: MuJoCo's steps only ({steps:.0f} per stance)", "1 thread",
-                   *floor(kind, int(steps)), None, None))
+    for threads in sorted({1, cores}):
+        b.rows.append((f"floor: MuJoCo's steps only ({steps:.0f} per stance)",
+                       f"{threads} thread{'s' if threads > 1 else ''}",
+                       *floor(kind, int(steps), threads), None, None))
     return b.rows
 
 
-def floor(kind: str, steps: int) -> tuple[float, float]:
-    """Stances/s and CPU ms per stance if a stance cost only its MuJoCo steps (1 thread)."""
+def floor(kind: str, steps: int, threads: int) -> tuple[float, float]:
+    """Stances/s and CPU ms per stance if a stance cost only its MuJoCo steps."""
     m = template_for(kind, "RK4", True).copy()
     m.opt.timestep = 1e-4
     d = mujoco.MjData(m)
     init = np.empty((1, mujoco.mj_stateSize(m, FULL)))
     mujoco.mj_resetDataKeyframe(m, d, m.key("touchdown").id)
     mujoco.mj_getState(m, d, init[0], FULL)
-    with exclusive():
-        wall, cpu, _ = timed(lambda: rollout.rollout(m, d, init, nstep=50 * steps))
-    return 50 / wall, 1e3 * cpu / 50
+    n = 50 * threads  # stances, one model each, on a pool of `threads`
+    models, inits = [copy.copy(m) for _ in range(n)], np.repeat(init, n, axis=0)
+    datas = [mujoco.MjData(m) for _ in range(threads)]
+    with exclusive(), rollout.Rollout(nthread=threads if threads > 1 else 0) as pool:
+        wall, cpu, _ = timed(lambda: pool.rollout(models, datas, inits, nstep=steps))
+    return n / wall, 1e3 * cpu / n
 
 
 def end_to_end(cores: int) -> list[str]:
@@ -173,6 +181,14 @@ def end_to_end(cores: int) -> list[str]:
     from grf_mujoco.study.paper_cases import study_cases
     from grf_mujoco.study.sweep import run_cases
 
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, "-m", "grf_mujoco.cli", "sensitivity", "--params",
+               "speed,a,ka,kk,b,c", "--n", "1024", "--no-progress", "--out", str(Path(tmp) / "s")]
+        wall, _, proc = timed(lambda: subprocess.run(cmd, capture_output=True, text=True))
+        said = proc.stdout.strip().splitlines()[-1] if proc.returncode == 0 else proc.stderr
+        lines.append(f"* `grf-mujoco sensitivity --params speed,a,ka,kk,b,c --n 1024` (Saltelli "
+                     f"with second order, tol 1e-3), {cores} cores: {wall:.1f} s end to end; it "
+                     f"said: \"{said}\".")
     specs = [c.spec for c in study_cases(engines=("mujoco",))]
     wall, cpu, _ = timed(lambda: run_cases(specs, workers=cores, keep_curves=True))
     lines.append(f"* `reproduce`'s MuJoCo model grid ({len(specs)} runs, curves kept, default "
@@ -224,7 +240,7 @@ def main() -> None:
             f"reference integrator on {N_CHECKED} other cases of the same kind, over each "
             "stance; the estimate is the largest the results reported.  The floor is MuJoCo's "
             "rollout of as many RK4 steps per stance as the 1e-3 path took (its run and the "
-            "two coarser runs of the estimate), nothing else.\n\n"
+            "two coarser runs of the estimate; a refined case's reruns not counted), nothing else.\n\n"
             f"{text}\n\n{tail}\n")
     tmp = args.out.with_suffix(".tmp")
     tmp.write_text(body)
