@@ -74,6 +74,32 @@ def _interp_crossing(t: np.ndarray, y: np.ndarray, level: float) -> float:
     return float(t0 + (level - y0) * (t1 - t0) / (y1 - y0))
 
 
+def _vertex(t: np.ndarray, y: np.ndarray, i: int) -> tuple[float, float]:
+    """(value, time) of the extremum at sample i: the vertex of the parabola through i − 1, i, i + 1.
+
+    A sample misses a smooth extremum by up to half the local spacing, its
+    value by the curvature times that squared; on the engine's steps (0.1-3
+    ms apart) that was up to 6e-3 BW and 1.4 ms, the vertex 1.4e-3 BW and
+    0.5 ms (measured against the exact solution over the accepted box: see
+    docs/outputs.md).  A sample at either end, or three on a line, is taken
+    as it is.  The vertex stays between the neighbours; its value exceeds
+    the sample's by at most an eighth of the larger drop to a neighbour for
+    equal spacings, a third where they differ at most twofold (the engine's
+    steps), so a peak's value is at or above every sample of the curve.
+    """
+    if i <= 0 or i >= len(y) - 1:
+        return float(y[i]), float(t[i])
+    (t0, t1, t2), (y0, y1, y2) = t[i - 1:i + 2], y[i - 1:i + 2]
+    a, b = (t1 - t0) * (y1 - y2), (t1 - t2) * (y1 - y0)
+    if a == b:
+        return float(y1), float(t1)
+    tv = min(max(t1 - 0.5 * ((t1 - t0) * a - (t1 - t2) * b) / (a - b), t0), t2)
+    value = (y0 * (tv - t1) * (tv - t2) / ((t0 - t1) * (t0 - t2))  # the parabola, Lagrange form
+             + y1 * (tv - t0) * (tv - t2) / ((t1 - t0) * (t1 - t2))
+             + y2 * (tv - t0) * (tv - t1) / ((t2 - t0) * (t2 - t1)))
+    return float(value), float(tv)
+
+
 def _first_after(indices: np.ndarray, after: int) -> int | None:
     later = indices[indices > after]
     return int(later[0]) if later.size else None
@@ -103,10 +129,10 @@ def stance_wave_end(t: np.ndarray, grf_bw: np.ndarray) -> int | None:
 
 def _loading_rates(t: np.ndarray, y: np.ndarray, i_imp: int | None
                    ) -> tuple[float | None, float | None]:
-    """(mean, max) loading rate (BW/s) over the 20-80 % rise to the impact peak."""
+    """(mean, max) loading rate (BW/s) over the 20-80 % rise to the impact peak (its vertex)."""
     if i_imp is None:
         return None, None
-    lo, hi = (f * y[i_imp] for f in LOADING_RANGE)
+    lo, hi = (f * _vertex(t, y, i_imp)[0] for f in LOADING_RANGE)
     rise_t, rise_y = t[: i_imp + 1], y[: i_imp + 1]
     t_lo, t_hi = _interp_crossing(rise_t, rise_y, lo), _interp_crossing(rise_t, rise_y, hi)
     lr = (hi - lo) / (t_hi - t_lo) if t_hi > t_lo else None
@@ -170,9 +196,12 @@ def compute_metrics(
     fx = {} if grf_x_bw is None else _horizontal(np.asarray(grf_x_bw, dtype=float), y, i_end)
 
     def at(i: int | None) -> tuple[float | None, float | None]:
-        return (None, None) if i is None else (float(y[i]), float(t[i]))
+        return (None, None) if i is None else _vertex(t, y, i)
 
     (imp, t_imp), (tr, t_tr), (act, t_act) = at(i_imp), at(i_tr), at(i_act)
+    # the highest of the refined extrema (two nearly equal peaks: the vertex decides)
+    peak, t_peak = max([_vertex(t[: i_end + 1], y[: i_end + 1], i_peak)]
+                       + [(v, at) for v, at in ((imp, t_imp), (act, t_act)) if v is not None])
     return Metrics(
         body_mass_kg=float(body_mass_kg),
         impact_peak_bw=imp, impact_peak_t_s=t_imp,
@@ -183,6 +212,6 @@ def compute_metrics(
         liftoff_t_s=None if liftoff_t_s is None else float(liftoff_t_s),
         stance_end_t_s=t_end,
         impulse_bw_s=impulse,
-        peak_bw=float(y[i_peak]), peak_t_s=float(t[i_peak]),
+        peak_bw=peak, peak_t_s=t_peak,
         **fx,
     )

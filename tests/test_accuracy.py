@@ -23,6 +23,7 @@ from grf_mujoco.engine.accuracy import (DEFAULT_TOL_BW, STUDY_TOL_BW, observed_e
 from grf_mujoco.engine.loop import prepare_model, run_stance
 from grf_mujoco.engine.schedule import Schedule, adaptive_schedule
 from grf_mujoco.errors import AccuracyWarning, ParameterError, SimulationError
+from grf_mujoco.metrics import compute_metrics
 from grf_mujoco.model import build_model
 from grf_mujoco.params import PARAMETERS, PRESETS, SOLES, make_params
 from grf_mujoco.reference import grf_at
@@ -85,6 +86,36 @@ def test_a_result_that_claims_its_tolerance_meets_it(drawn, tol):
     assert not bad, "\n".join(bad)
     assert len(rows) >= N_CASES // 2  # most of the box runs
     assert max(true for true, _ in rows) > tol / 100  # the check checks: errors are not all ~0
+
+
+#: how far a result's extrema may lie from the exact solution's (time s, value BW), by
+#: tolerance: the vertex of the parabola through each extremum's samples (metrics.py),
+#: measured over 250 sets of the box at up to 0.53 ms / 1.4e-3 BW (1e-3) and 0.44 ms /
+#: 4.4e-4 BW (1e-4); the samples themselves, up to 1.4 ms / 6.3e-3 BW and 0.55 ms /
+#: 1.3e-3 BW, miss these bounds on this draw
+EXTREMA_BOUNDS = {STUDY_TOL_BW: (0.6e-3, 1.5e-3), DEFAULT_TOL_BW: (0.45e-3, 4.5e-4)}
+
+
+@pytest.mark.parametrize("tol", [STUDY_TOL_BW, DEFAULT_TOL_BW])
+def test_the_metrics_are_those_of_the_exact_solution(drawn, tol):
+    """Peaks and troughs against the exact curve on a 2 us grid (the reference's dense output)."""
+    dt_max, dv_max = EXTREMA_BOUNDS[tol]
+    checked = 0
+    for kind, p, ref in drawn:
+        r = simulate_many([p], model=kind, t_max=T_MAX, tol_bw=tol, errors="return")[0]
+        if not isinstance(r, StanceResult):
+            continue
+        fine = np.arange(0.0, min(r.metrics.stance_end_t_s, ref.t[-1]), 2e-6)
+        exact = compute_metrics(fine, grf_at(ref, fine)[0] / p.body_weight,
+                                body_mass_kg=p.m1, liftoff_t_s=None)
+        for name in ("impact_peak", "trough", "active_peak"):
+            got, want = (getattr(m, f"{name}_t_s") for m in (r.metrics, exact))
+            if got is None or want is None or abs(got - want) > 5e-3:  # not the same extremum
+                continue
+            checked += 1
+            assert abs(got - want) <= dt_max, (name, got, want)
+            assert abs(getattr(r.metrics, f"{name}_bw") - getattr(exact, f"{name}_bw")) <= dv_max
+    assert checked >= 10
 
 
 @pytest.mark.parametrize("integrator, dt", [("RK4", 5e-4), ("Euler", 1e-4), ("implicitfast", 1e-4)])

@@ -9,6 +9,7 @@ import sys
 import pytest
 
 from grf_mujoco.cli import main
+from grf_checks import peak_room
 
 METRIC_KEYS = {
     "body_mass_kg", "impact_peak_bw", "impact_peak_t_s", "trough_bw", "trough_t_s",
@@ -32,8 +33,9 @@ def test_simulate_writes_the_three_files_with_the_documented_keys(tmp_path, caps
     assert {"t_s", "grf_n", "grf_bw"} <= set(rows[0])
     assert float(rows[-1]["t_s"]) == pytest.approx(0.25, abs=1e-12)  # steps landing on t_max
     assert metrics["error_estimate_bw"] <= metrics["tol_bw"] == 1e-4
-    peak = max(float(r["grf_bw"]) for r in rows)
-    assert peak == pytest.approx(metrics["peak_bw"], rel=1e-8)
+    t, grf = ([float(r[name]) for r in rows] for name in ("t_s", "grf_bw"))
+    top = max(grf)  # the vertex refines the highest sample; the CSV rounds at 1e-8
+    assert top * (1 - 1e-8) <= metrics["peak_bw"] <= top * (1 + 1e-8) + peak_room(t, grf, 1.0)
     assert float(rows[100]["grf_n"]) == pytest.approx(float(rows[100]["grf_bw"]) * 75.07 * 9.81, rel=1e-7)
     assert (out / "grf.png").read_bytes()[:8] == PNG
     printed = capsys.readouterr().out

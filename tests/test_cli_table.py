@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 
 from grf_mujoco.cli import main
 from grf_mujoco.params import PARAMETERS
+from grf_checks import peak_room
 
 VALUES = ["nan", "inf", "-1", "0", "1e300", "abc", "", "1e-400"]
 # Written out, not derived from params.PARAMETERS: the cells the documented
@@ -73,7 +74,9 @@ def _check_sane_outputs(out: Path, name: str, value: str) -> None:
 
     metrics = json.loads((out / "metrics.json").read_text(), parse_constant=no_constants)
     assert 0.0 < metrics["stance_end_t_s"] <= 0.02 + 1e-12
-    assert metrics["peak_bw"] == pytest.approx(max(grf), rel=1e-6)
+    t = [float(row[rows[0].index("t_s")]) for row in rows[1:]]
+    top = max(grf)  # the vertex refines the highest sample; the CSV rounds at 1e-6
+    assert top * (1 - 1e-6) <= metrics["peak_bw"] <= top * (1 + 1e-6) + peak_room(t, grf, 1.0)
     recorded = json.loads((out / "params.json").read_text())["params"][name]
     assert recorded == pytest.approx(float(value), abs=1e-12)
 

@@ -27,6 +27,7 @@ from grf_mujoco.params import BODY_MASS_KG, PARAMETERS, PRESETS, SOLES, make_par
 from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.reference import grf_at
 from grf_mujoco.result import StanceResult, Status
+from grf_checks import peak_room
 
 SEED = 20150415
 N_CASES = 1000
@@ -113,8 +114,9 @@ def _insane(r: StanceResult) -> list[str]:
         problems.append(f"status {r.status} but liftoff {m.liftoff_t_s}, stance end {m.stance_end_t_s}")
     if not 0.0 <= m.impulse_bw_s <= m.peak_bw * m.stance_end_t_s + 1e-12:
         problems.append(f"impulse {m.impulse_bw_s} BW*s vs peak x stance end")
-    if not m.peak_bw <= r.grf_bw.max():
-        problems.append(f"peak {m.peak_bw} BW above the curve's {r.grf_bw.max()}")
+    top = r.grf_bw[r.t <= m.stance_end_t_s].max()
+    if not top <= m.peak_bw <= top + peak_room(r.t, r.grf_bw, m.stance_end_t_s):
+        problems.append(f"peak {m.peak_bw} BW vs the curve's highest sample {top}")
     for name in ("impact_peak", "trough", "active_peak"):
         value, t = getattr(m, f"{name}_bw"), getattr(m, f"{name}_t_s")
         if value is not None and not (0.0 <= value <= m.peak_bw and 0.0 <= t <= m.stance_end_t_s):

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.optimize import minimize_scalar
 
 from grf_mujoco.metrics import compute_metrics
 
@@ -15,15 +16,22 @@ def two_hump(t):
     return impact + active
 
 
+def _extremum(f, lo: float, hi: float, sign: float) -> tuple[float, float]:
+    """(value, time) of the exact extremum of f on [lo, hi] (sign 1: maximum, -1: minimum)."""
+    found = minimize_scalar(lambda t: -sign * f(np.array([t]))[0], bounds=(lo, hi),
+                            method="bounded", options=dict(xatol=1e-12))
+    return -sign * found.fun, found.x
+
+
 def test_peaks_trough_and_stance_end_of_a_two_hump_curve():
     y = two_hump(T)
     m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=None)
-    i_imp = np.argmax(np.where(T < 0.05, y, 0))
-    assert m.impact_peak_t_s == pytest.approx(T[i_imp])
-    assert m.impact_peak_bw == pytest.approx(y[i_imp])
-    later = (T > m.impact_peak_t_s) & (T < 0.1)
-    i_tr = np.argmin(np.where(later, y, np.inf))
-    assert m.trough_t_s == pytest.approx(T[i_tr]) and m.trough_bw == pytest.approx(y[i_tr])
+    impact, t_impact = _extremum(two_hump, 0.015, 0.03, 1.0)
+    trough, t_trough = _extremum(two_hump, 0.03, 0.06, -1.0)
+    assert m.impact_peak_t_s == pytest.approx(t_impact, abs=1e-6)
+    assert m.impact_peak_bw == pytest.approx(impact, abs=1e-6)
+    assert m.trough_t_s == pytest.approx(t_trough, abs=1e-6)
+    assert m.trough_bw == pytest.approx(trough, abs=1e-6)
     assert m.active_peak_t_s == pytest.approx(0.125, abs=0.01)
     assert m.active_peak_bw == pytest.approx(2.5, abs=0.02)
     assert 0.5 * m.impact_peak_bw < m.trough_bw < m.impact_peak_bw
@@ -31,6 +39,26 @@ def test_peaks_trough_and_stance_end_of_a_two_hump_curve():
     assert m.stance_end_t_s == pytest.approx(0.25, abs=2e-4)
     assert m.liftoff_t_s is None
     assert m.body_mass_kg == 70.0
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_extrema_between_coarse_uneven_samples_are_refined(seed):
+    """Samples 1-3 ms apart, as the engine's steps after touchdown: the parabola through an
+    extremum's neighbours finds its time far closer than the nearest sample, and its value
+    within 2e-3 BW (a broad peak's within 1e-6 BW) where a sample is up to 2e-2 BW off."""
+    t = np.concatenate([[0.0], np.cumsum(np.random.default_rng(seed).uniform(1e-3, 3e-3, 300))])
+    t = t[t < 0.4]
+    y = two_hump(t)
+    m = compute_metrics(t, y, body_mass_kg=70.0, liftoff_t_s=None)
+    for (value, at), (lo, hi, sign) in (((m.impact_peak_bw, m.impact_peak_t_s), (0.015, 0.03, 1)),
+                                        ((m.trough_bw, m.trough_t_s), (0.03, 0.06, -1)),
+                                        ((m.active_peak_bw, m.active_peak_t_s), (0.1, 0.15, 1))):
+        exact, t_exact = _extremum(two_hump, lo, hi, sign)
+        near = (t >= lo) & (t <= hi)
+        i = np.argmax(sign * np.where(near, y, -sign * np.inf))  # the nearest sample's answer
+        assert abs(at - t_exact) < min(0.3e-3, abs(t[i] - t_exact))
+        assert abs(value - exact) < (1e-6 if lo == 0.1 else 2e-3)
+    assert (m.peak_bw, m.peak_t_s) == (m.active_peak_bw, m.active_peak_t_s)
 
 
 def test_the_body_sinking_back_after_the_stance_is_not_an_active_peak():
@@ -42,7 +70,10 @@ def test_the_body_sinking_back_after_the_stance_is_not_an_active_peak():
     y[t <= 0.012] = 2.4 * (t[t <= 0.012] / 0.012)
     for n in (4001, 6001):  # t_max 0.4 s and 0.6 s
         m = compute_metrics(t[:n], y[:n], body_mass_kg=70.0, liftoff_t_s=None)
-        assert m.impact_peak_bw == pytest.approx(2.4) and m.impact_peak_t_s == pytest.approx(0.012)
+        # a kink, which these models' curves do not have: the parabola through it
+        # overshoots by a fraction of slope x dt (200 BW/s x 0.1 ms)
+        assert m.impact_peak_bw == pytest.approx(2.4, abs=0.2 * 200 * 1e-4)
+        assert m.impact_peak_t_s == pytest.approx(0.012, abs=1e-4)
         assert m.trough_bw is None and m.active_peak_bw is None
         assert m.stance_end_t_s == pytest.approx(0.18, abs=1e-3)
 
@@ -74,7 +105,7 @@ def test_loading_rate_of_a_linear_rise_is_its_slope():
     slope = 150.0  # BW/s up to a 1.8 BW peak at 12 ms, then down
     y = np.where(T <= 0.012, slope * T, np.maximum(1.8 - 40 * (T - 0.012), 0.5))
     m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=None)
-    assert m.impact_peak_t_s == pytest.approx(0.012)
+    assert m.impact_peak_t_s == pytest.approx(0.012, abs=1e-4)  # a kink: within a sample
     assert m.loading_rate_bw_s == pytest.approx(slope, rel=1e-9)
     assert m.max_loading_rate_bw_s == pytest.approx(slope, rel=1e-9)
 
