@@ -88,5 +88,7 @@ def test_validate_runs_on_any_executor():
         threads = validate.validate(executor=ex, **kw)
     assert [(r.sole, r.max_dgrf_bw, r.smooth_max_dgrf_bw) for r in serial.rows] == \
            [(r.sole, r.max_dgrf_bw, r.smooth_max_dgrf_bw) for r in threads.rows]
-    assert [r.sole for r in serial.rows] == ["soft", "hard"]
-    assert all(0 < r.max_dgrf_bw < 1e-3 for r in serial.rows)
+    # RK4 at 1e-4 s, then the engine's own steps at each tolerance, per sole
+    assert [(r.sole, r.integrator) for r in serial.rows] == [
+        (sole, integ) for sole in ("soft", "hard") for integ in ("RK4", "steps", "steps")]
+    assert all(0 < r.max_dgrf_bw < (r.tol_bw or 1e-3) for r in serial.rows)

@@ -25,9 +25,17 @@ def test_validate_command_writes_table_plot_and_passes(tmp_path, capsys):
         assert (tmp_path / name).stat().st_size > 0
     rows = list(csv.DictReader((tmp_path / "validate_cases.csv").open()))
     # Euler and RK4 at 2e-4 and at the always-included default 1e-4; OpenSim (installed by
-    # the test extra) once per case
+    # the test extra) once per case; the engine's own steps at both tolerances
+    own = [r for r in rows if r["integrator"] == validate.ADAPTIVE_ROW]
+    rows = [r for r in rows if r not in own]
     assert sorted((r["integrator"], float(r["dt_s"])) for r in rows) == [
         ("Euler", 1e-4), ("Euler", 2e-4), ("OpenSim", 1e-4), ("RK4", 1e-4), ("RK4", 2e-4)]
+    assert sorted(float(r["tol_bw"]) for r in own) == [1e-4, 1e-3]
+    for r in own:  # within its own tolerance, as its estimate said
+        assert r["dt_s"] == "" and not r["error"]
+        assert 0 < float(r["max_dgrf_bw"]) <= float(r["tol_bw"])
+        assert float(r["max_dgrf_bw"]) <= float(r["estimate_bw"]) <= float(r["tol_bw"])
+    assert "The engine's own steps" in out and "tol 1e-03" in out
     opensim = next(r for r in rows if r["integrator"] == "OpenSim")
     assert 0 < float(opensim["max_dgrf_bw"]) < 1e-6 and float(opensim["max_dgrf_x_bw"]) < 1e-6
     assert "OpenSim (Simbody" in out
@@ -101,9 +109,9 @@ def test_worker_processes_give_the_same_rows():
               dts=[1e-4], integrators=["RK4"], t_max=0.03)
     one = validate.validate(jobs=1, **kw)
     two = validate.validate(jobs=2, **kw)
-    # RK4 and OpenSim (installed by the test extra) per case
-    assert [r.integrator for r in one.rows] == ["RK4", "OpenSim"] * 2
-    assert len(one.rows) == len(two.rows) == 4
+    # RK4, the engine's own steps at both tolerances, OpenSim (installed by the test extra)
+    assert [r.integrator for r in one.rows] == ["RK4", "steps", "steps", "OpenSim"] * 2
+    assert len(one.rows) == len(two.rows) == 8
     for a, b in zip(one.rows, two.rows):
         assert (a.kind, a.max_dgrf_bw, a.smooth_max_dgrf_bw) == (b.kind, b.max_dgrf_bw,
                                                                  b.smooth_max_dgrf_bw)
@@ -113,7 +121,16 @@ def test_worker_processes_give_the_same_rows():
 def test_native_plugin_ground_is_validated_too():
     report = validate.validate(presets=["andrade2015"], kinds=["5dof"], soles=["soft"],
                                speeds=[24.0], dts=[1e-4], integrators=["RK4"], t_max=0.05,
-                               ground="plugin", opensim=False)
+                               ground="plugin", opensim=False, tolerances=())
     (row,) = report.rows
     assert report.ground == "plugin" and not row.error
     assert 0 < row.max_dgrf_bw < 1e-3 and 0 < row.smooth_max_dgrf_bw < 1e-8
+
+
+def test_a_run_at_the_engines_own_steps_is_gated_at_its_own_tolerance():
+    row = dict(preset="andrade2015", kind="5dof", sole="soft", speed="8",
+               integrator=validate.ADAPTIVE_ROW, dt_s=None, tol_bw=1e-4, estimate_bw=9e-5)
+    within = validate.Row(**row, max_dgrf_bw=9e-5)
+    beyond = validate.Row(**row, max_dgrf_bw=2e-4)  # within the report's 1e-3 gate, not its own
+    report = validate.Report(rows=[within, beyond], tolerance_bw=1e-3, t_max=0.25)
+    assert report.failures() == [beyond]

@@ -14,9 +14,13 @@ engine's own sample times:
   where the integrator's own order shows.
 
 The 4-DOF model has no rotation, so the running speed does not enter it: its
-cases run once per sole and show speed "any".  A run passes when every case
-at the default setting (RK4, dt = 1e-4 s) is within the tolerance (1e-3 BW)
-of the reference (:meth:`Report.failures`).  Where OpenSim is installed (the
+cases run once per sole and show speed "any".  Each case also runs at the
+engine's own steps for each of :data:`TOLERANCES` (``simulate(tol_bw=...)``,
+the native plugin: what a user gets without ``--dt``), rows with integrator
+:data:`ADAPTIVE_ROW`, compared over the stance, which their tolerance covers.
+A run passes when every case at the default setting (RK4, dt = 1e-4 s) is
+within the tolerance (1e-3 BW) of the reference, and every own-steps row
+within its own ``tol_bw`` (:meth:`Report.failures`).  Where OpenSim is installed (the
 extra ``opensim``), each case also runs once in OpenSim
 (:func:`grf_mujoco.opensim.simulate_opensim`: Runge-Kutta-Merson at accuracy
 1e-10, samples every 1e-4 s), a row with integrator :data:`OPENSIM_ROW`
@@ -38,6 +42,7 @@ import numpy as np
 from grf_mujoco import model as mjcf
 from grf_mujoco import reference
 from grf_mujoco.checks import check_choice, check_number
+from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW, STUDY_TOL_BW
 from grf_mujoco.engine.stance import DEFAULT_T_MAX, INTEGRATORS, simulate
 from grf_mujoco.errors import AccuracyWarning, ParameterError, SimulationError
 from grf_mujoco.metrics import compute_metrics
@@ -58,6 +63,8 @@ TOLERANCE_BW = 1e-3
 SOLES = ("soft", "hard")
 OUTPUT_NAMES = ("validate_cases.csv", "validate_summary.md", "validate_convergence.png")
 OPENSIM_ROW = "OpenSim"  # the integrator column of the OpenSim rows
+ADAPTIVE_ROW = "steps"  # the integrator column of the rows at the engine's own steps (RK4)
+TOLERANCES = (DEFAULT_TOL_BW, STUDY_TOL_BW)  # BW: the engine's own steps, at each
 
 
 @dataclass(frozen=True)
@@ -86,7 +93,7 @@ class Row:
     sole: str
     speed: str
     integrator: str
-    dt_s: float
+    dt_s: float | None  # None at the engine's own steps (tol_bw)
     max_dgrf_bw: float | None = None
     max_dgrf_x_bw: float | None = None
     d_impact_bw: float | None = None
@@ -96,6 +103,8 @@ class Row:
     smooth_max_dgrf_bw: float | None = None
     engine_s: float | None = None
     reference_s: float | None = None
+    tol_bw: float | None = None  # the own-steps rows' tolerance ...
+    estimate_bw: float | None = None  # ... and the run's own error estimate
     error: str = ""
 
     @property
@@ -116,28 +125,36 @@ class Report:
     slopes: dict[str, dict[str, float | None]] = field(default_factory=dict)
 
     def failures(self) -> list[Row]:
-        """Default-setting and OpenSim rows beyond the tolerance, or that failed to run."""
-        return [r for r in self.rows if (r.is_default or r.integrator == OPENSIM_ROW) and (
-            r.error or r.max_dgrf_bw is None or r.max_dgrf_bw > self.tolerance_bw)]
+        """Default-setting and OpenSim rows beyond the tolerance, own-steps rows beyond their
+        tol_bw, or any of them that failed to run."""
+        gated = [(r, self.tolerance_bw) for r in self.rows
+                 if r.is_default or r.integrator == OPENSIM_ROW]
+        gated += [(r, r.tol_bw) for r in self.rows if r.integrator == ADAPTIVE_ROW]
+        return [r for r, gate in gated
+                if r.error or r.max_dgrf_bw is None or r.max_dgrf_bw > gate]
 
 
-def compare(engine: StanceResult, ref: StanceResult) -> dict[str, float | None]:
+def compare(engine: StanceResult, ref: StanceResult, *,
+            stance_only: bool = False) -> dict[str, float | None]:
     """Differences (engine − reference) of one engine run, on the engine's grid.
 
     ``ref`` must be a reference result covering the engine's times (run it
     with ``stop_at_liftoff=False``).  Returns ``max_dgrf_bw``,
-    ``max_dgrf_x_bw`` (None for 4-DOF) and the peak differences
+    ``max_dgrf_x_bw`` (None for 4-DOF; both over the whole run, or with
+    ``stance_only`` to the engine's stance end) and the peak differences
     ``d_impact_bw``, ``d_impact_t_ms``, ``d_active_bw``, ``d_active_t_ms``
     (None where either curve has no such peak).
     """
     bw = engine.params.body_weight
     force, force_x = reference.grf_at(ref, engine.t)
+    keep = (engine.t <= engine.metrics.stance_end_t_s if stance_only
+            else np.ones(len(engine.t), dtype=bool))
     out: dict[str, float | None] = {
-        "max_dgrf_bw": float(np.max(np.abs(engine.grf_n - force))) / bw,
+        "max_dgrf_bw": float(np.max(np.abs(engine.grf_n - force)[keep])) / bw,
         "max_dgrf_x_bw": None,
     }
     if engine.grf_x_n is not None and force_x is not None:
-        out["max_dgrf_x_bw"] = float(np.max(np.abs(engine.grf_x_n - force_x))) / bw
+        out["max_dgrf_x_bw"] = float(np.max(np.abs(engine.grf_x_n - force_x)[keep])) / bw
     m_ref = compute_metrics(engine.t, force / bw, body_mass_kg=engine.params.body_mass,
                             liftoff_t_s=engine.metrics.liftoff_t_s)
     m_eng = engine.metrics
@@ -183,6 +200,21 @@ def _engine_row(row: Row, case: Case, params: Params, ref: StanceResult, smooth,
     return row
 
 
+def _adaptive_row(row: Row, case: Case, params: Params, ref: StanceResult, *,
+                  t_max: float) -> Row:
+    """Fill ``row`` (its tol_bw set) from one run at the engine's own steps against ``ref``."""
+    try:
+        start = time.perf_counter()
+        eng = simulate(params, model=case.kind, tol_bw=row.tol_bw, t_max=t_max, ground="plugin")
+        row.engine_s = time.perf_counter() - start
+        row.estimate_bw = eng.error_estimate_bw
+        for key, value in compare(eng, ref, stance_only=True).items():
+            setattr(row, key, value)
+    except (ParameterError, SimulationError) as exc:
+        row.error = " ".join(str(exc).split())
+    return row
+
+
 def _opensim_row(row: Row, case: Case, params: Params, ref: StanceResult, *,
                  t_max: float) -> Row:
     """Fill ``row`` from one OpenSim run of the case against ``ref``."""
@@ -200,8 +232,10 @@ def _opensim_row(row: Row, case: Case, params: Params, ref: StanceResult, *,
 
 
 def run_case(case: Case, dts: Sequence[float], integrators: Sequence[str],
-             t_max: float, ground: str = "callback", opensim: bool = False) -> list[Row]:
-    """Every (integrator, dt) of one case against one reference run (and OpenSim's, if asked)."""
+             t_max: float, ground: str = "callback", opensim: bool = False,
+             tolerances: Sequence[float] = TOLERANCES) -> list[Row]:
+    """Every (integrator, dt) of one case, and its own-steps runs at ``tolerances``, against
+    one reference run (and OpenSim's, if asked)."""
     params = case.params()
     base = dict(preset=case.preset, kind=case.kind, sole=case.sole, speed=case.speed_label)
     start = time.perf_counter()
@@ -211,13 +245,18 @@ def run_case(case: Case, dts: Sequence[float], integrators: Sequence[str],
         smooth = smooth_window_reference(params, case.kind, ref)
     except (ParameterError, SimulationError) as exc:
         return [Row(**base, integrator=i, dt_s=d, error=f"reference: {exc}")
-                for i in integrators for d in dts] + (
+                for i in integrators for d in dts] + [
+            Row(**base, integrator=ADAPTIVE_ROW, dt_s=None, tol_bw=tol,
+                error=f"reference: {exc}") for tol in tolerances] + (
             [Row(**base, integrator=OPENSIM_ROW, dt_s=DEFAULT_SETTING[1],
                  error=f"reference: {exc}")] if opensim else [])
     ref_s = time.perf_counter() - start
     rows = [_engine_row(Row(**base, integrator=integrator, dt_s=dt, reference_s=ref_s), case,
                         params, ref, smooth, t_max=t_max, ground=ground)
             for integrator in integrators for dt in dts]
+    rows += [_adaptive_row(Row(**base, integrator=ADAPTIVE_ROW, dt_s=None, tol_bw=tol,
+                               reference_s=ref_s), case, params, ref, t_max=t_max)
+             for tol in tolerances]
     if opensim:
         row = Row(**base, integrator=OPENSIM_ROW, dt_s=DEFAULT_SETTING[1], reference_s=ref_s)
         rows.append(_opensim_row(row, case, params, ref, t_max=t_max))
@@ -249,6 +288,7 @@ def validate(
     executor: Executor | None = None,
     progress: bool | None = None,
     opensim: bool | None = None,
+    tolerances: Sequence[float] = TOLERANCES,
 ) -> Report:
     """Run the cross-validation grid; the default setting (RK4, 1e-4 s) is always included.
 
@@ -261,8 +301,12 @@ def validate(
       jobs: worker processes (1: in this process), unless ``executor`` is given.
       executor, progress: as for :func:`grf_mujoco.study.pool.map_cases`.
       opensim: also run each case in OpenSim (None: when it is installed).
+      tolerances: the tol_bw of the runs at the engine's own steps (BW), each
+        gated at itself.
     """
     _check_grid(presets, kinds, soles, integrators, ground, dts)
+    for tol in tolerances:
+        check_number("tol_bw", tol, "BW")
     check_workers(jobs, "jobs")
     if opensim is None:
         from grf_mujoco.opensim import available
@@ -275,7 +319,8 @@ def validate(
     cases = grid(presets, kinds, soles, speeds)
     start = time.perf_counter()
     work = functools.partial(run_case, dts=tuple(dts), integrators=tuple(integrators),
-                             t_max=t_max, ground=ground, opensim=bool(opensim))
+                             t_max=t_max, ground=ground, opensim=bool(opensim),
+                             tolerances=tuple(tolerances))
     chunks = map_cases(work, cases, executor=executor, workers=jobs, progress=progress,
                        label="validate")
     rows = [r for chunk in chunks for r in chunk]

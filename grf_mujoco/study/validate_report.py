@@ -17,7 +17,7 @@ from typing import Sequence
 from grf_mujoco import reference
 from grf_mujoco.opensim.engine import DEFAULT_ACCURACY, INTEGRATOR
 from grf_mujoco.study.convergence import SLOPE_FLOOR_BW, worst_curve
-from grf_mujoco.study.validate import DEFAULT_SETTING, OPENSIM_ROW, Report, Row
+from grf_mujoco.study.validate import ADAPTIVE_ROW, DEFAULT_SETTING, OPENSIM_ROW, Report, Row
 
 
 def fmt(v: float | None, spec: str = ".2e") -> str:
@@ -25,30 +25,37 @@ def fmt(v: float | None, spec: str = ".2e") -> str:
     return "-" if v is None else format(v, spec)
 
 
+def _step(r: Row) -> str:
+    """The dt column: the time step, or ``tol <tol_bw>`` at the engine's own steps."""
+    return f"{r.dt_s:>8.1e}" if r.dt_s is not None else f"{'tol ' + format(r.tol_bw, '.0e'):>8}"
+
+
 def case_table(rows: Sequence[Row]) -> str:
     """Fixed-width table, one line per row."""
     head = (f"{'preset':<13}{'model':<6}{'sole':<5}{'km/h':>5} {'integ':<6}{'dt (s)':>8}"
             f"{'max|dGRF|':>11}{'max|dGRFx|':>11}{'d impact':>10}{'d t imp':>9}"
-            f"{'d active':>10}{'d t act':>9}{'smooth':>10}")
+            f"{'d active':>10}{'d t act':>9}{'smooth':>10}{'estimate':>10}")
     units = (f"{'':<13}{'':<6}{'':<5}{'':>5} {'':<6}{'':>8}{'(BW)':>11}{'(BW)':>11}"
-             f"{'(BW)':>10}{'(ms)':>9}{'(BW)':>10}{'(ms)':>9}{'(BW)':>10}")
+             f"{'(BW)':>10}{'(ms)':>9}{'(BW)':>10}{'(ms)':>9}{'(BW)':>10}{'(BW)':>10}")
     lines = [head, units]
     for r in rows:
         if r.error:
             lines.append(f"{r.preset:<13}{r.kind:<6}{r.sole:<5}{r.speed:>5} {r.integrator:<6}"
-                         f"{r.dt_s:>8.1e}  FAILED: {r.error[:90]}")
+                         f"{_step(r)}  FAILED: {r.error[:90]}")
             continue
         lines.append(
-            f"{r.preset:<13}{r.kind:<6}{r.sole:<5}{r.speed:>5} {r.integrator:<6}{r.dt_s:>8.1e}"
+            f"{r.preset:<13}{r.kind:<6}{r.sole:<5}{r.speed:>5} {r.integrator:<6}{_step(r)}"
             f"{fmt(r.max_dgrf_bw):>11}{fmt(r.max_dgrf_x_bw):>11}{fmt(r.d_impact_bw, '+.1e'):>10}"
             f"{fmt(r.d_impact_t_ms, '+.3f'):>9}{fmt(r.d_active_bw, '+.1e'):>10}"
-            f"{fmt(r.d_active_t_ms, '+.3f'):>9}{fmt(r.smooth_max_dgrf_bw):>10}")
+            f"{fmt(r.d_active_t_ms, '+.3f'):>9}{fmt(r.smooth_max_dgrf_bw):>10}"
+            f"{fmt(r.estimate_bw, '.1e'):>10}")
     return "\n".join(lines)
 
 
 def _mujoco_integrators(report: Report) -> list[str]:
     """The MuJoCo integrators of the rows, in order (OpenSim's rows have no convergence)."""
-    return list(dict.fromkeys(r.integrator for r in report.rows if r.integrator != OPENSIM_ROW))
+    return list(dict.fromkeys(r.integrator for r in report.rows
+                              if r.integrator not in (OPENSIM_ROW, ADAPTIVE_ROW)))
 
 
 def convergence_table(report: Report) -> str:
@@ -70,13 +77,19 @@ def summary_text(report: Report) -> str:
     """The printed (and markdown) summary: default-setting cases, convergence, verdict."""
     default = [r for r in report.rows if r.is_default]
     opensim = [r for r in report.rows if r.integrator == OPENSIM_ROW]
+    own = [r for r in report.rows if r.integrator == ADAPTIVE_ROW]
     fails = report.failures()
     also = " and every OpenSim case" if opensim else ""
+    own_note = ", and every run at the engine's own steps within its tol_bw" if own else ""
     verdict = (f"PASS: every default-setting case (RK4, dt = {DEFAULT_SETTING[1]:g} s){also} is "
-               f"within {report.tolerance_bw:g} BW of the reference" if not fails else
-               f"FAIL: {len(fails)} default-setting{' or OpenSim' if opensim else ''} case(s) "
-               f"beyond {report.tolerance_bw:g} BW or failed")
+               f"within {report.tolerance_bw:g} BW of the reference{own_note}" if not fails else
+               f"FAIL: {len(fails)} default-setting{' or OpenSim' if opensim else ''}"
+               f"{' or own-steps' if own else ''} case(s) beyond their gate or failed")
     sections = []
+    if own:
+        sections.append("The engine's own steps (native plugin, RK4 at the steps it picks for "
+                        "tol_bw; differences over the stance, which tol_bw covers), per case:\n"
+                        + case_table(own))
     if opensim:
         sections.append(f"OpenSim (Simbody, {INTEGRATOR}, accuracy {DEFAULT_ACCURACY:g}, samples "
                         f"every {DEFAULT_SETTING[1]:g} s) vs reference, per case:\n"
