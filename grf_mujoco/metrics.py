@@ -100,6 +100,13 @@ def _vertex(t: np.ndarray, y: np.ndarray, i: int) -> tuple[float, float]:
     return float(value), float(tv)
 
 
+def _highest(t: np.ndarray, y: np.ndarray, i_peak: int,
+             *peaks: tuple[float | None, float | None]) -> tuple[float, float]:
+    """(value, time) of the highest GRF: the highest sample's vertex, or a refined peak above
+    it (two nearly equal maxima: the vertices decide)."""
+    return max([_vertex(t, y, i_peak)] + [(v, at) for v, at in peaks if v is not None])
+
+
 def _first_after(indices: np.ndarray, after: int) -> int | None:
     later = indices[indices > after]
     return int(later[0]) if later.size else None
@@ -199,9 +206,7 @@ def compute_metrics(
         return (None, None) if i is None else _vertex(t, y, i)
 
     (imp, t_imp), (tr, t_tr), (act, t_act) = at(i_imp), at(i_tr), at(i_act)
-    # the highest of the refined extrema (two nearly equal peaks: the vertex decides)
-    peak, t_peak = max([_vertex(t[: i_end + 1], y[: i_end + 1], i_peak)]
-                       + [(v, at) for v, at in ((imp, t_imp), (act, t_act)) if v is not None])
+    peak, t_peak = _highest(t[: i_end + 1], y[: i_end + 1], i_peak, (imp, t_imp), (act, t_act))
     return Metrics(
         body_mass_kg=float(body_mass_kg),
         impact_peak_bw=imp, impact_peak_t_s=t_imp,
