@@ -11,10 +11,13 @@ qpos0); a test checks a written model byte for byte against a fresh
 compile (``mj_saveModel``).  The native plugin reads its Cole coefficients
 from those numerics, so the sole written is the sole felt.
 
-:func:`run_cases` keeps a fixed set of models in flight on MuJoCo's
-``rollout`` thread pool, :data:`CHUNK_S` of stance per call: after each
-chunk, a case whose stance is over (:mod:`grf_mujoco.engine.stop`) gives up
-its model to the next case.  Every state is the one ``simulate()`` computes
+:func:`run_cases` splits the cases into one lane per thread; each lane
+keeps :data:`SLOTS_PER_LANE` models in flight and rolls them out on its own
+thread, a chunk of each case's schedule per call (``rollout`` releases the
+GIL, so one lane's Python runs while another's steps run in C; measured on
+1,000 5-DOF cases, 2 cores: 810 stances/s, against 745 for one pool of 2 threads):
+after each chunk, a case whose stance is over (:mod:`grf_mujoco.engine.stop`)
+gives up its model to the next case.  Every state is the one ``simulate()`` computes
 at the same step (``tests/test_fast.py`` compares them bit for bit); the
 horizontal GRF comes from the foot's force sensor, recorded by rollout.
 """
