@@ -54,7 +54,8 @@ def simulate_many(
       dt, t_max, integrator, clamp, stop_at_liftoff, tol_bw: as in
         :func:`~grf_mujoco.engine.stance.simulate`, shared by every case
         (each case gets steps of its own for tol_bw).
-      nthread: rollout threads (default: the number of CPUs).
+      nthread: threads, each rolling out its own lane of the cases (default: the number
+        of CPUs).
       allow_unphysical: as :func:`~grf_mujoco.engine.stance.simulate`.
       errors: ``"raise"`` the first failure, or ``"return"`` it in its place
         in the list: a case's ParameterError (parameters MuJoCo cannot take)

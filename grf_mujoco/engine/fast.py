@@ -245,7 +245,7 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
         so that a warning at the first step shows as a stalled time).
       t_max: the end of a run without liftoff (s).
       stop: "liftoff", "t_max" or "stance" (:data:`~grf_mujoco.engine.stop.STOPS`).
-      nthread: rollout threads (default: one per CPU).
+      nthread: lanes, each rolled out on its own thread (default: one per CPU).
       curves_only: each result a :class:`Curve` (the runs of an error estimate
         need no metrics), checked as a result is.
       images: each case's :meth:`Template.image` by index, where the caller
