@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from grf_mujoco import simulate, simulate_many
-from grf_mujoco.engine.accuracy import (DEFAULT_TOL_BW, STUDY_TOL_BW, observed_estimate)
+from grf_mujoco.engine.accuracy import (DEFAULT_TOL_BW, STUDY_TOL_BW, grf_difference,
+                                        observed_estimate)
 from grf_mujoco.engine.loop import prepare_model, run_stance
 from grf_mujoco.engine.schedule import Schedule, adaptive_schedule
 from grf_mujoco.errors import AccuracyWarning, ParameterError, SimulationError
@@ -208,6 +209,26 @@ def test_the_estimate_reads_the_observed_order():
     assert observed_estimate(fine, run(1e-4, 2), run(2.5e-4, 4)) == pytest.approx(2e-4)
     assert observed_estimate(fine, run(1e-4, 2), run(1e-4, 4)) == math.inf  # no convergence
     assert observed_estimate(fine, run(0.0, 2), run(0.0, 4)) == 0.0
+
+
+def test_a_run_that_ends_before_the_stance_does_gives_no_estimate():
+    """A check run (or the checked one) that stopped early cannot vouch for the rest."""
+    import dataclasses
+
+    base = simulate(make_params(), model="4dof", t_max=0.05, dt=1e-4)
+    end = base.metrics.stance_end_t_s
+
+    def cut(run, step: int, n: int | None = None):
+        return dataclasses.replace(run, t=run.t[::step][:n], grf_bw=run.grf_bw[::step][:n])
+
+    assert grf_difference(base, cut(base, 2), until=end) == 0.0  # the whole stance: equal
+    assert end > 0.02  # the stance ends after both cut runs below
+    assert grf_difference(base, cut(base, 2, 100), until=end) == math.inf  # ends at 19.8 ms
+    assert grf_difference(cut(base, 1, 200), cut(base, 2), until=end) == math.inf  # 19.9 ms
+    for kind in ("4dof", "5dof"):  # the engine's check runs reach each stance's end
+        for r in simulate_many([make_params(), make_params(sole="hard", speed_kmh=20.0)],
+                               model=kind, t_max=T_MAX, stop="stance"):
+            assert math.isfinite(r.error_estimate_bw) and r.error_estimate_bw <= DEFAULT_TOL_BW
 
 
 def test_a_tolerance_the_steps_cannot_meet_is_an_error_not_a_result():

@@ -68,14 +68,17 @@ def grf_difference(fine: StanceResult | Curve, other: StanceResult | Curve, *,
 
     Every sample of ``other`` is every second sample of ``fine``
     (:meth:`~grf_mujoco.engine.schedule.Schedule.doubled`); the runs are
-    compared over the samples both reached within the stance (to the end of
-    fine's stance, liftoff or the stance wave's end: a run on to t_max is
-    estimated over its stance only); fewer than MIN_SHARED_SAMPLES
-    of them (a contact a few steps long) give no estimate (inf).
+    compared over fine's stance (to its end, liftoff or the stance wave's
+    end, and the first sample past it: a run on to t_max is estimated over
+    its stance only).  ``other`` must reach that far (the check runs run to
+    the end of the stance they check, :func:`run_adaptive`); one that ended
+    sooner, or fewer than MIN_SHARED_SAMPLES samples (a contact a few steps
+    long), give no estimate (inf): part of the stance would go unchecked.
     """
     a, b = fine.grf_bw[::2], other.grf_bw
-    n = min(len(a), len(b), _stance_samples(fine.t[::2], until))
-    if n < MIN_SHARED_SAMPLES:  # a contact shorter than a few steps: no estimate yet
+    n = min(len(a), _stance_samples(fine.t[::2], until))
+    short = until is not None and fine.t[-1] < until * (1 - 1e-12)  # fine ended before it
+    if n < MIN_SHARED_SAMPLES or len(b) < n or short:
         return math.inf
     if np.max(np.abs(fine.t[::2][:n] - other.t[:n])) > 1e-9:
         raise AssertionError("the two runs of a step-doubling estimate do not share samples")
@@ -97,39 +100,67 @@ def run_adaptive(template: Template, cases: Sequence[tuple[int, Params]], *, tol
     """Each case at steps of its own, refined until its GRF error estimate meets tol_bw.
 
     A case runs on :func:`~grf_mujoco.engine.schedule.adaptive_schedule`,
-    and on that schedule doubled and quadrupled (a quarter and an eighth of
-    its cost); :func:`observed_estimate` of the three is the finer run's
-    error estimate.  A case whose estimate exceeds tol_bw runs again on its
-    schedule halved, the runs before serving as the coarser ones,
-    while that can succeed within MAX_REFINEMENTS halvings and MAX_STEPS
-    steps (judged from how fast its estimate falls); else it fails with a
-    SimulationError saying so.  Outcomes as :func:`~grf_mujoco.engine.fast.run_cases`.
+    then on that schedule doubled and quadrupled (a quarter and an eighth of
+    its cost), both to the end of its stance (:func:`_check_runs`);
+    :func:`observed_estimate` of the three is the first run's error
+    estimate.  A case whose estimate exceeds tol_bw runs again on its
+    schedule halved, the runs before serving as the coarser ones where they
+    reach its stance's end, while that can succeed within MAX_REFINEMENTS
+    halvings and MAX_STEPS steps (judged from how fast its estimate falls);
+    else it fails with a SimulationError saying so.  Outcomes as
+    :func:`~grf_mujoco.engine.fast.run_cases`.
     """
     outcomes: dict[int, Outcome] = {}
     params = dict(cases)
     rates = fastest_rates(list(params.values()))
     schedules = {i: adaptive_schedule(p, tol_bw, t_max, rate=rate)
                  for (i, p), rate in zip(params.items(), rates)}
-    quadrupled = {i: s.doubled().doubled() for i, s in schedules.items()}
-    doubled = {i: s.doubled() for i, s in schedules.items()}
-    run = functools.partial(_run, template, t_max=t_max, stop=stop, nthread=nthread, images={})
-    runs = [run(params, quadrupled, curves_only=True), run(params, doubled, curves_only=True)]
+    run = functools.partial(_run, template, t_max=t_max, nthread=nthread, images={})
+    checks: dict[int, tuple[Outcome, Outcome]] = {}  # each case's coarse and coarser run
     refinement = _Refinement(tol_bw, t_max)
     for level in range(MAX_REFINEMENTS + 1):
-        runs.append(run(params, schedules))
+        main = run(params, schedules, stop=stop)
+        checks = _check_runs(run, params, schedules, main, checks)
         again = {}
-        for i, outcome in runs[-1].items():
-            verdict = refinement.judge(i, outcome, runs[-2].get(i), runs[-3].get(i),
-                                       schedules[i], level)
+        for i, outcome in main.items():
+            verdict = refinement.judge(i, outcome, *checks.get(i, (None, None)), schedules[i],
+                                       level)
             if isinstance(verdict, Schedule):
                 again[i] = verdict
             else:
                 outcomes[i] = verdict
-        schedules, runs = again, runs[-2:]
-        params = {i: params[i] for i in again}
+        # the next level's coarser runs: this level's run and its coarse one
+        checks = {i: (main[i], checks[i][0]) for i in again}
+        schedules, params = again, {i: params[i] for i in again}
         if not again:
             break
     return outcomes
+
+
+def _check_runs(run, params: dict[int, Params], schedules: dict[int, Schedule],
+                main: dict[int, Outcome],
+                before: dict[int, tuple[Outcome, Outcome]]) -> dict[int, tuple[Outcome, Outcome]]:
+    """Each result's coarse and coarser runs (its schedule doubled, and doubled again).
+
+    Both run to the end of the result's stance (and a sample past it), on
+    through any liftoff of their own, so that the estimate compares the whole
+    stance; a run of the level before is kept where it reaches that far.
+    """
+    ends = {i: r.metrics.stance_end_t_s for i, r in main.items() if isinstance(r, StanceResult)}
+    out = {i: before.get(i, (None, None)) for i in ends}
+    for k in (0, 1):
+        missing = {i: params[i] for i in ends if not _covers(out[i][k], ends[i])}
+        steps = {i: schedules[i].doubled().doubled() if k else schedules[i].doubled()
+                 for i in missing}
+        fresh = run(missing, steps, stop="t_max", curves_only=True, ends=ends)
+        for i, curve in fresh.items():
+            out[i] = (curve, out[i][1]) if k == 0 else (out[i][0], curve)
+    return out
+
+
+def _covers(run: Outcome, end: float) -> bool:
+    """Whether a run's samples reach past ``end`` (s)."""
+    return isinstance(run, (StanceResult, Curve)) and run.t[-1] > end
 
 
 def observed_estimate(fine: StanceResult, coarse: Outcome, coarser: Outcome) -> float:
@@ -189,10 +220,12 @@ def run_fixed(template: Template, cases: Sequence[tuple[int, Params]], *, dt: fl
     caller chose the numerics) with an AccuracyWarning and its message saying so.
     """
     params = dict(cases)
-    run = functools.partial(_run, template, t_max=t_max, stop=stop, nthread=nthread, images={})
-    runs = run(params, {i: Schedule.uniform(dt) for i in params})
-    finer = run({i: params[i] for i, r in runs.items() if isinstance(r, StanceResult)},
-                {i: Schedule.uniform(dt / 2) for i in params}, curves_only=True)
+    run = functools.partial(_run, template, t_max=t_max, nthread=nthread, images={})
+    runs = run(params, {i: Schedule.uniform(dt) for i in params}, stop=stop)
+    ends = {i: r.metrics.stance_end_t_s for i, r in runs.items() if isinstance(r, StanceResult)}
+    # to the end of each stance, on through any liftoff of its own (see _check_runs)
+    finer = run({i: params[i] for i in ends}, {i: Schedule.uniform(dt / 2) for i in ends},
+                stop="t_max", curves_only=True, ends=ends)
     outcomes: dict[int, Outcome] = {}
     for i, outcome in runs.items():
         check = finer.get(i)
@@ -231,21 +264,24 @@ def _not_met(result: StanceResult, estimate: float, tol_bw: float,
 
 def _run(template: Template, params: dict[int, Params], schedules: dict[int, Schedule], *,
          t_max: float, stop: str, nthread: int | None, curves_only: bool = False,
-         images: dict[int, Image] | None = None) -> dict[int, Outcome]:
+         images: dict[int, Image] | None = None,
+         ends: dict[int, float] | None = None) -> dict[int, Outcome]:
     cases = [(i, params[i], schedules[i]) for i in params]
     if not cases:
         return {}
     return run_cases(template, cases, t_max=t_max, stop=stop, nthread=nthread,
-                     curves_only=curves_only, images=images)
+                     curves_only=curves_only, images=images, ends=ends)
 
 
-def estimate_loop(prep: PreparedModel, result: StanceResult, tol_bw: float, *, t_max: float,
-                  stop_at_liftoff: bool) -> StanceResult:
-    """A stepping-loop result with its estimate: the same model run again at dt/2, as run_fixed."""
+def estimate_loop(prep: PreparedModel, result: StanceResult, tol_bw: float, *,
+                  t_max: float) -> StanceResult:
+    """A stepping-loop result with its estimate: the same model run again at dt/2, as run_fixed
+    (to a sample past the result's stance end, on through any liftoff of its own)."""
     half = prep._replace(model=copy.copy(prep.model))
     half.model.opt.timestep = prep.dt / 2
     try:
-        finer = run_stance(half, t_max=t_max, stop_at_liftoff=stop_at_liftoff)
+        end = min(t_max, result.metrics.stance_end_t_s + prep.dt)
+        finer = run_stance(half, t_max=end, stop_at_liftoff=False)
         estimate = 2.0 * grf_difference(finer, result, until=result.metrics.stance_end_t_s)
     except SimulationError:
         estimate = math.inf

@@ -54,8 +54,7 @@ def simulate_many(
       dt, t_max, integrator, clamp, stop_at_liftoff, tol_bw: as in
         :func:`~grf_mujoco.engine.stance.simulate`, shared by every case
         (each case gets steps of its own for tol_bw).
-      nthread: threads, each rolling out its own lane of the cases (default: the number
-        of CPUs).
+      nthread: threads, each rolling out a lane of the cases (default: one per CPU).
       allow_unphysical: as :func:`~grf_mujoco.engine.stance.simulate`.
       errors: ``"raise"`` the first failure, or ``"return"`` it in its place
         in the list: a case's ParameterError (parameters MuJoCo cannot take)
@@ -162,8 +161,7 @@ def _alone(p: Params, kind: str, numerics: Numerics, t_max: float, stop: str):
         prep = prepare_model(p, kind, dt=numerics.dt or DEFAULT_DT, integrator=numerics.integrator,
                              clamp=numerics.clamp, ground="plugin")
         result = run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff)
-        return estimate_loop(prep, result, numerics.tol_bw, t_max=t_max,
-                             stop_at_liftoff=stop_at_liftoff)
+        return estimate_loop(prep, result, numerics.tol_bw, t_max=t_max)
     except (ParameterError, SimulationError) as exc:
         return exc
     except ValueError as exc:  # MuJoCo's compiler refused it (a mass or inertia of ~0)

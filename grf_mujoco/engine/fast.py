@@ -232,7 +232,8 @@ def _all_writable(inertial) -> bool:
 
 def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: str,
               nthread: int | None = None, curves_only: bool = False,
-              images: dict[int, Image] | None = None) -> dict[int, Outcome]:
+              images: dict[int, Image] | None = None,
+              ends: dict[int, float] | None = None) -> dict[int, Outcome]:
     """Each case's outcome, by its index: its result, its SimulationError, or None to run alone.
 
     None: MuJoCo warned while running it or while deriving its model's
@@ -250,6 +251,9 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
         need no metrics), checked as a result is.
       images: each case's :meth:`Template.image` by index, where the caller
         has it; the images computed here are added (the runs of one case share them).
+      ends: by index, a time (s) a case runs to instead of t_max: to its
+        first sample past it (the check runs of an error estimate, which
+        must reach the end of the stance they check).
     """
     nthread = max(1, nthread or os.cpu_count() or 1)
     chunks = {schedule.chunk for _, _, schedule in cases}
@@ -258,7 +262,8 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
     chunk = chunks.pop() if chunks else 2
     lanes = [list(cases[i::nthread]) for i in range(min(nthread, len(cases)))]
     fly = functools.partial(_fly, template, t_max=t_max, stop=stop, chunk=chunk,
-                            curves_only=curves_only, images={} if images is None else images)
+                            curves_only=curves_only, images={} if images is None else images,
+                            ends=ends or {})
     outcomes: dict[int, Outcome] = {}
     # in the lock's quiet log: a warning of mj_setConst writes no MUJOCO_LOG.TXT
     with exclusive():
@@ -271,7 +276,8 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
 
 
 def _fly(template: Template, lane: int, cases: Sequence[Case], *, t_max: float, stop: str,
-         chunk: int, curves_only: bool, images: dict[int, Image]) -> dict[int, Outcome]:
+         chunk: int, curves_only: bool, images: dict[int, Image],
+         ends: dict[int, float]) -> dict[int, Outcome]:
     """One lane of run_cases: its cases rolled out on this thread, chunk after chunk.
 
     Each lane rolls out on its own thread (rollout releases the GIL), so one
@@ -280,7 +286,8 @@ def _fly(template: Template, lane: int, cases: Sequence[Case], *, t_max: float, 
     data = [mujoco.MjData(template.model)]
     with rollout.Rollout(nthread=0) as pool:
         flight = _Flight(template, cases, min(len(cases), SLOTS_PER_LANE), lane=lane,
-                         t_max=t_max, stop=stop, curves_only=curves_only, images=images)
+                         t_max=t_max, stop=stop, curves_only=curves_only, images=images,
+                         ends=ends)
         while flight.active:
             slots = np.array(sorted(flight.active))
             for j in slots.tolist():
@@ -296,9 +303,10 @@ class _Flight:
 
     def __init__(self, template: Template, cases: Sequence[Case], nslot: int, *, lane: int,
                  t_max: float, stop: str, curves_only: bool,
-                 images: dict[int, Image]) -> None:
+                 images: dict[int, Image], ends: dict[int, float]) -> None:
         self.template, self.t_max, self.stop = template, t_max, stop
         self.curves_only, self.images = curves_only, images
+        self.ends = ends
         self.pending = iter(cases)
         self.models = template.slots(nslot, lane)
         self.current = np.empty((nslot, template.nstate))
@@ -335,6 +343,8 @@ class _Flight:
                 if schedule.is_uniform:  # a schedule's own steps are stable by construction
                     check_time_step(p, schedule.first_s, t.kind)
                 n_steps = check_steps(schedule, self.t_max, p, t.kind)
+                if index in self.ends:  # to the first sample past its end
+                    n_steps = min(n_steps, schedule.steps_to(self.ends[index]) + 1)
             except SimulationError as exc:
                 self.outcomes[index] = exc
                 continue

@@ -90,8 +90,7 @@ def simulate(params: Params | None = None, *, model: str | Path | mujoco.MjModel
     prep = prepare_model(params, model, dt=dt, integrator=integrator, clamp=clamp, ground=ground,
                          allow_unphysical=allow_unphysical)
     result = run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff, progress=progress)
-    return estimate_loop(prep, result, numerics.tol_bw, t_max=t_max,
-                         stop_at_liftoff=stop_at_liftoff)
+    return estimate_loop(prep, result, numerics.tol_bw, t_max=t_max)
 
 
 def _other_engine(engine: str, params: Params | None, model, run: dict) -> StanceResult:
