@@ -14,9 +14,9 @@ presets and soles at 5-30 km/h, each parameter jittered by up to 10 %):
   thread and on all cores, for each batch size (is the rate linear in it?);
 * each row's largest vertical-GRF error against the reference on a sample
   of the cases, and its largest own estimate (``error_estimate_bw``);
-* the floor: MuJoCo's ``rollout`` of the steps the 1e-3 path took per stance
-  (its run and the two coarser ones of the estimate), nothing else, on 1
-  thread and on all cores;
+* the floor: MuJoCo's ``rollout`` of as many steps per stance as the 1e-3
+  path rolled out (its run, the two coarser ones of the estimate, the
+  refinements: counted), nothing else, on 1 thread and on all cores;
 * end to end: ``grf-mujoco sweep --tol 1e-3`` of 10,000 5-DOF cases, a
   6-parameter Sobol' study at N = 1024 with second order (14,336 stances), and
   the ``reproduce`` model grid (the MuJoCo cases; the printed equations and
@@ -138,14 +138,31 @@ def bench_kind(kind: str, sizes: list[int], cores: int) -> list[tuple]:
         run = batch(kind, cores, tol_bw=tol)
         for n in sizes if tol == STUDY_TOL_BW else sizes[:1]:
             cases = sample(n)
-            results = b.add(f"simulate_many, tol {tol:g}", f"{cores} threads, {n}", n,
-                            lambda: run(cases), run if n == sizes[0] else None)
-    steps = float(np.mean([1.75 * (len(r.t) - 1) for r in results]))  # its run and the 2 coarser
+            b.add(f"simulate_many, tol {tol:g}", f"{cores} threads, {n}", n,
+                  lambda: run(cases), run if n == sizes[0] else None)
+    steps = steps_taken(kind, sample(sizes[0]))
     for threads in sorted({1, cores}):
         b.rows.append((f"floor: MuJoCo's steps only ({steps:.0f} per stance)",
                        f"{threads} thread{'s' if threads > 1 else ''}",
                        *floor(kind, int(steps), threads), None, None))
     return b.rows
+
+
+def steps_taken(kind: str, cases: list[Params]) -> float:
+    """MuJoCo steps per stance the 1e-3 path rolls out (its runs, the estimate's, refinements)."""
+    counted = [0]
+    original = rollout.Rollout.rollout
+
+    def counting(self, models, *args, nstep=None, **kwargs):
+        counted[0] += len(models) * nstep
+        return original(self, models, *args, nstep=nstep, **kwargs)
+
+    rollout.Rollout.rollout = counting
+    try:
+        batch(kind, 1, tol_bw=STUDY_TOL_BW)(cases)
+    finally:
+        rollout.Rollout.rollout = original
+    return counted[0] / len(cases)
 
 
 def floor(kind: str, steps: int, threads: int) -> tuple[float, float]:
@@ -239,8 +256,8 @@ def main() -> None:
             "is the process's CPU time (all threads) per stance.  The errors are against the "
             f"reference integrator on {N_CHECKED} other cases of the same kind, over each "
             "stance; the estimate is the largest the results reported.  The floor is MuJoCo's "
-            "rollout of as many RK4 steps per stance as the 1e-3 path took (its run and the "
-            "two coarser runs of the estimate; a refined case's reruns not counted), nothing else.\n\n"
+            "rollout of as many RK4 steps per stance as the 1e-3 path rolled out (its run, the "
+            "two coarser runs of the estimate and the refinements, counted), nothing else.\n\n"
             f"{text}\n\n{tail}\n")
     tmp = args.out.with_suffix(".tmp")
     tmp.write_text(body)

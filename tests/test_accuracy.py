@@ -231,6 +231,29 @@ def test_a_run_that_ends_before_the_stance_does_gives_no_estimate():
             assert math.isfinite(r.error_estimate_bw) and r.error_estimate_bw <= DEFAULT_TOL_BW
 
 
+@pytest.mark.parametrize("kind", ["4dof", "5dof"])
+def test_the_coarsest_run_cut_short_gives_the_estimate_of_a_full_one(kind):
+    """The estimate's coarsest run stops once it is twice as far off as the pair finer than it;
+    the estimate equals the one from that run carried on to the stance's end."""
+    from grf_mujoco.engine.fast import run_cases, template_for
+
+    template = template_for(kind, "RK4", True)
+    params = [make_params(), make_params(sole="hard", speed_kmh=20.0), make_params(b=1.2, d=0.6)]
+    got = simulate_many(params, model=kind, t_max=T_MAX, tol_bw=STUDY_TOL_BW, stop="stance")
+    levels = []
+    for p, r in zip(params, got):
+        s = adaptive_schedule(p, STUDY_TOL_BW, T_MAX)
+        levels.append(round(math.log2(s.first_s / r.t[1])))  # the halvings it took
+        for _ in range(levels[-1]):
+            s = s.halved()
+        end = {0: r.metrics.stance_end_t_s}
+        coarse, coarser = (run_cases(template, [(0, p, x)], t_max=T_MAX, stop="t_max",
+                                     curves_only=True, ends=end)[0]
+                           for x in (s.doubled(), s.doubled().doubled()))
+        assert r.error_estimate_bw == observed_estimate(r, coarse, coarser)
+    assert max(levels) >= 1  # a refined case among them: the runs before serve as coarser
+
+
 def test_a_tolerance_the_steps_cannot_meet_is_an_error_not_a_result():
     with pytest.raises(SimulationError, match="exceeds tol_bw = 1e-09 BW"):
         simulate(make_params(), model="4dof", t_max=0.1, tol_bw=1e-9)

@@ -144,17 +144,29 @@ def _check_runs(run, params: dict[int, Params], schedules: dict[int, Schedule],
 
     Both run to the end of the result's stance (and a sample past it), on
     through any liftoff of their own, so that the estimate compares the whole
-    stance; a run of the level before is kept where it reaches that far.
+    stance; a run of the level before is kept where it reaches that far.  The
+    coarser run stops once it differs from the coarse one by twice their
+    finer pair's difference: the observed order is then at least 1, and
+    :func:`observed_estimate` needs no more of it (the estimate is the same).
     """
     ends = {i: r.metrics.stance_end_t_s for i, r in main.items() if isinstance(r, StanceResult)}
     out = {i: before.get(i, (None, None)) for i in ends}
-    for k in (0, 1):
-        missing = {i: params[i] for i in ends if not _covers(out[i][k], ends[i])}
-        steps = {i: schedules[i].doubled().doubled() if k else schedules[i].doubled()
-                 for i in missing}
-        fresh = run(missing, steps, stop="t_max", curves_only=True, ends=ends)
-        for i, curve in fresh.items():
-            out[i] = (curve, out[i][1]) if k == 0 else (out[i][0], curve)
+    missing = {i: params[i] for i in ends if not _covers(out[i][0], ends[i])}
+    fresh = run(missing, {i: schedules[i].doubled() for i in missing}, stop="t_max",
+                curves_only=True, ends=ends)
+    out.update({i: (curve, out[i][1]) for i, curve in fresh.items()})
+    enough = {}
+    for i in ends:
+        coarse = out[i][0]
+        near = (grf_difference(main[i], coarse, until=ends[i])
+                if isinstance(coarse, (StanceResult, Curve)) else math.inf)
+        if 0.0 < near < math.inf and not _covers(out[i][1], ends[i]):  # else no need of it
+            n = _stance_samples(coarse.t[::2], ends[i])
+            enough[i] = (coarse.grf_bw[::2][:n], 2.0 * near)
+    fresh = run({i: params[i] for i in enough},
+                {i: schedules[i].doubled().doubled() for i in enough}, stop="t_max",
+                curves_only=True, ends=ends, enough=enough)
+    out.update({i: (out[i][0], curve) for i, curve in fresh.items()})
     return out
 
 
@@ -264,13 +276,13 @@ def _not_met(result: StanceResult, estimate: float, tol_bw: float,
 
 def _run(template: Template, params: dict[int, Params], schedules: dict[int, Schedule], *,
          t_max: float, stop: str, nthread: int | None, curves_only: bool = False,
-         images: dict[int, Image] | None = None,
-         ends: dict[int, float] | None = None) -> dict[int, Outcome]:
+         images: dict[int, Image] | None = None, ends: dict[int, float] | None = None,
+         enough: dict | None = None) -> dict[int, Outcome]:
     cases = [(i, params[i], schedules[i]) for i in params]
     if not cases:
         return {}
     return run_cases(template, cases, t_max=t_max, stop=stop, nthread=nthread,
-                     curves_only=curves_only, images=images, ends=ends)
+                     curves_only=curves_only, images=images, ends=ends, enough=enough)
 
 
 def estimate_loop(prep: PreparedModel, result: StanceResult, tol_bw: float, *,

@@ -233,7 +233,8 @@ def _all_writable(inertial) -> bool:
 def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: str,
               nthread: int | None = None, curves_only: bool = False,
               images: dict[int, Image] | None = None,
-              ends: dict[int, float] | None = None) -> dict[int, Outcome]:
+              ends: dict[int, float] | None = None,
+              enough: dict[int, tuple[np.ndarray, float]] | None = None) -> dict[int, Outcome]:
     """Each case's outcome, by its index: its result, its SimulationError, or None to run alone.
 
     None: MuJoCo warned while running it or while deriving its model's
@@ -254,6 +255,10 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
       ends: by index, a time (s) a case runs to instead of t_max: to its
         first sample past it (the check runs of an error estimate, which
         must reach the end of the stance they check).
+      enough: by index, (target, margin): a check run's comparison, the GRF
+        (BW) at its samples (n,) and a difference (BW); the run ends, its
+        Curve cut short, once its GRF differs from the target by the margin
+        at one of them (what the estimate asks of it is then known).
     """
     nthread = max(1, nthread or os.cpu_count() or 1)
     chunks = {schedule.chunk for _, _, schedule in cases}
@@ -263,7 +268,7 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
     lanes = [list(cases[i::nthread]) for i in range(min(nthread, len(cases)))]
     fly = functools.partial(_fly, template, t_max=t_max, stop=stop, chunk=chunk,
                             curves_only=curves_only, images={} if images is None else images,
-                            ends=ends or {})
+                            ends=ends or {}, enough=enough or {})
     outcomes: dict[int, Outcome] = {}
     # in the lock's quiet log: a warning of mj_setConst writes no MUJOCO_LOG.TXT
     with exclusive():
@@ -277,7 +282,8 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
 
 def _fly(template: Template, lane: int, cases: Sequence[Case], *, t_max: float, stop: str,
          chunk: int, curves_only: bool, images: dict[int, Image],
-         ends: dict[int, float]) -> dict[int, Outcome]:
+         ends: dict[int, float],
+         enough: dict[int, tuple[np.ndarray, float]]) -> dict[int, Outcome]:
     """One lane of run_cases: its cases rolled out on this thread, chunk after chunk.
 
     Each lane rolls out on its own thread (rollout releases the GIL), so one
@@ -287,7 +293,7 @@ def _fly(template: Template, lane: int, cases: Sequence[Case], *, t_max: float, 
     with rollout.Rollout(nthread=0) as pool:
         flight = _Flight(template, cases, min(len(cases), SLOTS_PER_LANE), lane=lane,
                          t_max=t_max, stop=stop, curves_only=curves_only, images=images,
-                         ends=ends)
+                         ends=ends, enough=enough)
         while flight.active:
             slots = np.array(sorted(flight.active))
             for j in slots.tolist():
@@ -303,10 +309,12 @@ class _Flight:
 
     def __init__(self, template: Template, cases: Sequence[Case], nslot: int, *, lane: int,
                  t_max: float, stop: str, curves_only: bool,
-                 images: dict[int, Image], ends: dict[int, float]) -> None:
+                 images: dict[int, Image], ends: dict[int, float],
+                 enough: dict[int, tuple[np.ndarray, float]]) -> None:
         self.template, self.t_max, self.stop = template, t_max, stop
         self.curves_only, self.images = curves_only, images
-        self.ends = ends
+        self.ends, self.enough = ends, enough
+        self.gap, self.seen = np.zeros(nslot), np.zeros(nslot, dtype=int)  # for enough
         self.pending = iter(cases)
         self.models = template.slots(nslot, lane)
         self.current = np.empty((nslot, template.nstate))
@@ -354,6 +362,7 @@ class _Flight:
         self.current[j] = t.initial_state(self.models[j])
         self.t0[j] = self.current[j, 0]
         self.watch.start(j, p)
+        self.gap[j], self.seen[j] = 0.0, 0
         self.runs[j] = (index, Progress(p, t.kind, self.current[j].copy(), t_max=self.t_max,
                                         stop=self.stop, schedule=schedule, clamp=t.clamp,
                                         n_steps=n_steps))
@@ -375,15 +384,31 @@ class _Flight:
             chunk_sensors = sensors[row] if has_sensors else None
             if quiet[row] and run.n + k < run.n_steps:  # the common case: nothing happened
                 run.append(states[row], chunk_sensors)
-                continue
-            end = run.extend(states[row], chunk_sensors, int(events.stall[row]),
-                             int(events.liftoff[row]), int(events.bad[row]),
-                             maybe_stance_end=bool(maybe[row]))
+                end = self._enough(j, index, run)
+            else:
+                end = run.extend(states[row], chunk_sensors, int(events.stall[row]),
+                                 int(events.liftoff[row]), int(events.bad[row]),
+                                 maybe_stance_end=bool(maybe[row]))
+                end = end or self._enough(j, index, run)
             if end is None:
                 continue
             self.outcomes[index] = _outcome(self.template, self.models[j], run, end,
                                             self.curves_only)
             self._start(j)
+
+    def _enough(self, j: int, index: int, run: Progress) -> End | None:
+        """An end once a check run differs from its target by run_cases' ``enough`` margin."""
+        if index not in self.enough:
+            return None
+        target, margin = self.enough[index]
+        start, upto = self.seen[j], min(run.n + 1, len(target))  # the samples not yet compared
+        if upto > start:
+            recorded = run.states(run.n)[start:upto]
+            grf = cole_force(recorded[:, 1], recorded[:, 1 + run.nq], *run.params.cole,
+                             clamp=run.clamp) / run.params.body_weight
+            self.gap[j] = max(self.gap[j], float(np.max(np.abs(grf - target[start:upto]))))
+            self.seen[j] = upto
+        return End("enough", run.n) if self.gap[j] >= margin else None
 
 
 def _outcome(t: Template, m: mujoco.MjModel, run: Progress, end: End,

@@ -55,7 +55,7 @@ def _grown(rows: np.ndarray, need: int) -> np.ndarray:
 class End(NamedTuple):
     """How and where (sample index from touchdown) a case ended."""
 
-    how: str  # "liftoff", "t_max", "stance_end", "unphysical" or "warned"
+    how: str  # "liftoff", "t_max", "stance_end", "unphysical", "warned" or "enough" (run_cases)
     sample: int
     liftoff_t: float | None = None
 
