@@ -35,7 +35,7 @@ import time
 import warnings
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -180,38 +180,46 @@ def grid(presets: Sequence[str], kinds: Sequence[str], soles: Sequence[str],
     return cases
 
 
+def _filled(row: Row, ref: StanceResult, run: Callable[[], StanceResult], *,
+            stance_only: bool = False) -> StanceResult | None:
+    """Fill ``row`` from ``run()`` (timed) against ``ref``; its result, or None (the row's error)."""
+    try:
+        start = time.perf_counter()
+        result = run()
+        row.engine_s = time.perf_counter() - start
+        for key, value in compare(result, ref, stance_only=stance_only).items():
+            setattr(row, key, value)
+        return result
+    except (ParameterError, SimulationError) as exc:
+        row.error = " ".join(str(exc).split())
+        return None
+
+
 def _engine_row(row: Row, case: Case, params: Params, ref: StanceResult, smooth, *,
                 t_max: float, ground: str) -> Row:
     """Fill ``row`` (its integrator and dt set) from one engine run against ``ref``."""
-    try:
-        start = time.perf_counter()
+    def run() -> StanceResult:
         with warnings.catch_warnings():  # the coarse steps are the point: their error is the row's
             warnings.simplefilter("ignore", AccuracyWarning)
-            eng = simulate(params, model=case.kind, dt=row.dt_s, integrator=row.integrator,
-                           t_max=t_max, ground=ground)
-        row.engine_s = time.perf_counter() - start
-        for key, value in compare(eng, ref).items():
-            setattr(row, key, value)
-        if smooth is not None:
+            return simulate(params, model=case.kind, dt=row.dt_s, integrator=row.integrator,
+                            t_max=t_max, ground=ground)
+
+    if _filled(row, ref, run) is not None and smooth is not None:
+        try:
             row.smooth_max_dgrf_bw = smooth_window_error(
                 params, case.kind, smooth, dt=row.dt_s, integrator=row.integrator, ground=ground)
-    except (ParameterError, SimulationError) as exc:
-        row.error = " ".join(str(exc).split())
+        except (ParameterError, SimulationError) as exc:
+            row.error = " ".join(str(exc).split())
     return row
 
 
 def _adaptive_row(row: Row, case: Case, params: Params, ref: StanceResult, *,
                   t_max: float) -> Row:
     """Fill ``row`` (its tol_bw set) from one run at the engine's own steps against ``ref``."""
-    try:
-        start = time.perf_counter()
-        eng = simulate(params, model=case.kind, tol_bw=row.tol_bw, t_max=t_max, ground="plugin")
-        row.engine_s = time.perf_counter() - start
-        row.estimate_bw = eng.error_estimate_bw
-        for key, value in compare(eng, ref, stance_only=True).items():
-            setattr(row, key, value)
-    except (ParameterError, SimulationError) as exc:
-        row.error = " ".join(str(exc).split())
+    result = _filled(row, ref, lambda: simulate(params, model=case.kind, tol_bw=row.tol_bw,
+                                                t_max=t_max, ground="plugin"), stance_only=True)
+    if result is not None:
+        row.estimate_bw = result.error_estimate_bw
     return row
 
 
@@ -220,14 +228,7 @@ def _opensim_row(row: Row, case: Case, params: Params, ref: StanceResult, *,
     """Fill ``row`` from one OpenSim run of the case against ``ref``."""
     from grf_mujoco.opensim import simulate_opensim  # lazy: an optional extra
 
-    try:
-        start = time.perf_counter()
-        run = simulate_opensim(params, model=case.kind, dt=row.dt_s, t_max=t_max)
-        row.engine_s = time.perf_counter() - start
-        for key, value in compare(run, ref).items():
-            setattr(row, key, value)
-    except (ParameterError, SimulationError) as exc:
-        row.error = " ".join(str(exc).split())
+    _filled(row, ref, lambda: simulate_opensim(params, model=case.kind, dt=row.dt_s, t_max=t_max))
     return row
 
 
