@@ -151,7 +151,7 @@ def _check_runs(run, params: dict[int, Params], schedules: dict[int, Schedule],
     """
     ends = {i: r.metrics.stance_end_t_s for i, r in main.items() if isinstance(r, StanceResult)}
     out = {i: before.get(i, (None, None)) for i in ends}
-    missing = {i: params[i] for i in ends if not _covers(out[i][0], ends[i])}
+    missing = {i: params[i] for i in ends if not _covers(out[i][0], main[i], ends[i])}
     fresh = run(missing, {i: schedules[i].doubled() for i in missing}, stop="t_max",
                 curves_only=True, ends=ends)
     out.update({i: (curve, out[i][1]) for i, curve in fresh.items()})
@@ -160,7 +160,7 @@ def _check_runs(run, params: dict[int, Params], schedules: dict[int, Schedule],
         coarse = out[i][0]
         near = (grf_difference(main[i], coarse, until=ends[i])
                 if isinstance(coarse, (StanceResult, Curve)) else math.inf)
-        if 0.0 < near < math.inf and not _covers(out[i][1], ends[i]):  # else no need of it
+        if 0.0 < near < math.inf and not _covers(out[i][1], coarse, ends[i]):  # else not needed
             n = _stance_samples(coarse.t[::2], ends[i])
             enough[i] = (coarse.grf_bw[::2][:n], 2.0 * near)
     fresh = run({i: params[i] for i in enough},
@@ -170,9 +170,10 @@ def _check_runs(run, params: dict[int, Params], schedules: dict[int, Schedule],
     return out
 
 
-def _covers(run: Outcome, end: float) -> bool:
-    """Whether a run's samples reach past ``end`` (s)."""
-    return isinstance(run, (StanceResult, Curve)) and run.t[-1] > end
+def _covers(run: Outcome, fine: StanceResult | Curve, end: float) -> bool:
+    """Whether ``run`` (twice fine's steps) has every sample :func:`grf_difference` compares."""
+    return isinstance(run, (StanceResult, Curve)) and len(run.t) >= min(
+        len(fine.t[::2]), _stance_samples(fine.t[::2], end))
 
 
 def observed_estimate(fine: StanceResult, coarse: Outcome, coarser: Outcome) -> float:
