@@ -134,12 +134,13 @@ def stance_wave_end(t: np.ndarray, grf_bw: np.ndarray) -> int | None:
     return _deep_minimum(np.asarray(t, dtype=float), y, maxima, minima)
 
 
-def _loading_rates(t: np.ndarray, y: np.ndarray, i_imp: int | None
+def _loading_rates(t: np.ndarray, y: np.ndarray, i_imp: int | None, peak: float | None
                    ) -> tuple[float | None, float | None]:
-    """(mean, max) loading rate (BW/s) over the 20-80 % rise to the impact peak (its vertex)."""
+    """(mean, max) loading rate (BW/s) over the 20-80 % rise to the impact peak (sample i_imp,
+    its vertex's value ``peak``)."""
     if i_imp is None:
         return None, None
-    lo, hi = (f * _vertex(t, y, i_imp)[0] for f in LOADING_RANGE)
+    lo, hi = (f * peak for f in LOADING_RANGE)
     rise_t, rise_y = t[: i_imp + 1], y[: i_imp + 1]
     t_lo, t_hi = _interp_crossing(rise_t, rise_y, lo), _interp_crossing(rise_t, rise_y, hi)
     lr = (hi - lo) / (t_hi - t_lo) if t_hi > t_lo else None
@@ -191,7 +192,11 @@ def compute_metrics(
     i_tr = _first_after(minima, i_imp) if i_imp is not None else None
     i_act = _first_after(maxima, i_tr) if i_tr is not None else None
 
-    lr, lr_max = _loading_rates(t, y, i_imp)
+    def at(i: int | None) -> tuple[float | None, float | None]:
+        return (None, None) if i is None else _vertex(t, y, i)
+
+    (imp, t_imp), (tr, t_tr), (act, t_act) = at(i_imp), at(i_tr), at(i_act)
+    lr, lr_max = _loading_rates(t, y, i_imp, imp)
 
     if i_end is None:  # no deep minimum: the lowest GRF after the last wave feature
         start = next((i for i in (i_act, i_tr, i_imp) if i is not None), int(np.argmax(y)))
@@ -201,11 +206,6 @@ def compute_metrics(
     i_peak = int(np.argmax(y[: i_end + 1]))
 
     fx = {} if grf_x_bw is None else _horizontal(np.asarray(grf_x_bw, dtype=float), y, i_end)
-
-    def at(i: int | None) -> tuple[float | None, float | None]:
-        return (None, None) if i is None else _vertex(t, y, i)
-
-    (imp, t_imp), (tr, t_tr), (act, t_act) = at(i_imp), at(i_tr), at(i_act)
     peak, t_peak = _highest(t[: i_end + 1], y[: i_end + 1], i_peak, (imp, t_imp), (act, t_act))
     return Metrics(
         body_mass_kg=float(body_mass_kg),

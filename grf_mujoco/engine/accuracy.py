@@ -76,7 +76,7 @@ def grf_difference(fine: StanceResult | Curve, other: StanceResult | Curve, *,
     long), give no estimate (inf): part of the stance would go unchecked.
     """
     a, b = fine.grf_bw[::2], other.grf_bw
-    n = min(len(a), _stance_samples(fine.t[::2], until))
+    n = _compared(fine, until)
     short = until is not None and fine.t[-1] < until * (1 - 1e-12)  # fine ended before it
     if n < MIN_SHARED_SAMPLES or len(b) < n or short:
         return math.inf
@@ -85,9 +85,11 @@ def grf_difference(fine: StanceResult | Curve, other: StanceResult | Curve, *,
     return float(np.max(np.abs(a[:n] - b[:n])))
 
 
-def _stance_samples(t: np.ndarray, end: float | None) -> int:
-    """How many of the samples t fall within a stance ending at ``end`` (s), and the first past it."""
-    return len(t) if end is None else int(np.searchsorted(t, end, side="right")) + 1
+def _compared(fine: StanceResult | Curve, end: float | None) -> int:
+    """How many of fine's every-second samples a comparison over a stance ending at ``end`` (s)
+    takes: those within it and the first past it, as far as fine has them."""
+    t = fine.t[::2]
+    return len(t) if end is None else min(len(t), int(np.searchsorted(t, end, side="right")) + 1)
 
 
 def with_estimate(result: StanceResult, estimate: float, tol_bw: float) -> StanceResult:
@@ -161,8 +163,7 @@ def _check_runs(run, params: dict[int, Params], schedules: dict[int, Schedule],
         near = (grf_difference(main[i], coarse, until=ends[i])
                 if isinstance(coarse, (StanceResult, Curve)) else math.inf)
         if 0.0 < near < math.inf and not _covers(out[i][1], coarse, ends[i]):  # else not needed
-            n = _stance_samples(coarse.t[::2], ends[i])
-            enough[i] = (coarse.grf_bw[::2][:n], 2.0 * near)
+            enough[i] = (coarse.grf_bw[::2][:_compared(coarse, ends[i])], 2.0 * near)
     fresh = run({i: params[i] for i in enough},
                 {i: schedules[i].doubled().doubled() for i in enough}, stop="t_max",
                 curves_only=True, ends=ends, enough=enough)
@@ -172,8 +173,7 @@ def _check_runs(run, params: dict[int, Params], schedules: dict[int, Schedule],
 
 def _covers(run: Outcome, fine: StanceResult | Curve, end: float) -> bool:
     """Whether ``run`` (twice fine's steps) has every sample :func:`grf_difference` compares."""
-    return isinstance(run, (StanceResult, Curve)) and len(run.t) >= min(
-        len(fine.t[::2]), _stance_samples(fine.t[::2], end))
+    return isinstance(run, (StanceResult, Curve)) and len(run.t) >= _compared(fine, end)
 
 
 def observed_estimate(fine: StanceResult, coarse: Outcome, coarser: Outcome) -> float:
