@@ -49,14 +49,17 @@ def main() -> None:
                 steps(m, d)
 
         def full(ground):
-            return lambda: simulate(params, model=kind, t_max=N_STEPS * 1e-4,
-                                    stop_at_liftoff=False, ground=ground)
+            return lambda: simulate(
+                params, model=kind, t_max=N_STEPS * 1e-4, stop_at_liftoff=False, ground=ground
+            )
 
         floor = _time(lambda: steps(m, d))
-        cases = (("mj_step + Python Cole", with_force),
-                 ("mj_step + native plugin", lambda: steps(mp, dp)),
-                 ("simulate(), callback", full("callback")),
-                 ("simulate(), plugin", full("plugin")))
+        cases = (
+            ("mj_step + Python Cole", with_force),
+            ("mj_step + native plugin", lambda: steps(mp, dp)),
+            ("simulate(), callback", full("callback")),
+            ("simulate(), plugin", full("plugin")),
+        )
         print(f"{kind:6} {'mj_step, no ground force':28} {floor / N_STEPS * 1e6:9.2f} {1.0:8.2f}")
         for name, fn in cases:
             t = _time(fn)
@@ -66,8 +69,10 @@ def main() -> None:
     for kind in ("4dof", "5dof"):
         one = _time(lambda: [simulate(p, model=kind) for p in batch], repeat=1)
         many = _time(lambda: simulate_many(batch, model=kind), repeat=1)
-        print(f"{kind}: {len(batch)} stances: simulate() one by one {len(batch) / one:6.1f}/s, "
-              f"simulate_many {len(batch) / many:6.1f}/s  (x{one / many:.1f})")
+        print(
+            f"{kind}: {len(batch)} stances: simulate() one by one {len(batch) / one:6.1f}/s, "
+            f"simulate_many {len(batch) / many:6.1f}/s  (x{one / many:.1f})"
+        )
 
 
 if __name__ == "__main__":

@@ -29,14 +29,19 @@ def _best(fn, repeat: int = 3):
 
 def main() -> None:
     params = make_params(speed_kmh=16)
-    print(f"{'model':6} {'engine s':>9} {'reference s':>12} {'ref nfev':>9} {'ratio':>7} {'max|dGRF| BW':>13}")
+    print(
+        f"{'model':6} {'engine s':>9} {'reference s':>12} {'ref nfev':>9} {'ratio':>7} {'max|dGRF| BW':>13}"
+    )
     for kind in ("4dof", "5dof"):
         t_eng, eng = _best(lambda: simulate(params, model=kind, stop_at_liftoff=False))
-        t_ref, ref = _best(lambda: simulate(params, model=kind, engine="reference",
-                                            stop_at_liftoff=False))
+        t_ref, ref = _best(
+            lambda: simulate(params, model=kind, engine="reference", stop_at_liftoff=False)
+        )
         diff = float(np.max(np.abs(eng.grf_bw - ref.grf_bw)))
-        print(f"{kind:6} {t_eng:9.3f} {t_ref:12.3f} {ref.reference.nfev:9d} "
-              f"{t_ref / t_eng:7.2f} {diff:13.2e}")
+        print(
+            f"{kind:6} {t_eng:9.3f} {t_ref:12.3f} {ref.reference.nfev:9d} "
+            f"{t_ref / t_eng:7.2f} {diff:13.2e}"
+        )
 
 
 if __name__ == "__main__":

@@ -34,19 +34,26 @@ REPEATS = 3
 
 def bench(frames: int, size: tuple[int, int]) -> dict[str, float]:
     runs = {kind: simulate(make_params(), model=kind) for kind in ("4dof", "5dof")}
-    plans = {"single": plan_frames(runs["5dof"]),
-             "compare": plan_frames([runs["4dof"], runs["5dof"]])}
+    plans = {
+        "single": plan_frames(runs["5dof"]),
+        "compare": plan_frames([runs["4dof"], runs["5dof"]]),
+    }
     n = min(frames, plans["single"].n_frames)
-    renderers = {(name, shadows): FrameRenderer(plan, size=size, shadows=shadows)
-                 for name, plan in plans.items() for shadows in (False, True)}
+    renderers = {
+        (name, shadows): FrameRenderer(plan, size=size, shadows=shadows)
+        for name, plan in plans.items()
+        for shadows in (False, True)
+    }
     jobs = {}
     for (name, shadows), fr in renderers.items():
         on_off = "on" if shadows else "off"
-        jobs[f"whole frame, {name}, shadows {on_off}"] = (
-            lambda fr=fr: [fr.frame(k) for k in range(n)])
+        jobs[f"whole frame, {name}, shadows {on_off}"] = lambda fr=fr: [
+            fr.frame(k) for k in range(n)
+        ]
         if name == "single":
-            jobs[f"mujoco view, shadows {on_off}"] = (
-                lambda fr=fr: [fr.render_main(0, k) for k in range(n)])
+            jobs[f"mujoco view, shadows {on_off}"] = lambda fr=fr: [
+                fr.render_main(0, k) for k in range(n)
+            ]
     best = {key: float("inf") for key in jobs}
     try:
         for fr in renderers.values():
@@ -59,22 +66,30 @@ def bench(frames: int, size: tuple[int, int]) -> dict[str, float]:
     finally:
         for fr in renderers.values():
             fr.close()
-    out = {key: n / best[key] for key in sorted(jobs, key=lambda k: (not k.startswith("mujoco"), k))}
+    out = {
+        key: n / best[key] for key in sorted(jobs, key=lambda k: (not k.startswith("mujoco"), k))
+    }
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         info = render_video(runs["5dof"], Path(tmp) / "bench.mp4", size=size)
-        out["MP4 written, single (frames + encoding)"] = info.n_frames[0] / (time.perf_counter() - t0)
+        out["MP4 written, single (frames + encoding)"] = info.n_frames[0] / (
+            time.perf_counter() - t0
+        )
     return out
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=30, help="frames per measurement (default 30)")
+    parser.add_argument(
+        "--frames", type=int, default=30, help="frames per measurement (default 30)"
+    )
     parser.add_argument("--size", default="960x540", help="frame size (default 960x540)")
     args = parser.parse_args(argv)
     size = parse_size(args.size)
-    print(f"stance video rendering, {size[0]}x{size[1]} px, MUJOCO_GL={os.environ.get('MUJOCO_GL')}, "
-          f"{os.cpu_count()} CPUs, best of {REPEATS} x {args.frames} frames")
+    print(
+        f"stance video rendering, {size[0]}x{size[1]} px, MUJOCO_GL={os.environ.get('MUJOCO_GL')}, "
+        f"{os.cpu_count()} CPUs, best of {REPEATS} x {args.frames} frames"
+    )
     res = bench(args.frames, size)
     width = max(len(k) for k in res)
     for key, fps in res.items():

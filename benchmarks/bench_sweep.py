@@ -26,8 +26,10 @@ def main() -> None:
     ap.add_argument("--cases", type=int, default=40)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = ap.parse_args()
-    grid = {"sole": ["soft", "hard"],
-            "speed": [float(v) for v in np.linspace(8.0, 24.0, max(args.cases // 2, 1))]}
+    grid = {
+        "sole": ["soft", "hard"],
+        "speed": [float(v) for v in np.linspace(8.0, 24.0, max(args.cases // 2, 1))],
+    }
     base = CaseSpec(model="5dof")
     t0 = time.perf_counter()
     serial = run_sweep(grid, base=base, workers=1)
@@ -37,9 +39,11 @@ def main() -> None:
     t_pool = time.perf_counter() - t0
     n = len(serial.outcomes)
     same = serial.csv_text() == pool.csv_text()
-    print(f"{n} cases; serial {t_serial:.2f} s ({n / t_serial:.1f} cases/s); "
-          f"pool of {args.workers} {t_pool:.2f} s ({n / t_pool:.1f} cases/s); "
-          f"speed-up x{t_serial / t_pool:.2f}; tables identical: {same}")
+    print(
+        f"{n} cases; serial {t_serial:.2f} s ({n / t_serial:.1f} cases/s); "
+        f"pool of {args.workers} {t_pool:.2f} s ({n / t_pool:.1f} cases/s); "
+        f"speed-up x{t_serial / t_pool:.2f}; tables identical: {same}"
+    )
 
 
 if __name__ == "__main__":

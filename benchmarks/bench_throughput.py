@@ -92,8 +92,7 @@ class Bench:
     def __init__(self, kind: str, cores: int) -> None:
         self.kind, self.cores, self.rows = kind, cores, []
         self.checked = sample(N_CHECKED, seed=1)
-        self.refs = [simulate(p, model=kind, t_max=T_MAX, engine="reference")
-                     for p in self.checked]
+        self.refs = [simulate(p, model=kind, t_max=T_MAX, engine="reference") for p in self.checked]
 
     def add(self, what: str, how: str, n: int, fn, check=None) -> object:
         wall, cpu, value = timed(fn)
@@ -112,39 +111,72 @@ def one_by_one(kind: str, **kwargs):
 
 
 def batch(kind: str, nthread: int, **kwargs):
-    return lambda params: simulate_many(params, model=kind, t_max=T_MAX, stop="stance",
-                                        nthread=nthread, **kwargs)
+    return lambda params: simulate_many(
+        params, model=kind, t_max=T_MAX, stop="stance", nthread=nthread, **kwargs
+    )
 
 
 def bench_kind(kind: str, sizes: list[int], cores: int) -> list[tuple]:
     b = Bench(kind, cores)
     small = sample(10)
-    b.add("scipy reference", "1 process, 4", 4, lambda: [
-        simulate(p, model=kind, t_max=T_MAX, engine="reference") for p in small[:4]])
-    for what, kwargs in (("simulate(), callback, dt = 1e-4 s", dict(ground="callback", dt=1e-4)),
-                         ("simulate(), plugin, dt = 1e-4 s", dict(dt=1e-4)),
-                         (f"simulate(), tol {DEFAULT_TOL_BW:g}", {}),
-                         (f"simulate(), tol {STUDY_TOL_BW:g}", dict(tol_bw=STUDY_TOL_BW))):
-        b.add(what, "1 thread, 10", 10, lambda: one_by_one(kind, **kwargs)(small),
-              one_by_one(kind, **kwargs))
+    b.add(
+        "scipy reference",
+        "1 process, 4",
+        4,
+        lambda: [simulate(p, model=kind, t_max=T_MAX, engine="reference") for p in small[:4]],
+    )
+    for what, kwargs in (
+        ("simulate(), callback, dt = 1e-4 s", dict(ground="callback", dt=1e-4)),
+        ("simulate(), plugin, dt = 1e-4 s", dict(dt=1e-4)),
+        (f"simulate(), tol {DEFAULT_TOL_BW:g}", {}),
+        (f"simulate(), tol {STUDY_TOL_BW:g}", dict(tol_bw=STUDY_TOL_BW)),
+    ):
+        b.add(
+            what,
+            "1 thread, 10",
+            10,
+            lambda: one_by_one(kind, **kwargs)(small),
+            one_by_one(kind, **kwargs),
+        )
     base = sample(sizes[0])
     fixed = batch(kind, cores, dt=1e-4)
-    b.add("simulate_many, dt = 1e-4 s (before)", f"{cores} threads, {len(base)}", len(base),
-          lambda: fixed(base), fixed)
+    b.add(
+        "simulate_many, dt = 1e-4 s (before)",
+        f"{cores} threads, {len(base)}",
+        len(base),
+        lambda: fixed(base),
+        fixed,
+    )
     for tol in (DEFAULT_TOL_BW, STUDY_TOL_BW):
         run1 = batch(kind, 1, tol_bw=tol)
-        b.add(f"simulate_many, tol {tol:g}", f"1 thread, {len(base)}", len(base),
-              lambda: run1(base), run1)
+        b.add(
+            f"simulate_many, tol {tol:g}",
+            f"1 thread, {len(base)}",
+            len(base),
+            lambda: run1(base),
+            run1,
+        )
         run = batch(kind, cores, tol_bw=tol)
         for n in sizes if tol == STUDY_TOL_BW else sizes[:1]:
             cases = sample(n)
-            b.add(f"simulate_many, tol {tol:g}", f"{cores} threads, {n}", n,
-                  lambda: run(cases), run if n == sizes[0] else None)
+            b.add(
+                f"simulate_many, tol {tol:g}",
+                f"{cores} threads, {n}",
+                n,
+                lambda: run(cases),
+                run if n == sizes[0] else None,
+            )
     steps = steps_taken(kind, sample(sizes[0]))
     for threads in sorted({1, cores}):
-        b.rows.append((f"floor: MuJoCo's steps only ({steps:.0f} per stance)",
-                       f"{threads} thread{'s' if threads > 1 else ''}",
-                       *floor(kind, int(steps), threads), None, None))
+        b.rows.append(
+            (
+                f"floor: MuJoCo's steps only ({steps:.0f} per stance)",
+                f"{threads} thread{'s' if threads > 1 else ''}",
+                *floor(kind, int(steps), threads),
+                None,
+                None,
+            )
+        )
     return b.rows
 
 
@@ -187,47 +219,87 @@ def end_to_end(cores: int) -> list[str]:
     speeds = ",".join(f"{v:.4g}" for v in np.linspace(6.0, 24.0, 100))
     kas = ",".join(f"{v:.4g}" for v in np.linspace(3.0, 30.0, 50))
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "grf_mujoco.cli", "sweep", "--model", "5dof", "--tol",
-               str(STUDY_TOL_BW), "--grid", f"speed={speeds}", "--grid", f"ka={kas}",
-               "--grid", "sole=soft,hard", "--out", str(Path(tmp) / "sweep")]
+        cmd = [
+            sys.executable,
+            "-m",
+            "grf_mujoco.cli",
+            "sweep",
+            "--model",
+            "5dof",
+            "--tol",
+            str(STUDY_TOL_BW),
+            "--grid",
+            f"speed={speeds}",
+            "--grid",
+            f"ka={kas}",
+            "--grid",
+            "sole=soft,hard",
+            "--out",
+            str(Path(tmp) / "sweep"),
+        ]
         wall, _, proc = timed(lambda: subprocess.run(cmd, capture_output=True, text=True))
         said = proc.stdout.strip().splitlines()[-1] if proc.returncode == 0 else proc.stderr
-        lines.append(f"* `grf-mujoco sweep --tol 1e-3`, 10,000 5-DOF cases (100 speeds x 50 ka "
-                     f"x 2 soles), {cores} cores: {wall:.1f} s end to end, the interpreter's "
-                     f"start and the files included; it said: \"{said}\".")
+        lines.append(
+            f"* `grf-mujoco sweep --tol 1e-3`, 10,000 5-DOF cases (100 speeds x 50 ka "
+            f"x 2 soles), {cores} cores: {wall:.1f} s end to end, the interpreter's "
+            f'start and the files included; it said: "{said}".'
+        )
     from grf_mujoco.study.paper_cases import study_cases
     from grf_mujoco.study.sweep import run_cases
 
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "grf_mujoco.cli", "sensitivity", "--params",
-               "speed,a,ka,kk,b,c", "--n", "1024", "--no-progress", "--out", str(Path(tmp) / "s")]
+        cmd = [
+            sys.executable,
+            "-m",
+            "grf_mujoco.cli",
+            "sensitivity",
+            "--params",
+            "speed,a,ka,kk,b,c",
+            "--n",
+            "1024",
+            "--no-progress",
+            "--out",
+            str(Path(tmp) / "s"),
+        ]
         wall, _, proc = timed(lambda: subprocess.run(cmd, capture_output=True, text=True))
         said = proc.stdout.strip().splitlines()[-1] if proc.returncode == 0 else proc.stderr
-        lines.append(f"* `grf-mujoco sensitivity --params speed,a,ka,kk,b,c --n 1024` (Saltelli "
-                     f"with second order, tol 1e-3), {cores} cores: {wall:.1f} s end to end; it "
-                     f"said: \"{said}\".")
+        lines.append(
+            f"* `grf-mujoco sensitivity --params speed,a,ka,kk,b,c --n 1024` (Saltelli "
+            f"with second order, tol 1e-3), {cores} cores: {wall:.1f} s end to end; it "
+            f'said: "{said}".'
+        )
     specs = [c.spec for c in study_cases(engines=("mujoco",))]
     wall, cpu, _ = timed(lambda: run_cases(specs, workers=cores, keep_curves=True))
-    lines.append(f"* `reproduce`'s MuJoCo model grid ({len(specs)} runs, curves kept, default "
-                 f"tolerance): {wall:.2f} s wall, {cpu:.2f} s CPU.")
+    lines.append(
+        f"* `reproduce`'s MuJoCo model grid ({len(specs)} runs, curves kept, default "
+        f"tolerance): {wall:.2f} s wall, {cpu:.2f} s CPU."
+    )
     return lines
 
 
 def table(results: dict[str, list[tuple]]) -> str:
-    lines = ["| model | path | threads, batch | stances/s | CPU ms/stance | max GRF error (BW) "
-             "| max estimate (BW) |", "|---|---|---|---:|---:|---:|---:|"]
+    lines = [
+        "| model | path | threads, batch | stances/s | CPU ms/stance | max GRF error (BW) "
+        "| max estimate (BW) |",
+        "|---|---|---|---:|---:|---:|---:|",
+    ]
     fmt = lambda x: "" if x is None else f"{x:.2g}"  # noqa: E731
     for kind, rows in results.items():
-        lines += [f"| {kind} | {what} | {how} | {r:.1f} | {cpu:.2f} | {fmt(err)} | {fmt(est)} |"
-                  for what, how, r, cpu, err, est in rows]
+        lines += [
+            f"| {kind} | {what} | {how} | {r:.1f} | {cpu:.2f} | {fmt(err)} | {fmt(est)} |"
+            for what, how, r, cpu, err, est in rows
+        ]
     return "\n".join(lines)
 
 
 def cpu_name() -> str:
     try:
         text = Path("/proc/cpuinfo").read_text()
-        return next(line.split(":", 1)[1].strip() for line in text.splitlines()
-                    if line.startswith("model name"))
+        return next(
+            line.split(":", 1)[1].strip()
+            for line in text.splitlines()
+            if line.startswith("model name")
+        )
     except (OSError, StopIteration):
         return platform.processor() or platform.machine()
 
@@ -245,20 +317,24 @@ def main() -> None:
     print(text)
     tail = "\n".join(end_to_end(cores))
     print(tail)
-    machine = (f"{cpu_name()}, {cores} cores, {platform.python_implementation()} "
-               f"{platform.python_version()}, MuJoCo {mujoco.__version__}; load average "
-               f"{load:.1f} at the start, {os.getloadavg()[0]:.1f} at the end; "
-               f"{time.perf_counter() - t0:.0f} s in all")
+    machine = (
+        f"{cpu_name()}, {cores} cores, {platform.python_implementation()} "
+        f"{platform.python_version()}, MuJoCo {mujoco.__version__}; load average "
+        f"{load:.1f} at the start, {os.getloadavg()[0]:.1f} at the end; "
+        f"{time.perf_counter() - t0:.0f} s in all"
+    )
     command = f"python benchmarks/bench_throughput.py --sizes {' '.join(map(str, args.sizes))}"
-    body = (f"# Throughput\n\n`{command}`\n\nMachine: {machine}.  t_max = {T_MAX} s, clamped; "
-            "batches stop each case at its stance's end; the sample: presets x soles at 5-30 "
-            "km/h, jittered by up to 10 %.  stances/s is wall clock of one run; CPU ms/stance "
-            "is the process's CPU time (all threads) per stance.  The errors are against the "
-            f"reference integrator on {N_CHECKED} other cases of the same kind, over each "
-            "stance; the estimate is the largest the results reported.  The floor is MuJoCo's "
-            "rollout of as many RK4 steps per stance as the 1e-3 path rolled out (its run, the "
-            "two coarser runs of the estimate and the refinements, counted), nothing else.\n\n"
-            f"{text}\n\n{tail}\n")
+    body = (
+        f"# Throughput\n\n`{command}`\n\nMachine: {machine}.  t_max = {T_MAX} s, clamped; "
+        "batches stop each case at its stance's end; the sample: presets x soles at 5-30 "
+        "km/h, jittered by up to 10 %.  stances/s is wall clock of one run; CPU ms/stance "
+        "is the process's CPU time (all threads) per stance.  The errors are against the "
+        f"reference integrator on {N_CHECKED} other cases of the same kind, over each "
+        "stance; the estimate is the largest the results reported.  The floor is MuJoCo's "
+        "rollout of as many RK4 steps per stance as the 1e-3 path rolled out (its run, the "
+        "two coarser runs of the estimate and the refinements, counted), nothing else.\n\n"
+        f"{text}\n\n{tail}\n"
+    )
     tmp = args.out.with_suffix(".tmp")
     tmp.write_text(body)
     tmp.replace(args.out)

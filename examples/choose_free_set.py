@@ -20,8 +20,23 @@ import grf_mujoco
 from grf_mujoco.fit.identify import RANGE_TOLERANCE, Z95
 from grf_mujoco.forceplate import load_stances, shipped_trial
 
-CANDIDATES = ("m1", "m2", "m3", "k1", "k2", "k3", "k4", "c1", "c2", "c4", "a", "b", "c",
-              "kappa_body", "kappa_foot")
+CANDIDATES = (
+    "m1",
+    "m2",
+    "m3",
+    "k1",
+    "k2",
+    "k3",
+    "k4",
+    "c1",
+    "c2",
+    "c4",
+    "a",
+    "b",
+    "c",
+    "kappa_body",
+    "kappa_foot",
+)
 
 
 def main() -> None:
@@ -37,9 +52,11 @@ def main() -> None:
         weakest = fr.identifiability.weakest
         drop = max(weakest, key=lambda n: abs(weakest[n]))
         done = bool(np.all(rel <= RANGE_TOLERANCE))
-        print(f"| {' '.join(free)} | {fr.rmse_bw:.4f} | {fr.condition:.2g} | "
-              f"{free[widest]} ±{rel[widest]:.0%} | {'(all narrow: stop)' if done else drop} |",
-              flush=True)
+        print(
+            f"| {' '.join(free)} | {fr.rmse_bw:.4f} | {fr.condition:.2g} | "
+            f"{free[widest]} ±{rel[widest]:.0%} | {'(all narrow: stop)' if done else drop} |",
+            flush=True,
+        )
         if done:
             break
         free.remove(drop)

@@ -26,10 +26,13 @@ AERIAL_S = {2.5: 0.095, 3.5: 0.115, 4.5: 0.130}
 
 def main() -> None:
     noise = load_stances(shipped_trial(), mass_kg=69.0)
-    sets = speed_set(TRUE, kappa_body=1.85, kappa_foot=6.0, aerial_s=AERIAL_S, mass_kg=69.0,
-                     noise=noise)
-    print("| held out | fitted on | model RMSE / R² | unchanged | time-scaled | two-mass | "
-          "model wins |")
+    sets = speed_set(
+        TRUE, kappa_body=1.85, kappa_foot=6.0, aerial_s=AERIAL_S, mass_kg=69.0, noise=noise
+    )
+    print(
+        "| held out | fitted on | model RMSE / R² | unchanged | time-scaled | two-mass | "
+        "model wins |"
+    )
     print("|---|---|---|---|---|---|---|")
     for held in AERIAL_S:
         train = [s for s in AERIAL_S if s != held]
@@ -37,12 +40,19 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as tmp:
             (Path(tmp) / "fit.json").write_text(fit_json(fr))
             pred = grf_mujoco.predict(tmp, speed_kmh=held * 3.6, data=sets[held])
-        cells = [f"{pred.scores[n]['rmse_bw']:.3f} / {pred.scores[n]['r2']:.3f}"
-                 for n in ("model", "unchanged", "time_scaled", "two_mass")]
-        wins = all(pred.scores["model"]["rmse_bw"] < pred.scores[n]["rmse_bw"]
-                   for n in ("unchanged", "time_scaled", "two_mass"))
-        print(f"| {held:g} m/s | {', '.join(f'{s:g}' for s in train)} m/s | "
-              f"{' | '.join(cells)} | {'yes' if wins else 'no'} |", flush=True)
+        cells = [
+            f"{pred.scores[n]['rmse_bw']:.3f} / {pred.scores[n]['r2']:.3f}"
+            for n in ("model", "unchanged", "time_scaled", "two_mass")
+        ]
+        wins = all(
+            pred.scores["model"]["rmse_bw"] < pred.scores[n]["rmse_bw"]
+            for n in ("unchanged", "time_scaled", "two_mass")
+        )
+        print(
+            f"| {held:g} m/s | {', '.join(f'{s:g}' for s in train)} m/s | "
+            f"{' | '.join(cells)} | {'yes' if wins else 'no'} |",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

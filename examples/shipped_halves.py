@@ -28,8 +28,10 @@ def halves():
     steps = detect_steps(rec.force_n, rate_hz=rec.rate_hz)
     mid = len(steps) // 2
     cut = int((steps.bounds[mid - 1, 1] + steps.bounds[mid, 0]) // 2)  # in the flight between two
-    parts = [dataclasses.replace(rec, force_n=rec.force_n[:cut], source=rec.source + " (first half)"),
-             dataclasses.replace(rec, force_n=rec.force_n[cut:], source=rec.source + " (second half)")]
+    parts = [
+        dataclasses.replace(rec, force_n=rec.force_n[:cut], source=rec.source + " (first half)"),
+        dataclasses.replace(rec, force_n=rec.force_n[cut:], source=rec.source + " (second half)"),
+    ]
     return [stance_set([p], mass_kg=MASS) for p in parts]
 
 
@@ -45,12 +47,18 @@ def main() -> None:
         names = ["model"] if touchdown == "free" else list(pred.scores)
         for name in names:
             s = pred.scores[name]
-            label = f"model ({touchdown} touchdown, fit RMSE {fr.rmse_bw:.3f})" if name == "model" else name
+            label = (
+                f"model ({touchdown} touchdown, fit RMSE {fr.rmse_bw:.3f})"
+                if name == "model"
+                else name
+            )
             print(f"| {label} | {s['rmse_bw']:.3f} | {s['r2']:.3f} |", flush=True)
-    print(f"\n{first.n_steps} + {second.n_steps} stances; stance "
-          f"{first.timing.mean_contact_s * 1e3:.1f} / {second.timing.mean_contact_s * 1e3:.1f} ms, "
-          f"aerial {first.timing.mean_aerial_s * 1e3:.1f} / {second.timing.mean_aerial_s * 1e3:.1f} ms; "
-          f"RMSE between the halves' means {np.sqrt(np.mean((first.mean_bw[:len(second.t_s)] - second.mean_bw[:len(first.t_s)]) ** 2)):.3f} BW")
+    print(
+        f"\n{first.n_steps} + {second.n_steps} stances; stance "
+        f"{first.timing.mean_contact_s * 1e3:.1f} / {second.timing.mean_contact_s * 1e3:.1f} ms, "
+        f"aerial {first.timing.mean_aerial_s * 1e3:.1f} / {second.timing.mean_aerial_s * 1e3:.1f} ms; "
+        f"RMSE between the halves' means {np.sqrt(np.mean((first.mean_bw[: len(second.t_s)] - second.mean_bw[: len(first.t_s)]) ** 2)):.3f} BW"
+    )
 
 
 if __name__ == "__main__":

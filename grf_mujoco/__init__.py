@@ -32,7 +32,9 @@ except Exception as _exc:  # noqa: BLE001 - whatever the GL backend raised
     _gl = _os.environ.pop("MUJOCO_GL", None)
     if _gl is None:
         raise
-    GL_IMPORT_ERROR = f"MUJOCO_GL = {_gl}: mujoco cannot use it ({str(_exc).strip().splitlines()[-1]})"
+    GL_IMPORT_ERROR = (
+        f"MUJOCO_GL = {_gl}: mujoco cannot use it ({str(_exc).strip().splitlines()[-1]})"
+    )
     for _name in [n for n in _sys.modules if n == "mujoco" or n.startswith("mujoco.")]:
         del _sys.modules[_name]
     import mujoco as _mujoco  # noqa: F401
@@ -41,16 +43,17 @@ except Exception as _exc:  # noqa: BLE001 - whatever the GL backend raised
 # mujoco.MjModel.from_xml_path loads models/*_plugin.xml; grf_mujoco.plugin.load()
 # is the explicit call.  One that cannot load fails where it is used (PLUGIN_ERROR).
 from grf_mujoco.engine import plugin
+
 PLUGIN_ERROR: str | None = plugin.register()
 
+from grf_mujoco.engine.batch import simulate_many
+from grf_mujoco.engine.stance import simulate
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import Metrics, compute_metrics
 from grf_mujoco.model import build_model, build_spec, mjcf_string, model_path, params_from_model
 from grf_mujoco.params import PARAMETERS, PRESETS, SOLES, Params, make_params
 from grf_mujoco.result import StanceResult, Status
-from grf_mujoco.engine.batch import simulate_many
-from grf_mujoco.engine.stance import simulate
 
 __version__ = "0.1.0"
 
@@ -66,8 +69,26 @@ def __getattr__(name: str):
 
 
 __all__ = [
-    "PARAMETERS", "PRESETS", "SOLES", "Metrics", "ParameterError", "Params", "SimulationError",
-    "StanceResult", "Status", "build_model", "build_spec", "cole_force", "compute_metrics",
-    "make_params", "mjcf_string", "model_path", "params_from_model", "plugin", "simulate",
-    "simulate_many", "fit", "predict",
+    "PARAMETERS",
+    "PRESETS",
+    "SOLES",
+    "Metrics",
+    "ParameterError",
+    "Params",
+    "SimulationError",
+    "StanceResult",
+    "Status",
+    "build_model",
+    "build_spec",
+    "cole_force",
+    "compute_metrics",
+    "make_params",
+    "mjcf_string",
+    "model_path",
+    "params_from_model",
+    "plugin",
+    "simulate",
+    "simulate_many",
+    "fit",
+    "predict",
 ]

@@ -5,7 +5,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable
+from collections.abc import Iterable
+from typing import Any
 
 from grf_mujoco.errors import ParameterError
 
@@ -52,8 +53,9 @@ def check_t_max(t_max: Any, dt: Any = None) -> float:
     """
     t_max = check_number("t_max", t_max, "s")
     if t_max < MIN_T_MAX_S:
-        raise ParameterError(f"t_max = {fmt(t_max)} s: must be >= {MIN_T_MAX_S:g} s (a stance "
-                             "lasts about 0.2 s)")
+        raise ParameterError(
+            f"t_max = {fmt(t_max)} s: must be >= {MIN_T_MAX_S:g} s (a stance lasts about 0.2 s)"
+        )
     return t_max
 
 
@@ -79,8 +81,9 @@ def read_regular_file(path: Any, name: str, *, max_bytes: int) -> bytes:
     if not stat.S_ISREG(st.st_mode):
         raise ParameterError(f"{where}: not a regular file (a device, FIFO or socket); give a file")
     if st.st_size > max_bytes:
-        raise ParameterError(f"{where}: {st.st_size} bytes, over the {max_bytes} bytes such a "
-                             "file may have")
+        raise ParameterError(
+            f"{where}: {st.st_size} bytes, over the {max_bytes} bytes such a file may have"
+        )
     try:
         with open(path, "rb") as f:
             data = f.read(max_bytes + 1)
@@ -109,4 +112,6 @@ def check_choice(name: str, value: Any, valid: Iterable[str]) -> str:
 def check_flag(name: str, value: Any, *, optional: bool = False) -> None:
     """A bool (or None when ``optional``): ``clamp="no"`` must not read as True."""
     if not (isinstance(value, bool) or (optional and value is None)):
-        raise TypeError(f"{name} = {fmt(value)}: must be True or False" + (" (or None)" if optional else ""))
+        raise TypeError(
+            f"{name} = {fmt(value)}: must be True or False" + (" (or None)" if optional else "")
+        )

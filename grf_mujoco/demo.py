@@ -16,8 +16,9 @@ replacing its own files there:
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 from grf_mujoco.engine.stance import simulate
 from grf_mujoco.io import tables

@@ -43,13 +43,17 @@ def _problem(q: np.ndarray, qd: np.ndarray, kind: str, warnings) -> tuple[str, s
     if warnings:
         return f"MuJoCo warned: {', '.join(warnings)}", _SMALLER_DT
     if q[0] < -MAX_PENETRATION:
-        return (f"the foot is {-q[0] * 100:.1f} cm in the ground (limit {MAX_PENETRATION * 100:g} cm)",
-                "check the Cole coefficients Ac, a, b (the sole is too soft to hold the body)")
+        return (
+            f"the foot is {-q[0] * 100:.1f} cm in the ground (limit {MAX_PENETRATION * 100:g} cm)",
+            "check the Cole coefficients Ac, a, b (the sole is too soft to hold the body)",
+        )
     if np.max(np.abs(spring_coords(q, kind))) > MAX_STRETCH:
         return f"a spring is stretched beyond {MAX_STRETCH:g} m", _CHECK_PARAMS
     if kind == "5dof" and abs(q[1]) > MAX_LEG_ANGLE:
-        return (f"the leg angle is {math.degrees(q[1]):.1f} deg (the leg fell over)",
-                "check ka, kk, theta0 and omega0 (the hinge is too soft or spun too fast)")
+        return (
+            f"the leg angle is {math.degrees(q[1]):.1f} deg (the leg fell over)",
+            "check ka, kk, theta0 and omega0 (the hinge is too soft or spun too fast)",
+        )
     return None
 
 
@@ -71,18 +75,23 @@ def check_foot_entered_ground(q: np.ndarray, qd: np.ndarray, dt: float) -> None:
     if len(q) < 2 or np.any(q[1:, 0] < 0.0):
         return
     raise simulation_failure(
-        q[1], qd[1], dt,
+        q[1],
+        qd[1],
+        dt,
         f"the foot rose {q[1, 0] * 1e3:.3g} mm out of the ground in the first step and never "
         "came back down (no stance)",
         "check v1..v4, c1 and c2 (they lift the foot at touchdown), or try a smaller dt "
-        "(a contact shorter than one step)")
+        "(a contact shorter than one step)",
+    )
 
 
-def simulation_failure(q: np.ndarray, qd: np.ndarray, t: float, problem: str,
-                       fix: str) -> SimulationError:
+def simulation_failure(
+    q: np.ndarray, qd: np.ndarray, t: float, problem: str, fix: str
+) -> SimulationError:
     """The one-line error of a run that failed at time t in state (q, qd), shape (nq,) each."""
     state = ", ".join(f"{v:.4g}" for v in np.concatenate([q, qd]))
     return SimulationError(
         f"simulation failed at t = {t:.5f} s: {problem}; state (q, qd) = [{state}]; {fix}",
-        time=t, state=np.concatenate([q, qd]),
+        time=t,
+        state=np.concatenate([q, qd]),
     )

@@ -89,19 +89,22 @@ def _vertex(t: np.ndarray, y: np.ndarray, i: int) -> tuple[float, float]:
     """
     if i <= 0 or i >= len(y) - 1:
         return float(y[i]), float(t[i])
-    (t0, t1, t2), (y0, y1, y2) = t[i - 1:i + 2], y[i - 1:i + 2]
+    (t0, t1, t2), (y0, y1, y2) = t[i - 1 : i + 2], y[i - 1 : i + 2]
     a, b = (t1 - t0) * (y1 - y2), (t1 - t2) * (y1 - y0)
     if a == b:
         return float(y1), float(t1)
     tv = min(max(t1 - 0.5 * ((t1 - t0) * a - (t1 - t2) * b) / (a - b), t0), t2)
-    value = (y0 * (tv - t1) * (tv - t2) / ((t0 - t1) * (t0 - t2))  # the parabola, Lagrange form
-             + y1 * (tv - t0) * (tv - t2) / ((t1 - t0) * (t1 - t2))
-             + y2 * (tv - t0) * (tv - t1) / ((t2 - t0) * (t2 - t1)))
+    value = (
+        y0 * (tv - t1) * (tv - t2) / ((t0 - t1) * (t0 - t2))  # the parabola, Lagrange form
+        + y1 * (tv - t0) * (tv - t2) / ((t1 - t0) * (t1 - t2))
+        + y2 * (tv - t0) * (tv - t1) / ((t2 - t0) * (t2 - t1))
+    )
     return float(value), float(tv)
 
 
-def _highest(t: np.ndarray, y: np.ndarray, i_peak: int,
-             *peaks: tuple[float | None, float | None]) -> tuple[float, float]:
+def _highest(
+    t: np.ndarray, y: np.ndarray, i_peak: int, *peaks: tuple[float | None, float | None]
+) -> tuple[float, float]:
     """(value, time) of the highest GRF: the highest sample's vertex, or a refined peak above
     it (two nearly equal maxima: the vertices decide)."""
     return max([_vertex(t, y, i_peak)] + [(v, at) for v, at in peaks if v is not None])
@@ -112,11 +115,17 @@ def _first_after(indices: np.ndarray, after: int) -> int | None:
     return int(later[0]) if later.size else None
 
 
-def _deep_minimum(t: np.ndarray, y: np.ndarray, maxima: np.ndarray, minima: np.ndarray) -> int | None:
+def _deep_minimum(
+    t: np.ndarray, y: np.ndarray, maxima: np.ndarray, minima: np.ndarray
+) -> int | None:
     """The first late minimum after a maximum below half the GRF's peak so far, if any."""
     for i in minima:
-        if (maxima.size and i > maxima[0] and t[i] >= STANCE_END_EARLIEST_S
-                and y[i] < STANCE_END_FRACTION * y[:i].max()):
+        if (
+            maxima.size
+            and i > maxima[0]
+            and t[i] >= STANCE_END_EARLIEST_S
+            and y[i] < STANCE_END_FRACTION * y[:i].max()
+        ):
             return int(i)
     return None
 
@@ -134,8 +143,9 @@ def stance_wave_end(t: np.ndarray, grf_bw: np.ndarray) -> int | None:
     return _deep_minimum(np.asarray(t, dtype=float), y, maxima, minima)
 
 
-def _loading_rates(t: np.ndarray, y: np.ndarray, i_imp: int | None, peak: float | None
-                   ) -> tuple[float | None, float | None]:
+def _loading_rates(
+    t: np.ndarray, y: np.ndarray, i_imp: int | None, peak: float | None
+) -> tuple[float | None, float | None]:
     """(mean, max) loading rate (BW/s) over the 20-80 % rise to the impact peak (sample i_imp,
     its vertex's value ``peak``)."""
     if i_imp is None:
@@ -209,14 +219,18 @@ def compute_metrics(
     peak, t_peak = _highest(t[: i_end + 1], y[: i_end + 1], i_peak, (imp, t_imp), (act, t_act))
     return Metrics(
         body_mass_kg=float(body_mass_kg),
-        impact_peak_bw=imp, impact_peak_t_s=t_imp,
-        trough_bw=tr, trough_t_s=t_tr,
-        active_peak_bw=act, active_peak_t_s=t_act,
+        impact_peak_bw=imp,
+        impact_peak_t_s=t_imp,
+        trough_bw=tr,
+        trough_t_s=t_tr,
+        active_peak_bw=act,
+        active_peak_t_s=t_act,
         loading_rate_bw_s=None if lr is None or not math.isfinite(lr) else float(lr),
         max_loading_rate_bw_s=lr_max,
         liftoff_t_s=None if liftoff_t_s is None else float(liftoff_t_s),
         stance_end_t_s=t_end,
         impulse_bw_s=impulse,
-        peak_bw=peak, peak_t_s=t_peak,
+        peak_bw=peak,
+        peak_t_s=t_peak,
         **fx,
     )

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, Callable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -39,7 +40,9 @@ PARAMETERS: dict[str, ParamInfo] = {
     "m2": ParamInfo("kg", 1.0, "positive", "wobbling lower-body (shank) mass", (0.1, 150)),
     "m3": ParamInfo("kg", 1.0, "positive", "rigid upper-body mass", (0.1, 150)),
     "m4": ParamInfo("kg", 1.0, "positive", "wobbling upper-body mass", (0.1, 150)),
-    "I_shank": ParamInfo("kg*m^2", 1.0, "positive", "leg rotational inertia about the foot hinge (5-DOF)", (0.001, 5)),
+    "I_shank": ParamInfo(
+        "kg*m^2", 1.0, "positive", "leg rotational inertia about the foot hinge (5-DOF)", (0.001, 5)
+    ),
     "R2": ParamInfo("m", 1.0, "positive", "hinge to m2 along the leg (5-DOF)", (0.01, 1.5)),
     "R3": ParamInfo("m", 1.0, "positive", "hinge to m3, i.e. ankle to hip (5-DOF)", (0.1, 1.5)),
     "R4": ParamInfo("m", 1.0, "nonnegative", "m3 to m4 along the leg (5-DOF)", (0, 1.0)),
@@ -51,8 +54,20 @@ PARAMETERS: dict[str, ParamInfo] = {
     "c1": ParamInfo("N*s/m", 1.0, "nonnegative", "damper m1-m3", (0, 2e4)),
     "c2": ParamInfo("N*s/m", 1.0, "nonnegative", "damper m1-m2", (0, 2e4)),
     "c4": ParamInfo("N*s/m", 1.0, "nonnegative", "damper m3-m4", (0, 2e4)),
-    "ka": ParamInfo("N*m/rad/kg", 1.0, "nonnegative", "ankle torsional stiffness per kg body mass (5-DOF)", (0, 60)),
-    "kk": ParamInfo("N*m/rad/kg", 1.0, "nonnegative", "knee torsional stiffness per kg body mass (5-DOF)", (0, 60)),
+    "ka": ParamInfo(
+        "N*m/rad/kg",
+        1.0,
+        "nonnegative",
+        "ankle torsional stiffness per kg body mass (5-DOF)",
+        (0, 60),
+    ),
+    "kk": ParamInfo(
+        "N*m/rad/kg",
+        1.0,
+        "nonnegative",
+        "knee torsional stiffness per kg body mass (5-DOF)",
+        (0, 60),
+    ),
     "Ac": ParamInfo("1", 1.0, "positive", "Cole contact-area factor", (0.1, 20)),
     "a": ParamInfo("N/m^b", 1.0, "nonnegative", "Cole stiffness coefficient", (1e3, 1e8)),
     "b": ParamInfo("1", 1.0, "exponent", "Cole stiffness exponent", (0.5, 3)),
@@ -63,9 +78,15 @@ PARAMETERS: dict[str, ParamInfo] = {
     "v2": ParamInfo("m/s", 1.0, "any", "vertical velocity of m2 at touchdown", (-8, 8)),
     "v3": ParamInfo("m/s", 1.0, "any", "vertical velocity of m3 at touchdown", (-8, 8)),
     "v4": ParamInfo("m/s", 1.0, "any", "vertical velocity of m4 at touchdown", (-8, 8)),
-    "theta0": ParamInfo("deg", DEG, "angle", "leg angle from vertical at touchdown (5-DOF)", (-80, 80)),
-    "omega0": ParamInfo("deg/s", DEG, "any", "leg angular velocity at touchdown (5-DOF)", (-1500, 1500)),
-    "v0": ParamInfo("m/s", 1.0, "positive", "running speed; sets omega0 = -v0/R3 (5-DOF)", (0, 12.5)),
+    "theta0": ParamInfo(
+        "deg", DEG, "angle", "leg angle from vertical at touchdown (5-DOF)", (-80, 80)
+    ),
+    "omega0": ParamInfo(
+        "deg/s", DEG, "any", "leg angular velocity at touchdown (5-DOF)", (-1500, 1500)
+    ),
+    "v0": ParamInfo(
+        "m/s", 1.0, "positive", "running speed; sets omega0 = -v0/R3 (5-DOF)", (0, 12.5)
+    ),
     "g": ParamInfo("m/s^2", 1.0, "positive", "gravitational acceleration", (1, 25)),
 }
 
@@ -160,7 +181,7 @@ class Params:
         """(Ac, a, b, c, d, e) in the order :func:`grf_mujoco.ground.cole_force` takes."""
         return (self.Ac, self.a, self.b, self.c, self.d, self.e)
 
-    def replace(self, **si_values: Any) -> "Params":
+    def replace(self, **si_values: Any) -> Params:
         """A copy with fields replaced, values in SI (rad, rad/s)."""
         return dataclasses.replace(self, **si_values)
 
@@ -192,8 +213,9 @@ def _check_value(name: str, value: Any, *, si: bool) -> None:
         try:
             float(value)
         except OverflowError:  # e.g. 10**400: an exact int no double holds
-            raise ParameterError(f"{name} = {fmt(value)} {info.unit}: overflows double "
-                                 "precision") from None
+            raise ParameterError(
+                f"{name} = {fmt(value)} {info.unit}: overflows double precision"
+            ) from None
     shown = value if not si or not isinstance(value, (int, float)) else value / info.to_si
     where = f"{name} = {shown} {info.unit}"
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
@@ -234,12 +256,22 @@ SOLES: dict[str, dict[str, tuple[float, ...]]] = {
 }
 
 _COMMON = dict(
-    m1=6.15, m2=6.0, m3=12.58, m4=50.34,  # Liu & Nigg (2000) Table 1; Andrade et al. (2015) Table 2
+    m1=6.15,
+    m2=6.0,
+    m3=12.58,
+    m4=50.34,  # Liu & Nigg (2000) Table 1; Andrade et al. (2015) Table 2
     I_shank=0.2488,  # Andrade et al. (2015) Table 2
-    R2=0.25, R3=0.85, R4=0.0,  # model-spec.md: Winter / de Leva for 75 kg, 1.78 m
-    c1=300.0, c2=650.0, c4=1900.0,
-    theta0=15.0 * DEG, omega0=-150.0 * DEG, v0=None,  # Andrade et al. (2015) Table 3
-    ka=11.54, kk=8.46,  # middle of the ranges Andrade et al. (2015) tested (Mauroy et al. 2014)
+    R2=0.25,
+    R3=0.85,
+    R4=0.0,  # model-spec.md: Winter / de Leva for 75 kg, 1.78 m
+    c1=300.0,
+    c2=650.0,
+    c4=1900.0,
+    theta0=15.0 * DEG,
+    omega0=-150.0 * DEG,
+    v0=None,  # Andrade et al. (2015) Table 3
+    ka=11.54,
+    kk=8.46,  # middle of the ranges Andrade et al. (2015) tested (Mauroy et al. 2014)
     g=9.81,
 )
 
@@ -247,13 +279,29 @@ PRESETS: dict[str, dict[str, float | None]] = {
     # Andrade et al. (2015) Tables 1-3 as printed (its stiffness list looks shifted by one
     # place against Liu & Nigg 2000; kept as printed, see models/README.md)
     "andrade2015": dict(
-        _COMMON, k1=6000.0, k2=10000.0, k3=10000.0, k4=18000.0, k5=0.0,
-        v1=-0.96, v2=-0.96, v3=-2.0, v4=-2.0,
+        _COMMON,
+        k1=6000.0,
+        k2=10000.0,
+        k3=10000.0,
+        k4=18000.0,
+        k5=0.0,
+        v1=-0.96,
+        v2=-0.96,
+        v3=-2.0,
+        v4=-2.0,
     ),
     # Liu & Nigg (2000) Tables 1-2, all touchdown velocities -0.6 m/s
     "liu_nigg2000": dict(
-        _COMMON, k1=6000.0, k2=6000.0, k3=10000.0, k4=10000.0, k5=18000.0,
-        v1=-0.6, v2=-0.6, v3=-0.6, v4=-0.6,
+        _COMMON,
+        k1=6000.0,
+        k2=6000.0,
+        k3=10000.0,
+        k4=10000.0,
+        k5=18000.0,
+        v1=-0.6,
+        v2=-0.6,
+        v3=-0.6,
+        v4=-0.6,
     ),
 }
 
@@ -305,9 +353,7 @@ def make_params(
     values.update(zip(("Ac", "a", "b", "c", "d", "e"), SOLES[preset][sole]))
     for name, value in user.items():
         if name not in PARAMETERS:
-            raise ParameterError(
-                f"{name!r}: unknown parameter; valid: {' '.join(PARAMETERS)}"
-            )
+            raise ParameterError(f"{name!r}: unknown parameter; valid: {' '.join(PARAMETERS)}")
         _check_value(name, value, si=False)
         values[name] = float(value) * PARAMETERS[name].to_si
     if "v0" in user and "omega0" not in user:
@@ -352,8 +398,10 @@ def parse_assignments(texts) -> dict[str, float]:
     for text in texts:
         name, number = parse_assignment(text)
         if name in out:
-            raise ParameterError(f"--set {name}: given twice ({out[name]:g} and {number:g}); "
-                                 "give each parameter once")
+            raise ParameterError(
+                f"--set {name}: given twice ({out[name]:g} and {number:g}); "
+                "give each parameter once"
+            )
         out[name] = number
     return out
 
@@ -397,9 +445,14 @@ def touchdown_positions(params: Params, kind: str) -> np.ndarray:
 LEG_ROTATION_INPUTS = ("v0", "omega0", "theta0")
 
 
-def refuse_leg_rotation(speed_kmh: float | None, overrides: Mapping[str, float], *,
-                        speed_as: Callable[[float], str], value_as: Callable[[str, float], str],
-                        instead: str) -> None:
+def refuse_leg_rotation(
+    speed_kmh: float | None,
+    overrides: Mapping[str, float],
+    *,
+    speed_as: Callable[[float], str],
+    value_as: Callable[[str, float], str],
+    instead: str,
+) -> None:
     """Refuse, for the 4-DOF model, a speed or leg input it has no rotation to take (one line).
 
     ``speed_as``, ``value_as``: how the caller's user names the input (``--speed``, a field);
@@ -408,10 +461,11 @@ def refuse_leg_rotation(speed_kmh: float | None, overrides: Mapping[str, float],
     given = [speed_as(speed_kmh)] if speed_kmh is not None else []
     given += [value_as(n, overrides[n]) for n in LEG_ROTATION_INPUTS if n in overrides]
     if given:
-        raise ParameterError(f"{given[0]}: the 4-DOF model has no leg rotation, so it would be "
-                             "ignored (the speed sets the 5-DOF leg's angular velocity at "
-                             f"touchdown); {instead}")
-
+        raise ParameterError(
+            f"{given[0]}: the 4-DOF model has no leg rotation, so it would be "
+            "ignored (the speed sets the 5-DOF leg's angular velocity at "
+            f"touchdown); {instead}"
+        )
 
 
 def check_plausible(params: Params) -> None:
@@ -427,9 +481,13 @@ def check_plausible(params: Params) -> None:
         lo, hi = PARAMETERS[name].plausible
         if value is not None and not lo <= value <= hi:
             unit = PARAMETERS[name].unit
-            raise ParameterError(f"{name} = {value:.6g} {unit}: outside the plausible range "
-                                 f"{lo:g}..{hi:g} {unit} {hint}")
+            raise ParameterError(
+                f"{name} = {value:.6g} {unit}: outside the plausible range "
+                f"{lo:g}..{hi:g} {unit} {hint}"
+            )
     lo, hi = BODY_MASS_KG
     if not lo <= params.body_mass <= hi:
-        raise ParameterError(f"m1 + m2 + m3 + m4 = {params.body_mass:.6g} kg: outside the "
-                             f"plausible body mass {lo:g}..{hi:g} kg {hint}")
+        raise ParameterError(
+            f"m1 + m2 + m3 + m4 = {params.body_mass:.6g} kg: outside the "
+            f"plausible body mass {lo:g}..{hi:g} kg {hint}"
+        )

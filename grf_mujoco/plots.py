@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -14,9 +14,11 @@ from grf_mujoco.result import StanceResult
 
 def _mark_peaks(ax, result: StanceResult, color) -> None:
     m = result.metrics
-    for value, t, marker in ((m.impact_peak_bw, m.impact_peak_t_s, "v"),
-                             (m.trough_bw, m.trough_t_s, "^"),
-                             (m.active_peak_bw, m.active_peak_t_s, "v")):
+    for value, t, marker in (
+        (m.impact_peak_bw, m.impact_peak_t_s, "v"),
+        (m.trough_bw, m.trough_t_s, "^"),
+        (m.active_peak_bw, m.active_peak_t_s, "v"),
+    ):
         if value is not None and t is not None:
             ax.plot(t * 1e3, value, marker, color=color, ms=6)
     if m.stance_end_t_s is not None:
@@ -25,9 +27,11 @@ def _mark_peaks(ax, result: StanceResult, color) -> None:
 
 MODEL_NAMES = {"4dof": "4-DOF (Nigg & Liu 1999)", "5dof": "5-DOF (Andrade et al. 2015)"}
 #: why the 5-DOF horizontal GRF looks unlike running (README, "The model")
-HORIZONTAL_CAVEAT = (f"5-DOF mechanism: propulsive, then braking (measured running: braking, then "
-                     "propulsive),\nfrom the hinge spring's vertical rest angle; it starts "
-                     f"before the vertical load (grey: vertical GRF < {FRICTION_MIN_LOAD_BW:g} BW)")
+HORIZONTAL_CAVEAT = (
+    f"5-DOF mechanism: propulsive, then braking (measured running: braking, then "
+    "propulsive),\nfrom the hinge spring's vertical rest angle; it starts "
+    f"before the vertical load (grey: vertical GRF < {FRICTION_MIN_LOAD_BW:g} BW)"
+)
 
 
 def _changes(result: StanceResult) -> str:
@@ -71,8 +75,16 @@ def _shade_unloaded(ax, result: StanceResult) -> None:
     """Grey where the vertical GRF is below FRICTION_MIN_LOAD_BW: no friction is demanded there."""
     unloaded = result.grf_bw < FRICTION_MIN_LOAD_BW
     if unloaded.any():
-        ax.fill_between(result.t * 1e3, 0, 1, where=unloaded, color="0.85", alpha=0.5, lw=0,
-                        transform=ax.get_xaxis_transform())
+        ax.fill_between(
+            result.t * 1e3,
+            0,
+            1,
+            where=unloaded,
+            color="0.85",
+            alpha=0.5,
+            lw=0,
+            transform=ax.get_xaxis_transform(),
+        )
 
 
 def grf_figure(

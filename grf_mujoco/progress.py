@@ -11,16 +11,30 @@ from tqdm import tqdm
 PROGRESS_DELAY_S = 2.0
 
 
-def progress_bar(total: int, *, enabled: bool | None = None, stream: TextIO | None = None,
-                 label: str = "cases", unit: str = "cases",
-                 delay_s: float = PROGRESS_DELAY_S) -> tqdm:
+def progress_bar(
+    total: int,
+    *,
+    enabled: bool | None = None,
+    stream: TextIO | None = None,
+    label: str = "cases",
+    unit: str = "cases",
+    delay_s: float = PROGRESS_DELAY_S,
+) -> tqdm:
     """A tqdm bar counting ``unit`` on ``stream`` (stderr by default).
 
     ``enabled``: True always draws, False never, None (auto) only on a
     terminal and only once the run has taken ``delay_s``, so that short runs
     stay silent.
     """
-    bar_format = f"{{desc}} |{{bar}}| {{n_fmt}}/{{total_fmt}} {unit} [{{elapsed}}, ~{{remaining}} left]"
-    return tqdm(total=total, desc=label, file=sys.stderr if stream is None else stream,
-                disable=None if enabled is None else not enabled,
-                delay=delay_s if enabled is None else 0.0, bar_format=bar_format, leave=True)
+    bar_format = (
+        f"{{desc}} |{{bar}}| {{n_fmt}}/{{total_fmt}} {unit} [{{elapsed}}, ~{{remaining}} left]"
+    )
+    return tqdm(
+        total=total,
+        desc=label,
+        file=sys.stderr if stream is None else stream,
+        disable=None if enabled is None else not enabled,
+        delay=delay_s if enabled is None else 0.0,
+        bar_format=bar_format,
+        leave=True,
+    )

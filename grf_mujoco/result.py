@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import csv
+import enum
 import io
 import json
 import math
-import enum
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -17,6 +17,7 @@ from grf_mujoco.ground import cole_force
 from grf_mujoco.metrics import Metrics, compute_metrics
 from grf_mujoco.model import JOINTS
 from grf_mujoco.params import Params
+
 
 class Status(enum.StrEnum):
     """How a stance ended; results, sweep tables and JSON carry its value (its name in lower case)."""
@@ -158,8 +159,11 @@ class StanceResult:
 
     def metrics_record(self) -> dict:
         """The metrics with the run's GRF error estimate and tolerance: ``metrics.json``'s keys."""
-        return {**self.metrics_dict(), "error_estimate_bw": self.error_estimate_bw,
-                "tol_bw": self.tol_bw}
+        return {
+            **self.metrics_dict(),
+            "error_estimate_bw": self.error_estimate_bw,
+            "tol_bw": self.tol_bw,
+        }
 
     def metrics_json(self) -> str:
         def clean(v):
@@ -171,10 +175,19 @@ class StanceResult:
     def run_info(self) -> dict:
         """How the run was made (for reports and metadata files)."""
         return {
-            "model": self.kind, "engine": self.engine, "integrator": self.integrator,
-            "dt_s": self.dt, "steps": len(self.t) - 1, "error_estimate_bw": self.error_estimate_bw,
-            "tol_bw": self.tol_bw, "clamp": self.clamp, "ground": self.ground, "status": str(self.status),
-            "message": self.message, "preset": self.params.preset, "sole": self.params.sole,
+            "model": self.kind,
+            "engine": self.engine,
+            "integrator": self.integrator,
+            "dt_s": self.dt,
+            "steps": len(self.t) - 1,
+            "error_estimate_bw": self.error_estimate_bw,
+            "tol_bw": self.tol_bw,
+            "clamp": self.clamp,
+            "ground": self.ground,
+            "status": str(self.status),
+            "message": self.message,
+            "preset": self.params.preset,
+            "sole": self.params.sole,
             "params": self.params.user_values(),
         }
 
@@ -182,8 +195,13 @@ class StanceResult:
         """A short human summary of the stance; "none" for every metric that is undefined."""
         m, p = self.metrics, self.params
         speed = "" if p.v0 is None else f", {p.v0 * 3.6:g} km/h"
-        dt = (f", {len(self.t) - 1} adaptive steps" if self.dt is None and self.engine == "mujoco"
-              else "" if self.dt is None else f", dt = {self.dt:g} s")
+        dt = (
+            f", {len(self.t) - 1} adaptive steps"
+            if self.dt is None and self.engine == "mujoco"
+            else ""
+            if self.dt is None
+            else f", dt = {self.dt:g} s"
+        )
         lines = [
             f"{self.kind} model, preset {p.preset}, sole {p.sole}{speed} "
             f"({self.engine}, {self.integrator}{dt}): {self.message}",
@@ -198,10 +216,11 @@ class StanceResult:
             + f", impulse {_num(m.impulse_bw_s, '.4f', ' BW*s')}",
         ]
         if self.grf_x_bw is not None:
-            lines.append(f"  horizontal GRF {_num(m.min_grf_x_bw, '.3f')}..{_num(m.max_grf_x_bw, '.3f')}"
-                         f" BW, required friction {_num(m.required_friction, '.3f')}")
+            lines.append(
+                f"  horizontal GRF {_num(m.min_grf_x_bw, '.3f')}..{_num(m.max_grf_x_bw, '.3f')}"
+                f" BW, required friction {_num(m.required_friction, '.3f')}"
+            )
         return "\n".join(lines)
-
 
     def _accuracy(self) -> str:
         if self.error_estimate_bw is None:
@@ -215,15 +234,28 @@ def _num(x: float | None, spec: str, unit: str = "") -> str:
 
 
 def _at(value: float | None, t: float | None) -> str:
-    """"2.160 BW at 12.3 ms", or "none"."""
+    """ "2.160 BW at 12.3 ms", or "none"."""
     if value is None or t is None:
         return "none"
     return f"{value:.3f} BW at {t * 1e3:.1f} ms"
 
-def assemble_result(params: Params, kind: str, q: np.ndarray, qd: np.ndarray, t: np.ndarray,
-                    liftoff_t: float | None, *, engine: str, integrator: str, dt: float | None,
-                    clamp: bool, grf_x_n: np.ndarray | None = None, ground: str | None = None,
-                    reference: ReferenceInfo | None = None) -> StanceResult:
+
+def assemble_result(
+    params: Params,
+    kind: str,
+    q: np.ndarray,
+    qd: np.ndarray,
+    t: np.ndarray,
+    liftoff_t: float | None,
+    *,
+    engine: str,
+    integrator: str,
+    dt: float | None,
+    clamp: bool,
+    grf_x_n: np.ndarray | None = None,
+    ground: str | None = None,
+    reference: ReferenceInfo | None = None,
+) -> StanceResult:
     """Build the :class:`StanceResult` of a run (shared by every engine).
 
     q, qd: (n, nq) in the coordinates of ``JOINTS[kind]``; t: (n,);
@@ -237,11 +269,27 @@ def assemble_result(params: Params, kind: str, q: np.ndarray, qd: np.ndarray, t:
         if arr is not None and not np.all(np.isfinite(arr)):
             raise SimulationError(f"the {name} is not finite; the run cannot be trusted")
     status = Status.LIFTOFF if liftoff_t is not None else Status.T_MAX
-    metrics = compute_metrics(t, grf_bw, body_mass_kg=params.body_mass,
-                              liftoff_t_s=liftoff_t, grf_x_bw=grf_x_bw)
+    metrics = compute_metrics(
+        t, grf_bw, body_mass_kg=params.body_mass, liftoff_t_s=liftoff_t, grf_x_bw=grf_x_bw
+    )
     return StanceResult(
-        t=t, q=q, qd=qd, coords=JOINTS[kind], grf_n=grf_n, grf_bw=grf_bw,
-        grf_x_n=grf_x_n, grf_x_bw=grf_x_bw, metrics=metrics, status=status,
-        message=status.message, params=params, kind=kind, engine=engine,
-        integrator=integrator, dt=dt, clamp=clamp, ground=ground, reference=reference,
+        t=t,
+        q=q,
+        qd=qd,
+        coords=JOINTS[kind],
+        grf_n=grf_n,
+        grf_bw=grf_bw,
+        grf_x_n=grf_x_n,
+        grf_x_bw=grf_x_bw,
+        metrics=metrics,
+        status=status,
+        message=status.message,
+        params=params,
+        kind=kind,
+        engine=engine,
+        integrator=integrator,
+        dt=dt,
+        clamp=clamp,
+        ground=ground,
+        reference=reference,
     )

@@ -21,9 +21,9 @@ import queue
 import sys
 import threading
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
 
 import mujoco
 import numpy as np
@@ -68,8 +68,10 @@ class ViewSummary:
     def line(self) -> str:
         """One line for the terminal (the failure's message aside)."""
         end = f"; held at {self.held}" if self.held else ""
-        return (f"viewer closed after {self.steps} steps, {self.restarts} restart(s) at "
-                f"touchdown, t = {self.t:.6f} s, GRF = {self.grf_bw:.9f} BW{end}")
+        return (
+            f"viewer closed after {self.steps} steps, {self.restarts} restart(s) at "
+            f"touchdown, t = {self.t:.6f} s, GRF = {self.grf_bw:.9f} BW{end}"
+        )
 
 
 def check_display() -> None:
@@ -82,15 +84,19 @@ def check_display() -> None:
     Raises:
       ViewerError: no display, no GLFW, or no OpenGL window on this display.
     """
-    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
-                                                 or os.environ.get("WAYLAND_DISPLAY")):
-        raise ViewerError(f"no display (DISPLAY is not set): the viewer needs a window; "
-                          f"{_NO_WINDOW}")
+    if sys.platform.startswith("linux") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    ):
+        raise ViewerError(
+            f"no display (DISPLAY is not set): the viewer needs a window; {_NO_WINDOW}"
+        )
     try:
         import glfw
         import mujoco.viewer  # noqa: F401 - refuses a GLFW without its library
     except (ImportError, RuntimeError) as exc:
-        raise ViewerError(f"MuJoCo's viewer cannot start ({_first_line(exc)}); {_NO_WINDOW}") from None
+        raise ViewerError(
+            f"MuJoCo's viewer cannot start ({_first_line(exc)}); {_NO_WINDOW}"
+        ) from None
     reporting, glfw.ERROR_REPORTING = glfw.ERROR_REPORTING, "ignore"
     try:
         window = None
@@ -100,8 +106,9 @@ def check_display() -> None:
         if not window:
             why = (glfw.get_error()[1] or b"GLFW failed").decode(errors="replace").strip()
             where = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY", "")
-            raise ViewerError(f"cannot open an OpenGL window on display {where!r} ({why}); "
-                              f"{_NO_WINDOW}")
+            raise ViewerError(
+                f"cannot open an OpenGL window on display {where!r} ({why}); {_NO_WINDOW}"
+            )
         glfw.destroy_window(window)
     finally:
         glfw.terminate()
@@ -137,8 +144,11 @@ def _launched(m: mujoco.MjModel, d: mujoco.MjData, keys: _Keys) -> Iterator:
     def launch() -> None:
         try:
             # the panels hidden, so the scene fills the window (Tab, Shift+Tab show them)
-            box.put(mujoco.viewer.launch_passive(m, d, key_callback=keys, show_left_ui=False,
-                                                 show_right_ui=False))
+            box.put(
+                mujoco.viewer.launch_passive(
+                    m, d, key_callback=keys, show_left_ui=False, show_right_ui=False
+                )
+            )
         except Exception as exc:  # noqa: BLE001 - reported in the caller's thread
             box.put(exc)
 
@@ -146,11 +156,11 @@ def _launched(m: mujoco.MjModel, d: mujoco.MjData, keys: _Keys) -> Iterator:
     try:
         handle = box.get(timeout=_LAUNCH_TIMEOUT_S)
     except queue.Empty:
-        raise ViewerError(f"the viewer's window did not open within {_LAUNCH_TIMEOUT_S:g} s; "
-                          f"{_NO_WINDOW}") from None
+        raise ViewerError(
+            f"the viewer's window did not open within {_LAUNCH_TIMEOUT_S:g} s; {_NO_WINDOW}"
+        ) from None
     if isinstance(handle, Exception):
-        raise ViewerError(f"MuJoCo's viewer cannot start ({_first_line(handle)}); "
-                          f"{_NO_WINDOW}")
+        raise ViewerError(f"MuJoCo's viewer cannot start ({_first_line(handle)}); {_NO_WINDOW}")
     try:
         yield handle
     finally:
@@ -163,8 +173,15 @@ def _launched(m: mujoco.MjModel, d: mujoco.MjData, keys: _Keys) -> Iterator:
 class _Stance:
     """The stepped stance: state, clock and why it holds (the loop's bookkeeping)."""
 
-    def __init__(self, prep: PreparedModel, d: mujoco.MjData, *, t_max: float,
-                 slowdown: float, stop_at_liftoff: bool) -> None:
+    def __init__(
+        self,
+        prep: PreparedModel,
+        d: mujoco.MjData,
+        *,
+        t_max: float,
+        slowdown: float,
+        stop_at_liftoff: bool,
+    ) -> None:
         self.prep, self.d, self.t_max, self.slowdown = prep, d, t_max, slowdown
         self.stop_at_liftoff = stop_at_liftoff
         self.steps = self.restarts = self.steps_at_restart = 0
@@ -218,12 +235,18 @@ class _Stance:
             parts = self.failure.split("; ")
             state += "\n" + "\n".join(parts[:1] + parts[-1:] if len(parts) > 2 else parts)
         return [
-            (mujoco.mjtFontScale.mjFONTSCALE_150, mujoco.mjtGridPos.mjGRID_TOPLEFT,
-             "GRF\ntime\nslow motion",
-             f"{self.grf_bw():.3f} BW\n{self.d.time * 1e3:.1f} ms\n{self.slowdown:g}x{state}"),
-            (mujoco.mjtFontScale.mjFONTSCALE_100, mujoco.mjtGridPos.mjGRID_BOTTOMLEFT,
-             "Backspace\nSpace\nTab, Shift+Tab", "restart at touchdown\npause / resume\n"
-             "MuJoCo's panels"),
+            (
+                mujoco.mjtFontScale.mjFONTSCALE_150,
+                mujoco.mjtGridPos.mjGRID_TOPLEFT,
+                "GRF\ntime\nslow motion",
+                f"{self.grf_bw():.3f} BW\n{self.d.time * 1e3:.1f} ms\n{self.slowdown:g}x{state}",
+            ),
+            (
+                mujoco.mjtFontScale.mjFONTSCALE_100,
+                mujoco.mjtGridPos.mjGRID_BOTTOMLEFT,
+                "Backspace\nSpace\nTab, Shift+Tab",
+                "restart at touchdown\npause / resume\nMuJoCo's panels",
+            ),
         ]
 
 
@@ -249,20 +272,28 @@ def _side_view(handle) -> None:
         handle.cam.distance, handle.cam.azimuth, handle.cam.elevation = 1.9, 90.0, -8.0
 
 
-def view_prepared(prep: PreparedModel, *, t_max: float = DEFAULT_T_MAX,
-                  slowdown: float = DEFAULT_SLOWDOWN, max_steps: int | None = None,
-                  stop_at_liftoff: bool = True) -> ViewSummary:
+def view_prepared(
+    prep: PreparedModel,
+    *,
+    t_max: float = DEFAULT_T_MAX,
+    slowdown: float = DEFAULT_SLOWDOWN,
+    max_steps: int | None = None,
+    stop_at_liftoff: bool = True,
+) -> ViewSummary:
     """The viewer on a prepared model until its window closes (or ``max_steps``; see :func:`view`)."""
     check_number("slowdown", slowdown, "x", upper=MAX_SLOWDOWN)
     check_t_max(t_max, prep.dt)
-    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
-                                  or max_steps < 1):
+    if max_steps is not None and (
+        isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
+    ):
         raise ParameterError(f"max_steps = {max_steps!r}: expected a whole number of steps >= 1")
     check_time_step(prep.params, prep.dt, prep.kind)  # as simulate() does, before any window
     check_display()
     d = mujoco.MjData(prep.model)
-    stance, keys = _Stance(prep, d, t_max=t_max, slowdown=slowdown,
-                           stop_at_liftoff=stop_at_liftoff), _Keys()
+    stance, keys = (
+        _Stance(prep, d, t_max=t_max, slowdown=slowdown, stop_at_liftoff=stop_at_liftoff),
+        _Keys(),
+    )
     with prep.force()(), _launched(prep.model, d, keys) as handle:
         _side_view(handle)
         stance.wall0 = time.monotonic()  # touchdown when the window is up
@@ -276,15 +307,25 @@ def view_prepared(prep: PreparedModel, *, t_max: float = DEFAULT_T_MAX,
                 keys.restart.clear()
                 stance.restart()
             time.sleep(max(0.0, _FRAME_S - (time.monotonic() - frame_start)))
-    return ViewSummary(stance.steps, stance.restarts, float(d.time), stance.grf_bw(), stance.held,
-                       stance.failure)
+    return ViewSummary(
+        stance.steps, stance.restarts, float(d.time), stance.grf_bw(), stance.held, stance.failure
+    )
 
 
-def view(params: Params | None = None, *, model: str | Path | mujoco.MjModel = "5dof",
-         dt: float | None = None, t_max: float = DEFAULT_T_MAX, integrator: str | None = None,
-         clamp: bool | None = None, ground: str | None = None, allow_unphysical: bool = False,
-         slowdown: float = DEFAULT_SLOWDOWN, max_steps: int | None = None,
-         stop_at_liftoff: bool = True) -> ViewSummary:
+def view(
+    params: Params | None = None,
+    *,
+    model: str | Path | mujoco.MjModel = "5dof",
+    dt: float | None = None,
+    t_max: float = DEFAULT_T_MAX,
+    integrator: str | None = None,
+    clamp: bool | None = None,
+    ground: str | None = None,
+    allow_unphysical: bool = False,
+    slowdown: float = DEFAULT_SLOWDOWN,
+    max_steps: int | None = None,
+    stop_at_liftoff: bool = True,
+) -> ViewSummary:
     """MuJoCo's viewer on the stance :func:`grf_mujoco.simulate` would run with these arguments.
 
     The arguments up to ``allow_unphysical`` are simulate()'s; ``ground``
@@ -299,7 +340,15 @@ def view(params: Params | None = None, *, model: str | Path | mujoco.MjModel = "
     """
     if ground is None and isinstance(model, str) and model in KINDS:
         ground = "plugin"
-    prep = prepare_model(params, model, dt=dt, integrator=integrator, clamp=clamp, ground=ground,
-                         allow_unphysical=allow_unphysical)
-    return view_prepared(prep, t_max=t_max, slowdown=slowdown, max_steps=max_steps,
-                         stop_at_liftoff=stop_at_liftoff)
+    prep = prepare_model(
+        params,
+        model,
+        dt=dt,
+        integrator=integrator,
+        clamp=clamp,
+        ground=ground,
+        allow_unphysical=allow_unphysical,
+    )
+    return view_prepared(
+        prep, t_max=t_max, slowdown=slowdown, max_steps=max_steps, stop_at_liftoff=stop_at_liftoff
+    )

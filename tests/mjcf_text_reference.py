@@ -52,11 +52,12 @@ def _extension(cole, clamp: bool) -> str:
 
 def _chain(p: Params, kind: str) -> tuple[str, float]:
     m4 = _point_body("upper_wobble", "r4", p.R4, p.m4, p.k45, p.c4, "0.85 0.55 0.35 1")
-    m3 = _point_body("upper_rigid", "r3", p.R3, p.m3, p.k1, p.c1, "0.75 0.3 0.3 1",
-                     _indent(m4, 2))
+    m3 = _point_body("upper_rigid", "r3", p.R3, p.m3, p.k1, p.c1, "0.75 0.3 0.3 1", _indent(m4, 2))
     m2 = _point_body("shank_wobble", "r2", p.R2, p.m2, p.k2, p.c2, "0.9 0.6 0.6 1")
-    leg_geom = (f'<geom name="leg_geom" type="capsule" fromto="0 0 0 0 0 {_f(p.R3)}" '
-                f'size="0.018" rgba="0.6 0.6 0.65 0.6"/>')
+    leg_geom = (
+        f'<geom name="leg_geom" type="capsule" fromto="0 0 0 0 0 {_f(p.R3)}" '
+        f'size="0.018" rgba="0.6 0.6 0.65 0.6"/>'
+    )
     if kind == "4dof":
         return f"\n{leg_geom}{m2}{m3}", p.m1
     leg_inertia = p.I_shank - 3 * EPS_INERTIA
@@ -69,8 +70,15 @@ def _chain(p: Params, kind: str) -> tuple[str, float]:
     return chain, p.m1 - EPS_MASS
 
 
-def mjcf_text(p: Params, kind: str = "5dof", *, dt: float = 1e-4, integrator: str = "RK4",
-              clamp: bool = True, ground: str = "callback") -> str:
+def mjcf_text(
+    p: Params,
+    kind: str = "5dof",
+    *,
+    dt: float = 1e-4,
+    integrator: str = "RK4",
+    clamp: bool = True,
+    ground: str = "callback",
+) -> str:
     """The old generator's MJCF text (its header comment left out)."""
     chain, foot_mass = _chain(p, kind)
     qpos = " ".join(_f(v) for v in touchdown_positions(p, kind))

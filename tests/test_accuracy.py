@@ -19,8 +19,12 @@ import numpy as np
 import pytest
 
 from grf_mujoco import simulate, simulate_many
-from grf_mujoco.engine.accuracy import (DEFAULT_TOL_BW, STUDY_TOL_BW, grf_difference,
-                                        observed_estimate)
+from grf_mujoco.engine.accuracy import (
+    DEFAULT_TOL_BW,
+    STUDY_TOL_BW,
+    grf_difference,
+    observed_estimate,
+)
 from grf_mujoco.engine.loop import prepare_model, run_stance
 from grf_mujoco.engine.schedule import Schedule, adaptive_schedule
 from grf_mujoco.errors import AccuracyWarning, ParameterError, SimulationError
@@ -42,8 +46,11 @@ REFERENCE_MIN_E = 0.35
 def _draw_case(rng: np.random.Generator) -> tuple[str, dict]:
     """(kind, make_params kwargs): a preset and sole, a speed, Cole exponents anywhere accepted."""
     preset = str(rng.choice(list(PRESETS)))
-    kwargs = dict(preset=preset, sole=str(rng.choice(list(SOLES[preset]))),
-                  speed_kmh=float(rng.uniform(5.0, 30.0)))
+    kwargs = dict(
+        preset=preset,
+        sole=str(rng.choice(list(SOLES[preset]))),
+        speed_kmh=float(rng.uniform(5.0, 30.0)),
+    )
     for name in ("b", "d", "e"):
         lo, hi = PARAMETERS[name].plausible
         kwargs[name] = float(rng.uniform(max(lo, REFERENCE_MIN_E) if name == "e" else lo, hi))
@@ -63,8 +70,9 @@ def drawn():
     out = []
     while len(out) < N_CASES:
         kind, kwargs = _draw_case(rng)
-        p = make_params(kwargs.pop("preset"), kwargs.pop("sole"),
-                        speed_kmh=kwargs.pop("speed_kmh"), **kwargs)
+        p = make_params(
+            kwargs.pop("preset"), kwargs.pop("sole"), speed_kmh=kwargs.pop("speed_kmh"), **kwargs
+        )
         if kind == "4dof":
             p = make_params(p.preset, p.sole, b=p.b, d=p.d, e=p.e)
         out.append((kind, p, simulate(p, model=kind, t_max=T_MAX, engine="reference")))
@@ -82,8 +90,10 @@ def test_a_result_that_claims_its_tolerance_meets_it(drawn, tol):
         true = _true_error(r, ref)
         rows.append((true, r.error_estimate_bw))
         if not (r.error_estimate_bw <= tol and true <= tol and true <= 3 * r.error_estimate_bw):
-            bad.append(f"{kind} b={p.b:.3g} d={p.d:.3g} e={p.e:.3g}: true {true:.3g}, "
-                       f"estimate {r.error_estimate_bw:.3g}, tol {tol:g}")
+            bad.append(
+                f"{kind} b={p.b:.3g} d={p.d:.3g} e={p.e:.3g}: true {true:.3g}, "
+                f"estimate {r.error_estimate_bw:.3g}, tol {tol:g}"
+            )
     assert not bad, "\n".join(bad)
     assert len(rows) >= N_CASES // 2  # most of the box runs
     assert max(true for true, _ in rows) > tol / 100  # the check checks: errors are not all ~0
@@ -107,8 +117,9 @@ def test_the_metrics_are_those_of_the_exact_solution(drawn, tol):
         if not isinstance(r, StanceResult):
             continue
         fine = np.arange(0.0, min(r.metrics.stance_end_t_s, ref.t[-1]), 2e-6)
-        exact = compute_metrics(fine, grf_at(ref, fine)[0] / p.body_weight,
-                                body_mass_kg=p.m1, liftoff_t_s=None)
+        exact = compute_metrics(
+            fine, grf_at(ref, fine)[0] / p.body_weight, body_mass_kg=p.m1, liftoff_t_s=None
+        )
         for name in ("impact_peak", "trough", "active_peak"):
             got, want = (getattr(m, f"{name}_t_s") for m in (r.metrics, exact))
             if got is None or want is None or abs(got - want) > 5e-3:  # not the same extremum
@@ -126,14 +137,17 @@ def test_the_estimate_at_an_explicit_step_is_honest(drawn, integrator, dt):
     for kind, p, ref in drawn[: N_CASES // 2]:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            r = simulate_many([p], model=kind, t_max=T_MAX, dt=dt, integrator=integrator,
-                              errors="return")[0]
+            r = simulate_many(
+                [p], model=kind, t_max=T_MAX, dt=dt, integrator=integrator, errors="return"
+            )[0]
         if not isinstance(r, StanceResult):
             continue
         true = _true_error(r, ref)
         if not true <= 3 * r.error_estimate_bw:
-            bad.append(f"{kind} b={p.b:.3g} d={p.d:.3g} e={p.e:.3g}: true {true:.3g}, "
-                       f"estimate {r.error_estimate_bw:.3g}")
+            bad.append(
+                f"{kind} b={p.b:.3g} d={p.d:.3g} e={p.e:.3g}: true {true:.3g}, "
+                f"estimate {r.error_estimate_bw:.3g}"
+            )
         over = r.error_estimate_bw > DEFAULT_TOL_BW
         warned += over
         assert any(issubclass(w.category, AccuracyWarning) for w in caught) == over
@@ -146,8 +160,11 @@ def test_the_estimate_at_an_explicit_step_is_honest(drawn, integrator, dt):
 # ---- the steps themselves ---------------------------------------------------------------------
 def test_a_schedule_doubles_and_halves_on_the_same_chunk_boundaries():
     s = Schedule(1e-4, 1.6e-3, 2.0, 16)
-    bounds = [sum(x.chunk * x.step(k) for k in range(n)) for x in (s, s.doubled(), s.halved())
-              for n in (3, 9)]
+    bounds = [
+        sum(x.chunk * x.step(k) for k in range(n))
+        for x in (s, s.doubled(), s.halved())
+        for n in (3, 9)
+    ]
     np.testing.assert_allclose(bounds[0::2], bounds[0], rtol=1e-12)
     np.testing.assert_allclose(bounds[1::2], bounds[1], rtol=1e-12)
     assert [s.step(k) for k in range(6)] == pytest.approx([1e-4, 2e-4, 4e-4, 8e-4, 1.6e-3, 1.6e-3])
@@ -201,6 +218,7 @@ def test_the_estimate_reads_the_observed_order():
 
     def run(offset: float, step: int):
         import dataclasses
+
         grf = base.grf_bw[::step] + offset
         return dataclasses.replace(base, t=t[::step], grf_bw=grf)
 
@@ -226,8 +244,12 @@ def test_a_run_that_ends_before_the_stance_does_gives_no_estimate():
     assert grf_difference(base, cut(base, 2, 100), until=end) == math.inf  # ends at 19.8 ms
     assert grf_difference(cut(base, 1, 200), cut(base, 2), until=end) == math.inf  # 19.9 ms
     for kind in ("4dof", "5dof"):  # the engine's check runs reach each stance's end
-        for r in simulate_many([make_params(), make_params(sole="hard", speed_kmh=20.0)],
-                               model=kind, t_max=T_MAX, stop="stance"):
+        for r in simulate_many(
+            [make_params(), make_params(sole="hard", speed_kmh=20.0)],
+            model=kind,
+            t_max=T_MAX,
+            stop="stance",
+        ):
             assert math.isfinite(r.error_estimate_bw) and r.error_estimate_bw <= DEFAULT_TOL_BW
 
 
@@ -247,9 +269,12 @@ def test_the_coarsest_run_cut_short_gives_the_estimate_of_a_full_one(kind):
         for _ in range(levels[-1]):
             s = s.halved()
         end = {0: r.metrics.stance_end_t_s}
-        coarse, coarser = (run_cases(template, [(0, p, x)], t_max=T_MAX, stop="t_max",
-                                     curves_only=True, ends=end)[0]
-                           for x in (s.doubled(), s.doubled().doubled()))
+        coarse, coarser = (
+            run_cases(template, [(0, p, x)], t_max=T_MAX, stop="t_max", curves_only=True, ends=end)[
+                0
+            ]
+            for x in (s.doubled(), s.doubled().doubled())
+        )
         assert r.error_estimate_bw == observed_estimate(r, coarse, coarser)
     assert max(levels) >= 1  # a refined case among them: the runs before serve as coarser
 

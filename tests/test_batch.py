@@ -28,7 +28,10 @@ def test_batch_equals_one_by_one_including_liftoff(kind):
     for p, got in zip(params, batch):
         _same(got, simulate(p, model=kind, t_max=0.3, ground="plugin"))
     if kind == "5dof":
-        assert {r.status for r in batch} == {Status.LIFTOFF, Status.T_MAX}  # 24 km/h lifts off, 8 km/h does not
+        assert {r.status for r in batch} == {
+            Status.LIFTOFF,
+            Status.T_MAX,
+        }  # 24 km/h lifts off, 8 km/h does not
     np.testing.assert_array_equal(batch[0].grf_n, simulate(params[0], model=kind, t_max=0.3).grf_n)
 
 
@@ -61,8 +64,9 @@ def test_a_case_mujoco_warns_on_is_its_own_error_at_any_position(where, tmp_path
     good = make_params()
     params = [good, good, good]
     params[where] = make_params(v1=-1e8)  # absurd impact speed: MuJoCo reports a huge qacc
-    out = simulate_many(params, model="5dof", t_max=0.05, errors="return", nthread=2,
-                        allow_unphysical=True)
+    out = simulate_many(
+        params, model="5dof", t_max=0.05, errors="return", nthread=2, allow_unphysical=True
+    )
     assert isinstance(out[where], SimulationError)
     assert "MuJoCo warned: mjWARN_BADQACC: Nan, Inf or huge value in QACC" in str(out[where])
     # the state reported is the one the failing (first) step started from: MuJoCo resets d

@@ -22,11 +22,35 @@ KA = (7.03, 11.54, 18.66)
 KK = (6.06, 8.46, 13.86)
 
 
-def row(sole, series, *, model="5dof", engine="mujoco", ka=11.54, kk=8.46, speed=None,
-        impact=2.0, active=2.4, stance=0.3, t_max=0.4, liftoff=None):
-    return {"engine": engine, "model": model, "sole": sole, "series": series, "ka": ka,
-            "kk": kk, "speed_kmh": speed, "t_max_s": t_max, "impact_peak_bw": impact,
-            "active_peak_bw": active, "stance_end_t_s": stance, "liftoff_t_s": liftoff}
+def row(
+    sole,
+    series,
+    *,
+    model="5dof",
+    engine="mujoco",
+    ka=11.54,
+    kk=8.46,
+    speed=None,
+    impact=2.0,
+    active=2.4,
+    stance=0.3,
+    t_max=0.4,
+    liftoff=None,
+):
+    return {
+        "engine": engine,
+        "model": model,
+        "sole": sole,
+        "series": series,
+        "ka": ka,
+        "kk": kk,
+        "speed_kmh": speed,
+        "t_max_s": t_max,
+        "impact_peak_bw": impact,
+        "active_peak_bw": active,
+        "stance_end_t_s": stance,
+        "liftoff_t_s": liftoff,
+    }
 
 
 def table():
@@ -39,8 +63,16 @@ def table():
         for j, v in enumerate(KK):
             rows.append(row(sole, "kk", kk=v, impact=2.0 + lift + 0.02 * j, active=2.45 - 0.02 * j))
         for i, v in enumerate(SPEEDS):
-            rows.append(row(sole, "speed", speed=v, impact=2.0 + lift + 0.1 * i,
-                            active=2.5 - 0.1 * i, stance=0.3 - 0.03 * i))
+            rows.append(
+                row(
+                    sole,
+                    "speed",
+                    speed=v,
+                    impact=2.0 + lift + 0.1 * i,
+                    active=2.5 - 0.1 * i,
+                    stance=0.3 - 0.03 * i,
+                )
+            )
         # rows of other series are ignored by every claim
         rows.append(row(sole, "compare", speed=12.6, impact=0.1, active=9.0, stance=0.9))
     return rows
@@ -51,8 +83,11 @@ def verdicts(rows, engine="mujoco"):
 
 
 def find(rows, sole, series, **match):
-    hits = [r for r in rows if r["sole"] == sole and r["series"] == series
-            and all(r[k] == v for k, v in match.items())]
+    hits = [
+        r
+        for r in rows
+        if r["sole"] == sole and r["series"] == series and all(r[k] == v for k, v in match.items())
+    ]
     assert len(hits) == 1
     return hits[0]
 
@@ -133,14 +168,17 @@ def test_claim3_stance_shortens_and_cut_off_stances():
     assert verdicts(rows)[3].verdict == UNTESTABLE  # 0.4 exact vs a stance of >= 0.4
 
 
-@pytest.mark.parametrize("diff, expected", [
-    (SOLE_DIFFERENCE_BW, HOLDS),
-    (SOLE_DIFFERENCE_BW - SOLE_TOLERANCE_BW + 0.01, HOLDS),
-    (SOLE_DIFFERENCE_BW + SOLE_TOLERANCE_BW - 0.01, HOLDS),
-    (SOLE_DIFFERENCE_BW - SOLE_TOLERANCE_BW - 0.01, FAILS),
-    (SOLE_DIFFERENCE_BW + SOLE_TOLERANCE_BW + 0.01, FAILS),
-    (-0.5, FAILS),
-])
+@pytest.mark.parametrize(
+    "diff, expected",
+    [
+        (SOLE_DIFFERENCE_BW, HOLDS),
+        (SOLE_DIFFERENCE_BW - SOLE_TOLERANCE_BW + 0.01, HOLDS),
+        (SOLE_DIFFERENCE_BW + SOLE_TOLERANCE_BW - 0.01, HOLDS),
+        (SOLE_DIFFERENCE_BW - SOLE_TOLERANCE_BW - 0.01, FAILS),
+        (SOLE_DIFFERENCE_BW + SOLE_TOLERANCE_BW + 0.01, FAILS),
+        (-0.5, FAILS),
+    ],
+)
 def test_claim4_sole_difference_tolerance(diff, expected):
     rows = table()
     soft = find(rows, "soft", "kk", kk=13.86)
@@ -227,9 +265,13 @@ def test_markdown_report_carries_verdicts_and_numbers():
     base = evaluate_claims(rows)
     broken = copy.deepcopy(rows)
     find(broken, "hard", "speed", speed_kmh=16.0)["impact_peak_bw"] = 2.5
-    md = claims_markdown({"mujoco": base, "other": evaluate_claims(broken)},
-                         engine_labels={"mujoco": "engine A"})
-    assert "| 1 | The impact (first) peak rises with running speed. | **holds** | **does not hold** |" in md
+    md = claims_markdown(
+        {"mujoco": base, "other": evaluate_claims(broken)}, engine_labels={"mujoco": "engine A"}
+    )
+    assert (
+        "| 1 | The impact (first) peak rises with running speed. | **holds** | **does not hold** |"
+        in md
+    )
     for n in range(1, 7):
         assert f"## Claim {n}:" in md
     assert "| 16 | 2.200 | 2.500 |" in md  # the speed table of claim 1, engine "other"

@@ -1,28 +1,53 @@
 """The CLI contract: files, keys, columns, exit codes, no tracebacks."""
 
 import csv
-import math
 import json
+import math
 import subprocess
 import sys
 
 import pytest
-
-from grf_mujoco.cli import main
 from grf_checks import peak_room
 
+from grf_mujoco.cli import main
+
 METRIC_KEYS = {
-    "body_mass_kg", "impact_peak_bw", "impact_peak_t_s", "trough_bw", "trough_t_s",
-    "active_peak_bw", "active_peak_t_s", "loading_rate_bw_s", "max_loading_rate_bw_s",
-    "liftoff_t_s", "stance_end_t_s", "impulse_bw_s",
+    "body_mass_kg",
+    "impact_peak_bw",
+    "impact_peak_t_s",
+    "trough_bw",
+    "trough_t_s",
+    "active_peak_bw",
+    "active_peak_t_s",
+    "loading_rate_bw_s",
+    "max_loading_rate_bw_s",
+    "liftoff_t_s",
+    "stance_end_t_s",
+    "impulse_bw_s",
 }
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
 def test_simulate_writes_the_three_files_with_the_documented_keys(tmp_path, capsys):
     out = tmp_path / "run"
-    assert main(["simulate", "--model", "4dof", "--sole", "hard", "--set", "k1=7000",
-                 "--t-max", "0.25", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--model",
+                "4dof",
+                "--sole",
+                "hard",
+                "--set",
+                "k1=7000",
+                "--t-max",
+                "0.25",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     metrics = json.loads((out / "metrics.json").read_text())
     assert METRIC_KEYS <= set(metrics)
     assert metrics["body_mass_kg"] == pytest.approx(75.07)
@@ -36,7 +61,9 @@ def test_simulate_writes_the_three_files_with_the_documented_keys(tmp_path, caps
     t, grf = ([float(r[name]) for r in rows] for name in ("t_s", "grf_bw"))
     top = max(grf)  # the vertex refines the highest sample; the CSV rounds at 1e-8
     assert top * (1 - 1e-8) <= metrics["peak_bw"] <= top * (1 + 1e-8) + peak_room(t, grf, 1.0)
-    assert float(rows[100]["grf_n"]) == pytest.approx(float(rows[100]["grf_bw"]) * 75.07 * 9.81, rel=1e-7)
+    assert float(rows[100]["grf_n"]) == pytest.approx(
+        float(rows[100]["grf_bw"]) * 75.07 * 9.81, rel=1e-7
+    )
     assert (out / "grf.png").read_bytes()[:8] == PNG
     printed = capsys.readouterr().out
     assert "impact peak" in printed and f"{metrics['impact_peak_bw']:.3f} BW" in printed
@@ -65,8 +92,18 @@ def test_existing_outputs_need_overwrite(tmp_path, capsys):
 
 def test_a_bad_value_exits_2_with_one_line_and_no_traceback(tmp_path):
     proc = subprocess.run(
-        [sys.executable, "-m", "grf_mujoco.cli", "simulate", "--set", "k1=-5", "--out", str(tmp_path)],
-        capture_output=True, text=True,
+        [
+            sys.executable,
+            "-m",
+            "grf_mujoco.cli",
+            "simulate",
+            "--set",
+            "k1=-5",
+            "--out",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 2
     assert proc.stderr.strip() == "grf-mujoco: error: k1 = -5.0 N/m: must be >= 0"
@@ -75,12 +112,38 @@ def test_a_bad_value_exits_2_with_one_line_and_no_traceback(tmp_path):
 
 def test_params_json_reruns_the_run_exactly(tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
-    assert main(["simulate", "--sole", "hard", "--speed", "14", "--set", "ka=9", "--set",
-                 "theta0=12", "--t-max", "0.15", "--out", str(a)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--sole",
+                "hard",
+                "--speed",
+                "14",
+                "--set",
+                "ka=9",
+                "--set",
+                "theta0=12",
+                "--t-max",
+                "0.15",
+                "--out",
+                str(a),
+            ]
+        )
+        == 0
+    )
     record = json.loads((a / "params.json").read_text())
-    assert record["settings"] == {"model": "5dof", "engine": "mujoco", "dt": None, "t_max": 0.15,
-                                  "integrator": "RK4", "clamp": True, "ground": "plugin",
-                                  "stop_at_liftoff": True, "tol_bw": 1e-4}
+    assert record["settings"] == {
+        "model": "5dof",
+        "engine": "mujoco",
+        "dt": None,
+        "t_max": 0.15,
+        "integrator": "RK4",
+        "clamp": True,
+        "ground": "plugin",
+        "stop_at_liftoff": True,
+        "tol_bw": 1e-4,
+    }
     assert record["changed_from_preset"]["ka"] == 9.0
     assert record["params"]["theta0"] == pytest.approx(12.0)
     assert record["params_si"]["v0"] == pytest.approx(14 / 3.6)
@@ -92,18 +155,33 @@ def test_params_json_reruns_the_run_exactly(tmp_path):
 def test_params_with_other_run_options_is_refused(tmp_path, capsys):
     a = tmp_path / "a"
     assert main(["simulate", "--model", "4dof", "--t-max", "0.05", "--out", str(a)]) == 0
-    assert main(["simulate", "--params", str(a / "params.json"), "--dt", "5e-5",
-                 "--out", str(tmp_path / "b")]) == 2
+    assert (
+        main(
+            [
+                "simulate",
+                "--params",
+                str(a / "params.json"),
+                "--dt",
+                "5e-5",
+                "--out",
+                str(tmp_path / "b"),
+            ]
+        )
+        == 2
+    )
     assert "drop --dt" in capsys.readouterr().err
     assert not (tmp_path / "b").exists()
 
 
-@pytest.mark.parametrize("extra, named", [
-    (["--speed", "12"], "--speed = 12 km/h"),
-    (["--set", "omega0=-200"], "--set omega0=-200"),
-    (["--set", "theta0=10"], "--set theta0=10"),
-    (["--set", "v0=3"], "--set v0=3"),
-])
+@pytest.mark.parametrize(
+    "extra, named",
+    [
+        (["--speed", "12"], "--speed = 12 km/h"),
+        (["--set", "omega0=-200"], "--set omega0=-200"),
+        (["--set", "theta0=10"], "--set theta0=10"),
+        (["--set", "v0=3"], "--set v0=3"),
+    ],
+)
 def test_leg_rotation_inputs_on_the_4dof_model_are_refused(tmp_path, capsys, extra, named):
     assert main(["simulate", "--model", "4dof", *extra, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip()
@@ -120,7 +198,10 @@ def test_plot_legend_and_title_say_what_was_run():
     ax = fig.axes[0]
     legend = ax.get_legend().get_texts()[0].get_text()
     assert legend == "5dof, hard sole; ka=9, 14 km/h"
-    assert ax.get_title() == "Vertical GRF, 5-DOF (Andrade et al. 2015) (mujoco RK4, steps for 0.0001 BW)"
+    assert (
+        ax.get_title()
+        == "Vertical GRF, 5-DOF (Andrade et al. 2015) (mujoco RK4, steps for 0.0001 BW)"
+    )
     assert "propulsive, then braking" in fig.axes[1].get_title()
 
 
@@ -134,7 +215,9 @@ def test_a_run_that_would_write_a_huge_csv_says_so_first(tmp_path, capsys, monke
     assert cli_simulate.size_note(dict(kwargs, t_max=math.nan)) is None  # refused: not finite
     assert cli_simulate.size_note(dict(model="5dof", dt=None, t_max=0.4)) is None  # 0.9 MB
     monkeypatch.setattr("grf_mujoco.io.outputs.SIZE_NOTE_BYTES", 1e5)
-    assert main(["simulate", "--model", "4dof", "--t-max", "0.1", "--out", str(tmp_path / "o")]) == 0
+    assert (
+        main(["simulate", "--model", "4dof", "--t-max", "0.1", "--out", str(tmp_path / "o")]) == 0
+    )
     err = capsys.readouterr().err  # 1001 samples x 15 x 15 bytes, before the run
     assert err.startswith("note: grf.csv may reach 0.2 MB (1e+03 samples of dt = 0.0001 s")
 
@@ -142,8 +225,15 @@ def test_a_run_that_would_write_a_huge_csv_says_so_first(tmp_path, capsys, monke
 def test_a_long_stance_shows_a_progress_bar_when_asked(capsys):
     from grf_mujoco import make_params, simulate
 
-    r = simulate(make_params(), model="4dof", t_max=0.25, stop_at_liftoff=False, progress=True,
-                 ground="callback", dt=1e-4)  # the stepping loop: the fast path takes ms
+    r = simulate(
+        make_params(),
+        model="4dof",
+        t_max=0.25,
+        stop_at_liftoff=False,
+        progress=True,
+        ground="callback",
+        dt=1e-4,
+    )  # the stepping loop: the fast path takes ms
     err = capsys.readouterr().err
     assert "stance" in err and "2500/2500 steps" in err and len(r.t) == 2501
     simulate(make_params(), model="4dof", t_max=0.05)  # the API is silent by default

@@ -14,8 +14,17 @@ from grf_mujoco.sensitivity.report import FILES
 
 PNG = b"\x89PNG\r\n\x1a\n"
 # 5-DOF, 4 parameters, N = 8 without second order: 48 runs of 0.05 s (the impact metrics)
-QUICK = ["--params", "speed,a,ka,kk", "--n", "8", "--no-second-order", "--t-max", "0.05",
-         "--seed", "4"]
+QUICK = [
+    "--params",
+    "speed,a,ka,kk",
+    "--n",
+    "8",
+    "--no-second-order",
+    "--t-max",
+    "0.05",
+    "--seed",
+    "4",
+]
 
 
 def read_rows(path):
@@ -70,38 +79,58 @@ def test_existing_outputs_are_refused_before_any_run(quick, capsys):
 
 def test_the_same_indices_on_a_dask_local_cluster(quick, tmp_path):
     scratch = tmp_path / "dask"
-    with dask.config.set({"temporary-directory": str(scratch)}), \
-            distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                     dashboard_address=None, local_directory=str(scratch)) as cluster:
+    with (
+        dask.config.set({"temporary-directory": str(scratch)}),
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            local_directory=str(scratch),
+        ) as cluster,
+    ):
         out = tmp_path / "on_dask"
-        rc = main(["sensitivity", *QUICK, "--chunk", "10", "--out", str(out),
-                   "--scheduler", cluster.scheduler_address])
+        rc = main(
+            [
+                "sensitivity",
+                *QUICK,
+                "--chunk",
+                "10",
+                "--out",
+                str(out),
+                "--scheduler",
+                cluster.scheduler_address,
+            ]
+        )
     assert rc == 0
     assert (out / "indices.csv").read_text() == (quick / "indices.csv").read_text()
     assert (out / "samples.csv").read_text() == (quick / "samples.csv").read_text()
 
 
-@pytest.mark.parametrize("args, says", [
-    (["--params", "ka,zz"], "--params 'zz': unknown"),
-    (["--params", "ka", "--ranges", "ka=3"], "expected NAME=LO:HI"),
-    (["--params", "ka", "--ranges", "ka=9:2"], "needs LO < HI"),
-    (["--params", "ka", "--ranges", "ka=1:abc"], "ka = 'abc' N*m/rad/kg: not a number"),
-    (["--params", "ka", "--ranges", "ka=1:100"], "outside the plausible range"),
-    (["--params", "ka", "--ranges", "kk=1:2"], "--ranges kk: not among --params"),
-    (["--params", "ka", "--ranges", "ka=1:2", "ka=3:4"], "given twice"),
-    (["--params", "ka", "--n", "100"], "--n = 100: Sobol' designs need a power of 2"),
-    (["--params", "ka", "--method", "fast"], "--method = 'fast': unknown"),
-    (["--params", "ka", "--seed", "-3"], "--seed = -3"),
-    (["--params", "ka", "--max-missing", "1"], "--max-missing = 1.0"),
-    (["--params", "ka", "--chunk", "0"], "--chunk = 0"),
-    (["--params", "speed", "--model", "4dof"], "the 4-DOF model has no leg rotation"),
-    (["--params", "ka", "--set", "ka=3"], "--params ka: also fixed by --set"),
-    (["--params", "speed", "--speed", "12"], "--params speed: also fixed by --set or --speed"),
-    (["--params", "k5"], "its preset value is 0.0 N/m"),
-    (["--params", "ka", "--model", "x.xml"], "sensitivity needs 4dof or 5dof"),
-    (["--params", "ka", "--ground", "callback"], "batched fast path"),
-    (["--params", "ka", "--dt", "-1"], "dt = -1"),
-])
+@pytest.mark.parametrize(
+    "args, says",
+    [
+        (["--params", "ka,zz"], "--params 'zz': unknown"),
+        (["--params", "ka", "--ranges", "ka=3"], "expected NAME=LO:HI"),
+        (["--params", "ka", "--ranges", "ka=9:2"], "needs LO < HI"),
+        (["--params", "ka", "--ranges", "ka=1:abc"], "ka = 'abc' N*m/rad/kg: not a number"),
+        (["--params", "ka", "--ranges", "ka=1:100"], "outside the plausible range"),
+        (["--params", "ka", "--ranges", "kk=1:2"], "--ranges kk: not among --params"),
+        (["--params", "ka", "--ranges", "ka=1:2", "ka=3:4"], "given twice"),
+        (["--params", "ka", "--n", "100"], "--n = 100: Sobol' designs need a power of 2"),
+        (["--params", "ka", "--method", "fast"], "--method = 'fast': unknown"),
+        (["--params", "ka", "--seed", "-3"], "--seed = -3"),
+        (["--params", "ka", "--max-missing", "1"], "--max-missing = 1.0"),
+        (["--params", "ka", "--chunk", "0"], "--chunk = 0"),
+        (["--params", "speed", "--model", "4dof"], "the 4-DOF model has no leg rotation"),
+        (["--params", "ka", "--set", "ka=3"], "--params ka: also fixed by --set"),
+        (["--params", "speed", "--speed", "12"], "--params speed: also fixed by --set or --speed"),
+        (["--params", "k5"], "its preset value is 0.0 N/m"),
+        (["--params", "ka", "--model", "x.xml"], "sensitivity needs 4dof or 5dof"),
+        (["--params", "ka", "--ground", "callback"], "batched fast path"),
+        (["--params", "ka", "--dt", "-1"], "dt = -1"),
+    ],
+)
 def test_bad_input_is_one_line_and_exit_2(args, says, tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["sensitivity", *args, "--out", str(out)]) == 2

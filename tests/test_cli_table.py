@@ -20,23 +20,45 @@ import warnings
 from pathlib import Path
 
 import pytest
+from grf_checks import peak_room
 from matplotlib.figure import Figure
 
 from grf_mujoco.cli import main
 from grf_mujoco.params import PARAMETERS
-from grf_checks import peak_room
 
 VALUES = ["nan", "inf", "-1", "0", "1e300", "abc", "", "1e-400"]
 # Written out, not derived from params.PARAMETERS: the cells the documented
 # rules and plausible ranges (docs/parameters.md) accept; every other cell is refused.
 ACCEPTED = {
-    "0": {"R4", "k1", "k2", "k3", "k4", "k5", "c1", "c2", "c4", "ka", "kk", "c",
-          "v2", "v3", "v4", "theta0", "omega0"},
+    "0": {
+        "R4",
+        "k1",
+        "k2",
+        "k3",
+        "k4",
+        "k5",
+        "c1",
+        "c2",
+        "c4",
+        "ka",
+        "kk",
+        "c",
+        "v2",
+        "v3",
+        "v4",
+        "theta0",
+        "omega0",
+    },
     "-1": {"v1", "v2", "v3", "v4", "theta0", "omega0"},
 }
 # why a refused value is refused, by value (the numbers in range: the rule or the range)
-REASON = {"nan": "must be finite", "inf": "must be finite", "abc": "not a number",
-          "": "not a number", "1e-400": "underflows to 0"}
+REASON = {
+    "nan": "must be finite",
+    "inf": "must be finite",
+    "abc": "not a number",
+    "": "not a number",
+    "1e-400": "underflows to 0",
+}
 RULE_OR_RANGE = ("must be", "outside the plausible range")
 OUTPUTS = ("grf.csv", "metrics.json", "params.json", "grf.png")
 CELLS = [(name, value) for name in PARAMETERS for value in VALUES]
@@ -56,8 +78,18 @@ def _run(args: list[str], capfd, tmp_path: Path, monkeypatch) -> tuple[int, str,
 
 
 def _simulate_args(name: str, value: str, out: Path, *extra: str) -> list[str]:
-    return ["simulate", "--model", "5dof", "--t-max", "0.02", "--set", f"{name}={value}",
-            "--out", str(out), *extra]
+    return [
+        "simulate",
+        "--model",
+        "5dof",
+        "--t-max",
+        "0.02",
+        "--set",
+        f"{name}={value}",
+        "--out",
+        str(out),
+        *extra,
+    ]
 
 
 def _check_sane_outputs(out: Path, name: str, value: str) -> None:
@@ -86,15 +118,15 @@ def _check_one_line(err: str, code: int) -> str:
     assert err.count("\n") == 1 and err.endswith("\n"), err
     prefix = "grf-mujoco: error: " if code == 2 else "grf-mujoco: "
     assert err.startswith(prefix), err
-    return err[len(prefix):-1]
+    return err[len(prefix) : -1]
 
 
 @pytest.mark.parametrize("name, value", CELLS, ids=[f"{n}={v or 'empty'}" for n, v in CELLS])
-def test_every_set_value_exits_2_with_one_line_or_runs_sanely(name, value, tmp_path, capfd,
-                                                               monkeypatch):
+def test_every_set_value_exits_2_with_one_line_or_runs_sanely(
+    name, value, tmp_path, capfd, monkeypatch
+):
     out = tmp_path / "out"
-    code, stdout, err, caught = _run(_simulate_args(name, value, out), capfd, tmp_path,
-                                     monkeypatch)
+    code, stdout, err, caught = _run(_simulate_args(name, value, out), capfd, tmp_path, monkeypatch)
     assert not caught, caught  # a warning would reach the user's terminal
     assert sorted(p.name for p in tmp_path.iterdir()) == (["out"] if code == 0 else [])
     if name in ACCEPTED.get(value, ()):
@@ -112,16 +144,22 @@ def test_every_set_value_exits_2_with_one_line_or_runs_sanely(name, value, tmp_p
 
 # With --allow-unphysical, the refused numbers that pass the hard rules simulate:
 # MuJoCo's failures must then be one line too (exit 1, with the time), or the run sane.
-UNPHYSICAL = [(name, value) for name in PARAMETERS for value in ("-1", "0", "1e300")
-              if name not in ACCEPTED.get(value, ())]
+UNPHYSICAL = [
+    (name, value)
+    for name in PARAMETERS
+    for value in ("-1", "0", "1e300")
+    if name not in ACCEPTED.get(value, ())
+]
 
 
 @pytest.mark.parametrize("name, value", UNPHYSICAL, ids=[f"{n}={v}" for n, v in UNPHYSICAL])
-def test_unphysical_values_fail_in_one_line_or_run_sanely(name, value, tmp_path, capfd,
-                                                          monkeypatch):
+def test_unphysical_values_fail_in_one_line_or_run_sanely(
+    name, value, tmp_path, capfd, monkeypatch
+):
     out = tmp_path / "out"
-    code, stdout, err, caught = _run(_simulate_args(name, value, out, "--allow-unphysical"),
-                                     capfd, tmp_path, monkeypatch)
+    code, stdout, err, caught = _run(
+        _simulate_args(name, value, out, "--allow-unphysical"), capfd, tmp_path, monkeypatch
+    )
     assert not caught, caught
     assert sorted(p.name for p in tmp_path.iterdir()) == (["out"] if code == 0 else [])
     if code == 0:
@@ -133,8 +171,9 @@ def test_unphysical_values_fail_in_one_line_or_run_sanely(name, value, tmp_path,
         assert line.startswith(f"{name} = ") and "must be" in line, line
     else:
         assert code == 1, (code, err)
-        assert line.startswith(("simulation failed at t = ", "dt = ", "this case needs ",
-                                "the GRF error estimate ")), line
+        assert line.startswith(
+            ("simulation failed at t = ", "dt = ", "this case needs ", "the GRF error estimate ")
+        ), line
         assert not re.search(r"\d{16}", line), line  # numbers formatted sanely
 
 
@@ -148,11 +187,27 @@ SUBPROCESS_CELLS = [
 
 def test_no_traceback_reaches_stderr_of_the_real_command(tmp_path):
     env = dict(os.environ, PYTHONWARNINGS="default")  # a warning would print
-    procs = [subprocess.Popen([sys.executable, "-m", "grf_mujoco.cli", "simulate", "--t-max", "0.02",
-                               *args, "--out", str(tmp_path / f"out{i}")],
-                              cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                              text=True)
-             for i, (args, _, _) in enumerate(SUBPROCESS_CELLS)]
+    procs = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "grf_mujoco.cli",
+                "simulate",
+                "--t-max",
+                "0.02",
+                *args,
+                "--out",
+                str(tmp_path / f"out{i}"),
+            ],
+            cwd=tmp_path,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for i, (args, _, _) in enumerate(SUBPROCESS_CELLS)
+    ]
     for proc, (args, code, fragment) in zip(procs, SUBPROCESS_CELLS):
         stdout, stderr = proc.communicate(timeout=120)
         assert proc.returncode == code, (args, stderr)

@@ -68,19 +68,32 @@ def test_schema_has_every_parameter_with_unit_range_and_defaults(server):
     assert [p["name"] for p in schema["parameters"]] == list(PARAMETERS)
     for p in schema["parameters"]:
         info = PARAMETERS[p["name"]]
-        assert (p["unit"], tuple(p["plausible"]), p["description"]) == (info.unit, info.plausible,
-                                                                         info.description)
+        assert (p["unit"], tuple(p["plausible"]), p["description"]) == (
+            info.unit,
+            info.plausible,
+            info.description,
+        )
     for preset, soles in SOLES.items():
         for sole in soles:
             assert schema["defaults"][preset][sole] == make_params(preset, sole).user_values()
-    assert {p["name"] for p in schema["parameters"] if p["group"] == "sole"} == {"Ac", "a", "b", "c", "d", "e"}
+    assert {p["name"] for p in schema["parameters"] if p["group"] == "sole"} == {
+        "Ac",
+        "a",
+        "b",
+        "c",
+        "d",
+        "e",
+    }
     assert (schema["work"]["min_dt_s"], schema["work"]["max_t_max_s"]) == (MIN_DT_S, MAX_T_MAX_S)
 
 
 CASES = [
     ({}, dict()),
     ({"speed": "16", "sole": "hard"}, dict(sole="hard", speed_kmh=16.0)),
-    ({"ka": "7.03", "kk": "13.86", "speed": "12"}, dict(speed_kmh=12.0, overrides={"ka": 7.03, "kk": 13.86})),
+    (
+        {"ka": "7.03", "kk": "13.86", "speed": "12"},
+        dict(speed_kmh=12.0, overrides={"ka": 7.03, "kk": 13.86}),
+    ),
     ({"model": "4dof", "preset": "liu_nigg2000"}, dict(preset="liu_nigg2000")),
 ]
 
@@ -103,7 +116,9 @@ def test_run_is_simulate_bit_for_bit(server, state, expected):
     at = frames["t_s"][i]
     expected_pos = [[np.interp(at, ref.t, pos[:, m, c]) for c in range(2)] for m in range(4)]
     np.testing.assert_allclose(frames["pos"][i], expected_pos, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(frames["grf_bw"][i], np.interp(at, ref.t, ref.grf_bw), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(
+        frames["grf_bw"][i], np.interp(at, ref.t, ref.grf_bw), rtol=0, atol=1e-9
+    )
 
 
 def test_body_mass_scales_the_four_masses(server):
@@ -112,10 +127,15 @@ def test_body_mass_scales_the_four_masses(server):
     base = make_params(sole="hard")
     masses = np.array(run["masses_kg"])
     assert masses.sum() == pytest.approx(60.0, abs=1e-12)
-    np.testing.assert_allclose(masses / masses.sum(), np.array([base.m1, base.m2, base.m3, base.m4])
-                               / base.body_mass, rtol=1e-14)
-    ref = simulate(make_params(sole="hard", overrides=dict(zip(("m1", "m2", "m3", "m4"), masses))),
-                   ground="plugin")
+    np.testing.assert_allclose(
+        masses / masses.sum(),
+        np.array([base.m1, base.m2, base.m3, base.m4]) / base.body_mass,
+        rtol=1e-14,
+    )
+    ref = simulate(
+        make_params(sole="hard", overrides=dict(zip(("m1", "m2", "m3", "m4"), masses))),
+        ground="plugin",
+    )
     assert_is_simulate(run, ref)
 
 
@@ -125,14 +145,17 @@ def cli_error(capsys, *argv) -> str:
     return capsys.readouterr().err.strip().removeprefix("grf-mujoco: error: ")
 
 
-@pytest.mark.parametrize("query, argv", [
-    ("ka=abc", ["--set", "ka=abc"]),
-    ("ka=100", ["--set", "ka=100"]),
-    ("m1=1e400", ["--set", "m1=1e400"]),
-    ("sole=medium", ["--sole", "medium"]),
-    ("preset=nigg", ["--preset", "nigg"]),
-    ("model=4dof&speed=12", ["--model", "4dof", "--speed", "12"]),
-])
+@pytest.mark.parametrize(
+    "query, argv",
+    [
+        ("ka=abc", ["--set", "ka=abc"]),
+        ("ka=100", ["--set", "ka=100"]),
+        ("m1=1e400", ["--set", "m1=1e400"]),
+        ("sole=medium", ["--sole", "medium"]),
+        ("preset=nigg", ["--preset", "nigg"]),
+        ("model=4dof&speed=12", ["--model", "4dof", "--speed", "12"]),
+    ],
+)
 def test_bad_value_gets_the_cli_line(server, capsys, query, argv):
     status, body = get_json(server, "/api/run?" + query)
     assert status == 400
@@ -143,18 +166,24 @@ def test_bad_value_gets_the_cli_line(server, capsys, query, argv):
         assert body["error"] == expected
 
 
-@pytest.mark.parametrize("query, message", [
-    ("foo=1", "'foo': unknown setting; valid: model preset"),
-    ("dt=1e-7", f"dt = 1e-7 s: the explorer takes steps of at least {MIN_DT_S:g} s"),
-    ("t_max=5", f"t_max = 5 s: the explorer runs 0 < t_max <= {MAX_T_MAX_S:g} s"),
-    ("dt=2e-6", f"t_max = 0.4 s with dt = 2e-06 s: 2e+05 steps, over the explorer's {MAX_RUN_STEPS}"),
-    ("ka=1&ka=2", "ka: given twice ('1' and '2'); give it once"),
-    ("ka=" + "1" * 50, "ka = '" + "1" * 40 + "'...: longer than 40 characters"),
-    ("unphysical=yes", "unphysical = 'yes': must be 1 or 0"),
-    ("body_mass=-3", "body_mass = -3 kg: must be finite and > 0"),
-    ("speed=12&v0=3", "speed and v0 both given"),
-    ("speed=0", "speed = 0.0 km/h: must be finite and > 0"),
-])
+@pytest.mark.parametrize(
+    "query, message",
+    [
+        ("foo=1", "'foo': unknown setting; valid: model preset"),
+        ("dt=1e-7", f"dt = 1e-7 s: the explorer takes steps of at least {MIN_DT_S:g} s"),
+        ("t_max=5", f"t_max = 5 s: the explorer runs 0 < t_max <= {MAX_T_MAX_S:g} s"),
+        (
+            "dt=2e-6",
+            f"t_max = 0.4 s with dt = 2e-06 s: 2e+05 steps, over the explorer's {MAX_RUN_STEPS}",
+        ),
+        ("ka=1&ka=2", "ka: given twice ('1' and '2'); give it once"),
+        ("ka=" + "1" * 50, "ka = '" + "1" * 40 + "'...: longer than 40 characters"),
+        ("unphysical=yes", "unphysical = 'yes': must be 1 or 0"),
+        ("body_mass=-3", "body_mass = -3 kg: must be finite and > 0"),
+        ("speed=12&v0=3", "speed and v0 both given"),
+        ("speed=0", "speed = 0.0 km/h: must be finite and > 0"),
+    ],
+)
 def test_bounds_and_refusals(server, query, message):
     status, body = get_json(server, "/api/run?" + query)
     assert status == 400
@@ -180,8 +209,14 @@ def test_failed_run_is_one_line_422(server):
 def test_long_query_unknown_paths_and_foreign_hosts_are_refused(server):
     status, body = get_json(server, "/api/run?" + "&".join(f"x{i}=1" for i in range(800)))
     assert status == 414 and "over the explorer's 4096" in body["error"]
-    for path in ("/api/file/grf.png", "/api/file/..%2F..%2Fetc%2Fpasswd", "/../../etc/passwd",
-                 "/explorer.py", "/static/index.html", "/api/file/%2Fetc%2Fpasswd"):
+    for path in (
+        "/api/file/grf.png",
+        "/api/file/..%2F..%2Fetc%2Fpasswd",
+        "/../../etc/passwd",
+        "/explorer.py",
+        "/static/index.html",
+        "/api/file/%2Fetc%2Fpasswd",
+    ):
         status, body, _ = get(server, path)
         assert status == 404, path
         assert b"root:" not in body
@@ -205,11 +240,29 @@ def test_files_are_what_simulate_out_writes(server, tmp_path, capsys):
     state = {"speed": "16", "sole": "hard", "kk": "6.06"}
     files = {}
     for name in ("grf.csv", "metrics.json", "params.json"):
-        status, files[name], headers = get(server, f"/api/file/{name}?" + urllib.parse.urlencode(state))
+        status, files[name], headers = get(
+            server, f"/api/file/{name}?" + urllib.parse.urlencode(state)
+        )
         assert status == 200 and headers["content-disposition"] == f'attachment; filename="{name}"'
     out = tmp_path / "cli"
-    assert cli_main(["simulate", "--speed", "16", "--sole", "hard", "--set", "kk=6.06",
-                     "--ground", "plugin", "--out", str(out)]) == 0
+    assert (
+        cli_main(
+            [
+                "simulate",
+                "--speed",
+                "16",
+                "--sole",
+                "hard",
+                "--set",
+                "kk=6.06",
+                "--ground",
+                "plugin",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     capsys.readouterr()
     assert files["grf.csv"] == (out / "grf.csv").read_bytes()
     assert files["metrics.json"] == (out / "metrics.json").read_bytes()
@@ -219,8 +272,18 @@ def test_files_are_what_simulate_out_writes(server, tmp_path, capsys):
     assert mine == cli
     # and the downloaded params.json reruns the run exactly
     (tmp_path / "params.json").write_bytes(files["params.json"])
-    assert cli_main(["simulate", "--params", str(tmp_path / "params.json"), "--out",
-                     str(tmp_path / "rerun")]) == 0
+    assert (
+        cli_main(
+            [
+                "simulate",
+                "--params",
+                str(tmp_path / "params.json"),
+                "--out",
+                str(tmp_path / "rerun"),
+            ]
+        )
+        == 0
+    )
     capsys.readouterr()
     assert (tmp_path / "rerun" / "grf.csv").read_bytes() == files["grf.csv"]
 
@@ -229,11 +292,15 @@ def test_two_sessions_at_once_each_get_their_own_runs(server):
     """~100 rapid changes from two keep-alive connections (two tabs) at once, bad ones among them."""
     speeds = [8 + 0.5 * i for i in range(25)]
     kas = [5 + 0.75 * i for i in range(25)]
-    clean = {"a": [{"speed": f"{s:g}"} for s in speeds],
-             "b": [{"sole": "hard", "ka": f"{k:g}"} for k in kas]}
+    clean = {
+        "a": [{"speed": f"{s:g}"} for s in speeds],
+        "b": [{"sole": "hard", "ka": f"{k:g}"} for k in kas],
+    }
     expected = {}
-    for key, params in (("a", [make_params(speed_kmh=s) for s in speeds]),
-                        ("b", [make_params(sole="hard", ka=k) for k in kas])):
+    for key, params in (
+        ("a", [make_params(speed_kmh=s) for s in speeds]),
+        ("b", [make_params(sole="hard", ka=k) for k in kas]),
+    ):
         for state, result in zip(clean[key], simulate_many(params, stop="stance")):
             expected[(key, tuple(sorted(state.items())))] = result
     plans = {key: states * 2 for key, states in clean.items()}
@@ -246,8 +313,12 @@ def test_two_sessions_at_once_each_get_their_own_runs(server):
         conn = http.client.HTTPConnection(server.host, server.port, timeout=60)
         with contextlib.closing(conn):
             for state in plans[key]:
-                answers[key].append((state, *get_json(server, "/api/run?" + urllib.parse.urlencode(state),
-                                                      conn=conn)))
+                answers[key].append(
+                    (
+                        state,
+                        *get_json(server, "/api/run?" + urllib.parse.urlencode(state), conn=conn),
+                    )
+                )
 
     threads = [threading.Thread(target=session, args=(k,)) for k in plans]
     for t in threads:
@@ -267,8 +338,12 @@ def test_two_sessions_at_once_each_get_their_own_runs(server):
 
 
 def test_command_serves_and_refuses_a_taken_port(capsys):
-    proc = subprocess.Popen([sys.executable, "-m", "grf_mujoco.cli", "explore", "--port", "0",
-                             "--no-browser"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "grf_mujoco.cli", "explore", "--port", "0", "--no-browser"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         line = proc.stdout.readline()
         assert line.startswith("grf-mujoco explore: http://127.0.0.1:"), line + proc.stderr.read()
@@ -276,11 +351,16 @@ def test_command_serves_and_refuses_a_taken_port(capsys):
         conn = http.client.HTTPConnection(url.hostname, url.port, timeout=30)
         conn.request("GET", "/api/run?sole=hard")
         assert json.loads(conn.getresponse().read())["metrics"] == metrics_of(
-            simulate(make_params(sole="hard"), ground="plugin"))
+            simulate(make_params(sole="hard"), ground="plugin")
+        )
         assert cli_main(["explore", "--port", str(url.port), "--no-browser"]) == 2
         err = capsys.readouterr().err
-        assert err.startswith(f"grf-mujoco: error: --port = {url.port}: cannot listen on "
-                              f"127.0.0.1:{url.port}") and len(err.strip().splitlines()) == 1
+        assert (
+            err.startswith(
+                f"grf-mujoco: error: --port = {url.port}: cannot listen on 127.0.0.1:{url.port}"
+            )
+            and len(err.strip().splitlines()) == 1
+        )
         assert cli_main(["explore", "--port", "70000", "--no-browser"]) == 2
         assert "--port = 70000: must be a whole number in 0..65535" in capsys.readouterr().err
     finally:

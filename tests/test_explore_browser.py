@@ -27,8 +27,9 @@ from grf_mujoco.study.measured import CAVANAGH_LAFORTUNE_1980, stance_ensemble  
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 if CHROMIUM is None:  # .ci/run installs it; a checkout without it cannot run these
-    pytest.fail("no chromium on PATH: apt-get install -y --no-install-recommends chromium",
-                pytrace=False)
+    pytest.fail(
+        "no chromium on PATH: apt-get install -y --no-install-recommends chromium", pytrace=False
+    )
 
 LATENCY_BUDGET_MS = 150.0  # the issue's "a slider change shows the new curve in under 150 ms"
 
@@ -52,9 +53,17 @@ def page(browser):
     tab.problems = []
     tab.requests = []
     tab.on("pageerror", lambda exc: tab.problems.append(str(exc)))
-    refused = "Failed to load resource: the server responded with a status of 400"  # a bad value's answer
-    tab.on("console", lambda msg: msg.type == "error" and not msg.text.startswith(refused)
-           and tab.problems.append(msg.text))
+    refused = (
+        "Failed to load resource: the server responded with a status of 400"  # a bad value's answer
+    )
+    tab.on(
+        "console",
+        lambda msg: (
+            msg.type == "error"
+            and not msg.text.startswith(refused)
+            and tab.problems.append(msg.text)
+        ),
+    )
     tab.on("request", lambda req: tab.requests.append(req.url))
     yield tab
     context.close()
@@ -67,7 +76,9 @@ def wait(page, js: str, timeout: float = 30.0):
         if value:
             return value
         time.sleep(0.01)
-    raise AssertionError(f"timed out waiting for {js}; error line: {page.evaluate('explorer.error')}")
+    raise AssertionError(
+        f"timed out waiting for {js}; error line: {page.evaluate('explorer.error')}"
+    )
 
 
 def load(page, server, query: str = "") -> None:
@@ -81,8 +92,9 @@ def settle(page, runs_before: int) -> None:
 
 def slide(page, key: str, value: str) -> None:
     runs = page.evaluate("explorer.runs")
-    page.eval_on_selector(f"#s-{key}", "(s, v) => { s.value = v; s.dispatchEvent(new Event('input')); }",
-                          value)
+    page.eval_on_selector(
+        f"#s-{key}", "(s, v) => { s.value = v; s.dispatchEvent(new Event('input')); }", value
+    )
     settle(page, runs)
 
 
@@ -93,7 +105,8 @@ def plotted(page, div: str = "grf", meta: str = "current") -> tuple[list, list]:
 
 def table(page) -> dict[str, tuple[float | None, str]]:
     cells = page.eval_on_selector_all(
-        "#metrics td.current", "cs => cs.map(c => [c.dataset.key, c.dataset.value, c.textContent])")
+        "#metrics td.current", "cs => cs.map(c => [c.dataset.key, c.dataset.value, c.textContent])"
+    )
     return {key: (json.loads(value), text) for key, value, text in cells}
 
 
@@ -159,8 +172,11 @@ def test_bad_value_shows_its_error_and_the_page_keeps_working(page, browser):
     page.fill("#v-ka", "75")
     page.press("#v-ka", "Enter")
     wait(page, f"explorer.errors > {errors + 1} && !explorer.busy")
-    assert page.locator("#error").text_content().startswith(
-        "ka = 75 N*m/rad/kg: outside the plausible range 0..60 N*m/rad/kg")
+    assert (
+        page.locator("#error")
+        .text_content()
+        .startswith("ka = 75 N*m/rad/kg: outside the plausible range 0..60 N*m/rad/kg")
+    )
     runs = page.evaluate("explorer.runs")
     page.fill("#v-ka", "15")
     page.press("#v-ka", "Enter")
@@ -185,7 +201,9 @@ def test_downloads_are_the_run_files(page, browser, tmp_path):
     assert got["grf.csv"] == result.csv_text()
     assert got["metrics.json"] == result.metrics_json()
     record = json.loads(got["params.json"])
-    assert record["params"] == result.params.user_values() and record["settings"]["ground"] == "plugin"
+    assert (
+        record["params"] == result.params.user_values() and record["settings"]["ground"] == "plugin"
+    )
 
 
 def test_pin_references_link_animation_and_screenshot(page, browser, tmp_path):
@@ -199,22 +217,26 @@ def test_pin_references_link_animation_and_screenshot(page, browser, tmp_path):
     pinned = simulate(make_params(speed_kmh=10), ground="plugin")
     assert_shows(page, current)
     shown = plotted(page, meta="pinned")[1]
-    assert shown == pinned.grf_bw[:len(shown)].tolist()
+    assert shown == pinned.grf_bw[: len(shown)].tolist()
     ens = stance_ensemble()
     assert plotted(page, meta="fukuchi") == [ens.t_ms.tolist(), ens.mean_bw.tolist()]
     cl = CAVANAGH_LAFORTUNE_1980
     assert plotted(page, meta="cavanagh")[1] == [cl.impact_peak_bw.mean, cl.active_peak_bw.mean, 0]
-    pinned_cells = page.eval_on_selector_all("#metrics td.pinned", "cs => cs.map(c => c.dataset.value)")
+    pinned_cells = page.eval_on_selector_all(
+        "#metrics td.pinned", "cs => cs.map(c => c.dataset.value)"
+    )
     assert json.loads(pinned_cells[0]) == pinned.metrics.impact_peak_bw
     # scrub the animation: the canvas shows the run's own state at that time
     frame = 40
-    page.eval_on_selector("#scrub", "(s, v) => { s.value = v; s.dispatchEvent(new Event('input')); }", str(frame))
+    page.eval_on_selector(
+        "#scrub", "(s, v) => { s.value = v; s.dispatchEvent(new Event('input')); }", str(frame)
+    )
     assert page.locator("#frame-t").text_content() == f"t = {frame:.1f} ms"
     x, z = current.mass_positions()[np.searchsorted(current.t, frame / 1000)][3]
     pixel = page.evaluate(f"""(() => {{ const c = document.getElementById('stage');
         const s = (c.height - 70) / 1.25; const px = c.width * 0.55 + {x} * s, pz = c.height - 40 - {z} * s;
         return Array.from(c.getContext('2d').getImageData(Math.round(px), Math.round(pz), 1, 1).data); }})()""")
-    assert pixel[:3] == [0xf2, 0xc1, 0x4e]  # m4's colour, where m4 is at that time
+    assert pixel[:3] == [0xF2, 0xC1, 0x4E]  # m4's colour, where m4 is at that time
     shot = tmp_path / "explorer.png"
     page.screenshot(path=str(shot), full_page=True)
     assert shot.stat().st_size > 50_000
@@ -271,16 +293,20 @@ def test_a_slider_change_draws_the_new_curve_within_budget(page, browser):
         timings = page.evaluate("explorer.timings")
         assert len(latencies) == 10 and all(t["run"] > 0 for t in timings)
         medians.append(statistics.median(latencies))
-        print(f"slider -> new curve: median {medians[-1]:.0f} ms, max {max(latencies):.0f} ms "
-              f"(of which the simulation {statistics.median(t['run'] for t in timings):.0f} ms, the "
-              f"drawing {statistics.median(t['draw'] for t in timings):.0f} ms)")
+        print(
+            f"slider -> new curve: median {medians[-1]:.0f} ms, max {max(latencies):.0f} ms "
+            f"(of which the simulation {statistics.median(t['run'] for t in timings):.0f} ms, the "
+            f"drawing {statistics.median(t['draw'] for t in timings):.0f} ms)"
+        )
         if medians[-1] < LATENCY_BUDGET_MS:
             break
     # the issue's budget holds on a machine with a core to spare; one busier than its cores (the
     # load average over the core count) is slower in proportion, and the budget is stretched so
     busy = max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1))
-    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores: budget "
-          f"{LATENCY_BUDGET_MS * busy:.0f} ms")
+    print(
+        f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores: budget "
+        f"{LATENCY_BUDGET_MS * busy:.0f} ms"
+    )
     assert min(medians) < LATENCY_BUDGET_MS * busy
 
 
@@ -289,8 +315,11 @@ def test_a_fast_drag_ends_on_the_last_value(page, browser):
     server, _ = browser
     load(page, server)
     runs = page.evaluate("explorer.runs")
-    page.eval_on_selector("#s-kk", """s => { for (let i = 0; i < 30; i++) {
-        s.value = String(5 + 0.25 * i); s.dispatchEvent(new Event('input')); } }""")
+    page.eval_on_selector(
+        "#s-kk",
+        """s => { for (let i = 0; i < 30; i++) {
+        s.value = String(5 + 0.25 * i); s.dispatchEvent(new Event('input')); } }""",
+    )
     wait(page, "!explorer.busy && explorer.state.kk === '12.25'")
     done = page.evaluate("explorer.runs") - runs
     assert 1 <= done < 30  # coalesced, not one request per event

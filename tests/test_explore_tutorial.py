@@ -11,9 +11,9 @@ import pytest
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 
-from grf_mujoco.reference import grf_at
 from grf_mujoco import make_params, simulate, simulate_many  # noqa: E402
 from grf_mujoco.params import PAPER_SPEEDS_KMH  # noqa: E402
+from grf_mujoco.reference import grf_at
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "examples" / "tutorial.ipynb"
 
@@ -38,8 +38,9 @@ def test_the_notebook_is_kept_without_outputs():
 def executed(tmp_path_factory):
     nb = nbformat.read(NOTEBOOK, as_version=4)
     where = tmp_path_factory.mktemp("tutorial")
-    nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
-                            resources={"metadata": {"path": str(where)}}).execute()
+    nbclient.NotebookClient(
+        nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(where)}}
+    ).execute()
     return nb, where
 
 
@@ -48,8 +49,9 @@ def test_every_cell_runs_clean(executed):
     for cell in nb.cells:
         if cell.cell_type == "code":
             assert [o for o in cell.outputs if o.output_type == "error"] == [], cell.source[:60]
-            assert not any(o.get("name") == "stderr" and "Traceback" in o.get("text", "")
-                           for o in cell.outputs)
+            assert not any(
+                o.get("name") == "stderr" and "Traceback" in o.get("text", "") for o in cell.outputs
+            )
     assert list(where.iterdir()) == []  # it writes no file
 
 
@@ -60,7 +62,9 @@ def test_the_stance_and_its_reading_are_the_librarys(executed):
     m = result.metrics
     reading = text_of(cell_with(nb, "mass_positions()"))
     assert f"impact peak {m.impact_peak_bw:.3f} BW at {m.impact_peak_t_s * 1e3:.1f} ms" in reading
-    figures = [o for o in cell_with(nb, "mass_positions()").outputs if "image/png" in o.get("data", {})]
+    figures = [
+        o for o in cell_with(nb, "mass_positions()").outputs if "image/png" in o.get("data", {})
+    ]
     assert len(figures) == 1
     same = text_of(cell_with(nb, "from_file = simulate(model=path)"))
     assert same.strip() == "largest difference file vs preset: 0.0 BW"
@@ -75,7 +79,9 @@ def test_the_cross_check_and_the_sweep_are_the_librarys(executed):
     exact, _ = grf_at(ref, result.t)
     diff = np.abs(result.grf_n - exact).max() / params.body_weight
     assert diff <= result.error_estimate_bw <= 1e-4
-    assert f"largest |MuJoCo - reference| = {diff:.2e} BW" in text_of(cell_with(nb, 'engine="reference"'))
+    assert f"largest |MuJoCo - reference| = {diff:.2e} BW" in text_of(
+        cell_with(nb, 'engine="reference"')
+    )
     lines = text_of(cell_with(nb, "simulate_many(")).strip().splitlines()
     cases = [(s, v) for s in ("soft", "hard") for v in PAPER_SPEEDS_KMH]
     runs = simulate_many([make_params(sole=s, speed_kmh=v) for s, v in cases])
@@ -83,8 +89,9 @@ def test_the_cross_check_and_the_sweep_are_the_librarys(executed):
     for line, (sole, speed), run in zip(lines[1:], cases, runs):
         fields = line.split()
         assert (fields[0], float(fields[1])) == (sole, speed)
-        assert fields[2] == ("none" if run.metrics.impact_peak_bw is None
-                             else f"{run.metrics.impact_peak_bw:.3f}")
+        assert fields[2] == (
+            "none" if run.metrics.impact_peak_bw is None else f"{run.metrics.impact_peak_bw:.3f}"
+        )
 
 
 def test_the_video_is_shown_inline(executed):
@@ -99,8 +106,11 @@ def test_the_fit_is_the_librarys_and_reruns(executed):
     """Section 7: the shipped trial fitted well below the issue's 0.10 BW, and rerun exactly."""
     nb, _ = executed
     text = text_of(cell_with(nb, "grf_mujoco.fit(shipped_trial()")).strip().splitlines()
-    match = re.fullmatch(r"(\d+) steps; RMSE against their mean: fit ([\d.]+) BW, preset "
-                         r"([\d.]+) BW \(\d+ stances in \d+ s\)", text[0])
+    match = re.fullmatch(
+        r"(\d+) steps; RMSE against their mean: fit ([\d.]+) BW, preset "
+        r"([\d.]+) BW \(\d+ stances in \d+ s\)",
+        text[0],
+    )
     assert match, text
     assert int(match[1]) == 81 and float(match[2]) < 0.10 and float(match[3]) > 5 * float(match[2])
     assert text[1] == "the fitted stance rerun: True"

@@ -40,15 +40,38 @@ from grf_mujoco.model.build import rollout_spec
 from grf_mujoco.params import PARAMETERS, make_params
 from grf_mujoco.result import Status
 
-SCALED = ("m1", "m2", "m3", "m4", "I_shank", "R2", "R3", "k1", "k2", "k3", "k4", "k5", "c1", "c2",
-          "c4", "ka", "kk", "Ac", "a", "c")
+SCALED = (
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "I_shank",
+    "R2",
+    "R3",
+    "k1",
+    "k2",
+    "k3",
+    "k4",
+    "k5",
+    "c1",
+    "c2",
+    "c4",
+    "ka",
+    "kk",
+    "Ac",
+    "a",
+    "c",
+)
 
 
 def plausible(rng: np.random.Generator):
     """A runner near a preset: every parameter within x0.6..1.6 of it, exponents +-0.25, 5-30 km/h."""
     while True:
-        base = make_params(rng.choice(["andrade2015", "liu_nigg2000"]), rng.choice(["soft", "hard"]),
-                           speed_kmh=rng.uniform(5.0, 30.0))
+        base = make_params(
+            rng.choice(["andrade2015", "liu_nigg2000"]),
+            rng.choice(["soft", "hard"]),
+            speed_kmh=rng.uniform(5.0, 30.0),
+        )
         values = {k: v for k, v in base.user_values().items() if v is not None}
         for name in SCALED:
             values[name] *= float(np.exp(rng.uniform(np.log(0.6), np.log(1.6))))
@@ -67,14 +90,23 @@ def plausible(rng: np.random.Generator):
 def wide(rng: np.random.Generator):
     """Anything a running human might be (the box of test_reliability)."""
     return make_params(
-        m1=rng.uniform(1, 20), m2=rng.uniform(1, 20), m3=rng.uniform(5, 40), m4=rng.uniform(15, 150),
+        m1=rng.uniform(1, 20),
+        m2=rng.uniform(1, 20),
+        m3=rng.uniform(5, 40),
+        m4=rng.uniform(15, 150),
         **{k: rng.uniform(0, 4e4) for k in ("k1", "k2", "k3", "k4", "k5")},
         **{k: rng.uniform(0, 3e3) for k in ("c1", "c2", "c4")},
-        a=10 ** rng.uniform(5, 6.5), b=rng.uniform(1, 2), d=rng.uniform(0.5, 1.2),
-        e=rng.uniform(0.5, 1.5), v1=rng.uniform(-3, -0.1),
+        a=10 ** rng.uniform(5, 6.5),
+        b=rng.uniform(1, 2),
+        d=rng.uniform(0.5, 1.2),
+        e=rng.uniform(0.5, 1.5),
+        v1=rng.uniform(-3, -0.1),
         **{k: rng.uniform(-3, 0.5) for k in ("v2", "v3", "v4")},
-        theta0=rng.uniform(-40, 40), omega0=rng.uniform(-400, 100), ka=rng.uniform(0, 30),
-        sole=str(rng.choice(["soft", "hard"])))
+        theta0=rng.uniform(-40, 40),
+        omega0=rng.uniform(-400, 100),
+        ka=rng.uniform(0, 30),
+        sole=str(rng.choice(["soft", "hard"])),
+    )
 
 
 def _same(a, b):
@@ -108,8 +140,9 @@ def test_a_case_the_compiler_refuses_is_reported_in_its_place():
     tiny = make_params(I_shank=1e-9)  # the leg holds I_shank less its point masses' 3e-8 kg*m^2
     assert not writable(tiny, "5dof") and writable(make_params(), "5dof")
     good = [make_params(), make_params(sole="hard")]
-    out = simulate_many([good[0], tiny, good[1]], model="5dof", t_max=0.05, errors="return",
-                        allow_unphysical=True)
+    out = simulate_many(
+        [good[0], tiny, good[1]], model="5dof", t_max=0.05, errors="return", allow_unphysical=True
+    )
     assert isinstance(out[1], ParameterError) and "\n" not in str(out[1])
     assert "mass and inertia of moving bodies must be larger than mjMINVAL" in str(out[1])
     for p, got in zip(good, (out[0], out[2])):
@@ -118,15 +151,22 @@ def test_a_case_the_compiler_refuses_is_reported_in_its_place():
 
 # ---- the same steps as simulate() -------------------------------------------------------------
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
-@pytest.mark.parametrize("integrator, clamp", [("RK4", False), ("Euler", True), ("implicitfast", True)])
+@pytest.mark.parametrize(
+    "integrator, clamp", [("RK4", False), ("Euler", True), ("implicitfast", True)]
+)
 def test_the_fast_path_is_simulate_at_the_same_steps(kind, integrator, clamp):
     rng = np.random.default_rng(3)
     params = [make_params(sole="hard", speed_kmh=24.0), plausible(rng)]
-    got = simulate_many(params, model=kind, t_max=0.25, integrator=integrator, clamp=clamp,
-                        nthread=2)
+    got = simulate_many(
+        params, model=kind, t_max=0.25, integrator=integrator, clamp=clamp, nthread=2
+    )
     for p, r in zip(params, got):
-        _same(r, simulate(p, model=kind, t_max=0.25, integrator=integrator, clamp=clamp,
-                          ground="plugin"))
+        _same(
+            r,
+            simulate(
+                p, model=kind, t_max=0.25, integrator=integrator, clamp=clamp, ground="plugin"
+            ),
+        )
 
 
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
@@ -137,12 +177,18 @@ def test_results_do_not_depend_on_the_chunks_threads_or_slots(kind, monkeypatch)
     template = Template(kind, dt=1e-4, integrator="RK4", clamp=True)
     statuses = set()
     for stop in ("liftoff", "stance"):
-        base = run_cases(template, [(i, p, Schedule.uniform(1e-4)) for i, p in cases],
-                         t_max=0.3, stop=stop, nthread=2)
+        base = run_cases(
+            template,
+            [(i, p, Schedule.uniform(1e-4)) for i, p in cases],
+            t_max=0.3,
+            stop=stop,
+            nthread=2,
+        )
         monkeypatch.setattr("grf_mujoco.engine.fast.SLOTS_PER_LANE", 1)  # slots reused
         chunked = Schedule(1e-4, 1e-4, 1.0, 7)
-        other = run_cases(template, [(i, p, chunked) for i, p in cases], t_max=0.3, stop=stop,
-                          nthread=1)
+        other = run_cases(
+            template, [(i, p, chunked) for i, p in cases], t_max=0.3, stop=stop, nthread=1
+        )
         monkeypatch.undo()
         assert sorted(base) == sorted(other) == [i for i, _ in cases]
         for i in base:
@@ -180,8 +226,10 @@ def test_a_certain_stance_end_is_final_on_every_prefix():
             continue
         checked += 1
         assert y[first] >= y[int(round(full.stance_end_t_s / 1e-3))] + STOP_MARGIN_BW
-        assert compute_metrics(t[:first + 1], y[:first + 1], body_mass_kg=70.0,
-                               liftoff_t_s=None) == full
+        assert (
+            compute_metrics(t[: first + 1], y[: first + 1], body_mass_kg=70.0, liftoff_t_s=None)
+            == full
+        )
     assert checked >= 20  # the property was tested, not skipped
 
 
@@ -191,8 +239,14 @@ def test_stopping_at_the_stance_end_keeps_the_metrics_of_a_run_to_t_max(kind):
     params = [plausible(rng) for _ in range(20)] + [wide(rng) for _ in range(20)]
     # at one uniform step: the chunking and the stop are the only differences (with the
     # engine's own steps, a longer run may be refined for its longer curve)
-    run = lambda stop: simulate_many(params, model=kind, stop=stop, errors="return",  # noqa: E731
-                                     allow_unphysical=True, dt=1e-4)
+    run = lambda stop: simulate_many(
+        params,
+        model=kind,
+        stop=stop,
+        errors="return",  # noqa: E731
+        allow_unphysical=True,
+        dt=1e-4,
+    )
     fast, lift, full = run("stance"), run("liftoff"), run("t_max")
     seen = Counter()
     for f, lo, u in zip(fast, lift, full):
@@ -234,7 +288,7 @@ def test_a_bad_case_anywhere_is_reported_and_the_others_returned(where):
         for p, r in zip(good, rest):
             _same(r, simulate_many([p], model="5dof", stop="stance")[0])
             ref = simulate(p, ground="plugin")
-            np.testing.assert_array_equal(r.q, ref.q[:len(r.q)])
+            np.testing.assert_array_equal(r.q, ref.q[: len(r.q)])
     with pytest.raises(SimulationError, match=r"the foot is 15.\d cm in the ground"):
         simulate_many([good[0], sinking], model="5dof", stop="stance")
 
@@ -246,8 +300,10 @@ def _chunk(x1: list[float], times: list[float]) -> np.ndarray:
     return states
 
 
-@pytest.mark.parametrize("reset_at, expected", [(1, ("warned", 1)), (3, ("warned", 3)),
-                                                (5, ("warned", 5)), (6, ("liftoff", 5))])
+@pytest.mark.parametrize(
+    "reset_at, expected",
+    [(1, ("warned", 1)), (3, ("warned", 3)), (5, ("warned", 5)), (6, ("liftoff", 5))],
+)
 def test_a_reset_before_the_end_makes_the_case_rerun_alone(reset_at, expected):
     """MuJoCo resets a data it warns on (x1 back to 0, time to dt): no false liftoff, no lost warning."""
     dt = 1e-4
@@ -256,16 +312,24 @@ def test_a_reset_before_the_end_makes_the_case_rerun_alone(reset_at, expected):
     x1[reset_at:] = [0.0] * (len(x1) - reset_at)  # the reset state, repeated by rollout
     times[reset_at:] = [dt] * (len(x1) - reset_at)
     states = _chunk(x1, times)
-    run = Progress(make_params(), "4dof", np.zeros(9), t_max=0.01, stop="liftoff",
-                   schedule=Schedule.uniform(dt), clamp=True)
+    run = Progress(
+        make_params(),
+        "4dof",
+        np.zeros(9),
+        t_max=0.01,
+        stop="liftoff",
+        schedule=Schedule.uniform(dt),
+        clamp=True,
+    )
     events = chunk_events(states[None], np.zeros((1, 9)), "4dof", liftoff=True)
     end = run.extend(states, None, *(int(e[0]) for e in events))
     assert (end.how, end.sample) == expected  # warned: the sample before the stalled time
 
 
 def test_bad_stop_arguments_are_named():
-    with pytest.raises(ParameterError,
-                       match="stop = 'sometimes': unknown; valid: liftoff, t_max, stance"):
+    with pytest.raises(
+        ParameterError, match="stop = 'sometimes': unknown; valid: liftoff, t_max, stance"
+    ):
         simulate_many([make_params()], stop="sometimes")
     with pytest.raises(ParameterError, match="stop = 'stance' contradicts stop_at_liftoff = False"):
         simulate_many([make_params()], stop="stance", stop_at_liftoff=False)

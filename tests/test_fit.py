@@ -13,8 +13,7 @@ import grf_mujoco
 from grf_mujoco import make_params, simulate
 from grf_mujoco.cli import main
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.fit import DEFAULT_FREE, default_bounds, start_params
-from grf_mujoco.fit import objective
+from grf_mujoco.fit import DEFAULT_FREE, default_bounds, objective, start_params
 from grf_mujoco.fit.objective import model_curve
 from grf_mujoco.fit.space import LEGACY_FREE, make_space
 from grf_mujoco.fit.starts import BUDGET
@@ -24,8 +23,22 @@ from grf_mujoco.params import PARAMETERS
 RATE = 1000.0
 MASS = 69.0
 #: near the fit to the shipped trial (docs/fitting.md): a curve that looks like running
-TRUE = dict(m1=1.56, m2=2.87, m3=10.2, m4=MASS - 1.56 - 2.87 - 10.2, k1=12000.0, k2=177000.0,
-            k3=8600.0, k4=148000.0, a=7.9e5, b=2.49, c=635.0, v1=-3.34, v3=-0.034, v4=-1.55)
+TRUE = dict(
+    m1=1.56,
+    m2=2.87,
+    m3=10.2,
+    m4=MASS - 1.56 - 2.87 - 10.2,
+    k1=12000.0,
+    k2=177000.0,
+    k3=8600.0,
+    k4=148000.0,
+    a=7.9e5,
+    b=2.49,
+    c=635.0,
+    v1=-3.34,
+    v3=-0.034,
+    v4=-1.55,
+)
 NOISE_BW = 0.01
 #: the mechanics of one least-squares start: touchdown velocities as set, no priors, one start
 PLAIN = dict(touchdown="free", prior_bw=0.0, starts=1)
@@ -38,7 +51,9 @@ def synthetic_stances(params, *, n_steps=6, seed=1):
     rng = np.random.default_rng(seed)
     parts = [np.zeros(100)]
     for k in range(n_steps):
-        t = (0.1 + 0.13 * k) / RATE + np.arange(int(end * RATE)) / RATE  # touchdowns between samples
+        t = (0.1 + 0.13 * k) / RATE + np.arange(
+            int(end * RATE)
+        ) / RATE  # touchdowns between samples
         parts += [np.zeros(1), np.interp(t, r.t, r.grf_n), np.zeros(120)]
     force = np.concatenate(parts)
     force += rng.normal(0.0, NOISE_BW * params.body_weight, force.size)
@@ -47,8 +62,14 @@ def synthetic_stances(params, *, n_steps=6, seed=1):
 
 @pytest.fixture(scope="module")
 def truth():
-    return start_params(mass_kg=MASS, model="5dof", speed_kmh=12.6, preset="andrade2015",
-                        sole="soft", overrides=TRUE)
+    return start_params(
+        mass_kg=MASS,
+        model="5dof",
+        speed_kmh=12.6,
+        preset="andrade2015",
+        sole="soft",
+        overrides=TRUE,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -59,8 +80,9 @@ def synthetic(truth):
 def test_recovers_known_parameters_from_a_noisy_curve_started_35_percent_off(synthetic):
     free = ("k1", "k4", "a")
     start = dict(TRUE, **{n: 0.65 * TRUE[n] for n in free})
-    fr = grf_mujoco.fit(synthetic, mass_kg=MASS, speed_kmh=12.6, **PLAIN, free=free, overrides=start,
-                        max_nfev=30)
+    fr = grf_mujoco.fit(
+        synthetic, mass_kg=MASS, speed_kmh=12.6, **PLAIN, free=free, overrides=start, max_nfev=30
+    )
     for name in free:
         assert fr.values[name] == pytest.approx(TRUE[name], rel=0.03), name
     # at the noise floor: the mean of 6 stances has noise 0.01/sqrt(6) = 0.004 BW
@@ -78,8 +100,15 @@ def test_each_jacobian_is_one_batch(synthetic, monkeypatch):
         return real(params, **kw)
 
     monkeypatch.setattr(objective, "simulate_many", counting)
-    fr = grf_mujoco.fit(synthetic, mass_kg=MASS, speed_kmh=12.6, **PLAIN, free=("k1", "a"),
-                        overrides=dict(TRUE, k1=9000.0), max_nfev=4)
+    fr = grf_mujoco.fit(
+        synthetic,
+        mass_kg=MASS,
+        speed_kmh=12.6,
+        **PLAIN,
+        free=("k1", "a"),
+        overrides=dict(TRUE, k1=9000.0),
+        max_nfev=4,
+    )
     n = 2
     assert sizes[-2:] == [n + 1, 1]  # the end: the Jacobian at the fit with its point; the preset
     assert set(sizes[:-2]) <= {1, n, n + 1}  # each residual alone, each Jacobian one batch
@@ -91,19 +120,35 @@ def test_each_jacobian_is_one_batch(synthetic, monkeypatch):
 
 
 def test_several_starts_keep_the_best(synthetic):
-    fr = grf_mujoco.fit(synthetic, mass_kg=MASS, speed_kmh=12.6, touchdown="free", prior_bw=0.0,
-                        free=("k1", "a"), overrides=TRUE, starts=3, max_nfev=3, seed=4)
+    fr = grf_mujoco.fit(
+        synthetic,
+        mass_kg=MASS,
+        speed_kmh=12.6,
+        touchdown="free",
+        prior_bw=0.0,
+        free=("k1", "a"),
+        overrides=TRUE,
+        starts=3,
+        max_nfev=3,
+        seed=4,
+    )
     # 3 evaluations rarely converge: a start that fails is replaced until the budget is spent
     assert fr.n_converged < 3 and len(fr.starts) == 3 * BUDGET
     failed = [o for o in fr.starts if not o.converged]
-    assert len(failed) >= 7 and all(o.failure.startswith("stopped before converging") for o in failed)
-    assert all(o.status == 0 for o in failed) and all(o.status > 0 for o in fr.starts if o.converged)
+    assert len(failed) >= 7 and all(
+        o.failure.startswith("stopped before converging") for o in failed
+    )
+    assert all(o.status == 0 for o in failed) and all(
+        o.status > 0 for o in fr.starts if o.converged
+    )
     z0 = np.array([o.z0 for o in fr.starts])
     assert len({tuple(z) for z in z0}) == len(z0)
     lo, hi = fr.space.z_bounds
     assert np.all((z0 >= lo) & (z0 <= hi))
     best = min(fr.starts, key=lambda o: o.cost)
-    np.testing.assert_allclose(np.array(list(fr.values.values())) / fr.space.ref, best.z, rtol=1e-12)
+    np.testing.assert_allclose(
+        np.array(list(fr.values.values())) / fr.space.ref, best.z, rtol=1e-12
+    )
     assert not any(fr.identifiability.identifiable)  # < 3 converged starts: nothing is determined
     from grf_mujoco.fit.report import fit_record
 
@@ -131,8 +176,19 @@ FIT_STARTS = 3  # a cheaper fit than the default 5 (docs/fitting.md gives both)
 @pytest.fixture(scope="module")
 def shipped_fit(tmp_path_factory):
     out = tmp_path_factory.mktemp("fit") / "out"
-    code = main(["fit", "--data", str(shipped_trial()), "--mass", "69", "--starts", str(FIT_STARTS),
-                 "--out", str(out)])
+    code = main(
+        [
+            "fit",
+            "--data",
+            str(shipped_trial()),
+            "--mass",
+            "69",
+            "--starts",
+            str(FIT_STARTS),
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     return out, json.loads((out / "fit.json").read_text())
 
@@ -179,7 +235,9 @@ def test_fit_json_is_what_resimulating_its_params_gives(shipped_fit, tmp_path):
     assert main(argv) == 0
     rerun = json.loads((tmp_path / "rerun" / "metrics.json").read_text())
     assert rerun["peak_bw"] == pytest.approx(r.metrics.peak_bw, rel=1e-9)
-    assert main(["simulate", "--params", str(out / "params.json"), "--out", str(tmp_path / "p")]) == 0
+    assert (
+        main(["simulate", "--params", str(out / "params.json"), "--out", str(tmp_path / "p")]) == 0
+    )
     again = json.loads((tmp_path / "p" / "metrics.json").read_text())
     assert again["peak_bw"] == r.metrics.peak_bw
 
@@ -192,23 +250,42 @@ def stance_set_of_shipped():
 
 # ---- bad input: one line, exit 2, nothing written -----------------------------------------
 
-@pytest.mark.parametrize("extra, message", [
-    (["--mass", "0"], "--mass = 0.0 kg: must be finite and > 0"),
-    (["--mass", "69", "--column", "Fz"], "has no column 'Fz'"),
-    (["--mass", "69", "--bounds", "k2=-5:1e4"], "bounds k2 = -5:10000 N/m: outside the accepted range"),
-    (["--mass", "69", "--bounds", "k2=0:2e6"], "outside the plausible range 0..1e+06 N/m"),
-    (["--mass", "69", "--set", "v1=-2"], "v1 = -2 m/s: the flight touchdown law sets v1..v4"),
-    (["--mass", "69", "--free", "k1,v3"], "free 'v3': the flight touchdown law sets v1..v4"),
-    (["--mass", "69", "--bounds", "k5=0:1e4"], "bounds k5: 'k5' is not a free parameter"),
-    (["--mass", "69", "--free", "k1,zz"], "free 'zz': unknown parameter"),
-    (["--mass", "69", "--model", "4dof", "--free", "theta0"], "the 4-DOF model has no leg rotation"),
-    (["--mass", "69", "--bounds", "k1=1e3"], "expected NAME=LO:HI"),
-    (["--mass", "69", "--unit", "kN"], "peaks at 2583 BW (mass 69 kg, unit kN); a running stance"),
-    (["--mass", "69", "--free", "omega0", "--touchdown", "free"], "free omega0: it has no start value"),
-    ([str(shipped_trial()), "--mass", "69"], "given twice"),
-    (["--mass", "19.9"], "peaks at 8.97 BW (mass 19.9 kg, unit N)"),
-    (["--mass", "69", "--speed", "100"], "fit: no start runs on this data (v0 = 27.7778 m/s: outside"),
-])
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--mass", "0"], "--mass = 0.0 kg: must be finite and > 0"),
+        (["--mass", "69", "--column", "Fz"], "has no column 'Fz'"),
+        (
+            ["--mass", "69", "--bounds", "k2=-5:1e4"],
+            "bounds k2 = -5:10000 N/m: outside the accepted range",
+        ),
+        (["--mass", "69", "--bounds", "k2=0:2e6"], "outside the plausible range 0..1e+06 N/m"),
+        (["--mass", "69", "--set", "v1=-2"], "v1 = -2 m/s: the flight touchdown law sets v1..v4"),
+        (["--mass", "69", "--free", "k1,v3"], "free 'v3': the flight touchdown law sets v1..v4"),
+        (["--mass", "69", "--bounds", "k5=0:1e4"], "bounds k5: 'k5' is not a free parameter"),
+        (["--mass", "69", "--free", "k1,zz"], "free 'zz': unknown parameter"),
+        (
+            ["--mass", "69", "--model", "4dof", "--free", "theta0"],
+            "the 4-DOF model has no leg rotation",
+        ),
+        (["--mass", "69", "--bounds", "k1=1e3"], "expected NAME=LO:HI"),
+        (
+            ["--mass", "69", "--unit", "kN"],
+            "peaks at 2583 BW (mass 69 kg, unit kN); a running stance",
+        ),
+        (
+            ["--mass", "69", "--free", "omega0", "--touchdown", "free"],
+            "free omega0: it has no start value",
+        ),
+        ([str(shipped_trial()), "--mass", "69"], "given twice"),
+        (["--mass", "19.9"], "peaks at 8.97 BW (mass 19.9 kg, unit N)"),
+        (
+            ["--mass", "69", "--speed", "100"],
+            "fit: no start runs on this data (v0 = 27.7778 m/s: outside",
+        ),
+    ],
+)
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, extra, message):
     out = tmp_path / "out"
     code = main(["fit", "--data", str(shipped_trial()), *extra, "--out", str(out)])
@@ -219,9 +296,20 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, extra, message):
 
 
 def test_no_steps_found_is_one_line_and_exit_2(tmp_path, capsys):
-    (tmp_path / "flat.csv").write_text("time,Fz\n" + "".join(f"{i / 300!r},0\n" for i in range(900)))
-    code = main(["fit", "--data", str(tmp_path / "flat.csv"), "--mass", "69", "--out",
-                 str(tmp_path / "out")])
+    (tmp_path / "flat.csv").write_text(
+        "time,Fz\n" + "".join(f"{i / 300!r},0\n" for i in range(900))
+    )
+    code = main(
+        [
+            "fit",
+            "--data",
+            str(tmp_path / "flat.csv"),
+            "--mass",
+            "69",
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "no stance phase found" in err
     assert not (tmp_path / "out").exists()
@@ -233,8 +321,14 @@ def test_default_bounds_lie_inside_the_plausible_ranges():
             lo, hi = default_bounds(name, mass)
             p_lo, p_hi = info.plausible
             assert p_lo <= lo < hi <= p_hi, name
-    start = start_params(mass_kg=MASS, model="5dof", speed_kmh=12.6, preset="andrade2015",
-                         sole="soft", overrides=None)
+    start = start_params(
+        mass_kg=MASS,
+        model="5dof",
+        speed_kmh=12.6,
+        preset="andrade2015",
+        sole="soft",
+        overrides=None,
+    )
     space = make_space(start, model="5dof", mass_kg=MASS)
     assert space.names == LEGACY_FREE  # touchdown "free"
     assert make_space(start, model="5dof", mass_kg=MASS, touchdown="flight").names == DEFAULT_FREE
@@ -257,18 +351,38 @@ def test_library_errors_name_the_argument(synthetic):
 
 
 def test_start_masses_make_up_the_runner():
-    start = start_params(mass_kg=80.0, model="5dof", speed_kmh=None, preset="andrade2015",
-                         sole="soft", overrides={"m1": 3.0})
+    start = start_params(
+        mass_kg=80.0,
+        model="5dof",
+        speed_kmh=None,
+        preset="andrade2015",
+        sole="soft",
+        overrides={"m1": 3.0},
+    )
     preset = make_params()
     assert start.m1 == 3.0 and start.body_mass == pytest.approx(80.0)
     # the others keep the preset's proportions
     assert start.m2 / start.m4 == pytest.approx(preset.m2 / preset.m4)
-    with pytest.raises(ParameterError, match="mass = 10 kg: the masses set \\(m1, m2\\) leave -2 kg"):
-        start_params(mass_kg=10.0, model="5dof", speed_kmh=None, preset="andrade2015",
-                     sole="soft", overrides={"m1": 6.0, "m2": 6.0})
+    with pytest.raises(
+        ParameterError, match="mass = 10 kg: the masses set \\(m1, m2\\) leave -2 kg"
+    ):
+        start_params(
+            mass_kg=10.0,
+            model="5dof",
+            speed_kmh=None,
+            preset="andrade2015",
+            sole="soft",
+            overrides={"m1": 6.0, "m2": 6.0},
+        )
     with pytest.raises(ParameterError, match="4-DOF model has no leg rotation"):
-        start_params(mass_kg=70.0, model="4dof", speed_kmh=12.0, preset="andrade2015",
-                     sole="soft", overrides=None)
+        start_params(
+            mass_kg=70.0,
+            model="4dof",
+            speed_kmh=12.0,
+            preset="andrade2015",
+            sole="soft",
+            overrides=None,
+        )
 
 
 def test_impact_weight_weighs_the_first_50_ms(synthetic):
@@ -280,8 +394,7 @@ def test_impact_weight_weighs_the_first_50_ms(synthetic):
 
 def test_a_failing_parameter_set_gets_the_zero_curve_residual(truth, synthetic):
     target = objective.make_target(synthetic)
-    space = make_space(truth, model="5dof", mass_kg=MASS, free=("a",),
-                       bounds={"a": (1e3, 1e7)})
+    space = make_space(truth, model="5dof", mass_kg=MASS, free=("a",), bounds={"a": (1e3, 1e7)})
     evaluate = objective.Evaluator(space, target, model="5dof", allow_unphysical=False)
     # a = 1e3 N/m^b: the sole cannot hold the body, the foot sinks 15 cm: the run fails
     rows, results = evaluate([np.array([1e3]) / space.ref, np.array([1.0])])
@@ -291,8 +404,16 @@ def test_a_failing_parameter_set_gets_the_zero_curve_residual(truth, synthetic):
 
 
 def test_progress_bar_on_request(synthetic, capsys):
-    grf_mujoco.fit(synthetic, mass_kg=MASS, speed_kmh=12.6, **PLAIN, free=("k1",), overrides=TRUE,
-                   max_nfev=2, progress=True)
+    grf_mujoco.fit(
+        synthetic,
+        mass_kg=MASS,
+        speed_kmh=12.6,
+        **PLAIN,
+        free=("k1",),
+        overrides=TRUE,
+        max_nfev=2,
+        progress=True,
+    )
     err = capsys.readouterr().err
     assert "fit" in err and "evaluations" in err
 
@@ -307,12 +428,34 @@ def test_cli_pools_several_opensim_trials(tmp_path, truth):
         vy = np.where((t > 0.1) & (phase <= end), np.interp(phase, r.t, r.grf_n), 0.0)
         rows = "".join(f"{float(a)!r}\t0.0\t{float(b)!r}\t0.0\n" for a, b in zip(t, vy))
         (tmp_path / f"trial{i}.mot").write_text(
-            "ExternalLoads\nversion=1\nendheader\n" + "\t".join(names) + "\n" + rows)
+            "ExternalLoads\nversion=1\nendheader\n" + "\t".join(names) + "\n" + rows
+        )
     out = tmp_path / "out"
-    code = main(["fit", "--data", str(tmp_path / "trial0.mot"), str(tmp_path / "trial1.mot"),
-                 "--mass", str(MASS), "--speed", "12.6", "--free", "k1", "--max-nfev", "3",
-                 "--touchdown", "free", "--prior-bw", "0", "--starts", "1",
-                 *[f"--set={n}={v!r}" for n, v in TRUE.items()], "--out", str(out)])
+    code = main(
+        [
+            "fit",
+            "--data",
+            str(tmp_path / "trial0.mot"),
+            str(tmp_path / "trial1.mot"),
+            "--mass",
+            str(MASS),
+            "--speed",
+            "12.6",
+            "--free",
+            "k1",
+            "--max-nfev",
+            "3",
+            "--touchdown",
+            "free",
+            "--prior-bw",
+            "0",
+            "--starts",
+            "1",
+            *[f"--set={n}={v!r}" for n, v in TRUE.items()],
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     rec = json.loads((out / "fit.json").read_text())
     assert rec["data"]["sources"] == ["trial0.mot", "trial1.mot"]
@@ -322,8 +465,16 @@ def test_cli_pools_several_opensim_trials(tmp_path, truth):
 
 
 def test_tol_reaches_every_stance_of_the_fit(synthetic, tmp_path):
-    fr = grf_mujoco.fit(synthetic, mass_kg=MASS, speed_kmh=12.6, **PLAIN, free=("k1",), overrides=TRUE,
-                        max_nfev=2, tol_bw=1e-3)
+    fr = grf_mujoco.fit(
+        synthetic,
+        mass_kg=MASS,
+        speed_kmh=12.6,
+        **PLAIN,
+        free=("k1",),
+        overrides=TRUE,
+        max_nfev=2,
+        tol_bw=1e-3,
+    )
     assert fr.result.tol_bw == fr.start_result.tol_bw == 1e-3
     assert fr.result.error_estimate_bw <= 1e-3
     from grf_mujoco.fit.report import fit_record
@@ -338,9 +489,16 @@ def test_failed_starts_are_replaced_counted_and_never_converged():
     from grf_mujoco.fit.starts import StartOutcome, classify, run_starts, starts_record
 
     def outcome(i, failure):
-        return StartOutcome(z0=np.array([i]), z=np.array([i]), cost=float(10 - i), nfev=1,
-                            message="m", status=0 if failure else 1, rmse_bw=None if failure else 0.1,
-                            failure=failure)
+        return StartOutcome(
+            z0=np.array([i]),
+            z=np.array([i]),
+            cost=float(10 - i),
+            nfev=1,
+            message="m",
+            status=0 if failure else 1,
+            rmse_bw=None if failure else 0.1,
+            failure=failure,
+        )
 
     # a start that does not run where it begins reports "gtol satisfied" after one evaluation
     no_run = classify(1, "`gtol` termination condition is satisfied.", False, False)
@@ -363,14 +521,19 @@ def test_the_flight_law_needs_flights(tmp_path, capsys, truth):
     """A record of one stance (overground: no flight measured) under the flight law: one line, exit 2."""
     r = simulate(truth, t_max=0.4, ground="plugin")
     t = np.arange(int(0.6 * RATE)) / RATE
-    fz = np.where((t > 0.1) & (t - 0.1 <= r.metrics.stance_end_t_s),
-                  np.interp(t - 0.1, r.t, r.grf_n), 0.0)
+    fz = np.where(
+        (t > 0.1) & (t - 0.1 <= r.metrics.stance_end_t_s), np.interp(t - 0.1, r.t, r.grf_n), 0.0
+    )
     rows = "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(t, fz))
     (tmp_path / "one.csv").write_text("time,Fz\n" + rows)
     out = tmp_path / "out"
-    code = main(["fit", "--data", str(tmp_path / "one.csv"), "--mass", str(MASS), "--out", str(out)])
+    code = main(
+        ["fit", "--data", str(tmp_path / "one.csv"), "--mass", str(MASS), "--out", str(out)]
+    )
     err = capsys.readouterr().err
-    assert code == 2 and err.count("\n") == 1 and "aerial time of" in err and "--touchdown free" in err
+    assert (
+        code == 2 and err.count("\n") == 1 and "aerial time of" in err and "--touchdown free" in err
+    )
     assert not out.exists()
 
 
@@ -391,8 +554,10 @@ def test_readers_hostile_inputs(tmp_path, capsys):
 
     good = gzip.compress(("Fy\n" + "1.0\n" * 50).encode())
     (tmp_path / "bad.csv.gz").write_bytes(good[:20] + b"\x00" * 8 + good[28:])
-    for extra, message in ((["--data", str(tmp_path / "bad.csv.gz")], "not a gzip file"),
-                           (["--data", str(shipped_trial()), "--column", "²"], "has no column")):
+    for extra, message in (
+        (["--data", str(tmp_path / "bad.csv.gz")], "not a gzip file"),
+        (["--data", str(shipped_trial()), "--column", "²"], "has no column"),
+    ):
         code = main(["fit", *extra, "--mass", "69", "--out", str(tmp_path / "out")])
         err = capsys.readouterr().err
         assert code == 2 and err.count("\n") == 1 and message in err, err

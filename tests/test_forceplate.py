@@ -9,9 +9,16 @@ import pytest
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate import (
-    Detection, Recording, detect_steps, load_stances, read_recording, shipped_trial, stance_set,
+    Detection,
+    Recording,
+    detect_steps,
+    load_stances,
+    read_recording,
+    shipped_trial,
+    stance_set,
 )
-from grf_mujoco.study.measured import G, detect_steps as measured_detect_steps, load_trial
+from grf_mujoco.study.measured import G, load_trial
+from grf_mujoco.study.measured import detect_steps as measured_detect_steps
 
 RATE = 1000.0
 MASS = 70.0
@@ -24,8 +31,17 @@ def half_sine(duration_s: float, peak_n: float, rate: float = RATE, phase_s: flo
     return peak_n * np.sin(np.pi * t / duration_s)
 
 
-def record(durations, *, flight_s=0.12, peak_n=1500.0, noise_n=0.0, lead_s=0.1, seed=0,
-           cut_first=False, cut_last=False):
+def record(
+    durations,
+    *,
+    flight_s=0.12,
+    peak_n=1500.0,
+    noise_n=0.0,
+    lead_s=0.1,
+    seed=0,
+    cut_first=False,
+    cut_last=False,
+):
     """A force record of half-sine stances; (force, true touchdown times, durations)."""
     rng = np.random.default_rng(seed)
     parts, touchdowns, t = [np.zeros(int(lead_s * RATE))], [], lead_s
@@ -79,7 +95,7 @@ def test_double_counted_and_split_steps_are_rejected():
     y, td, _ = record([0.25] * 6)
     # no flight between stances 2 and 3: one run of ~2 stances
     s2_end, s3 = int((td[2] + 0.25) * RATE), int(td[3] * RATE)
-    y[s2_end - 5:s3 + 5] = np.maximum(y[s2_end - 5:s3 + 5], 300.0)
+    y[s2_end - 5 : s3 + 5] = np.maximum(y[s2_end - 5 : s3 + 5], 300.0)
     steps = detect_steps(y, rate_hz=RATE, detection=Detection(max_stance_s=0.8))
     assert len(steps) == 4
     assert steps.rejected == {"off the median": 1}
@@ -105,20 +121,28 @@ def test_stances_on_an_absolute_time_base():
     np.testing.assert_allclose(s.stance_s, np.array(durations) - 2 * lag, atol=1.5 / RATE)
     # the mean at time t: the mean of the half-sines (zero after their end), shifted by the lag
     t = s.t_s[s.t_s < 0.2]
-    truth = np.mean([1500.0 / BW * np.sin(np.pi * np.clip(t + lag_i, 0, d) / d)
-                     for d, lag_i in zip(durations, lag)], axis=0)
+    truth = np.mean(
+        [
+            1500.0 / BW * np.sin(np.pi * np.clip(t + lag_i, 0, d) / d)
+            for d, lag_i in zip(durations, lag)
+        ],
+        axis=0,
+    )
     np.testing.assert_allclose(s.mean_bw[: len(t)], truth, atol=2e-3)
     assert np.all(s.curves_bw[0][s.t_s > 0.23] == 0.0)  # the shortest stance: zero after its end
     table = np.loadtxt(s.csv_text().splitlines(), delimiter=",", skiprows=1)
     np.testing.assert_array_equal(table, np.column_stack([s.t_s, s.mean_bw, s.sd_bw]))
-    sd = np.std([1500.0 / BW * np.sin(np.pi * np.clip(t + li, 0, d) / d)
-                 for d, li in zip(durations, lag)], axis=0, ddof=1)
+    sd = np.std(
+        [1500.0 / BW * np.sin(np.pi * np.clip(t + li, 0, d) / d) for d, li in zip(durations, lag)],
+        axis=0,
+        ddof=1,
+    )
     np.testing.assert_allclose(s.sd_bw[: len(t)], sd, atol=2e-3)
 
 
 def test_peaks_by_the_measured_definitions():
     t = np.arange(0, 0.25, 1.0 / RATE)
-    shape = 2.5 * np.sin(np.pi * t / 0.25) + 0.6 * np.exp(-((t - 0.025) / 0.008) ** 2)
+    shape = 2.5 * np.sin(np.pi * t / 0.25) + 0.6 * np.exp(-(((t - 0.025) / 0.008) ** 2))
     y = np.concatenate([np.zeros(100), shape * BW, np.zeros(100), shape * BW, np.zeros(100)])
     s = stance_set([Recording(y, RATE, "two", "Fz")], mass_kg=MASS)
     med, _, count = s.peak_summary("impact_peak_t_s")
@@ -130,6 +154,7 @@ def test_peaks_by_the_measured_definitions():
 
 
 # ---- the shipped trial and the formats ------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def shipped():
@@ -151,25 +176,34 @@ def _write_formats(tmp_path, y, rate):
     t = np.arange(len(y)) / rate
     zeros = np.zeros_like(y)
     files = {}
-    (tmp_path / "plain.csv").write_text("time,Fx,Fz\n" + "".join(
-        f"{float(a)!r},{float(b)!r},{float(c)!r}\n" for a, b, c in zip(t, zeros, y)))
+    (tmp_path / "plain.csv").write_text(
+        "time,Fx,Fz\n"
+        + "".join(f"{float(a)!r},{float(b)!r},{float(c)!r}\n" for a, b, c in zip(t, zeros, y))
+    )
     files["plain.csv"] = dict(column="Fz")
     cols = ["Time", "Fx", "Fy", "Fz", "COPx", "COPy", "COPz", "Ty"]
     # the dataset's own layout: Time is the sample number 1..n, not seconds
     rows = np.column_stack([np.arange(1, len(y) + 1), zeros, y, zeros, zeros, zeros, zeros, zeros])
     (tmp_path / "RBDS001runT35forces.txt").write_text(
-        "\t".join(cols) + "\n" + "".join("\t".join(repr(float(v)) for v in r) + "\n" for r in rows))
+        "\t".join(cols) + "\n" + "".join("\t".join(repr(float(v)) for v in r) + "\n" for r in rows)
+    )
     files["RBDS001runT35forces.txt"] = {}
-    (tmp_path / "one.tsv.gz").write_bytes(gzip.compress(
-        ("Fz_kN\n" + "".join(f"{float(v) / 1000!r}\n" for v in y)).encode()))
+    (tmp_path / "one.tsv.gz").write_bytes(
+        gzip.compress(("Fz_kN\n" + "".join(f"{float(v) / 1000!r}\n" for v in y)).encode())
+    )
     files["one.tsv.gz"] = dict(rate_hz=rate, unit="kN")
     (tmp_path / "bw.csv").write_text("Fz\n" + "".join(f"{float(v) / (69.0 * G)!r}\n" for v in y))
     files["bw.csv"] = dict(rate_hz=rate, unit="BW")
-    names = ["time"] + [f"ground_force_{a}" for a in ("vx", "vy", "vz", "px", "py", "pz")] + [
-        f"ground_torque_{a}" for a in "xyz"]
+    names = (
+        ["time"]
+        + [f"ground_force_{a}" for a in ("vx", "vy", "vz", "px", "py", "pz")]
+        + [f"ground_torque_{a}" for a in "xyz"]
+    )
     mot = np.column_stack([t, zeros, y] + [zeros] * 7)
-    header = (f"external_loads\nversion=1\nnRows={len(t)}\nnColumns={len(names)}\n"
-              "inDegrees=yes\nendheader\n" + "\t".join(names) + "\n")
+    header = (
+        f"external_loads\nversion=1\nnRows={len(t)}\nnColumns={len(names)}\n"
+        "inDegrees=yes\nendheader\n" + "\t".join(names) + "\n"
+    )
     body = "".join("\t".join(f"{float(v)!r}" for v in r) + "\n" for r in mot)
     (tmp_path / "loads.mot").write_text(header + body)
     files["loads.mot"] = {}
@@ -207,16 +241,22 @@ def test_several_trials_pool_their_stances(tmp_path, shipped):
     np.testing.assert_allclose(s.stance_s, np.concatenate([x.stance_s for x in singles]))
 
 
-@pytest.mark.parametrize("text, options, message", [
-    ("time,Fx,Fz\n0,1,2\n0.001,1,2\n", dict(column="Fy"),
-     "column = 'Fy': 'f.csv' has no column 'Fy'; columns: time, Fx, Fz"),
-    ("time,Fx,Fz\n0,1,2\n0.001,1,2\n", {}, "several columns"),
-    ("Fz\n1\n2\n", {}, "no time column; give the sampling rate"),
-    ("time,Fz\n0,1\n0.001,2\n0.003,2\n", {}, "is not uniform"),
-    ("Fz\n1\nx\n", dict(rate_hz=100.0), "unreadable numbers"),
-    ("Fz\n1\n2\n", dict(rate_hz=100.0, column=3), "column = 3: 'f.csv' has columns 1..1"),
-    ("Fz\n1\n2\n", dict(rate_hz=100.0, unit="BW"), "give the mass"),
-])
+@pytest.mark.parametrize(
+    "text, options, message",
+    [
+        (
+            "time,Fx,Fz\n0,1,2\n0.001,1,2\n",
+            dict(column="Fy"),
+            "column = 'Fy': 'f.csv' has no column 'Fy'; columns: time, Fx, Fz",
+        ),
+        ("time,Fx,Fz\n0,1,2\n0.001,1,2\n", {}, "several columns"),
+        ("Fz\n1\n2\n", {}, "no time column; give the sampling rate"),
+        ("time,Fz\n0,1\n0.001,2\n0.003,2\n", {}, "is not uniform"),
+        ("Fz\n1\nx\n", dict(rate_hz=100.0), "unreadable numbers"),
+        ("Fz\n1\n2\n", dict(rate_hz=100.0, column=3), "column = 3: 'f.csv' has columns 1..1"),
+        ("Fz\n1\n2\n", dict(rate_hz=100.0, unit="BW"), "give the mass"),
+    ],
+)
 def test_bad_files_name_the_problem(tmp_path, text, options, message):
     (tmp_path / "f.csv").write_text(text)
     with pytest.raises(ParameterError, match=message.replace("(", r"\(").replace(".", r"\.")):

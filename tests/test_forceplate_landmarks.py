@@ -8,10 +8,16 @@ from scipy.signal import butter, find_peaks, sosfilt
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate import (
-    DEFAULT_CUTOFF_HZ, Recording, StepPeaks, load_stances, lowpass, shipped_trial, stance_set,
+    DEFAULT_CUTOFF_HZ,
+    Recording,
+    StepPeaks,
+    load_stances,
+    lowpass,
+    shipped_trial,
+    stance_set,
     step_peaks,
 )
-from grf_mujoco.forceplate.peaks import MEASURED_PROMINENCE_BW, impact_index
+from grf_mujoco.forceplate.peaks import MEASURED_PROMINENCE_BW
 from grf_mujoco.metrics import IMPACT_WINDOW_S, LOADING_RANGE
 
 RATE = 300.0
@@ -50,7 +56,9 @@ def noisy_record(*, seed: int, n: int = 12, noise_bw: float = 0.03, ripple_bw: f
     starts = 0.1 + np.arange(n) * (STANCE_S + 0.12) + rng.uniform(0.0, 1.0 / RATE, n)
     t = np.arange(int((starts[-1] + STANCE_S + 0.1) * RATE)) / RATE
     y = sum(stance_bw(t - s) for s in starts)
-    ripple = ripple_bw * np.sin(2 * np.pi * rng.uniform(60.0, 100.0) * t + rng.uniform(0, 2 * np.pi))
+    ripple = ripple_bw * np.sin(
+        2 * np.pi * rng.uniform(60.0, 100.0) * t + rng.uniform(0, 2 * np.pi)
+    )
     y = y + (y > 0) * (rng.normal(0.0, noise_bw, t.size) + ripple)
     return Recording(force_n=y * BW, rate_hz=RATE, source=f"noisy{seed}", column="Fz")
 
@@ -113,7 +121,9 @@ def test_a_wiggle_on_the_rise_is_not_the_impact_peak():
     first = first_prominent_maximum(t, y)
     assert (t[first], y[first]) == (pytest.approx(0.020), 1.67)  # the rule before took it
     peaks = step_peaks(t, y)
-    assert peaks.impact_peak_bw == pytest.approx(y[10]) and peaks.impact_peak_t_s == pytest.approx(t[10])
+    assert peaks.impact_peak_bw == pytest.approx(y[10]) and peaks.impact_peak_t_s == pytest.approx(
+        t[10]
+    )
     assert peaks.active_peak_t_s > 0.1
     # read filtered, the wiggle is gone even for the rule before
     record = np.concatenate([np.zeros(30), y, np.zeros(30)])
@@ -130,7 +140,7 @@ def test_the_filter_has_zero_lag():
     assert abs(t[np.argmax(smooth)] - centre) <= 1.0 / RATE
     # parabola through the top three samples: the filtered peak's time to a fraction of a sample
     i = int(np.argmax(smooth))
-    a, b, c = smooth[i - 1:i + 2]
+    a, b, c = smooth[i - 1 : i + 2]
     vertex = t[i] + 0.5 * (a - c) / (a - 2 * b + c) / RATE
     assert vertex == pytest.approx(centre, abs=0.1 / RATE)
     # one pass of the same filter lags by several samples: the test would see a lag
@@ -138,13 +148,19 @@ def test_the_filter_has_zero_lag():
     assert t[np.argmax(one_pass)] - centre > 1.0 / RATE
 
 
-@pytest.mark.parametrize("cutoff, message", [
-    (150.0, "cutoff = 150.0 Hz: must be > 0 and below the Nyquist frequency 150 Hz (rate 300 Hz)"),
-    (0.0, "cutoff = 0.0 Hz: must be > 0"),
-    (-5, "cutoff = -5 Hz: must be > 0"),
-    (float("nan"), "cutoff = nan Hz"),
-    (True, "cutoff = True Hz"),
-])
+@pytest.mark.parametrize(
+    "cutoff, message",
+    [
+        (
+            150.0,
+            "cutoff = 150.0 Hz: must be > 0 and below the Nyquist frequency 150 Hz (rate 300 Hz)",
+        ),
+        (0.0, "cutoff = 0.0 Hz: must be > 0"),
+        (-5, "cutoff = -5 Hz: must be > 0"),
+        (float("nan"), "cutoff = nan Hz"),
+        (True, "cutoff = True Hz"),
+    ],
+)
 def test_cutoff_is_checked(cutoff, message):
     with pytest.raises(ParameterError, match=message.replace("(", r"\(").replace(")", r"\)")):
         lowpass(np.zeros(100), rate_hz=RATE, cutoff_hz=cutoff)
@@ -157,7 +173,9 @@ def test_filter_arguments_are_checked():
         lowpass(np.zeros(5), rate_hz=RATE)
     with pytest.raises(ParameterError, match="rate = 0 Hz"):
         lowpass(np.zeros(100), rate_hz=0)
-    with pytest.raises(ParameterError, match="cutoff = None Hz: filter_target = True needs a cut-off"):
+    with pytest.raises(
+        ParameterError, match="cutoff = None Hz: filter_target = True needs a cut-off"
+    ):
         stance_set([noisy_record(seed=0, n=3)], mass_kg=MASS, cutoff_hz=None, filter_target=True)
 
 
@@ -167,8 +185,9 @@ def test_filter_target_filters_the_curves_too():
     np.testing.assert_array_equal(s.curves_bw, s.filtered_bw)
     raw = stance_set([rec], mass_kg=MASS, cutoff_hz=None)
     np.testing.assert_array_equal(raw.filtered_bw, raw.curves_bw)
-    assert [p.impact_peak_bw for p in s.peaks] == [p.impact_peak_bw
-                                                   for p in stance_set([rec], mass_kg=MASS).peaks]
+    assert [p.impact_peak_bw for p in s.peaks] == [
+        p.impact_peak_bw for p in stance_set([rec], mass_kg=MASS).peaks
+    ]
 
 
 def test_step_peaks_keeps_its_positional_form():
@@ -177,6 +196,7 @@ def test_step_peaks_keeps_its_positional_form():
 
 
 # ---- the shipped trial (Fukuchi et al. 2017, RBDS008, 3.5 m/s) ---------------------------
+
 
 @pytest.fixture(scope="module")
 def shipped_sets():
@@ -201,6 +221,8 @@ def test_shipped_trial_landmarks_raw_and_filtered(shipped_sets):
     assert mean.active_peak_bw == pytest.approx(2.586, abs=0.005)
     assert mean.active_peak_t_s == pytest.approx(0.100, abs=1e-3)
     med, sd, n = filtered.peak_summary("active_peak_bw")
-    assert n == 81 and med == pytest.approx(2.581, abs=0.005) and sd == pytest.approx(0.059, abs=0.005)
+    assert (
+        n == 81 and med == pytest.approx(2.581, abs=0.005) and sd == pytest.approx(0.059, abs=0.005)
+    )
     assert filtered.peak_summary("active_peak_t_s")[0] == pytest.approx(0.1014, abs=1e-3)
     assert raw.peak_summary("active_peak_bw")[0] == pytest.approx(2.634, abs=0.005)

@@ -8,7 +8,13 @@ import numpy as np
 import pytest
 
 from grf_mujoco.forceplate import (
-    Recording, StrideTiming, load_stances, pool_timing, read_recording, shipped_trial, stance_set,
+    Recording,
+    StrideTiming,
+    load_stances,
+    pool_timing,
+    read_recording,
+    shipped_trial,
+    stance_set,
     stride_timing,
 )
 
@@ -28,7 +34,9 @@ def trapezoids(touchdowns, liftoffs, *, end_s: float) -> np.ndarray:
     t = np.arange(int(end_s * RATE)) / RATE
     y = np.zeros_like(t)
     for td, lo in zip(touchdowns, liftoffs):
-        y += np.clip(np.minimum(ON_N + SLOPE_N_S * (t - td), ON_N - SLOPE_N_S * (t - lo)), 0.0, TOP_N)
+        y += np.clip(
+            np.minimum(ON_N + SLOPE_N_S * (t - td), ON_N - SLOPE_N_S * (t - lo)), 0.0, TOP_N
+        )
     return y
 
 
@@ -101,10 +109,14 @@ def test_single_stances_have_no_aerial_time():
     timing = stride_timing(y, rate_hz=RATE)
     assert timing.contact_s == pytest.approx([0.25], abs=1e-9)
     assert timing.aerial_s.shape == (0,)
-    assert timing.mean_aerial_s is None and timing.sd_aerial_s is None and timing.mean_step_s is None
+    assert (
+        timing.mean_aerial_s is None and timing.sd_aerial_s is None and timing.mean_step_s is None
+    )
     assert timing.sd_contact_s is None  # one stance: no SD
-    assert timing.as_dict() == {"contact_s": {"mean": timing.mean_contact_s, "sd": None, "n": 1},
-                                "aerial_s": {"mean": None, "sd": None, "n": 0}}
+    assert timing.as_dict() == {
+        "contact_s": {"mean": timing.mean_contact_s, "sd": None, "n": 1},
+        "aerial_s": {"mean": None, "sd": None, "n": 0},
+    }
     none = StrideTiming(contact_s=np.zeros(0), aerial_s=np.zeros(0))
     assert none.mean_contact_s is None and none.as_dict()["contact_s"]["n"] == 0
 

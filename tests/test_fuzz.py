@@ -20,14 +20,14 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from grf_checks import peak_room
 
 from grf_mujoco import simulate, simulate_many
+from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.params import BODY_MASS_KG, PARAMETERS, PRESETS, SOLES, make_params
-from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.reference import grf_at
 from grf_mujoco.result import StanceResult, Status
-from grf_checks import peak_room
 
 SEED = 20150415
 N_CASES = 1000
@@ -56,8 +56,10 @@ class Case:
         return make_params(self.preset, self.sole, overrides=self.overrides)
 
     def __str__(self) -> str:
-        return (f"simulate(make_params({self.preset!r}, {self.sole!r}, **{self.overrides!r}), "
-                f"model={self.kind!r}, t_max={T_MAX}, ground='plugin')")
+        return (
+            f"simulate(make_params({self.preset!r}, {self.sole!r}, **{self.overrides!r}), "
+            f"model={self.kind!r}, t_max={T_MAX}, ground='plugin')"
+        )
 
 
 def _draw(rng: np.random.Generator, name: str) -> float:
@@ -111,7 +113,9 @@ def _insane(r: StanceResult) -> list[str]:
     if not 0.0 < m.stance_end_t_s <= T_MAX + 1e-12:
         problems.append(f"stance end {m.stance_end_t_s} s outside (0, t_max]")
     if (r.status is Status.LIFTOFF) != (m.liftoff_t_s == m.stance_end_t_s):
-        problems.append(f"status {r.status} but liftoff {m.liftoff_t_s}, stance end {m.stance_end_t_s}")
+        problems.append(
+            f"status {r.status} but liftoff {m.liftoff_t_s}, stance end {m.stance_end_t_s}"
+        )
     if not 0.0 <= m.impulse_bw_s <= m.peak_bw * m.stance_end_t_s + 1e-12:
         problems.append(f"impulse {m.impulse_bw_s} BW*s vs peak x stance end")
     top = r.grf_bw[r.t <= m.stance_end_t_s].max()
@@ -123,8 +127,10 @@ def _insane(r: StanceResult) -> list[str]:
             problems.append(f"{name} {value} BW at {t} s vs peak {m.peak_bw}, stance end")
     if m.trough_bw is not None:  # between the peaks, in time and below both
         active, t_active = m.active_peak_bw or math.inf, m.active_peak_t_s or math.inf
-        if not (m.impact_peak_t_s < m.trough_t_s < t_active
-                and m.trough_bw <= min(m.impact_peak_bw, active)):
+        if not (
+            m.impact_peak_t_s < m.trough_t_s < t_active
+            and m.trough_bw <= min(m.impact_peak_bw, active)
+        ):
             problems.append("trough not between the peaks")
     elif m.active_peak_bw is not None:
         problems.append("an active peak without a trough")
@@ -159,8 +165,9 @@ def _run_all() -> tuple[list[Case], list]:
     outcomes: list = [None] * N_CASES
     for kind in ("4dof", "5dof"):
         index = [i for i, c in enumerate(cases) if c.kind == kind]
-        batch = simulate_many([cases[i].params() for i in index], model=kind, t_max=T_MAX,
-                              errors="return")
+        batch = simulate_many(
+            [cases[i].params() for i in index], model=kind, t_max=T_MAX, errors="return"
+        )
         for i, outcome in zip(index, batch):
             outcomes[i] = outcome
     return cases, outcomes
@@ -212,24 +219,37 @@ ABS_BOUND_BW = 1e-3
 def reference_errors(fuzzed):
     """(case, largest |ΔGRF| in BW, peak in BW) for a seeded sample of the sane results."""
     cases, outcomes = fuzzed
-    sane = [i for i, o in enumerate(outcomes)
-            if isinstance(o, StanceResult) and o.params.e >= REFERENCE_MIN_E]
+    sane = [
+        i
+        for i, o in enumerate(outcomes)
+        if isinstance(o, StanceResult) and o.params.e >= REFERENCE_MIN_E
+    ]
     rows = []
     for i in np.random.default_rng(SEED + 1).choice(sane, size=N_REFERENCE, replace=False):
         r = outcomes[i]
         ref = simulate(r.params, model=r.kind, t_max=T_MAX, engine="reference")
         keep = r.t <= ref.t[-1]  # the two may lift off a fraction of a step apart
         exact, _ = grf_at(ref, r.t[keep])
-        rows.append((cases[i], float(np.max(np.abs(r.grf_n[keep] - exact))) / r.params.body_weight,
-                     r.metrics.peak_bw))
-    print("sampled |dGRF| vs reference (BW, peak BW):",
-          ", ".join(f"{e:.2g} ({p:.3g})" for _, e, p in rows))
+        rows.append(
+            (
+                cases[i],
+                float(np.max(np.abs(r.grf_n[keep] - exact))) / r.params.body_weight,
+                r.metrics.peak_bw,
+            )
+        )
+    print(
+        "sampled |dGRF| vs reference (BW, peak BW):",
+        ", ".join(f"{e:.2g} ({p:.3g})" for _, e, p in rows),
+    )
     return rows
 
 
 def test_a_sample_of_sane_cases_matches_the_reference(reference_errors):
-    bad = [f"{case}: |dGRF| = {err:.3g} BW, peak {peak:.4g} BW"
-           for case, err, peak in reference_errors if not err <= REL_BOUND * peak + ABS_BOUND_BW]
+    bad = [
+        f"{case}: |dGRF| = {err:.3g} BW, peak {peak:.4g} BW"
+        for case, err, peak in reference_errors
+        if not err <= REL_BOUND * peak + ABS_BOUND_BW
+    ]
     assert not bad, "\n".join(bad)
     assert any(err < 1e-4 for _, err, _ in reference_errors)  # the comparison compares
 
@@ -259,8 +279,9 @@ def test_a_foot_lifted_in_its_first_step_is_an_error_not_a_stance():
     # the exact solution: a touch of 74 us that the samples never see loaded, not a stance
     ref = simulate(p, model="4dof", t_max=T_MAX, engine="reference")
     assert ref.metrics.liftoff_t_s < DT and ref.metrics.peak_bw == 0.0
-    batch = simulate_many([make_params(), p, make_params()], model="4dof", t_max=0.05,
-                          errors="return")  # in its place, the others unharmed
+    batch = simulate_many(
+        [make_params(), p, make_params()], model="4dof", t_max=0.05, errors="return"
+    )  # in its place, the others unharmed
     assert isinstance(batch[1], SimulationError) and "in the first step" in str(batch[1])
     assert all(isinstance(r, StanceResult) and r.metrics.peak_bw > 1.0 for r in batch[::2])
 
@@ -272,8 +293,9 @@ def test_a_model_mujoco_warns_on_while_compiling_is_that_case_s_error():
         warnings.simplefilter("always")
         with pytest.raises(ParameterError, match=r"m2 = 1e\+300 kg: outside the plausible range"):
             simulate(huge)  # refused before compiling, so MuJoCo is never asked
-        batch = simulate_many([huge, make_params()], t_max=0.05, errors="return",
-                              allow_unphysical=True)
+        batch = simulate_many(
+            [huge, make_params()], t_max=0.05, errors="return", allow_unphysical=True
+        )
     assert not caught, [str(w.message) for w in caught]
     assert isinstance(batch[0], SimulationError) and isinstance(batch[1], StanceResult)
     text = str(batch[0])

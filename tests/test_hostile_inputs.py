@@ -46,6 +46,7 @@ def nothing_in(out: Path) -> None:
 
 # ---- 1. t_max below what the engine needs ---------------------------------------------------
 
+
 def test_min_t_max_is_far_below_one_default_step():
     assert MIN_T_MAX_S < DEFAULT_DT
 
@@ -59,8 +60,9 @@ def test_simulate_refuses_a_t_max_below_the_minimum(capsys, tmp_path, t_max):
 
 def test_t_max_refusal_states_the_minimum(capsys, tmp_path):
     line = one_line(capsys, ["simulate", "--t-max", "1e-12", "--out", str(tmp_path / "o")], 2)
-    assert line == ("grf-mujoco: error: t_max = 1e-12 s: must be >= 1e-06 s (a stance lasts "
-                    "about 0.2 s)")
+    assert line == (
+        "grf-mujoco: error: t_max = 1e-12 s: must be >= 1e-06 s (a stance lasts about 0.2 s)"
+    )
 
 
 def test_t_max_shorter_than_one_step_of_dt_runs_to_that_step():
@@ -70,17 +72,24 @@ def test_t_max_shorter_than_one_step_of_dt_runs_to_that_step():
 
 def test_sweep_refuses_the_t_max_before_its_grid(capsys, tmp_path):
     out = tmp_path / "out"
-    one_line(capsys, ["sweep", "--t-max", "1e-12", "--grid", "speed=8,12", "--out", str(out)], 2,
-             "t_max = 1e-12 s")
+    one_line(
+        capsys,
+        ["sweep", "--t-max", "1e-12", "--grid", "speed=8,12", "--out", str(out)],
+        2,
+        "t_max = 1e-12 s",
+    )
     nothing_in(out)
 
 
-@pytest.mark.parametrize("run", [
-    lambda: simulate(t_max=1e-12),
-    lambda: simulate(t_max=1e-12, model="4dof"),
-    lambda: simulate(t_max=1e-12, engine="reference"),
-    lambda: simulate_many([make_params()], t_max=1e-12),
-])
+@pytest.mark.parametrize(
+    "run",
+    [
+        lambda: simulate(t_max=1e-12),
+        lambda: simulate(t_max=1e-12, model="4dof"),
+        lambda: simulate(t_max=1e-12, engine="reference"),
+        lambda: simulate_many([make_params()], t_max=1e-12),
+    ],
+)
 def test_the_library_refuses_it_alike(run):
     with pytest.raises(ParameterError, match=r"^t_max = 1e-12 s: must be >= 1e-06 s"):
         run()
@@ -101,12 +110,18 @@ def test_the_minimum_itself_runs():
 
 # ---- 2. a contact that cannot be linearised ------------------------------------------------
 
+
 @pytest.mark.parametrize("extra", [[], ["--dt", "1e-4"], ["--ground", "callback"]])
 def test_an_extreme_exponent_is_one_line_not_a_linalg_error(capsys, tmp_path, extra):
     out = tmp_path / "out"
-    one_line(capsys, ["simulate", "--set", "b=1e-3", "--allow-unphysical", *extra,
-                      "--out", str(out)], 1, "simulation failed at t = 0.00000 s",
-             "b = 0.001", "cannot be linearised")
+    one_line(
+        capsys,
+        ["simulate", "--set", "b=1e-3", "--allow-unphysical", *extra, "--out", str(out)],
+        1,
+        "simulation failed at t = 0.00000 s",
+        "b = 0.001",
+        "cannot be linearised",
+    )
     nothing_in(out)
 
 
@@ -121,20 +136,37 @@ def test_fastest_rates_fails_that_set_alone_without_warnings():
 
 
 def test_a_batch_runs_on_past_such_a_set():
-    bad, good = simulate_many([make_params(b=1e-3), make_params()], t_max=0.05,
-                              allow_unphysical=True, errors="return")
+    bad, good = simulate_many(
+        [make_params(b=1e-3), make_params()], t_max=0.05, allow_unphysical=True, errors="return"
+    )
     assert isinstance(bad, SimulationError) and "b = 0.001" in str(bad)
     assert not isinstance(good, Exception) and len(good.t) > 2
 
 
 def test_sensitivity_reports_it_in_one_line(capsys, tmp_path):
     out = tmp_path / "out"
-    one_line(capsys, ["sensitivity", "--params", "b", "--ranges", "b=1e-3:2e-3", "--n", "2",
-                      "--allow-unphysical", "--out", str(out)], 1, "b = 0.0015")
+    one_line(
+        capsys,
+        [
+            "sensitivity",
+            "--params",
+            "b",
+            "--ranges",
+            "b=1e-3:2e-3",
+            "--n",
+            "2",
+            "--allow-unphysical",
+            "--out",
+            str(out),
+        ],
+        1,
+        "b = 0.0015",
+    )
     nothing_in(out)
 
 
 # ---- 3. an MJCF's own timestep -------------------------------------------------------------
+
 
 @pytest.mark.parametrize("timestep", ["0", "-0.001", "nan"])
 def test_an_mjcf_timestep_that_cannot_run(capsys, tmp_path, monkeypatch, timestep):
@@ -144,15 +176,25 @@ def test_an_mjcf_timestep_that_cannot_run(capsys, tmp_path, monkeypatch, timeste
     model = tmp_path / "edited.xml"
     model.write_text(text.replace('timestep="0.0001"', f'timestep="{timestep}"'))
     out = tmp_path / "out"
-    one_line(capsys, ["simulate", "--model", str(model), "--out", str(out)], 2,
-             "edited.xml", f"<option timestep> = {timestep} s", "must be finite and > 0")
+    one_line(
+        capsys,
+        ["simulate", "--model", str(model), "--out", str(out)],
+        2,
+        "edited.xml",
+        f"<option timestep> = {timestep} s",
+        "must be finite and > 0",
+    )
     nothing_in(out)
 
 
 # ---- 4. an int no double holds --------------------------------------------------------------
 
-@pytest.mark.parametrize("value, shown", [(10**400, "1e+400"), (-10**400, "-1e+400"),
-                                          (10**5000, "1e+5000")], ids=["1e400", "-1e400", "1e5000"])
+
+@pytest.mark.parametrize(
+    "value, shown",
+    [(10**400, "1e+400"), (-(10**400), "-1e+400"), (10**5000, "1e+5000")],
+    ids=["1e400", "-1e400", "1e5000"],
+)
 def test_make_params_names_an_overflowing_int(value, shown):
     with pytest.raises(ParameterError, match=rf"^k1 = {re_escape(shown)} N/m: overflows double"):
         make_params(k1=value)
@@ -170,6 +212,7 @@ def test_fmt_shows_an_int_past_a_double():
 
 # ---- 5. params.json --------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def record() -> dict:
     result = simulate(t_max=0.01)
@@ -180,14 +223,24 @@ def _rerun(capsys, tmp_path: Path, text: str, *needles: str) -> None:
     path = tmp_path / "params.json"
     path.write_text(text)
     out = tmp_path / "out"
-    one_line(capsys, ["simulate", "--params", str(path), "--out", str(out)], 2,
-             f"--params = {str(path)!r}", *needles)
+    one_line(
+        capsys,
+        ["simulate", "--params", str(path), "--out", str(out)],
+        2,
+        f"--params = {str(path)!r}",
+        *needles,
+    )
     nothing_in(out)
 
 
 def test_params_json_settings_null(capsys, tmp_path, record):
-    _rerun(capsys, tmp_path, json.dumps(dict(record, settings=None)), "settings = null",
-           "must be an object")
+    _rerun(
+        capsys,
+        tmp_path,
+        json.dumps(dict(record, settings=None)),
+        "settings = null",
+        "must be an object",
+    )
 
 
 def test_params_json_nested_100000_deep(capsys, tmp_path):
@@ -210,12 +263,18 @@ def test_params_json_as_written_still_reruns(capsys, tmp_path, record):
 
 # ---- 6. a path that is not a regular file --------------------------------------------------
 
+
 @pytest.mark.skipif(not Path("/proc/self/mem").exists(), reason="needs Linux /proc")
 @pytest.mark.parametrize("option", ["--params", "--model"])
 def test_proc_self_mem_is_one_line(capsys, tmp_path, option):
     out = tmp_path / "out"
-    one_line(capsys, ["simulate", option, "/proc/self/mem", "--out", str(out)], 2,
-             "'/proc/self/mem'", "cannot read it")
+    one_line(
+        capsys,
+        ["simulate", option, "/proc/self/mem", "--out", str(out)],
+        2,
+        "'/proc/self/mem'",
+        "cannot read it",
+    )
     nothing_in(out)
 
 
@@ -224,15 +283,23 @@ def test_a_directory_given_as_a_file(capsys, tmp_path, option):
     folder = tmp_path / "folder"
     folder.mkdir()
     out = tmp_path / "out"
-    one_line(capsys, ["simulate", option, str(folder), "--out", str(out)], 2,
-             f"{str(folder)!r}: a directory; give a file")
+    one_line(
+        capsys,
+        ["simulate", option, str(folder), "--out", str(out)],
+        2,
+        f"{str(folder)!r}: a directory; give a file",
+    )
     nothing_in(out)
 
 
 @pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
 def test_a_device_is_refused_unread(capsys, tmp_path):
-    one_line(capsys, ["simulate", "--params", "/dev/zero", "--out", str(tmp_path / "o")], 2,
-             "'/dev/zero': not a regular file")
+    one_line(
+        capsys,
+        ["simulate", "--params", "/dev/zero", "--out", str(tmp_path / "o")],
+        2,
+        "'/dev/zero': not a regular file",
+    )
 
 
 def test_a_fifo_is_refused_without_waiting(capsys, tmp_path):
@@ -242,16 +309,26 @@ def test_a_fifo_is_refused_without_waiting(capsys, tmp_path):
         pytest.skip("no FIFOs here")
     fifo = tmp_path / "fifo.json"
     os.mkfifo(fifo)  # opening it would wait for a writer forever
-    one_line(capsys, ["simulate", "--params", str(fifo), "--out", str(tmp_path / "o")], 2,
-             "not a regular file")
+    one_line(
+        capsys,
+        ["simulate", "--params", str(fifo), "--out", str(tmp_path / "o")],
+        2,
+        "not a regular file",
+    )
 
 
 # ---- 7. a design that cannot fit --------------------------------------------------------------
 
+
 def test_sensitivity_refuses_a_design_past_max_runs(capsys, tmp_path):
     out = tmp_path / "out"
-    one_line(capsys, ["sensitivity", "--params", "ka,kk", "--n", "1099511627776",
-                      "--out", str(out)], 2, "--n = 1099511627776", f"over the {MAX_RUNS}")
+    one_line(
+        capsys,
+        ["sensitivity", "--params", "ka,kk", "--n", "1099511627776", "--out", str(out)],
+        2,
+        "--n = 1099511627776",
+        f"over the {MAX_RUNS}",
+    )
     nothing_in(out)
 
 
@@ -263,12 +340,16 @@ def test_max_runs_counts_the_whole_design():
 
 # ---- 8. argparse's errors --------------------------------------------------------------------
 
-@pytest.mark.parametrize("argv, needle", [
-    (["simulate", "--t-max", "abc"], "argument --t-max: invalid float value: 'abc'"),
-    (["simulate", "--integrator", "foo"], "argument --integrator: invalid choice: 'foo'"),
-    (["sensitivity", "--out", "x"], "the following arguments are required: --params"),
-    (["bogus"], "invalid choice: 'bogus'"),
-])
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["simulate", "--t-max", "abc"], "argument --t-max: invalid float value: 'abc'"),
+        (["simulate", "--integrator", "foo"], "argument --integrator: invalid choice: 'foo'"),
+        (["sensitivity", "--out", "x"], "the following arguments are required: --params"),
+        (["bogus"], "invalid choice: 'bogus'"),
+    ],
+)
 def test_argparse_errors_are_one_line(capsys, argv, needle):
     line = one_line(capsys, argv, 2, needle)
     assert line.startswith("grf-mujoco: error: ")
@@ -283,6 +364,7 @@ def test_help_is_as_it_was(capsys):
 
 
 # ---- 9. Ctrl-C ---------------------------------------------------------------------------------
+
 
 def _interrupt(*args, **kwargs):
     raise KeyboardInterrupt
@@ -305,8 +387,10 @@ def test_ctrl_c_while_writing_leaves_the_earlier_outputs_whole(capsys, tmp_path,
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     capsys.readouterr()
     monkeypatch.setattr(plots, "grf_figure", _interrupt)
-    assert one_line(capsys, ["simulate", "--t-max", "0.02", "--overwrite", "--out", str(out)],
-                    130) == "grf-mujoco: interrupted"
+    assert (
+        one_line(capsys, ["simulate", "--t-max", "0.02", "--overwrite", "--out", str(out)], 130)
+        == "grf-mujoco: interrupted"
+    )
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
 
 
@@ -315,16 +399,25 @@ def test_ctrl_c_in_sweep_is_one_line(capsys, tmp_path, monkeypatch):
 
     monkeypatch.setattr(sweep, "run_cases", _interrupt)
     out = tmp_path / "out"
-    assert one_line(capsys, ["sweep", "--grid", "speed=8,12", "--out", str(out)],
-                    130) == "grf-mujoco: interrupted"
+    assert (
+        one_line(capsys, ["sweep", "--grid", "speed=8,12", "--out", str(out)], 130)
+        == "grf-mujoco: interrupted"
+    )
     nothing_in(out)
-
 
 
 # ---- simulate --model FILE.xml: every shipped MJCF file through the command line -------------
 
-@pytest.mark.parametrize("name", ["andrade2015_5dof.xml", "andrade2015_5dof_plugin.xml",
-                                  "nigg_liu_4dof.xml", "nigg_liu_4dof_plugin.xml"])
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "andrade2015_5dof.xml",
+        "andrade2015_5dof_plugin.xml",
+        "nigg_liu_4dof.xml",
+        "nigg_liu_4dof_plugin.xml",
+    ],
+)
 def test_simulate_runs_every_shipped_mjcf_file(tmp_path, name):
     """It crashed on each (the figure's label multiplied the MJCF's absent v0); the result is
     the built model's, whose numbers the file holds."""

@@ -22,8 +22,9 @@ from grf_mujoco.study.measured import (
 RATE = 300.0
 
 
-def synthetic(n_steps: int, *, stance_s=0.24, flight_s=0.12, lead_s=0.05, peak_n=1800.0,
-              noise_n=5.0, seed=0):
+def synthetic(
+    n_steps: int, *, stance_s=0.24, flight_s=0.12, lead_s=0.05, peak_n=1800.0, noise_n=5.0, seed=0
+):
     """A treadmill-like record: half-sine stances with known starts and ends.
 
     Returns (force, true (start, stop) pairs).  Flight phases carry noise well
@@ -37,8 +38,8 @@ def synthetic(n_steps: int, *, stance_s=0.24, flight_s=0.12, lead_s=0.05, peak_n
     for k in range(n_steps):
         s = n_lead + k * (n_st + n_fl)
         shape = np.sin(np.pi * (np.arange(n_st) + 0.5) / n_st)
-        y[s:s + n_st] = peak_n * shape + rng.normal(0.0, noise_n, n_st)
-        above = np.flatnonzero(y[s:s + n_st] > 50.0)
+        y[s : s + n_st] = peak_n * shape + rng.normal(0.0, noise_n, n_st)
+        above = np.flatnonzero(y[s : s + n_st] > 50.0)
         truth.append((s + above[0], s + above[-1] + 1))
     return y, truth
 
@@ -77,7 +78,7 @@ def test_gap_longer_than_max_gap_splits_and_short_runs_are_dropped():
 
 def test_steps_cut_off_by_the_record_ends_are_dropped():
     y, truth = synthetic(5, lead_s=0.0, noise_n=0.0)
-    y = y[truth[0][0] + 10: truth[-1][1] - 10]  # cut into the first and the last stance
+    y = y[truth[0][0] + 10 : truth[-1][1] - 10]  # cut into the first and the last stance
     steps = detect_steps(y, rate_hz=RATE)
     assert len(steps) == 3
 
@@ -90,12 +91,15 @@ def test_threshold_changes_boundaries_not_count():
     assert np.all(low[:, 0] < high[:, 0]) and np.all(low[:, 1] > high[:, 1])
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    (dict(rate_hz=0.0), "rate_hz"),
-    (dict(rate_hz=RATE, threshold_n=-1.0), "threshold_n"),
-    (dict(rate_hz=RATE, min_stance_s=0.0), "min_stance_s"),
-    (dict(rate_hz=RATE, max_gap_s=-0.1), "max_gap_s"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(rate_hz=0.0), "rate_hz"),
+        (dict(rate_hz=RATE, threshold_n=-1.0), "threshold_n"),
+        (dict(rate_hz=RATE, min_stance_s=0.0), "min_stance_s"),
+        (dict(rate_hz=RATE, max_gap_s=-0.1), "max_gap_s"),
+    ],
+)
 def test_bad_detection_arguments_name_themselves(kwargs, name):
     with pytest.raises(ParameterError, match=name):
         detect_steps(np.zeros(10), **kwargs)

@@ -11,15 +11,19 @@ T = np.linspace(0.0, 0.4, 4001)  # dt = 1e-4 s
 
 def two_hump(t):
     """Impact hump at ~20 ms, active hump at ~125 ms (2.5 BW), ending at 250 ms."""
-    impact = 1.5 * np.exp(-((t - 0.020) / 0.008) ** 2)
+    impact = 1.5 * np.exp(-(((t - 0.020) / 0.008) ** 2))
     active = 2.5 * np.sin(np.pi * np.clip(t, 0, 0.25) / 0.25) * (t <= 0.25)
     return impact + active
 
 
 def _extremum(f, lo: float, hi: float, sign: float) -> tuple[float, float]:
     """(value, time) of the exact extremum of f on [lo, hi] (sign 1: maximum, -1: minimum)."""
-    found = minimize_scalar(lambda t: -sign * f(np.array([t]))[0], bounds=(lo, hi),
-                            method="bounded", options=dict(xatol=1e-12))
+    found = minimize_scalar(
+        lambda t: -sign * f(np.array([t]))[0],
+        bounds=(lo, hi),
+        method="bounded",
+        options=dict(xatol=1e-12),
+    )
     return -sign * found.fun, found.x
 
 
@@ -50,9 +54,11 @@ def test_extrema_between_coarse_uneven_samples_are_refined(seed):
     t = t[t < 0.4]
     y = two_hump(t)
     m = compute_metrics(t, y, body_mass_kg=70.0, liftoff_t_s=None)
-    for (value, at), (lo, hi, sign) in (((m.impact_peak_bw, m.impact_peak_t_s), (0.015, 0.03, 1)),
-                                        ((m.trough_bw, m.trough_t_s), (0.03, 0.06, -1)),
-                                        ((m.active_peak_bw, m.active_peak_t_s), (0.1, 0.15, 1))):
+    for (value, at), (lo, hi, sign) in (
+        ((m.impact_peak_bw, m.impact_peak_t_s), (0.015, 0.03, 1)),
+        ((m.trough_bw, m.trough_t_s), (0.03, 0.06, -1)),
+        ((m.active_peak_bw, m.active_peak_t_s), (0.1, 0.15, 1)),
+    ):
         exact, t_exact = _extremum(two_hump, lo, hi, sign)
         near = (t >= lo) & (t <= hi)
         i = np.argmax(sign * np.where(near, y, -sign * np.inf))  # the nearest sample's answer
@@ -64,8 +70,9 @@ def test_extrema_between_coarse_uneven_samples_are_refined(seed):
 def test_the_body_sinking_back_after_the_stance_is_not_an_active_peak():
     """One wave that ends at 0.4 BW at 180 ms, then a passive rise: no active peak, at any t_max."""
     t = np.linspace(0.0, 0.6, 6001)
-    wave = 2.4 * np.exp(-((t - 0.012) / 0.006) ** 2) * (t < 0.012) + (t >= 0.012) * (
-        0.4 + 2.0 * np.cos(np.pi / 2 * np.clip((t - 0.012) / 0.168, 0, 1)) ** 2)
+    wave = 2.4 * np.exp(-(((t - 0.012) / 0.006) ** 2)) * (t < 0.012) + (t >= 0.012) * (
+        0.4 + 2.0 * np.cos(np.pi / 2 * np.clip((t - 0.012) / 0.168, 0, 1)) ** 2
+    )
     y = np.where(t <= 0.18, wave, 0.4 + 12.0 * (t - 0.18) ** 2)
     y[t <= 0.012] = 2.4 * (t[t <= 0.012] / 0.012)
     for n in (4001, 6001):  # t_max 0.4 s and 0.6 s
@@ -80,7 +87,7 @@ def test_the_body_sinking_back_after_the_stance_is_not_an_active_peak():
 
 def test_a_deep_early_trough_stays_a_trough():
     """A hard, fast foot: 1.2 BW at 12 ms, down to 0.5 BW at 33 ms, active 1.6 BW at 150 ms."""
-    impact = 1.2 * np.exp(-((T - 0.012) / 0.009) ** 2)
+    impact = 1.2 * np.exp(-(((T - 0.012) / 0.009) ** 2))
     active = 1.6 * np.sin(np.pi * np.clip((T - 0.015) / 0.27, 0, 1)) ** 1.5
     y = impact + active
     m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=None)
@@ -119,7 +126,9 @@ def test_wiggles_below_the_prominence_are_ignored():
 
 
 def test_stance_end_is_t_max_while_the_grf_still_falls():
-    y = two_hump(T) * (T <= 0.02) + np.where(T > 0.02, 1.5 * np.exp(-((T - 0.02) / 0.008) ** 2) + 1.0 - T, 0)
+    y = two_hump(T) * (T <= 0.02) + np.where(
+        T > 0.02, 1.5 * np.exp(-(((T - 0.02) / 0.008) ** 2)) + 1.0 - T, 0
+    )
     m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=None)
     assert m.stance_end_t_s == pytest.approx(0.4)
 

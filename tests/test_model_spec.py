@@ -19,16 +19,32 @@ from grf_mujoco.params import make_params
 # awkward numbers on purpose: many digits, tiny and large, a negative omega0
 PARAMETER_SETS = {
     "andrade2015 soft": (make_params(), {}),
-    "liu_nigg2000 hard": (make_params("liu_nigg2000", "hard"),
-                          dict(dt=2e-4, integrator="Euler", clamp=False)),
-    "odd digits": (make_params(m1=6.123456789012345, m4=49.99999999999999, R2=0.2345678901234567,
-                               R4=0.1, k1=6543.210987654321, k3=1e-3, k5=1234.5, c4=0.0,
-                               ka=7.03, kk=13.86, a=987654.3210123, b=1.3333333333333333,
-                               theta0=12.345678, omega0=-123.456789, v3=-1.9999999999999998,
-                               g=9.80665),
-                   dict(dt=1e-5, integrator="implicitfast")),
-    "speed": (make_params(speed_kmh=17.3, I_shank=0.3141592653589793),
-              dict(integrator="implicit")),
+    "liu_nigg2000 hard": (
+        make_params("liu_nigg2000", "hard"),
+        dict(dt=2e-4, integrator="Euler", clamp=False),
+    ),
+    "odd digits": (
+        make_params(
+            m1=6.123456789012345,
+            m4=49.99999999999999,
+            R2=0.2345678901234567,
+            R4=0.1,
+            k1=6543.210987654321,
+            k3=1e-3,
+            k5=1234.5,
+            c4=0.0,
+            ka=7.03,
+            kk=13.86,
+            a=987654.3210123,
+            b=1.3333333333333333,
+            theta0=12.345678,
+            omega0=-123.456789,
+            v3=-1.9999999999999998,
+            g=9.80665,
+        ),
+        dict(dt=1e-5, integrator="implicitfast"),
+    ),
+    "speed": (make_params(speed_kmh=17.3, I_shank=0.3141592653589793), dict(integrator="implicit")),
 }
 
 
@@ -47,7 +63,9 @@ def _differing_fields(a: mujoco.MjModel, b: mujoco.MjModel) -> list[str]:
             value = getattr(owner, name, None)
             if name.startswith("_") or not isinstance(value, (np.ndarray, float, int)):
                 continue
-            if not np.array_equal(np.asarray(value), np.asarray(getattr(other, name)), equal_nan=True):
+            if not np.array_equal(
+                np.asarray(value), np.asarray(getattr(other, name)), equal_nan=True
+            ):
                 out.append(prefix + name)
     return out
 
@@ -64,10 +82,12 @@ def test_spec_compiles_to_the_old_text_generators_model_bit_for_bit(name, kind, 
         plugin.load()
     old_text = mjcf_text(params, kind, ground=ground, **settings)
     if ground == "plugin":  # what the old generator lacked: the instance on the foot, its sensor
-        old_text = old_text.replace('<site name="foot_site"/>',
-                                    '<site name="foot_site"/><plugin instance="ground"/>')
-        old_text = old_text.replace("  <custom>", '  <sensor><plugin name="grf" instance="ground"/>'
-                                    "</sensor>\n  <custom>")
+        old_text = old_text.replace(
+            '<site name="foot_site"/>', '<site name="foot_site"/><plugin instance="ground"/>'
+        )
+        old_text = old_text.replace(
+            "  <custom>", '  <sensor><plugin name="grf" instance="ground"/></sensor>\n  <custom>'
+        )
     old = mujoco.MjModel.from_xml_string(old_text)
     new = mjcf.build_model(params, kind, ground=ground, **settings)
     text = mjcf.mjcf_string(params, kind, ground=ground, **settings)
@@ -85,14 +105,43 @@ def test_every_parameter_the_model_encodes_is_read_back(name, kind):
     got, got_kind = mjcf.params_from_model(mjcf.build_model(params, kind, **settings))
     assert got_kind == kind
     assert mjcf.numeric(mjcf.build_model(params, kind, **settings), "cole_clamp") == (
-        0.0 if settings.get("clamp") is False else 1.0)
-    names = ["m1", "m2", "m3", "m4", "R2", "R3", "R4", "k1", "k2", "k3", "c1", "c2", "c4",
-             "ka", "kk", "Ac", "a", "b", "c", "d", "e", "v1", "v2", "v3", "v4", "g"]
+        0.0 if settings.get("clamp") is False else 1.0
+    )
+    names = [
+        "m1",
+        "m2",
+        "m3",
+        "m4",
+        "R2",
+        "R3",
+        "R4",
+        "k1",
+        "k2",
+        "k3",
+        "c1",
+        "c2",
+        "c4",
+        "ka",
+        "kk",
+        "Ac",
+        "a",
+        "b",
+        "c",
+        "d",
+        "e",
+        "v1",
+        "v2",
+        "v3",
+        "v4",
+        "g",
+    ]
     if kind == "5dof":
         names += ["I_shank", "theta0"]
         assert got.omega0 == pytest.approx(params.omega0_effective, rel=1e-15)
     for field in names:
-        assert getattr(got, field) == pytest.approx(getattr(params, field), rel=1e-12, abs=1e-12), field
+        assert getattr(got, field) == pytest.approx(getattr(params, field), rel=1e-12, abs=1e-12), (
+            field
+        )
     assert got.k4 + got.k5 == params.k45
 
 
@@ -102,14 +151,17 @@ def test_the_header_names_the_model_and_how_to_regenerate():
     assert "Nigg & Liu (1999) 4-DOF" in mjcf.mjcf_string(make_params(), "4dof")
 
 
-@pytest.mark.parametrize("kind, old, new, missing", [
-    ("4dof", 'name="k3"', 'name="k9"', "MJCF: no tendon named 'k3'; the runner needs it"),
-    ("4dof", 'name="r4"', 'name="q4"', "MJCF: no joint named 'r4'; the runner needs it"),
-    ("5dof", 'name="leg"', 'name="shin"', "MJCF: no body named 'leg'; the runner needs it"),
-    ("5dof", 'name="upper_wobble"', 'name="m4"', "MJCF: no body named 'upper_wobble'"),
-    ("5dof", 'name="touchdown"', 'name="td"', "MJCF: no keyframe named 'touchdown'; it holds"),
-    ("4dof", 'name="cole_e"', 'name="cole_E"', "MJCF: no <custom> numeric 'cole_e'"),
-])
+@pytest.mark.parametrize(
+    "kind, old, new, missing",
+    [
+        ("4dof", 'name="k3"', 'name="k9"', "MJCF: no tendon named 'k3'; the runner needs it"),
+        ("4dof", 'name="r4"', 'name="q4"', "MJCF: no joint named 'r4'; the runner needs it"),
+        ("5dof", 'name="leg"', 'name="shin"', "MJCF: no body named 'leg'; the runner needs it"),
+        ("5dof", 'name="upper_wobble"', 'name="m4"', "MJCF: no body named 'upper_wobble'"),
+        ("5dof", 'name="touchdown"', 'name="td"', "MJCF: no keyframe named 'touchdown'; it holds"),
+        ("4dof", 'name="cole_e"', 'name="cole_E"', "MJCF: no <custom> numeric 'cole_e'"),
+    ],
+)
 def test_a_missing_name_is_one_line_naming_it(kind, old, new, missing):
     text = mjcf.mjcf_string(make_params(), kind)
     assert old in text
@@ -134,11 +186,18 @@ def test_without_ka_kk_the_hinge_stiffness_is_read_as_ka():
     assert got.ka == pytest.approx((11.54 + 8.46), rel=1e-12)
 
 
-@pytest.mark.parametrize("argument, value, message", [
-    ("kind", "6dof", "model = '6dof': unknown; valid: 4dof, 5dof"),
-    ("ground", "soil", "ground = 'soil': unknown; valid: callback, plugin"),
-    ("integrator", "RK45", "integrator = 'RK45': unknown; valid: Euler, RK4, implicitfast, implicit"),
-])
+@pytest.mark.parametrize(
+    "argument, value, message",
+    [
+        ("kind", "6dof", "model = '6dof': unknown; valid: 4dof, 5dof"),
+        ("ground", "soil", "ground = 'soil': unknown; valid: callback, plugin"),
+        (
+            "integrator",
+            "RK45",
+            "integrator = 'RK45': unknown; valid: Euler, RK4, implicitfast, implicit",
+        ),
+    ],
+)
 def test_bad_build_arguments_are_named(argument, value, message):
     kwargs = {"kind": "5dof", argument: value}
     with pytest.raises(ParameterError, match=f"^{re.escape(message)}$"):
@@ -159,8 +218,12 @@ def test_mass_radius_grows_as_the_cube_root():
 
 
 def test_python_m_grf_mujoco_model_writes_the_checked_in_files(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "grf_mujoco.model", str(tmp_path)],
-                          capture_output=True, text=True, timeout=60)
+    done = subprocess.run(
+        [sys.executable, "-m", "grf_mujoco.model", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("wrote ") == len(mjcf.KINDS) * len(mjcf.GROUNDS)
     for ground in mjcf.GROUNDS:

@@ -50,7 +50,9 @@ def test_checked_in_files_are_the_generators_output(ground, kind):
 
 def test_write_models_writes_the_checked_in_files(tmp_path):
     written = mjcf.write_models(tmp_path)
-    assert [p.name for p in written] == [mjcf.model_path(k, ground=g).name for g, k in GROUNDS_KINDS]
+    assert [p.name for p in written] == [
+        mjcf.model_path(k, ground=g).name for g, k in GROUNDS_KINDS
+    ]
     for path in written:
         assert path.read_text() == (mjcf.MODELS_DIR / path.name).read_text(), path.name
 
@@ -62,7 +64,11 @@ def test_checked_in_files_compile_to_the_builders_model(ground, kind):
     assert _mjb(from_file) == _mjb(mjcf.build_model(make_params(), kind, ground=ground))
 
 
-SHARED = [n for n in PARAMETERS if n not in ("k4", "k5", "v0", "omega0", "theta0", "I_shank", "R2", "R3", "R4")]
+SHARED = [
+    n
+    for n in PARAMETERS
+    if n not in ("k4", "k5", "v0", "omega0", "theta0", "I_shank", "R2", "R3", "R4")
+]
 
 
 @pytest.mark.parametrize("kind", mjcf.KINDS)
@@ -77,7 +83,9 @@ def test_mjcf_defaults_agree_with_the_preset(kind):
     assert got.k4 + got.k5 == pytest.approx(want.k4 + want.k5)
     if kind == "5dof":
         for name in ("I_shank", "R2", "R3", "R4", "theta0"):
-            assert getattr(got, name) == pytest.approx(getattr(want, name), rel=1e-12, abs=1e-12), name
+            assert getattr(got, name) == pytest.approx(getattr(want, name), rel=1e-12, abs=1e-12), (
+                name
+            )
         assert got.omega0 == pytest.approx(math.radians(-150.0))
         assert m.joint("theta").stiffness[0] == pytest.approx((11.54 + 8.46) * 75.07)
 
@@ -91,7 +99,12 @@ def test_touchdown_keyframe_gives_the_vertical_velocities(kind):
     mujoco.mj_resetDataKeyframe(m, d, 0)
     mujoco.mj_forward(m, d)
     vel = np.zeros(6)
-    for body, v in (("foot", p.v1), ("shank_wobble", p.v2), ("upper_rigid", p.v3), ("upper_wobble", p.v4)):
+    for body, v in (
+        ("foot", p.v1),
+        ("shank_wobble", p.v2),
+        ("upper_rigid", p.v3),
+        ("upper_wobble", p.v4),
+    ):
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, m.body(body).id, vel, 0)
         assert vel[5] == pytest.approx(v, abs=1e-12), body
     if kind == "5dof":  # the hip moves forward at |omega0|*R3*cos(theta0)

@@ -17,9 +17,18 @@ from grf_mujoco import reference, simulate
 from grf_mujoco.cli import main
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
-from grf_mujoco.opensim import (MOT_COLUMNS, build_osim, cole_expression, load_osim, mot_text,
-                                params_from_osim, simulate_opensim, states_text, write_mot,
-                                write_osim)
+from grf_mujoco.opensim import (
+    MOT_COLUMNS,
+    build_osim,
+    cole_expression,
+    load_osim,
+    mot_text,
+    params_from_osim,
+    simulate_opensim,
+    states_text,
+    write_mot,
+    write_osim,
+)
 from grf_mujoco.opensim.build import opensim_module
 from grf_mujoco.opensim.engine import opensim_ground_force
 from grf_mujoco.params import PARAMETERS, make_params
@@ -28,20 +37,44 @@ opensim_module()  # OpenSim as the package sets it up: quiet, no opensim.log in 
 
 T_MAX = 0.25  # s: the impact, the active peak and the stance end of the presets
 #: an off-default set: another preset, sole, lever arms, inertia, springs, touchdown state
-OFF_DEFAULT = dict(preset="liu_nigg2000", sole="hard", overrides=dict(
-    k1=7500.0, c2=500.0, k3=8000.0, I_shank=0.3, R2=0.3, R3=0.9, R4=0.05, ka=9.0, kk=10.0,
-    theta0=12.0, v2=-1.1))
+OFF_DEFAULT = dict(
+    preset="liu_nigg2000",
+    sole="hard",
+    overrides=dict(
+        k1=7500.0,
+        c2=500.0,
+        k3=8000.0,
+        I_shank=0.3,
+        R2=0.3,
+        R3=0.9,
+        R4=0.05,
+        ka=9.0,
+        kk=10.0,
+        theta0=12.0,
+        v2=-1.1,
+    ),
+)
 #: (model, sole, speed km/h or None, off-default): both models, both soles, two speeds
-CASES = [("4dof", "soft", None, False), ("4dof", "hard", None, False),
-         ("5dof", "soft", 8.0, False), ("5dof", "soft", 24.0, False),
-         ("5dof", "hard", 8.0, False), ("5dof", "hard", 24.0, False),
-         ("4dof", None, None, True), ("5dof", None, 16.0, True)]
+CASES = [
+    ("4dof", "soft", None, False),
+    ("4dof", "hard", None, False),
+    ("5dof", "soft", 8.0, False),
+    ("5dof", "soft", 24.0, False),
+    ("5dof", "hard", 8.0, False),
+    ("5dof", "hard", 24.0, False),
+    ("4dof", None, None, True),
+    ("5dof", None, 16.0, True),
+]
 
 
 def case_params(sole, speed, off_default):
     if off_default:
-        return make_params(OFF_DEFAULT["preset"], OFF_DEFAULT["sole"], speed_kmh=speed,
-                           overrides=OFF_DEFAULT["overrides"])
+        return make_params(
+            OFF_DEFAULT["preset"],
+            OFF_DEFAULT["sole"],
+            speed_kmh=speed,
+            overrides=OFF_DEFAULT["overrides"],
+        )
     return make_params(sole=sole, speed_kmh=speed)
 
 
@@ -92,15 +125,20 @@ def test_opensims_own_ground_force_is_the_packages_cole_law(runs):
 def test_the_cole_expression_clamps_and_keeps_every_digit():
     p = make_params(e=1.3, a=612345.678901234)
     assert "612345.678901234" in cole_expression(p) and "^1.3" in cole_expression(p)
-    assert cole_expression(p).startswith("max(0,") and not cole_expression(p, clamp=False).startswith("max")
+    assert cole_expression(p).startswith("max(0,") and not cole_expression(
+        p, clamp=False
+    ).startswith("max")
     # rebound with e != 1 and no clamp: the raw law pulls; OpenSim's force is the same number
     x, v = np.array([-0.004, -0.004, -0.01]), np.array([0.5, -0.3, 1.2])
     for clamp in (True, False):
         m = build_osim(p, "4dof", clamp=clamp)
         q, qd = np.zeros((3, 4)), np.zeros((3, 4))
         q[:, 0], qd[:, 0] = x, v
-        np.testing.assert_allclose(opensim_ground_force(m, "4dof", q, qd),
-                                   cole_force(x, v, *p.cole, clamp=clamp), rtol=1e-14)
+        np.testing.assert_allclose(
+            opensim_ground_force(m, "4dof", q, qd),
+            cole_force(x, v, *p.cole, clamp=clamp),
+            rtol=1e-14,
+        )
     assert cole_force(-0.004, 0.5, *p.cole, clamp=False) < 0  # the case above did pull
 
 
@@ -154,7 +192,10 @@ def test_an_exported_osim_reloads_with_every_parameter(tmp_path, kind, clamp):
     coords = m.getCoordinateSet()
     assert m.getGravity().get(1) == -p.g
     assert m.getBodySet().get("upper_wobble").getMass() == p.m4
-    assert opensim.SpringGeneralizedForce.safeDownCast(m.getForceSet().get("k1")).getStiffness() == p.k1
+    assert (
+        opensim.SpringGeneralizedForce.safeDownCast(m.getForceSet().get("k1")).getStiffness()
+        == p.k1
+    )
     if kind == "5dof":
         assert coords.get("theta").getDefaultValue() == p.theta0
         assert coords.get("theta").getDefaultSpeedValue() == p.omega0
@@ -193,8 +234,14 @@ def test_a_written_mot_reads_back_in_opensim_with_the_same_numbers(tmp_path, kin
     result = simulate(make_params(speed_kmh=12.0), model=kind, t_max=0.05)
     path = write_mot(result, tmp_path / f"grf{suffix}")
     lines = path.read_text().splitlines()
-    assert lines[:6] == [path.name, "version=1", f"nRows={len(result.t)}", "nColumns=10",
-                         "inDegrees=no", "endheader"]
+    assert lines[:6] == [
+        path.name,
+        "version=1",
+        f"nRows={len(result.t)}",
+        "nColumns=10",
+        "inDegrees=no",
+        "endheader",
+    ]
     assert lines[6].split("\t") == list(MOT_COLUMNS)
     table = opensim.TimeSeriesTable(str(path))
     assert list(table.getColumnLabels()) == list(MOT_COLUMNS[1:])
@@ -215,10 +262,35 @@ def test_a_written_mot_reads_back_in_opensim_with_the_same_numbers(tmp_path, kin
 
 def test_export_osim_command_writes_model_and_grf(tmp_path, capsys):
     out, mot, states = tmp_path / "m.osim", tmp_path / "grf" / "g.mot", tmp_path / "s.sto"
-    args = ["export-osim", "--model", "5dof", "--sole", "hard", "--speed", "16", "--set", "k1=7000",
-            "--out", str(out)]
-    assert main([*args, "--mot", str(mot), "--states", str(states), "--engine", "opensim",
-                 "--t-max", "0.04"]) == 0
+    args = [
+        "export-osim",
+        "--model",
+        "5dof",
+        "--sole",
+        "hard",
+        "--speed",
+        "16",
+        "--set",
+        "k1=7000",
+        "--out",
+        str(out),
+    ]
+    assert (
+        main(
+            [
+                *args,
+                "--mot",
+                str(mot),
+                "--states",
+                str(states),
+                "--engine",
+                "opensim",
+                "--t-max",
+                "0.04",
+            ]
+        )
+        == 0
+    )
     assert "wrote" in capsys.readouterr().out
     back, kind, _ = params_from_osim(load_osim(out))
     assert (kind, back.sole, back.k1, back.v0) == ("5dof", "hard", 7000.0, 16 / 3.6)
@@ -234,12 +306,25 @@ def test_export_osim_command_writes_model_and_grf(tmp_path, capsys):
 
 def test_export_osim_refuses_bad_input_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "m.osim"
-    for extra, message in ((["--out", str(tmp_path / "m.xml")], "ends in .osim"),
-                           (["--out", str(out), "--dt", "1e-3"], "--mot/--states run only"),
-                           (["--out", str(out), "--mot", str(tmp_path / "g.csv")], ".mot or .sto"),
-                           (["--out", str(out), "--mot", str(tmp_path / "g.mot"), "--engine",
-                             "opensim", "--ground", "plugin"], "ground = 'plugin'"),
-                           (["--out", str(out), "--set", "m1=1e4"], "m1")):
+    for extra, message in (
+        (["--out", str(tmp_path / "m.xml")], "ends in .osim"),
+        (["--out", str(out), "--dt", "1e-3"], "--mot/--states run only"),
+        (["--out", str(out), "--mot", str(tmp_path / "g.csv")], ".mot or .sto"),
+        (
+            [
+                "--out",
+                str(out),
+                "--mot",
+                str(tmp_path / "g.mot"),
+                "--engine",
+                "opensim",
+                "--ground",
+                "plugin",
+            ],
+            "ground = 'plugin'",
+        ),
+        (["--out", str(out), "--set", "m1=1e4"], "m1"),
+    ):
         assert main(["export-osim", *extra]) == 2, extra
         err = capsys.readouterr().err
         assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
@@ -247,8 +332,22 @@ def test_export_osim_refuses_bad_input_and_writes_nothing(tmp_path, capsys):
 
 
 def test_simulate_command_accepts_engine_opensim(tmp_path, capsys):
-    assert main(["simulate", "--engine", "opensim", "--model", "4dof", "--t-max", "0.03",
-                 "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--engine",
+                "opensim",
+                "--model",
+                "4dof",
+                "--t-max",
+                "0.03",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     assert "(opensim, RungeKuttaMerson" in capsys.readouterr().out
     assert math.isfinite(float((tmp_path / "grf.csv").read_text().splitlines()[-1].split(",")[1]))
 
@@ -279,4 +378,3 @@ def test_a_run_that_fails_fails_alike_in_mujoco_and_opensim():
             simulate(p, engine=engine, allow_unphysical=True, t_max=0.1, dt=1e-4)
         messages.append(str(caught.value).split(";")[0])
     assert messages[0] == messages[1] and "in the ground" in messages[0]
-

@@ -248,8 +248,12 @@ def _no_simulation(monkeypatch):
     monkeypatch.setattr(stance, "simulate", refuse)
 
 
-@pytest.mark.parametrize("command", [SIMULATE, ["sweep", "--grid", "sole=soft,hard", "--workers", "1"]])
-def test_a_path_below_a_file_fails_in_one_line_before_the_work(tmp_path, monkeypatch, capsys, command):
+@pytest.mark.parametrize(
+    "command", [SIMULATE, ["sweep", "--grid", "sole=soft,hard", "--workers", "1"]]
+)
+def test_a_path_below_a_file_fails_in_one_line_before_the_work(
+    tmp_path, monkeypatch, capsys, command
+):
     _no_simulation(monkeypatch)
     (tmp_path / "file").write_text("x")
     assert main([*command, "--out", str(tmp_path / "file" / "out")]) == 2
@@ -261,7 +265,9 @@ def test_a_path_below_a_file_fails_in_one_line_before_the_work(tmp_path, monkeyp
 
 
 @pytest.mark.parametrize("code", [errno.EROFS, errno.EACCES, errno.ENOSPC])
-def test_an_unwritable_target_fails_in_one_line_before_the_work(tmp_path, monkeypatch, capsys, code):
+def test_an_unwritable_target_fails_in_one_line_before_the_work(
+    tmp_path, monkeypatch, capsys, code
+):
     # tests may run as root, whom chmod does not stop: the probe is made to fail as the OS would
     def refuse(folder):
         raise OSError(code, os.strerror(code))
@@ -270,19 +276,34 @@ def test_an_unwritable_target_fails_in_one_line_before_the_work(tmp_path, monkey
     monkeypatch.setattr(staging, "probe_dir", refuse)
     assert main([*SIMULATE, "--out", str(tmp_path / "a" / "o")]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and f"cannot write in {str(tmp_path)!r} ({os.strerror(code)})" in err
+    assert (
+        err.count("\n") == 1 and f"cannot write in {str(tmp_path)!r} ({os.strerror(code)})" in err
+    )
     assert list(tmp_path.iterdir()) == []
 
 
 def test_too_little_free_space_is_refused_before_the_work(tmp_path):
-    with pytest.raises(ParameterError, match=r"the outputs need about 1000000000000 MB, \d+ MB are free"):
+    with pytest.raises(
+        ParameterError, match=r"the outputs need about 1000000000000 MB, \d+ MB are free"
+    ):
         check_out_dir(tmp_path / "o", ["a.csv"], overwrite=False, need_bytes=1e18)
 
 
 def test_a_disk_full_mid_write_leaves_the_old_outputs(tmp_path, monkeypatch, capsys):
     out = tmp_path / "o"
-    argv = ["sweep", "--model", "4dof", "--t-max", "0.03", "--grid", "sole=soft,hard",
-            "--workers", "1", "--out", str(out)]
+    argv = [
+        "sweep",
+        "--model",
+        "4dof",
+        "--t-max",
+        "0.03",
+        "--grid",
+        "sole=soft,hard",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+    ]
     assert main(argv) == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     real = outputs.write_content
@@ -295,9 +316,13 @@ def test_a_disk_full_mid_write_leaves_the_old_outputs(tmp_path, monkeypatch, cap
     monkeypatch.setattr(outputs, "write_content", fill_up)
     assert main([*argv, "--overwrite", "--set", "c1=300"]) == 1
     err = capsys.readouterr().err.splitlines()
-    assert err == [f"grf-mujoco: error: --out = {str(out)!r}: could not write sweep.json (No space "
-                   "left on device); nothing was written, the old outputs are intact"]
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before and _hidden(tmp_path, out) == []
+    assert err == [
+        f"grf-mujoco: error: --out = {str(out)!r}: could not write sweep.json (No space "
+        "left on device); nothing was written, the old outputs are intact"
+    ]
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before and _hidden(
+        tmp_path, out
+    ) == []
 
 
 def test_a_failed_write_removes_the_folders_it_created(tmp_path):
@@ -323,5 +348,7 @@ def test_the_probe_is_where_the_staging_folder_will_go(tmp_path, monkeypatch):
     check_out_dir(out, ["a.csv"], overwrite=False)  # swapped: written beside it
     assert probed == [tmp_path]
     (out / "sub").mkdir()  # now its files are moved in from inside it, which is not writable
-    with pytest.raises(ParameterError, match=rf"cannot write in {str(out)!r} \(Permission denied\)"):
+    with pytest.raises(
+        ParameterError, match=rf"cannot write in {str(out)!r} \(Permission denied\)"
+    ):
         check_out_dir(out, ["a.csv"], overwrite=False)

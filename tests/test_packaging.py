@@ -54,13 +54,39 @@ def test_a_wheel_installs_the_models_and_plugin_and_loads_them_elsewhere(tmp_pat
         else:
             shutil.copy2(REPO / name, src / name)
     # pip's scratch goes to tmp_path too, and nothing to a cache
-    env = dict(os.environ, TMPDIR=str(tmp_path), PIP_NO_CACHE_DIR="1",
-               PIP_DISABLE_PIP_VERSION_CHECK="1")
-    _run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation",
-          "-w", str(dist), str(src)], env=env)
+    env = dict(
+        os.environ, TMPDIR=str(tmp_path), PIP_NO_CACHE_DIR="1", PIP_DISABLE_PIP_VERSION_CHECK="1"
+    )
+    _run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "-q",
+            "--no-deps",
+            "--no-build-isolation",
+            "-w",
+            str(dist),
+            str(src),
+        ],
+        env=env,
+    )
     (wheel,) = dist.glob("grf_mujoco-*.whl")
-    _run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(site),
-          str(wheel)], env=env)
+    _run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "-q",
+            "--no-deps",
+            "--target",
+            str(site),
+            str(wheel),
+        ],
+        env=env,
+    )
     elsewhere.mkdir()
     env["PYTHONPATH"] = str(site)
     done = _run([sys.executable, "-c", CHECK, *KINDS], cwd=elsewhere, env=env)
@@ -74,5 +100,7 @@ def test_a_wheel_installs_the_models_and_plugin_and_loads_them_elsewhere(tmp_pat
     assert got["plugin_models"] == 1
     assert (site / "grf_mujoco" / "models" / "README.md").is_file()
     static = REPO / "grf_mujoco" / "explore" / "static"  # the explorer's page
-    assert {p.name for p in (site / "grf_mujoco" / "explore" / "static").iterdir()} == {p.name for p in static.iterdir()}
+    assert {p.name for p in (site / "grf_mujoco" / "explore" / "static").iterdir()} == {
+        p.name for p in static.iterdir()
+    }
     assert list(elsewhere.iterdir()) == []

@@ -63,11 +63,14 @@ def test_every_spec_name_is_accepted():
     assert list(PARAMETERS) == spec.split()
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(preset="nope"), r"preset = 'nope': unknown; valid: andrade2015, liu_nigg2000"),
-    (dict(sole="medium"), r"sole = 'medium': unknown; valid: soft, hard"),
-    (dict(k9=1.0), r"'k9': unknown parameter; valid: m1 m2"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(preset="nope"), r"preset = 'nope': unknown; valid: andrade2015, liu_nigg2000"),
+        (dict(sole="medium"), r"sole = 'medium': unknown; valid: soft, hard"),
+        (dict(k9=1.0), r"'k9': unknown parameter; valid: m1 m2"),
+    ],
+)
 def test_unknown_names_list_the_valid_ones(kwargs, match):
     with pytest.raises(ParameterError, match=match):
         make_params(**kwargs)
@@ -127,7 +130,9 @@ def test_just_outside_each_plausible_bound_is_refused_by_name(name):
 
 def test_allow_unphysical_runs_it_anyway():
     p = make_params(k1=2e6)  # a leg spring stiffer than any runner's
-    with pytest.raises(ParameterError, match=r"k1 = 2e\+06 N/m: outside the plausible range 0\.\.1e\+06"):
+    with pytest.raises(
+        ParameterError, match=r"k1 = 2e\+06 N/m: outside the plausible range 0\.\.1e\+06"
+    ):
         simulate(p, model="4dof", t_max=0.02)
     r = simulate(p, model="4dof", t_max=0.02, allow_unphysical=True)
     assert r.success and r.params.k1 == 2e6
@@ -138,11 +143,14 @@ def test_body_mass_range():
         simulate(make_params(m3=100.0, m4=140.0), model="4dof", t_max=0.01)
 
 
-@pytest.mark.parametrize("text, message", [
-    ("k1=1e400", "k1 = 1e400 N/m: overflows double precision"),
-    ("k1=1e-400", "k1 = 1e-400 N/m: underflows to 0 in double precision"),
-    ("k1=abc", "k1 = 'abc' N/m: not a number"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("k1=1e400", "k1 = 1e400 N/m: overflows double precision"),
+        ("k1=1e-400", "k1 = 1e-400 N/m: underflows to 0 in double precision"),
+        ("k1=abc", "k1 = 'abc' N/m: not a number"),
+    ],
+)
 def test_parsing_reports_the_value_as_typed(text, message):
     with pytest.raises(ParameterError, match=f"^{message.replace('+', '[+]')}$"):
         parse_assignment(text)
@@ -159,12 +167,15 @@ def test_a_parameter_given_twice_is_an_error():
         parse_assignments(["k1=1", "k2=3", "k1=2"])
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(params={"m1": 1}), r"params = \{'m1': 1\}: must be a Params"),
-    (dict(model=None), r"model = None: must be '4dof', '5dof', an MJCF path or an MjModel"),
-    (dict(clamp="no"), r"clamp = 'no': must be True or False \(or None\)"),
-    (dict(stop_at_liftoff=1), r"stop_at_liftoff = 1: must be True or False"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(params={"m1": 1}), r"params = \{'m1': 1\}: must be a Params"),
+        (dict(model=None), r"model = None: must be '4dof', '5dof', an MJCF path or an MjModel"),
+        (dict(clamp="no"), r"clamp = 'no': must be True or False \(or None\)"),
+        (dict(stop_at_liftoff=1), r"stop_at_liftoff = 1: must be True or False"),
+    ],
+)
 def test_wrong_typed_arguments_are_named(kwargs, message):
     with pytest.raises(TypeError, match=message):
         simulate(**kwargs)

@@ -41,8 +41,9 @@ def test_plugin_rereads_its_config_when_one_mjdata_serves_several_models():
     params = [make_params(sole=s) for s in ("soft", "hard", "soft")]
     models = [build_model(p, "4dof", ground="plugin") for p in params]
     n = 1500
-    states, _ = rollout.rollout(models, mujoco.MjData(models[0]),
-                                np.stack([_initial_state(m) for m in models]), nstep=n)
+    states, _ = rollout.rollout(
+        models, mujoco.MjData(models[0]), np.stack([_initial_state(m) for m in models]), nstep=n
+    )
     for p, st in zip(params, states):
         ref = simulate(p, model="4dof", t_max=n * 1e-4, dt=1e-4, stop_at_liftoff=False)
         np.testing.assert_array_equal(st[:, 1:5], ref.q[1:])
@@ -75,7 +76,9 @@ def test_without_numerics_the_plugin_takes_the_config(tmp_path):
     assert m.nnumeric == 0
     n = 1500
     states, _ = rollout.rollout(m, mujoco.MjData(m), _initial_state(m), nstep=n)
-    ref = simulate(make_params(sole="hard"), model="4dof", t_max=n * 1e-4, dt=1e-4, stop_at_liftoff=False)
+    ref = simulate(
+        make_params(sole="hard"), model="4dof", t_max=n * 1e-4, dt=1e-4, stop_at_liftoff=False
+    )
     np.testing.assert_array_equal(states[0, :, 1:5], ref.q[1:])
     path.write_text((text[:start] + text[stop:]).replace('<config key="b" value="1.38"/>', ""))
     with pytest.raises(ValueError, match="config 'b' is missing \\(and no numeric 'cole_b'\\)"):
@@ -112,7 +115,10 @@ def test_the_plugin_refuses_another_mujoco_version(monkeypatch):
 
 def test_a_clamp_that_disagrees_with_the_plugin_file_is_refused():
     m = build_model(make_params(), "4dof", ground="plugin")  # configured with clamp = 1
-    with pytest.raises(ParameterError, match=r"clamp = False: this MJCF's ground-force plugin is "
-                       r"configured with clamp = 1"):
+    with pytest.raises(
+        ParameterError,
+        match=r"clamp = False: this MJCF's ground-force plugin is "
+        r"configured with clamp = 1",
+    ):
         simulate(model=m, clamp=False, t_max=0.01)
     assert simulate(model=m, clamp=True, t_max=0.01).clamp is True

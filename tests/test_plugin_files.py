@@ -77,35 +77,41 @@ def test_the_plugin_files_are_the_plain_files_plus_the_plugin():
 
 
 def _python(code: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=120)
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
 
 
 def test_without_registering_mujoco_refuses_the_file_and_we_say_what_to_call():
     path = str(mjcf.model_path("5dof", ground="plugin"))
     plain = _python(f"import mujoco; mujoco.MjModel.from_xml_path({path!r})")
     assert plain.returncode != 0 and _NOT_FOUND in plain.stderr
-    registered = _python(f"import grf_mujoco, mujoco; print(mujoco.MjModel.from_xml_path({path!r}).nq)")
+    registered = _python(
+        f"import grf_mujoco, mujoco; print(mujoco.MjModel.from_xml_path({path!r}).nq)"
+    )
     assert registered.returncode == 0 and registered.stdout.strip() == "5", registered.stderr
     # grf_mujoco with the registration lost (as where the library could not load)
     lost = _python(
         "import mujoco; mujoco.mj_loadPluginLibrary = lambda path: None\n"
         "from grf_mujoco.model import load_model\n"
         f"try: load_model({path!r})\n"
-        "except Exception as exc: print(type(exc).__name__); print(exc)\n")
+        "except Exception as exc: print(type(exc).__name__); print(exc)\n"
+    )
     assert lost.returncode == 0, lost.stderr
     kind, message = lost.stdout.splitlines()
     assert kind == "ParameterError" and _NOT_FOUND in message
-    assert message.endswith("call grf_mujoco.plugin.load() (import grf_mujoco does) before "
-                            "loading it")
+    assert message.endswith(
+        "call grf_mujoco.plugin.load() (import grf_mujoco does) before loading it"
+    )
 
 
 def test_the_readmes_own_loop_example_runs_and_prints_simulates_peak(tmp_path):
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    section = readme[readme.index("## In your own MuJoCo loop"):]
-    block = section[section.index("```python\n") + 10:section.index("```\n", section.index("```python"))]
-    done = subprocess.run([sys.executable, "-c", block], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120)
+    section = readme[readme.index("## In your own MuJoCo loop") :]
+    block = section[
+        section.index("```python\n") + 10 : section.index("```\n", section.index("```python"))
+    ]
+    done = subprocess.run(
+        [sys.executable, "-c", block], cwd=tmp_path, capture_output=True, text=True, timeout=120
+    )
     assert done.returncode == 0, done.stderr
     ref = simulate(make_params(), model="5dof", t_max=0.25, stop_at_liftoff=False)
     assert done.stdout == f"peak {np.max(ref.grf_bw):.3f} BW\n" == "peak 2.499 BW\n"
@@ -121,13 +127,17 @@ def test_any_mujoco_viewer_draws_the_force_as_the_videos_arrow():
     mujoco.mj_resetDataKeyframe(m, d, 0)
 
     def arrows(scn):
-        return [scn.geoms[i] for i in range(scn.ngeom)
-                if scn.geoms[i].type == mujoco.mjtGeom.mjGEOM_ARROW]
+        return [
+            scn.geoms[i]
+            for i in range(scn.ngeom)
+            if scn.geoms[i].type == mujoco.mjtGeom.mjGEOM_ARROW
+        ]
 
     def scene_of(data):
         scn = mujoco.MjvScene(m, maxgeom=200)
-        mujoco.mjv_updateScene(m, data, mujoco.MjvOption(), None, mujoco.MjvCamera(),
-                               mujoco.mjtCatBit.mjCAT_ALL, scn)
+        mujoco.mjv_updateScene(
+            m, data, mujoco.MjvOption(), None, mujoco.MjvCamera(), mujoco.mjtCatBit.mjCAT_ALL, scn
+        )
         return scn
 
     mujoco.mj_forward(m, d)
@@ -140,8 +150,9 @@ def test_any_mujoco_viewer_draws_the_force_as_the_videos_arrow():
     base = d.xpos[m.body(mjcf.FOOT_BODY).id] + np.array([-0.12, 0.0, 0.0])
     base[2] = 0.0
     want = mujoco.MjvScene(m, maxgeom=10)
-    geoms.arrow(want, base, base + np.array([0.0, 0.0, grf_bw * scene.ARROW_M_PER_BW]),
-                scene.FZ_RGBA)
+    geoms.arrow(
+        want, base, base + np.array([0.0, 0.0, grf_bw * scene.ARROW_M_PER_BW]), scene.FZ_RGBA
+    )
     assert grf_bw > 2.0
     np.testing.assert_allclose(drawn.size, want.geoms[0].size, rtol=1e-6)
     np.testing.assert_allclose(drawn.pos, want.geoms[0].pos, atol=1e-7)

@@ -81,14 +81,23 @@ def test_unreachable_scheduler_is_a_parameter_error():
 
 
 def test_validate_runs_on_any_executor():
-    kw = dict(presets=["liu_nigg2000"], kinds=["4dof"], soles=["soft", "hard"], dts=[1e-4],
-              integrators=["RK4"], t_max=0.03, opensim=False)
+    kw = dict(
+        presets=["liu_nigg2000"],
+        kinds=["4dof"],
+        soles=["soft", "hard"],
+        dts=[1e-4],
+        integrators=["RK4"],
+        t_max=0.03,
+        opensim=False,
+    )
     serial = validate.validate(jobs=1, **kw)
     with ThreadPoolExecutor(max_workers=2) as ex:
         threads = validate.validate(executor=ex, **kw)
-    assert [(r.sole, r.max_dgrf_bw, r.smooth_max_dgrf_bw) for r in serial.rows] == \
-           [(r.sole, r.max_dgrf_bw, r.smooth_max_dgrf_bw) for r in threads.rows]
+    assert [(r.sole, r.max_dgrf_bw, r.smooth_max_dgrf_bw) for r in serial.rows] == [
+        (r.sole, r.max_dgrf_bw, r.smooth_max_dgrf_bw) for r in threads.rows
+    ]
     # RK4 at 1e-4 s, then the engine's own steps at each tolerance, per sole
     assert [(r.sole, r.integrator) for r in serial.rows] == [
-        (sole, integ) for sole in ("soft", "hard") for integ in ("RK4", "steps", "steps")]
+        (sole, integ) for sole in ("soft", "hard") for integ in ("RK4", "steps", "steps")
+    ]
     assert all(0 < r.max_dgrf_bw < (r.tol_bw or 1e-3) for r in serial.rows)

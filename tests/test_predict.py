@@ -44,8 +44,14 @@ def write_record(path, rec) -> None:
 
 def truth_at(speed_ms: float):
     v = law_velocities(KAPPA["kappa_body"], KAPPA["kappa_foot"], AERIAL_S[speed_ms])
-    return start_params(mass_kg=MASS, model="5dof", speed_kmh=speed_ms * 3.6, preset="andrade2015",
-                        sole="soft", overrides=dict(TRUE, **v))
+    return start_params(
+        mass_kg=MASS,
+        model="5dof",
+        speed_kmh=speed_ms * 3.6,
+        preset="andrade2015",
+        sole="soft",
+        overrides=dict(TRUE, **v),
+    )
 
 
 @pytest.fixture(scope="module")
@@ -68,7 +74,8 @@ def test_joint_fit_recovers_the_runner_within_its_intervals(joint):
     assert len(recovered) >= 2, ident.reasons
     # each speed has its own touchdown ratios (kappa_body@1 ... @3), the rest is shared
     assert sorted(n for n in joint.space.names if "@" in n) == sorted(
-        f"{k}@{i}" for k in KAPPA for i in (1, 2, 3))
+        f"{k}@{i}" for k in KAPPA for i in (1, 2, 3)
+    )
     for i, n in enumerate(joint.space.names):
         value, true = joint.values[n], truth[base_name(n)]
         if n in recovered:  # inside its reported interval
@@ -96,18 +103,23 @@ def test_joint_fit_never_pools_and_each_trial_resimulates_to_its_rmse(joint, tmp
         r = grf_mujoco.simulate(params, t_max=rec["t_max_s"], ground="plugin")
         target = make_target(tf.stances)
         curve = model_curve(r, target)
-        assert np.sqrt(np.mean((curve - target.mean_bw) ** 2)) == pytest.approx(t["rmse_bw"], rel=1e-9)
+        assert np.sqrt(np.mean((curve - target.mean_bw) ** 2)) == pytest.approx(
+            t["rmse_bw"], rel=1e-9
+        )
         # the touchdown state is the flight law's, from the trial's own measured aerial time
         v = law_velocities(t["law"]["kappa_body"], t["law"]["kappa_foot"], t["aerial_s"])
-        assert t["params"]["v3"] == pytest.approx(v["v3"]) and t["params"]["v1"] == pytest.approx(v["v1"])
+        assert t["params"]["v3"] == pytest.approx(v["v3"]) and t["params"]["v1"] == pytest.approx(
+            v["v1"]
+        )
 
 
 def test_cli_joint_fit_takes_each_files_speed(tmp_path, records):
     """Two files at 2.5 and 4.5 m/s (speeds from their names) are two trials, never one mean."""
     for s in (2.5, 4.5):
-        write_record(tmp_path / f"RBDS900runT{int(s * 10)}.csv",
-                     synthetic_record(truth_at(s), aerial_s=AERIAL_S[s], n_steps=6, seed=3,
-                                      rate_hz=300.0))
+        write_record(
+            tmp_path / f"RBDS900runT{int(s * 10)}.csv",
+            synthetic_record(truth_at(s), aerial_s=AERIAL_S[s], n_steps=6, seed=3, rate_hz=300.0),
+        )
     out = tmp_path / "fit"
     files = [str(tmp_path / "RBDS900runT25.csv"), str(tmp_path / "RBDS900runT45.csv")]
     assert main(["fit", "--data", *files, "--mass", "69", "--starts", "1", "--out", str(out)]) == 0
@@ -117,9 +129,32 @@ def test_cli_joint_fit_takes_each_files_speed(tmp_path, records):
     assert all(t["rmse_bw"] < 0.05 for t in rec["trials"])
     # --speed once per file overrides the names, in order
     out2 = tmp_path / "fit2"
-    assert main(["fit", "--data", *files, "--mass", "69", "--speed", "9", "--speed", "16.2",
-                 "--starts", "1", "--max-nfev", "3", "--out", str(out2)]) == 0
-    assert [t["speed_ms"] for t in json.loads((out2 / "fit.json").read_text())["trials"]] == [2.5, 4.5]
+    assert (
+        main(
+            [
+                "fit",
+                "--data",
+                *files,
+                "--mass",
+                "69",
+                "--speed",
+                "9",
+                "--speed",
+                "16.2",
+                "--starts",
+                "1",
+                "--max-nfev",
+                "3",
+                "--out",
+                str(out2),
+            ]
+        )
+        == 0
+    )
+    assert [t["speed_ms"] for t in json.loads((out2 / "fit.json").read_text())["trials"]] == [
+        2.5,
+        4.5,
+    ]
 
 
 def _read_csv(path):
@@ -143,11 +178,27 @@ def held_out(records, tmp_path_factory):
     fr = grf_mujoco.fit([records[2.5], records[4.5]], mass_kg=MASS, starts=1)
     (base / "fit").mkdir()
     (base / "fit" / "fit.json").write_text(fit_json(fr))
-    write_record(base / "target.csv",
-                 synthetic_record(truth_at(3.5), aerial_s=AERIAL_S[3.5], n_steps=12, seed=11))
+    write_record(
+        base / "target.csv",
+        synthetic_record(truth_at(3.5), aerial_s=AERIAL_S[3.5], n_steps=12, seed=11),
+    )
     out = base / "pred"
-    assert main(["predict", "--fit", str(base / "fit"), "--speed", "12.6", "--data",
-                 str(base / "target.csv"), "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "predict",
+                "--fit",
+                str(base / "fit"),
+                "--speed",
+                "12.6",
+                "--data",
+                str(base / "target.csv"),
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     return fr, base, out
 
 
@@ -155,11 +206,19 @@ def test_predict_scores_recomputed_from_its_csv(held_out):
     fr, base, out = held_out
     rec = json.loads((out / "predict.json").read_text())
     cols = _read_csv(out / "predict.csv")
-    assert list(cols) == ["t_s", "measured_bw", "model_bw", "unchanged_bw", "time_scaled_bw",
-                          "two_mass_bw"]
+    assert list(cols) == [
+        "t_s",
+        "measured_bw",
+        "model_bw",
+        "unchanged_bw",
+        "time_scaled_bw",
+        "two_mass_bw",
+    ]
     m = cols["measured_bw"]
     rmse, r2 = _scores(m, cols["model_bw"])
-    assert rec["rmse_bw"] == pytest.approx(rmse, abs=1e-12) and rec["r2"] == pytest.approx(r2, abs=1e-12)
+    assert rec["rmse_bw"] == pytest.approx(rmse, abs=1e-12) and rec["r2"] == pytest.approx(
+        r2, abs=1e-12
+    )
     for name in ("unchanged", "time_scaled", "two_mass"):
         rmse, r2 = _scores(m, cols[f"{name}_bw"])
         assert rec["baselines"][name]["rmse_bw"] == pytest.approx(rmse, abs=1e-12), name
@@ -173,23 +232,32 @@ def test_predict_baselines_built_independently(held_out):
     fr, base, out = held_out
     rec = json.loads((out / "predict.json").read_text())
     cols = _read_csv(out / "predict.csv")
-    target = stance_set([grf_mujoco.forceplate.read_recording(base / "target.csv", mass_kg=MASS)],
-                        mass_kg=MASS)
+    target = stance_set(
+        [grf_mujoco.forceplate.read_recording(base / "target.csv", mass_kg=MASS)], mass_kg=MASS
+    )
     t = target.t_s
     np.testing.assert_allclose(cols["t_s"], t, atol=1e-12)
     np.testing.assert_allclose(cols["measured_bw"], target.mean_bw, atol=1e-12)
-    src = fr.trials[0] if abs(fr.trials[0].stances.speed_ms - 3.5) <= abs(
-        fr.trials[1].stances.speed_ms - 3.5) else fr.trials[1]
+    src = (
+        fr.trials[0]
+        if abs(fr.trials[0].stances.speed_ms - 3.5) <= abs(fr.trials[1].stances.speed_ms - 3.5)
+        else fr.trials[1]
+    )
     assert rec["source_speed_ms"] == src.stances.speed_ms
     unchanged = np.interp(t, src.target.t_s, src.target.mean_bw, right=0.0)
     np.testing.assert_allclose(cols["unchanged_bw"], unchanged, atol=1e-12)
     scale = src.stances.timing.mean_contact_s / target.timing.mean_contact_s
     scaled = np.interp(t * scale, src.target.t_s, src.target.mean_bw, right=0.0)
     np.testing.assert_allclose(cols["time_scaled_bw"], scaled, atol=1e-12)
-    anchor = fit_impact(src.target.t_s, src.target.mean_bw, contact_s=src.stances.timing.mean_contact_s,
-                        aerial_s=src.stances.timing.mean_aerial_s)
-    two = anchor.at(contact_s=target.timing.mean_contact_s,
-                    aerial_s=target.timing.mean_aerial_s).bw(t)
+    anchor = fit_impact(
+        src.target.t_s,
+        src.target.mean_bw,
+        contact_s=src.stances.timing.mean_contact_s,
+        aerial_s=src.stances.timing.mean_aerial_s,
+    )
+    two = anchor.at(
+        contact_s=target.timing.mean_contact_s, aerial_s=target.timing.mean_aerial_s
+    ).bw(t)
     np.testing.assert_allclose(cols["two_mass_bw"], two, atol=1e-9)
     # the model column re-simulates from params.json
     from grf_mujoco.io.run_record import load_run
@@ -215,8 +283,19 @@ def test_held_out_speed_beats_the_baselines_in_the_models_own_world(held_out):
 
 def test_predict_without_data_and_bad_input(held_out, tmp_path, capsys):
     fr, base, out = held_out
-    code = main(["predict", "--fit", str(base / "fit"), "--speed", "14", "--sole", "hard",
-                 "--out", str(tmp_path / "p")])
+    code = main(
+        [
+            "predict",
+            "--fit",
+            str(base / "fit"),
+            "--speed",
+            "14",
+            "--sole",
+            "hard",
+            "--out",
+            str(tmp_path / "p"),
+        ]
+    )
     assert code == 0
     rec = json.loads((tmp_path / "p" / "predict.json").read_text())
     assert "rmse_bw" not in rec and rec["sole"] == "hard"
@@ -227,15 +306,28 @@ def test_predict_without_data_and_bad_input(held_out, tmp_path, capsys):
     assert rec["params"]["a"] == pytest.approx(fr.values["a"]) and rec["params"]["a"] != hard.a
     assert rec["params"]["v0"] == pytest.approx(14 / 3.6)
     cols = _read_csv(tmp_path / "p" / "predict.csv")
-    assert list(cols) == ["t_s", "model_bw", "unchanged_bw"] and np.all(np.isfinite(cols["model_bw"]))
+    assert list(cols) == ["t_s", "model_bw", "unchanged_bw"] and np.all(
+        np.isfinite(cols["model_bw"])
+    )
     capsys.readouterr()
     code = main(["predict", "--fit", str(tmp_path), "--speed", "14", "--out", str(tmp_path / "q")])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "no fit.json there" in err
     assert not (tmp_path / "q").exists()
     # a target whose file name states another speed than --speed
-    code = main(["predict", "--fit", str(base / "fit"), "--speed", "9", "--data",
-                 str(shipped_trial()), "--out", str(tmp_path / "r")])
+    code = main(
+        [
+            "predict",
+            "--fit",
+            str(base / "fit"),
+            "--speed",
+            "9",
+            "--data",
+            str(shipped_trial()),
+            "--out",
+            str(tmp_path / "r"),
+        ]
+    )
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1
     assert "speed = 9 km/h: the target data are at 3.5 m/s (12.6 km/h)" in err

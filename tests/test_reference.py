@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson
 
-from grf_mujoco.reference import _eom_generated as eom
 from grf_mujoco import reference
-from grf_mujoco.errors import ParameterError
-from grf_mujoco.params import PAPER_SPEEDS_KMH, PRESETS, make_params
 from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.engine.stance import simulate
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.params import PAPER_SPEEDS_KMH, PRESETS, make_params
+from grf_mujoco.reference import _eom_generated as eom
 from grf_mujoco.study.validate import observed_order, smooth_window_error, smooth_window_reference
 
 T_MAX = 0.25  # s: the impact, the trough and the active peak all lie before it
@@ -42,7 +42,8 @@ def test_generated_module_is_what_the_derivation_produces():
 
     current = Path(eom.__file__).read_text()
     assert derive_eom.generate_source() == current, (
-        "grf_mujoco/reference/_eom_generated.py is stale: run python -m grf_mujoco.reference.derive_eom")
+        "grf_mujoco/reference/_eom_generated.py is stale: run python -m grf_mujoco.reference.derive_eom"
+    )
 
 
 def _random_state(n, size=7):
@@ -60,15 +61,32 @@ def test_4dof_equations_are_model_spec_equations_in_absolute_coordinates():
     F = RNG.uniform(0, 2000, size=len(q))
     qdd = reference.accelerations(p, "4dof", q, qd, F)
     x = np.stack([q[:, 0], q[:, 0] + q[:, 1], q[:, 0] + q[:, 2], q[:, 0] + q[:, 2] + q[:, 3]], 1)
-    v = np.stack([qd[:, 0], qd[:, 0] + qd[:, 1], qd[:, 0] + qd[:, 2],
-                  qd[:, 0] + qd[:, 2] + qd[:, 3]], 1)
+    v = np.stack(
+        [qd[:, 0], qd[:, 0] + qd[:, 1], qd[:, 0] + qd[:, 2], qd[:, 0] + qd[:, 2] + qd[:, 3]], 1
+    )
     g, k45 = p.g, p.k4 + p.k5
-    a1 = (F - p.m1 * g + p.k1 * (x[:, 2] - x[:, 0]) + p.c1 * (v[:, 2] - v[:, 0])
-          + p.k2 * (x[:, 1] - x[:, 0]) + p.c2 * (v[:, 1] - v[:, 0])) / p.m1
-    a2 = (-p.m2 * g - p.k2 * (x[:, 1] - x[:, 0]) - p.c2 * (v[:, 1] - v[:, 0])
-          + p.k3 * (x[:, 2] - x[:, 1])) / p.m2
-    a3 = (-p.m3 * g - p.k1 * (x[:, 2] - x[:, 0]) - p.c1 * (v[:, 2] - v[:, 0])
-          - p.k3 * (x[:, 2] - x[:, 1]) + k45 * (x[:, 3] - x[:, 2]) + p.c4 * (v[:, 3] - v[:, 2])) / p.m3
+    a1 = (
+        F
+        - p.m1 * g
+        + p.k1 * (x[:, 2] - x[:, 0])
+        + p.c1 * (v[:, 2] - v[:, 0])
+        + p.k2 * (x[:, 1] - x[:, 0])
+        + p.c2 * (v[:, 1] - v[:, 0])
+    ) / p.m1
+    a2 = (
+        -p.m2 * g
+        - p.k2 * (x[:, 1] - x[:, 0])
+        - p.c2 * (v[:, 1] - v[:, 0])
+        + p.k3 * (x[:, 2] - x[:, 1])
+    ) / p.m2
+    a3 = (
+        -p.m3 * g
+        - p.k1 * (x[:, 2] - x[:, 0])
+        - p.c1 * (v[:, 2] - v[:, 0])
+        - p.k3 * (x[:, 2] - x[:, 1])
+        + k45 * (x[:, 3] - x[:, 2])
+        + p.c4 * (v[:, 3] - v[:, 2])
+    ) / p.m3
     a4 = (-p.m4 * g - k45 * (x[:, 3] - x[:, 2]) - p.c4 * (v[:, 3] - v[:, 2])) / p.m4
     expected = np.stack([a1, a2 - a1, a3 - a1, a4 - a3], 1)
     np.testing.assert_allclose(qdd, expected, rtol=1e-12, atol=1e-9)
@@ -101,10 +119,13 @@ def test_5dof_equations_are_newton_euler_by_hand():
     for mi, r, rdd, fa in zip(m, rho, rho_dd, axial_force):
         axial_acc = x1dd * cos + rdd - r * thd**2
         np.testing.assert_allclose(mi * axial_acc, fa - mi * g * cos, rtol=1e-9, atol=1e-7)
-    N = [mi * (-x1dd * sin + r * thdd + 2 * rd * thd) - mi * g * sin
-         for mi, r, rd in zip(m, rho, rho_d)]
-    np.testing.assert_allclose(p.I_shank * thdd, -p.k_theta * th - sum(r * n for r, n in zip(rho, N)),
-                               rtol=1e-9, atol=1e-7)
+    N = [
+        mi * (-x1dd * sin + r * thdd + 2 * rd * thd) - mi * g * sin
+        for mi, r, rd in zip(m, rho, rho_d)
+    ]
+    np.testing.assert_allclose(
+        p.I_shank * thdd, -p.k_theta * th - sum(r * n for r, n in zip(rho, N)), rtol=1e-9, atol=1e-7
+    )
     on_foot = cos * (p.k2 * r2 + p.c2 * r2d + p.k1 * r3 + p.c1 * r3d) + sin * sum(N)
     np.testing.assert_allclose(p.m1 * x1dd, F - p.m1 * g + on_foot, rtol=1e-9, atol=1e-7)
 
@@ -144,10 +165,15 @@ def test_horizontal_grf_is_the_rate_of_horizontal_momentum():
     def px(t):
         q, qd = ref.reference.dense(t)
         th, thd = q[:, 1], qd[:, 1]
-        rho = [(p.R2 + q[:, 2], qd[:, 2]), (p.R3 + q[:, 3], qd[:, 3]),
-               (p.R3 + p.R4 + q[:, 3] + q[:, 4], qd[:, 3] + qd[:, 4])]
-        return sum(m * (-rd * np.sin(th) - r * thd * np.cos(th))
-                   for m, (r, rd) in zip((p.m2, p.m3, p.m4), rho))
+        rho = [
+            (p.R2 + q[:, 2], qd[:, 2]),
+            (p.R3 + q[:, 3], qd[:, 3]),
+            (p.R3 + p.R4 + q[:, 3] + q[:, 4], qd[:, 3] + qd[:, 4]),
+        ]
+        return sum(
+            m * (-rd * np.sin(th) - r * thd * np.cos(th))
+            for m, (r, rd) in zip((p.m2, p.m3, p.m4), rho)
+        )
 
     t, h = ref.t[10:-10], 1e-6  # away from touchdown's non-smooth start
     rate = (px(t + h) - px(t - h)) / (2 * h)
@@ -158,10 +184,13 @@ def test_horizontal_grf_is_the_rate_of_horizontal_momentum():
 
 # ---- engine vs reference -------------------------------------------------------
 
-CASES = [(preset, kind, sole, speed)
-         for preset in PRESETS for sole in ("soft", "hard")
-         for kind, speeds in (("4dof", (None,)), ("5dof", PAPER_SPEEDS_KMH))
-         for speed in speeds]
+CASES = [
+    (preset, kind, sole, speed)
+    for preset in PRESETS
+    for sole in ("soft", "hard")
+    for kind, speeds in (("4dof", (None,)), ("5dof", PAPER_SPEEDS_KMH))
+    for speed in speeds
+]
 
 
 @pytest.mark.parametrize("preset,kind,sole,speed", CASES)
@@ -185,11 +214,14 @@ def test_engine_defaults_match_reference_within_their_estimate(preset, kind, sol
         assert big.any() and np.all(np.sign(eng.grf_x_bw[big]) == np.sign(fx_ref[big]))
 
 
-@pytest.mark.parametrize("preset,kind,sole,speed", [
-    ("andrade2015", "4dof", "soft", None),
-    ("andrade2015", "5dof", "hard", 8.0),
-    ("liu_nigg2000", "5dof", "soft", 24.0),
-])
+@pytest.mark.parametrize(
+    "preset,kind,sole,speed",
+    [
+        ("andrade2015", "4dof", "soft", None),
+        ("andrade2015", "5dof", "hard", 8.0),
+        ("liu_nigg2000", "5dof", "soft", 24.0),
+    ],
+)
 def test_engine_at_small_dt_matches_reference_within_1e5_bw(preset, kind, sole, speed):
     p = make_params(preset, sole, speed_kmh=speed)
     # the largest difference sits at the impact (4 ms), well inside 60 ms
@@ -262,7 +294,9 @@ def test_observed_order_euler_1_rk4_4_on_a_smooth_window():
     assert smooth is not None
     orders = {}
     for integrator, dts in (("Euler", (2e-4, 1e-4, 5e-5)), ("RK4", (4e-4, 2e-4, 1e-4))):
-        errors = [smooth_window_error(p, "5dof", smooth, dt=dt, integrator=integrator) for dt in dts]
+        errors = [
+            smooth_window_error(p, "5dof", smooth, dt=dt, integrator=integrator) for dt in dts
+        ]
         orders[integrator] = observed_order(dts, errors)
     # MuJoCo's Euler integrates joint damping implicitly; still first order
     assert 0.9 <= orders["Euler"] <= 1.1
@@ -372,8 +406,9 @@ def test_printed_free_fall_accelerations_by_hand():
 def test_printed_differs_away_from_theta_zero():
     # Free fall as above, integrated: the consistent leg keeps its angle, the
     # printed one turns by −½·α·T² with α = m3·R3·g·sinθ0 / I_G.
-    p = make_params(a=0.0, c=0.0, ka=0.0, kk=0.0, v1=-0.5, v2=-0.5, v3=-0.5, v4=-0.5,
-                    theta0=15.0, omega0=0.0)
+    p = make_params(
+        a=0.0, c=0.0, ka=0.0, kk=0.0, v1=-0.5, v2=-0.5, v3=-0.5, v4=-0.5, theta0=15.0, omega0=0.0
+    )
     T = 0.03
     cons = simulate(p, model="5dof", t_max=T, engine="reference", allow_unphysical=True)
     prnt = simulate(p, model="5dof", t_max=T, engine="printed", allow_unphysical=True)
@@ -431,12 +466,38 @@ def test_mjcf_model_gives_the_same_reference_run(tmp_path, ground):
 def test_cli_simulate_with_reference_engine(tmp_path, capsys):
     from grf_mujoco.cli import main
 
-    assert main(["simulate", "--engine", "reference", "--model", "4dof", "--t-max", "0.05",
-                 "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--engine",
+                "reference",
+                "--model",
+                "4dof",
+                "--t-max",
+                "0.05",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     assert "reference, DOP853" in capsys.readouterr().out
     assert (tmp_path / "grf.csv").read_text().count("\n") == 502
-    assert main(["simulate", "--engine", "printed", "--integrator", "Euler",
-                 "--out", str(tmp_path / "x")]) == 2
+    assert (
+        main(
+            [
+                "simulate",
+                "--engine",
+                "printed",
+                "--integrator",
+                "Euler",
+                "--out",
+                str(tmp_path / "x"),
+            ]
+        )
+        == 2
+    )
     assert "integrator = 'Euler'" in capsys.readouterr().err
 
 
@@ -455,13 +516,16 @@ def _first_k_dt_at_or_after(t_max: float, dt: float) -> float:
     return k * dt
 
 
-@pytest.mark.parametrize("t_max, dt", [(0.0123, 1e-4), (0.05, 3e-4), (0.01, 1e-3), (5e-5, 1e-4),
-                                       (0.0301, 7e-4)])
+@pytest.mark.parametrize(
+    "t_max, dt", [(0.0123, 1e-4), (0.05, 3e-4), (0.01, 1e-3), (5e-5, 1e-4), (0.0301, 7e-4)]
+)
 @pytest.mark.parametrize("engine", ["reference", "printed"])
 def test_reference_samples_end_at_the_first_k_dt_at_or_after_t_max_like_the_engine(
-        engine, t_max, dt):
-    ref = simulate(make_params(), model="5dof", t_max=t_max, dt=dt, engine=engine,
-                   stop_at_liftoff=False)
+    engine, t_max, dt
+):
+    ref = simulate(
+        make_params(), model="5dof", t_max=t_max, dt=dt, engine=engine, stop_at_liftoff=False
+    )
     eng = simulate(make_params(), model="5dof", t_max=t_max, dt=dt, stop_at_liftoff=False)
     np.testing.assert_array_equal(ref.t, eng.t)
     np.testing.assert_allclose(np.diff(ref.t), dt, rtol=1e-9)  # dt spaces the samples
@@ -480,7 +544,9 @@ def _record_rhs_times(monkeypatch) -> list[float]:
         def wrapped(t, y):
             times.append(float(t))
             return rhs(t, y)
+
         return wrapped, calls
+
     monkeypatch.setattr(INTEGRATE, "right_hand_side", recording)
     return times
 
@@ -502,11 +568,19 @@ def test_without_liftoff_stop_the_solver_never_runs_past_the_last_sample(engine,
     assert stopped.liftoff and max(times) <= stopped.t[-1] + INTEGRATE.MAX_STEP
 
 
-OVERFLOWING = [dict(v1=-1e8), dict(omega0=-1e12), dict(omega0=-1e150), dict(v1=-1e300),
-               dict(v1=-1e155), dict(omega0=-1e200)]
+OVERFLOWING = [
+    dict(v1=-1e8),
+    dict(omega0=-1e12),
+    dict(omega0=-1e150),
+    dict(v1=-1e300),
+    dict(v1=-1e155),
+    dict(omega0=-1e200),
+]
 
 
-@pytest.mark.parametrize("setting", OVERFLOWING, ids=lambda s: ",".join(f"{k}={v:g}" for k, v in s.items()))
+@pytest.mark.parametrize(
+    "setting", OVERFLOWING, ids=lambda s: ",".join(f"{k}={v:g}" for k, v in s.items())
+)
 @pytest.mark.parametrize("engine", ["reference", "printed"])
 def test_an_overflowing_run_is_one_simulation_error_without_warnings(engine, setting):
     import warnings

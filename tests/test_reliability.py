@@ -11,9 +11,9 @@ from hypothesis import strategies as st
 
 from grf_mujoco import simulate
 from grf_mujoco.cli import main
+from grf_mujoco.engine.stance import MAX_STEPS
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.params import PARAMETERS, make_params
-from grf_mujoco.engine.stance import MAX_STEPS
 
 # one or more bad values for each rule of params.PARAMETERS
 BAD_BY_RULE = {
@@ -42,18 +42,21 @@ def test_every_parameter_rejects_its_bad_values(name, value, tmp_path, capsys):
     assert not out.exists()  # nothing half written
 
 
-@pytest.mark.parametrize("args, fragment", [
-    (["--set", "k1=abc"], "k1 = 'abc' N/m: not a number"),
-    (["--set", "k9=1"], "'k9': unknown parameter; valid: m1"),
-    (["--set", "k1"], "expected NAME=VALUE"),
-    (["--preset", "x"], "preset = 'x': unknown; valid: andrade2015, liu_nigg2000"),
-    (["--sole", "x"], "sole = 'x': unknown; valid: soft, hard"),
-    (["--model", "6dof"], "no such file (or use 4dof / 5dof)"),
-    (["--speed", "-3"], "speed = -3.0 km/h: must be finite and > 0"),
-    (["--dt", "0"], "dt = 0.0 s: must be finite and > 0"),
-    (["--t-max", "nan"], "t_max = nan s: must be finite and > 0"),
-    (["--t-max", "1000", "--dt", "1e-5"], "exceed 5000000"),
-])
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["--set", "k1=abc"], "k1 = 'abc' N/m: not a number"),
+        (["--set", "k9=1"], "'k9': unknown parameter; valid: m1"),
+        (["--set", "k1"], "expected NAME=VALUE"),
+        (["--preset", "x"], "preset = 'x': unknown; valid: andrade2015, liu_nigg2000"),
+        (["--sole", "x"], "sole = 'x': unknown; valid: soft, hard"),
+        (["--model", "6dof"], "no such file (or use 4dof / 5dof)"),
+        (["--speed", "-3"], "speed = -3.0 km/h: must be finite and > 0"),
+        (["--dt", "0"], "dt = 0.0 s: must be finite and > 0"),
+        (["--t-max", "nan"], "t_max = nan s: must be finite and > 0"),
+        (["--t-max", "1000", "--dt", "1e-5"], "exceed 5000000"),
+    ],
+)
 def test_bad_options_exit_2_with_one_line(args, fragment, tmp_path, capsys):
     assert main(["simulate", *args, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
@@ -66,15 +69,20 @@ def test_mjcf_input_errors_name_what_is_missing(tmp_path):
     with pytest.raises(ParameterError, match="malformed MJCF: XML parse error"):
         simulate(model=bad)
     nofoot = tmp_path / "nofoot.xml"
-    nofoot.write_text('<mujoco><worldbody><body name="x"><joint name="x1" type="slide"/>'
-                      '<geom size=".1"/></body></worldbody></mujoco>')
+    nofoot.write_text(
+        '<mujoco><worldbody><body name="x"><joint name="x1" type="slide"/>'
+        '<geom size=".1"/></body></worldbody></mujoco>'
+    )
     with pytest.raises(ParameterError, match="joints must be exactly x1, r2, r3, r4"):
         simulate(model=nofoot)
     from grf_mujoco.model import mjcf_string
+
     text = mjcf_string(make_params(), "4dof")
-    for old, new, missing in (('name="foot"', 'name="heel"', "no body named 'foot'"),
-                              ('name="cole_b"', 'name="cole_B"', "numeric 'cole_b'"),
-                              ('name="touchdown"', 'name="td"', "keyframe named 'touchdown'")):
+    for old, new, missing in (
+        ('name="foot"', 'name="heel"', "no body named 'foot'"),
+        ('name="cole_b"', 'name="cole_B"', "numeric 'cole_b'"),
+        ('name="touchdown"', 'name="td"', "keyframe named 'touchdown'"),
+    ):
         path = tmp_path / f"{missing[:6]}.xml"
         path.write_text(text.replace(old, new))
         with pytest.raises(ParameterError, match=missing):
@@ -88,7 +96,9 @@ def test_a_too_large_dt_is_refused_before_running():
 
 
 def test_a_run_that_sinks_through_the_ground_raises_with_time_and_state():
-    with pytest.raises(SimulationError, match=r"at t = 0\.0\d+ s: the foot is 15\.\d cm in the ground") as info:
+    with pytest.raises(
+        SimulationError, match=r"at t = 0\.0\d+ s: the foot is 15\.\d cm in the ground"
+    ) as info:
         simulate(make_params(a=2000.0, c=10.0))
     assert 0.0 < info.value.time < 0.4 and np.all(np.isfinite(info.value.state))
     assert "Cole coefficients" in str(info.value)
@@ -167,23 +177,37 @@ def test_any_physical_parameter_set_gives_a_sane_result_or_a_clear_error():
     """
     outcomes: list[str] = []
 
-    @settings(max_examples=40, deadline=None, derandomize=True, database=None,
-              suppress_health_check=[HealthCheck.too_slow])
+    @settings(
+        max_examples=40,
+        deadline=None,
+        derandomize=True,
+        database=None,
+        suppress_health_check=[HealthCheck.too_slow],
+    )
     @given(
         kind=st.sampled_from(["4dof", "5dof"]),
         # the accepted box (params.PARAMETERS[...].plausible; body mass 22..230 kg)
-        masses=st.tuples(st.floats(1.0, 20.0, **finite), st.floats(1.0, 20.0, **finite),
-                         st.floats(5.0, 40.0, **finite), st.floats(15.0, 150.0, **finite)),
+        masses=st.tuples(
+            st.floats(1.0, 20.0, **finite),
+            st.floats(1.0, 20.0, **finite),
+            st.floats(5.0, 40.0, **finite),
+            st.floats(15.0, 150.0, **finite),
+        ),
         ks=st.tuples(*[st.floats(0.0, 4e4, **finite)] * 5),
         cs=st.tuples(*[st.floats(0.0, 3e3, **finite)] * 3),
-        a=st.floats(1e5, 3e6, **finite), b=st.floats(1.0, 2.0, **finite),
-        d=st.floats(0.5, 1.2, **finite), e=st.floats(0.5, 1.5, **finite),
+        a=st.floats(1e5, 3e6, **finite),
+        b=st.floats(1.0, 2.0, **finite),
+        d=st.floats(0.5, 1.2, **finite),
+        e=st.floats(0.5, 1.5, **finite),
         v=st.tuples(st.floats(-3.0, -0.1, **finite), *[st.floats(-3.0, 0.5, **finite)] * 3),
-        theta0=st.floats(-40.0, 40.0, **finite), omega0=st.floats(-400.0, 100.0, **finite),
+        theta0=st.floats(-40.0, 40.0, **finite),
+        omega0=st.floats(-400.0, 100.0, **finite),
         kak=st.floats(0.0, 30.0, **finite),
     )
     def one(kind, masses, ks, cs, a, b, d, e, v, theta0, omega0, kak):
-        overrides = dict(zip(("m1", "m2", "m3", "m4"), masses)) | dict(zip(("k1", "k2", "k3", "k4", "k5"), ks))
+        overrides = dict(zip(("m1", "m2", "m3", "m4"), masses)) | dict(
+            zip(("k1", "k2", "k3", "k4", "k5"), ks)
+        )
         overrides |= dict(zip(("c1", "c2", "c4"), cs)) | dict(zip(("v1", "v2", "v3", "v4"), v))
         overrides |= dict(a=a, b=b, d=d, e=e, theta0=theta0, omega0=omega0, ka=kak, kk=kak / 2)
         try:
@@ -210,7 +234,10 @@ def test_a_non_finite_force_mid_run_is_caught_not_returned(monkeypatch):
         return math.nan if x1 < -0.008 else cole_force(x1, xdot1, *coeffs, clamp=clamp)
 
     monkeypatch.setattr(callback, "cole_force", poisoned)
-    with pytest.raises(SimulationError, match=r"at t = 0\.0\d+ s: (MuJoCo warned: mjWARN_BADQACC|the state is not finite)") as info:
+    with pytest.raises(
+        SimulationError,
+        match=r"at t = 0\.0\d+ s: (MuJoCo warned: mjWARN_BADQACC|the state is not finite)",
+    ) as info:
         simulate(make_params(), model="4dof", ground="callback")  # the Python force, poisoned
     assert 0.0 < info.value.time < 0.05
 
@@ -231,12 +258,22 @@ def test_an_unusable_mujoco_gl_breaks_only_rendering(tmp_path):
 
     env = dict(os.environ, MUJOCO_GL="bogus")
     base = [sys.executable, "-m", "grf_mujoco.cli"]
-    sim = subprocess.run(base + ["simulate", "--model", "4dof", "--t-max", "0.05", "--out", str(tmp_path / "s")],
-                         capture_output=True, text=True, env=env)
+    sim = subprocess.run(
+        base + ["simulate", "--model", "4dof", "--t-max", "0.05", "--out", str(tmp_path / "s")],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert sim.returncode == 0, sim.stderr
-    assert json.loads((tmp_path / "s" / "metrics.json").read_text())["body_mass_kg"] == pytest.approx(75.07)
-    ren = subprocess.run(base + ["render", "--t-max", "0.05", "--out", str(tmp_path / "v.mp4")],
-                         capture_output=True, text=True, env=env)
+    assert json.loads((tmp_path / "s" / "metrics.json").read_text())[
+        "body_mass_kg"
+    ] == pytest.approx(75.07)
+    ren = subprocess.run(
+        base + ["render", "--t-max", "0.05", "--out", str(tmp_path / "v.mp4")],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert ren.returncode == 2
     assert ren.stderr.count("\n") == 1 and "MUJOCO_GL = bogus: mujoco cannot use it" in ren.stderr
     assert "Traceback" not in ren.stderr and not (tmp_path / "v.mp4").exists()
@@ -245,8 +282,10 @@ def test_an_unusable_mujoco_gl_breaks_only_rendering(tmp_path):
 def test_plugin_and_callback_runs_in_threads_do_not_disturb_each_other():
     """Installing the Python callback while a plugin run steps raced in MuJoCo ('py_mjcb_passive is null')."""
     soft, hard = make_params(sole="soft"), make_params(sole="hard")
-    ref = {"plugin": simulate(soft, t_max=0.1, ground="plugin"),
-           "callback": simulate(hard, t_max=0.1, ground="callback")}
+    ref = {
+        "plugin": simulate(soft, t_max=0.1, ground="plugin"),
+        "callback": simulate(hard, t_max=0.1, ground="callback"),
+    }
     out, errors = {}, []
 
     def run(ground, params):

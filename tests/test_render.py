@@ -17,9 +17,9 @@ import mujoco
 import numpy as np
 import pytest
 
+import grf_mujoco.video as rd
 from grf_mujoco import cli, demo, make_params, simulate
 from grf_mujoco.cli.render import compare_run
-import grf_mujoco.video as rd
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.metrics import FRICTION_MIN_LOAD_BW
 from grf_mujoco.video.compose import frame_layout
@@ -67,8 +67,14 @@ def _env(**changes: str | None) -> dict[str, str]:
 
 
 def _cli(args: list[str], cwd: Path, **env: str | None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "grf_mujoco.cli", *args], cwd=cwd,
-                          env=_env(**env), capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "grf_mujoco.cli", *args],
+        cwd=cwd,
+        env=_env(**env),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 TINY_CLIP = ["render", "--t-max", "0.05", "--t-end", "0.02", "--slowmo", "5", "--size", "320x180"]
@@ -99,8 +105,16 @@ def test_mp4_decodes_with_expected_frame_count_and_size(tmp_path, run5):
 
 
 def test_gif_beside_the_mp4_decodes(tmp_path, run5):
-    info = rd.render_video(run5, tmp_path / "b.mp4", t_end=0.02, slowmo=25.0, size=SMALL,
-                           gif=True, gif_fps=10.0, gif_size=SMALL)
+    info = rd.render_video(
+        run5,
+        tmp_path / "b.mp4",
+        t_end=0.02,
+        slowmo=25.0,
+        size=SMALL,
+        gif=True,
+        gif_fps=10.0,
+        gif_size=SMALL,
+    )
     assert [p.name for p in info.paths] == ["b.mp4", "b.gif"]
     gif = iio.imread(tmp_path / "b.gif")
     # 0.02 s x 25 = 0.5 s of video: 6 frames at 10 fps, 16 at the MP4's default 30 fps
@@ -140,7 +154,7 @@ def _sunken_rows(fr: rd.FrameRenderer, img: np.ndarray) -> int:
     col = int(round(ib.w / 2 + (0.13 - INSET_CENTER[0]) * scale))  # under the foot block
     surface = int(round(ib.h / 2 + INSET_CENTER[1] * scale))  # row of z = 0
     soil = inset[surface + int(0.035 * scale), col]  # deep below any sole
-    rows = inset[surface + 2: surface + int(0.03 * scale), col]
+    rows = inset[surface + 2 : surface + int(0.03 * scale), col]
     return int(np.sum(np.abs(rows - soil).sum(axis=1) > 30)) + 1
 
 
@@ -167,7 +181,7 @@ def test_grf_arrow_is_drawn_to_scale(run4):
         base = fr.view.project(np.array([ARROW_X, ARROW_Y, 0.0]), box.w, box.h)
         col = int(round(tip[0]))
         scene = img[box.slices].astype(int)
-        strip = scene[:, col - 2: col + 3]
+        strip = scene[:, col - 2 : col + 3]
         red = (strip[..., 0] > 140) & (strip[..., 1] < 70) & (strip[..., 2] < 70)
         rows = np.where(red.any(axis=1))[0]
         assert rows.min() == pytest.approx(tip[1], abs=3.0)
@@ -190,12 +204,14 @@ def test_cursor_marks_the_grf_at_the_frame_time(renderer5, run5):
         if k == 0:
             continue  # at t = 0 the curve starts under the axes' own spine
         # the dot sits on the drawn curve: the background has curve pixels there
-        patch = fr.trace.image[int(row) - 2: int(row) + 3, int(col) - 2: int(col) + 3].astype(int)
+        patch = fr.trace.image[int(row) - 2 : int(row) + 3, int(col) - 2 : int(col) + 3].astype(int)
         assert np.min(np.abs(patch - hex_rgb(RUN_COLORS[0])).sum(axis=2)) < 60
         # and the frame shows the dot in the run's colour at that place
         img = fr.frame(k)
         assert tuple(img[tb.y + int(round(row)), tb.x + int(round(col))]) == hex_rgb(RUN_COLORS[0])
-        assert tuple(img[tb.y + int(round(row)) - 30, tb.x + int(round(col))]) != hex_rgb(RUN_COLORS[0])
+        assert tuple(img[tb.y + int(round(row)) - 30, tb.x + int(round(col))]) != hex_rgb(
+            RUN_COLORS[0]
+        )
     # the curve drawn is the result's curve
     curve = fr.trace.curves[0]
     assert curve.values is run5.grf_bw and curve.t is run5.t
@@ -310,8 +326,10 @@ def test_legend_names_the_horizontal_grf_caveat(renderer5, run4, run5):
     assert "horizontal GRF\n(5-DOF mechanism)" in renderer5.trace.legend_labels
     # a 4-DOF run has no horizontal GRF: no caveat in its legend, nor in its trace's
     assert "horizontal" not in " ".join(rd.legend_items(horizontal=False))
-    assert not any("horizontal" in t for t in rd.TracePanel([run4], ["4-DOF"], t_end=0.01,
-                                                            size=(300, 200)).legend_labels)
+    assert not any(
+        "horizontal" in t
+        for t in rd.TracePanel([run4], ["4-DOF"], t_end=0.01, size=(300, 200)).legend_labels
+    )
     # the demo's layout (two runs) gives the legend box the rows all its lines need
     plan = rd.plan_frames([run4, run5], t_end=0.002, **EXACT)
     for size in (rd.DEFAULT_SIZE["mp4"], rd.DEFAULT_SIZE["gif"]):
@@ -338,9 +356,14 @@ except RenderError as exc:
 @pytest.mark.parametrize("display", [None, ":987"])  # no display; a display that is not there
 def test_no_offscreen_gl_is_a_one_line_error(tmp_path, display):
     out = tmp_path / "x.mp4"
-    api = subprocess.run([sys.executable, "-c", _API_SCRIPT, str(out)], cwd=tmp_path,
-                         env=_env(MUJOCO_GL="glfw", DISPLAY=display),
-                         capture_output=True, text=True, timeout=120)
+    api = subprocess.run(
+        [sys.executable, "-c", _API_SCRIPT, str(out)],
+        cwd=tmp_path,
+        env=_env(MUJOCO_GL="glfw", DISPLAY=display),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert api.returncode == 0, api.stderr
     lines = api.stdout.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("RenderError: MUJOCO_GL = glfw")
@@ -353,20 +376,23 @@ def test_no_offscreen_gl_is_a_one_line_error(tmp_path, display):
     assert list(tmp_path.iterdir()) == []  # nothing written
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--size", "0x10"], "size = 0x10 px"),
-    (["--size", "321x180"], "must be even"),
-    (["--size", "big"], "size = 'big'"),
-    (["--fps", "-1"], "fps = -1.0 frames/s"),
-    (["--fps", "1000"], "fps = 1000.0 frames/s"),
-    (["--slowmo", "0"], "slowmo = 0"),
-    (["--t-end", "1.0"], "t_end = 1 s"),
-    (["--out", "clip.avi"], "must end in .mp4 or .gif"),
-    (["--compare", "bogus"], "--compare = 'bogus'"),
-    (["--compare", "5dof"], "already uses this model"),
-    (["--compare", "soft"], "the same as the first run"),
-    (["--compare", "k9=1"], "unknown parameter"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--size", "0x10"], "size = 0x10 px"),
+        (["--size", "321x180"], "must be even"),
+        (["--size", "big"], "size = 'big'"),
+        (["--fps", "-1"], "fps = -1.0 frames/s"),
+        (["--fps", "1000"], "fps = 1000.0 frames/s"),
+        (["--slowmo", "0"], "slowmo = 0"),
+        (["--t-end", "1.0"], "t_end = 1 s"),
+        (["--out", "clip.avi"], "must end in .mp4 or .gif"),
+        (["--compare", "bogus"], "--compare = 'bogus'"),
+        (["--compare", "5dof"], "already uses this model"),
+        (["--compare", "soft"], "the same as the first run"),
+        (["--compare", "k9=1"], "unknown parameter"),
+    ],
+)
 def test_bad_options_exit_2_with_one_line(tmp_path, capsys, args, message):
     argv = ["render", "--out", str(tmp_path / "v.mp4"), *args]
     if "--out" in args:

@@ -9,13 +9,13 @@ import pytest
 from matplotlib.image import imread
 
 from grf_mujoco import demo
-from grf_mujoco.study.claims import evaluate_claims
 from grf_mujoco.cli import main
-from grf_mujoco.errors import ParameterError
-from grf_mujoco.study.measured import stance_ensemble
-from grf_mujoco.params import make_params
-from grf_mujoco.study.reproduce import reproduce, reproduce_stage
 from grf_mujoco.engine.stance import simulate
+from grf_mujoco.errors import ParameterError
+from grf_mujoco.params import make_params
+from grf_mujoco.study.claims import evaluate_claims
+from grf_mujoco.study.measured import stance_ensemble
+from grf_mujoco.study.reproduce import reproduce, reproduce_stage
 
 T_MAX = 0.1  # s: past every impact peak; the figures need curves, not whole stances
 SPEEDS = (8.0, 24.0)
@@ -24,15 +24,28 @@ KK = (8.46, 13.86)
 ENGINES = ("mujoco", "printed")
 SENSITIVITY_N = 8  # the global check of claim 5: 8 * 6 runs
 PNG = b"\x89PNG\r\n\x1a\n"
-FIGURES = ("reproduce_fig3_mujoco.png", "reproduce_fig4_mujoco.png", "reproduce_fig3_printed.png",
-           "reproduce_fig4_printed.png", "reproduce_measured.png")
+FIGURES = (
+    "reproduce_fig3_mujoco.png",
+    "reproduce_fig4_mujoco.png",
+    "reproduce_fig3_printed.png",
+    "reproduce_fig4_printed.png",
+    "reproduce_measured.png",
+)
 
 
 @pytest.fixture(scope="module")
 def rep(tmp_path_factory):
     out = tmp_path_factory.mktemp("renders")
-    return reproduce(out, engines=ENGINES, speeds=SPEEDS, ka_values=KA, kk_values=KK,
-                     t_max=T_MAX, workers=1, sensitivity_n=SENSITIVITY_N)
+    return reproduce(
+        out,
+        engines=ENGINES,
+        speeds=SPEEDS,
+        ka_values=KA,
+        kk_values=KK,
+        t_max=T_MAX,
+        workers=1,
+        sensitivity_n=SENSITIVITY_N,
+    )
 
 
 def counts(fig, panel):
@@ -52,9 +65,15 @@ def counts(fig, panel):
 
 def test_every_file_written_and_pngs_valid(rep):
     names = {p.name for p in rep.paths}
-    assert names == {*FIGURES, "reproduce_metrics.csv", "reproduce_metrics.md",
-                     "reproduce_claims.md", "reproduce_fukuchi2017_mean_sd.csv",
-                     "reproduce_sensitivity.csv", "reproduce_sensitivity.png"}
+    assert names == {
+        *FIGURES,
+        "reproduce_metrics.csv",
+        "reproduce_metrics.md",
+        "reproduce_claims.md",
+        "reproduce_fukuchi2017_mean_sd.csv",
+        "reproduce_sensitivity.csv",
+        "reproduce_sensitivity.png",
+    }
     for path in rep.paths:
         assert path.is_file() and path.stat().st_size > 0
         if path.suffix == ".png":
@@ -130,8 +149,9 @@ def test_claims_report_is_computed_from_the_table(rep):
     rows = list(csv.DictReader(path.open()))
     for engine in ENGINES:
         again = evaluate_claims(rows, engine=engine)
-        assert [(v.verdict, v.reasons) for v in again] == \
-               [(v.verdict, v.reasons) for v in rep.verdicts[engine]]
+        assert [(v.verdict, v.reasons) for v in again] == [
+            (v.verdict, v.reasons) for v in rep.verdicts[engine]
+        ]
     report = next(p for p in rep.paths if p.name == "reproduce_claims.md").read_text()
     for n in range(1, 7):
         assert f"## Claim {n}:" in report
@@ -145,13 +165,38 @@ def test_claims_report_is_computed_from_the_table(rep):
 
 def test_cli_reduced_run_and_bad_input(tmp_path, capsys):
     out = tmp_path / "r"
-    rc = main(["reproduce", "--out", str(out), "--engines", "mujoco", "--soles", "hard",
-               "--speeds", "8,24", "--ka", "11.54", "--kk", "8.46", "--t-max", "0.05",
-               "--no-measured", "--workers", "1", "--sensitivity-n", "0"])
+    rc = main(
+        [
+            "reproduce",
+            "--out",
+            str(out),
+            "--engines",
+            "mujoco",
+            "--soles",
+            "hard",
+            "--speeds",
+            "8,24",
+            "--ka",
+            "11.54",
+            "--kk",
+            "8.46",
+            "--t-max",
+            "0.05",
+            "--no-measured",
+            "--workers",
+            "1",
+            "--sensitivity-n",
+            "0",
+        ]
+    )
     assert rc == 0
     assert {p.name for p in out.iterdir()} == {
-        "reproduce_fig3_mujoco.png", "reproduce_fig4_mujoco.png", "reproduce_metrics.csv",
-        "reproduce_metrics.md", "reproduce_claims.md"}
+        "reproduce_fig3_mujoco.png",
+        "reproduce_fig4_mujoco.png",
+        "reproduce_metrics.csv",
+        "reproduce_metrics.md",
+        "reproduce_claims.md",
+    }
     assert "(1) " in capsys.readouterr().out
     assert main(["reproduce", "--out", str(out), "--speeds", "8,x"]) == 2
     assert "--speeds '8,x'" in capsys.readouterr().err
@@ -168,12 +213,15 @@ def test_the_claims_report_cites_the_global_check_for_claim_5(rep):
     section = report.split("## Claim 5:")[1].split("## Claim 6:")[0]
     assert "### Global check (Sobol', all four varied at once; 48 runs, N = 8" in section
     impact = sa.metric("impact_peak_bw")
-    cells = " | ".join(f"{impact.values[p]['ST']:.3f} ± {impact.values[p]['ST_conf']:.3f}"
-                       for p in sa.space.names)
+    cells = " | ".join(
+        f"{impact.values[p]['ST']:.3f} ± {impact.values[p]['ST_conf']:.3f}" for p in sa.space.names
+    )
     assert f"| impact peak (BW) | {cells} |" in section
     top = max(impact.values[p]["ST"] for p in ("ka", "kk"))
-    assert (f"On the peaks (impact peak (BW)), the largest total index of ka or kk is {top:.3f}"
-            in section)  # claim 5 is about the peaks; the active peak is cut at 0.1 s
+    assert (
+        f"On the peaks (impact peak (BW)), the largest total index of ka or kk is {top:.3f}"
+        in section
+    )  # claim 5 is about the peaks; the active peak is cut at 0.1 s
     # the runs stop at 0.1 s, inside the stance: its end is not estimated, and says why
     assert "| stance end (s) | not estimated: missing in 100% of the blocks" in section
     with open(next(p for p in rep.paths if p.name == "reproduce_sensitivity.csv")) as f:
@@ -198,8 +246,17 @@ def test_without_salib_the_global_check_is_left_out_with_a_note(monkeypatch, tmp
     from grf_mujoco.sensitivity import paper
 
     monkeypatch.setattr(paper, "available", lambda: False)
-    rep = reproduce(tmp_path, engines=["mujoco"], soles=["hard"], speeds=(8.0,),
-                    ka_values=(11.54,), kk_values=(8.46,), t_max=0.05, measured=False,
-                    workers=1, write=False)
+    rep = reproduce(
+        tmp_path,
+        engines=["mujoco"],
+        soles=["hard"],
+        speeds=(8.0,),
+        ka_values=(11.54,),
+        kk_values=(8.46,),
+        t_max=0.05,
+        measured=False,
+        workers=1,
+        write=False,
+    )
     assert rep.sensitivity is None
     assert any("needs SALib" in n for n in rep.notes)

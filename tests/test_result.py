@@ -56,7 +56,11 @@ def test_tables_video_text_and_frames_hold_when_a_metric_is_missing(run5, name):
     assert row.split(",")[header.split(",").index(name)] == ""  # empty CSV cell
     assert "–" in md  # the Markdown table's undefined mark
     assert "none" in peaks_text(r) or name not in {
-        "impact_peak_bw", "impact_peak_t_s", "active_peak_bw", "active_peak_t_s"}
+        "impact_peak_bw",
+        "impact_peak_t_s",
+        "active_peak_bw",
+        "active_peak_t_s",
+    }
     caption_lines(r)
     plan = plan_frames(r, fps=10.0)
     assert plan.t[-1] <= r.t[-1] + 1e-12

@@ -8,12 +8,19 @@ import numpy as np
 import pytest
 
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.sensitivity import ModelSetup, Outputs, Space, model_evaluator, model_space, run_sensitivity
+from grf_mujoco.sensitivity import (
+    ModelSetup,
+    Outputs,
+    Space,
+    model_evaluator,
+    model_space,
+    run_sensitivity,
+)
 from grf_mujoco.sensitivity.analysis import complete_blocks
+from grf_mujoco.sensitivity.answer import MATTERS, NEGLIGIBLE, influence
 from grf_mujoco.sensitivity.evaluate import evaluate_model
-from grf_mujoco.sensitivity.answer import NEGLIGIBLE, MATTERS, influence
-from grf_mujoco.sensitivity.space import default_range
 from grf_mujoco.sensitivity.report import summary_markdown
+from grf_mujoco.sensitivity.space import default_range
 
 PI = math.pi
 A, B = 7.0, 0.1  # the Ishigami function's usual constants
@@ -61,8 +68,9 @@ def test_ishigami_recovers_the_analytic_indices_within_their_intervals():
 
 def test_values_missing_at_random_drop_whole_blocks_and_keep_the_indices():
     s1, st, _ = ishigami_indices()
-    res = run_sensitivity(ISHIGAMI, lambda X: ishigami(X, drop=0.01), n=1024, seed=3,
-                          second_order=False)
+    res = run_sensitivity(
+        ISHIGAMI, lambda X: ishigami(X, drop=0.01), n=1024, seed=3, second_order=False
+    )
     m = res.metric("f")
     y = res.outputs.Y[:, 0].reshape(-1, 5)  # blocks of d + 2 = 5 rows
     assert m.n_used == int(np.isfinite(y).all(axis=1).sum()) < m.n_blocks == 1024
@@ -126,14 +134,41 @@ def test_morris_gives_the_slopes_of_a_linear_function():
 IMPACT = ("impact_peak_bw", "impact_peak_t_s", "loading_rate_bw_s")
 
 
-def model_run(names, *, model="5dof", n=16, seed=1, t_max=0.05, second_order=False,
-              fixed=None, ranges=None, allow_unphysical=False, max_missing=0.25, **kw):
-    setup = ModelSetup(model=model, t_max=t_max, fixed=fixed or {},
-                       allow_unphysical=allow_unphysical)
-    space = model_space(names, model=model, preset=setup.preset, sole=setup.sole,
-                        fixed=setup.fixed, ranges=ranges, allow_unphysical=allow_unphysical)
-    return run_sensitivity(space, model_evaluator(setup, space=space, **kw), n=n, seed=seed,
-                           second_order=second_order, setup=setup, max_missing=max_missing)
+def model_run(
+    names,
+    *,
+    model="5dof",
+    n=16,
+    seed=1,
+    t_max=0.05,
+    second_order=False,
+    fixed=None,
+    ranges=None,
+    allow_unphysical=False,
+    max_missing=0.25,
+    **kw,
+):
+    setup = ModelSetup(
+        model=model, t_max=t_max, fixed=fixed or {}, allow_unphysical=allow_unphysical
+    )
+    space = model_space(
+        names,
+        model=model,
+        preset=setup.preset,
+        sole=setup.sole,
+        fixed=setup.fixed,
+        ranges=ranges,
+        allow_unphysical=allow_unphysical,
+    )
+    return run_sensitivity(
+        space,
+        model_evaluator(setup, space=space, **kw),
+        n=n,
+        seed=seed,
+        second_order=second_order,
+        setup=setup,
+        max_missing=max_missing,
+    )
 
 
 def test_a_parameter_that_does_not_enter_the_4dof_model_gets_zero():
@@ -180,20 +215,32 @@ def test_indices_at_n_and_4n_agree_within_their_intervals():
         c, f = coarse.metric(name), fine.metric(name)
         for p in ("speed", "a", "ka"):
             for k in ("S1", "ST"):
-                assert within(c.values[p][k], c.values[p][f"{k}_conf"], f.values[p][k]), (name, p, k)
+                assert within(c.values[p][k], c.values[p][f"{k}_conf"], f.values[p][k]), (
+                    name,
+                    p,
+                    k,
+                )
         # the interval narrows about as 1/sqrt(N): half as wide at 4N (speed dominates)
         assert f.values["speed"]["ST_conf"] < 0.75 * c.values["speed"]["ST_conf"]
 
 
 def test_failed_runs_are_counted_and_leave_out_their_blocks():
     # a sole this soft and undamped lets a foot landing at 6 m/s sink past the 15 cm limit
-    res = model_run(["a", "k1"], model="4dof", n=16, t_max=0.06,
-                    fixed={"v1": -6.0, "v2": -6.0, "v3": -6.0, "v4": -6.0, "c": 100.0},
-                    ranges={"a": (1e3, 1e5)}, max_missing=0.9)
+    res = model_run(
+        ["a", "k1"],
+        model="4dof",
+        n=16,
+        t_max=0.06,
+        fixed={"v1": -6.0, "v2": -6.0, "v3": -6.0, "v4": -6.0, "c": 100.0},
+        ranges={"a": (1e3, 1e5)},
+        max_missing=0.9,
+    )
     out = res.outputs
     failed = np.array([s == "failed" for s in out.status])
     assert 0 < failed.sum() < failed.size
-    assert np.isnan(out.Y[failed]).all() and all("15 cm" in out.error[i] for i in np.where(failed)[0])
+    assert np.isnan(out.Y[failed]).all() and all(
+        "15 cm" in out.error[i] for i in np.where(failed)[0]
+    )
     m = res.metric("impact_peak_bw")
     assert m.n_used == int(complete_blocks(np.where(failed, np.nan, 0.0), 4).sum())
     assert f"{failed.sum()} of {failed.size} runs failed" in summary_markdown(res)
@@ -215,8 +262,7 @@ def test_default_ranges():
     assert rng("Ac", sole="hard") == pytest.approx((1.4, 2.6))  # a sole's, not a preset's, value
     # omega0 in deg/s; a range given replaces the default, the rest keep theirs
     assert rng("omega0") == pytest.approx((-195.0, -105.0))
-    space = model_space(["ka", "g"], preset="andrade2015", sole="soft",
-                        ranges={"ka": (0.0, 60.0)})
+    space = model_space(["ka", "g"], preset="andrade2015", sole="soft", ranges={"ka": (0.0, 60.0)})
     assert space.bounds == ((0.0, 60.0), pytest.approx((6.867, 12.753)))
     with pytest.raises(ParameterError, match="k5"):
         rng("k5")

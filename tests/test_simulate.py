@@ -16,8 +16,9 @@ def _on_common_grid(coarse, fine):
     """Max |ΔGRF| (BW) between two runs on the coarse run's sample times."""
     if coarse.dt is None:  # the engine's own steps: the fine run interpolated (1e-5 s samples)
         keep = coarse.t <= fine.t[-1]
-        return float(np.max(np.abs(coarse.grf_bw[keep]
-                                   - np.interp(coarse.t[keep], fine.t, fine.grf_bw))))
+        return float(
+            np.max(np.abs(coarse.grf_bw[keep] - np.interp(coarse.t[keep], fine.t, fine.grf_bw)))
+        )
     k = int(round(coarse.dt / fine.dt))
     n = min(len(coarse.t), (len(fine.t) - 1) // k + 1)
     np.testing.assert_allclose(coarse.t[:n], fine.t[::k][:n], atol=1e-12)
@@ -60,8 +61,10 @@ def test_error_shrinks_at_the_expected_order_when_dt_halves(converged):
     p = make_params()
     fine = converged["5dof", "soft"]
     for integrator, lo, hi in (("Euler", 0.9, 1.1), ("RK4", 1 + p.d - 0.15, 1 + p.d + 0.25)):
-        errs = [_on_common_grid(simulate(p, dt=dt, t_max=T_MAX, integrator=integrator), fine)
-                for dt in (4e-4, 2e-4, 1e-4)]
+        errs = [
+            _on_common_grid(simulate(p, dt=dt, t_max=T_MAX, integrator=integrator), fine)
+            for dt in (4e-4, 2e-4, 1e-4)
+        ]
         orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
         assert np.all(orders > lo) and np.all(orders < hi), (integrator, errs, orders)
 
@@ -81,8 +84,12 @@ def test_liftoff_stops_the_run_between_samples():
     assert on.status is Status.T_MAX and on.t[-1] == pytest.approx(0.2, abs=1e-12)
     # each at steps of its own (landing on its t_max): the same stance within their estimates
     assert abs(on.metrics.impact_peak_bw - r.metrics.impact_peak_bw) < 1e-2
-    at_uniform = [simulate(make_params(speed_kmh=24.0), model="5dof", dt=1e-4, t_max=0.2,
-                           stop_at_liftoff=stop) for stop in (True, False)]
+    at_uniform = [
+        simulate(
+            make_params(speed_kmh=24.0), model="5dof", dt=1e-4, t_max=0.2, stop_at_liftoff=stop
+        )
+        for stop in (True, False)
+    ]
     n = len(at_uniform[0].t) - 1
     np.testing.assert_array_equal(at_uniform[1].grf_bw[:n], at_uniform[0].grf_bw[:-1])
 

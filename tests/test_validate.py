@@ -7,14 +7,28 @@ import csv
 import numpy as np
 import pytest
 
-from grf_mujoco.study import validate
 from grf_mujoco.cli import main
+from grf_mujoco.engine.stance import simulate
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import make_params
-from grf_mujoco.engine.stance import simulate
+from grf_mujoco.study import validate
 
-SMALL = ["--preset", "andrade2015", "--model", "5dof", "--sole", "hard", "--speeds", "12",
-         "--dts", "2e-4", "--t-max", "0.06", "--jobs", "1"]
+SMALL = [
+    "--preset",
+    "andrade2015",
+    "--model",
+    "5dof",
+    "--sole",
+    "hard",
+    "--speeds",
+    "12",
+    "--dts",
+    "2e-4",
+    "--t-max",
+    "0.06",
+    "--jobs",
+    "1",
+]
 
 
 def test_validate_command_writes_table_plot_and_passes(tmp_path, capsys):
@@ -29,7 +43,12 @@ def test_validate_command_writes_table_plot_and_passes(tmp_path, capsys):
     own = [r for r in rows if r["integrator"] == validate.ADAPTIVE_ROW]
     rows = [r for r in rows if r not in own]
     assert sorted((r["integrator"], float(r["dt_s"])) for r in rows) == [
-        ("Euler", 1e-4), ("Euler", 2e-4), ("OpenSim", 1e-4), ("RK4", 1e-4), ("RK4", 2e-4)]
+        ("Euler", 1e-4),
+        ("Euler", 2e-4),
+        ("OpenSim", 1e-4),
+        ("RK4", 1e-4),
+        ("RK4", 2e-4),
+    ]
     assert sorted(float(r["tol_bw"]) for r in own) == [1e-4, 1e-3]
     for r in own:  # within its own tolerance, as its estimate said
         assert r["dt_s"] == "" and not r["error"]
@@ -60,8 +79,21 @@ def test_validate_refuses_to_overwrite_and_bad_values(tmp_path, capsys):
     assert (tmp_path / "validate_convergence.png").read_bytes() == b"old"
     assert main(["validate", *SMALL, "--tolerance", "-1", "--out", str(tmp_path / "a")]) == 2
     assert main(["validate", *SMALL[:-2], "--jobs", "0", "--out", str(tmp_path / "b")]) == 2
-    assert main(["validate", *SMALL[:-4], "--t-max", "0.06", "--dts", "1e-4,x",
-                 "--out", str(tmp_path / "c")]) == 2
+    assert (
+        main(
+            [
+                "validate",
+                *SMALL[:-4],
+                "--t-max",
+                "0.06",
+                "--dts",
+                "1e-4,x",
+                "--out",
+                str(tmp_path / "c"),
+            ]
+        )
+        == 2
+    )
     with pytest.raises(ParameterError, match="integrator = 'RK45'"):
         validate.validate(integrators=["RK45"])
 
@@ -100,36 +132,68 @@ def test_observed_order_fits_the_slope_above_the_floor():
 def test_grid_runs_4dof_once_per_sole():
     cases = validate.grid(["andrade2015"], ["4dof", "5dof"], ["soft", "hard"], [8.0, 16.0])
     assert [(c.kind, c.sole, c.speed_kmh) for c in cases] == [
-        ("4dof", "soft", None), ("4dof", "hard", None),
-        ("5dof", "soft", 8.0), ("5dof", "soft", 16.0), ("5dof", "hard", 8.0), ("5dof", "hard", 16.0)]
+        ("4dof", "soft", None),
+        ("4dof", "hard", None),
+        ("5dof", "soft", 8.0),
+        ("5dof", "soft", 16.0),
+        ("5dof", "hard", 8.0),
+        ("5dof", "hard", 16.0),
+    ]
 
 
 def test_worker_processes_give_the_same_rows():
-    kw = dict(presets=["liu_nigg2000"], kinds=["4dof", "5dof"], soles=["soft"], speeds=[20.0],
-              dts=[1e-4], integrators=["RK4"], t_max=0.03)
+    kw = dict(
+        presets=["liu_nigg2000"],
+        kinds=["4dof", "5dof"],
+        soles=["soft"],
+        speeds=[20.0],
+        dts=[1e-4],
+        integrators=["RK4"],
+        t_max=0.03,
+    )
     one = validate.validate(jobs=1, **kw)
     two = validate.validate(jobs=2, **kw)
     # RK4, the engine's own steps at both tolerances, OpenSim (installed by the test extra)
     assert [r.integrator for r in one.rows] == ["RK4", "steps", "steps", "OpenSim"] * 2
     assert len(one.rows) == len(two.rows) == 8
     for a, b in zip(one.rows, two.rows):
-        assert (a.kind, a.max_dgrf_bw, a.smooth_max_dgrf_bw) == (b.kind, b.max_dgrf_bw,
-                                                                 b.smooth_max_dgrf_bw)
+        assert (a.kind, a.max_dgrf_bw, a.smooth_max_dgrf_bw) == (
+            b.kind,
+            b.max_dgrf_bw,
+            b.smooth_max_dgrf_bw,
+        )
         assert a.max_dgrf_bw < 1e-3 and not a.error
 
 
 def test_native_plugin_ground_is_validated_too():
-    report = validate.validate(presets=["andrade2015"], kinds=["5dof"], soles=["soft"],
-                               speeds=[24.0], dts=[1e-4], integrators=["RK4"], t_max=0.05,
-                               ground="plugin", opensim=False, tolerances=())
+    report = validate.validate(
+        presets=["andrade2015"],
+        kinds=["5dof"],
+        soles=["soft"],
+        speeds=[24.0],
+        dts=[1e-4],
+        integrators=["RK4"],
+        t_max=0.05,
+        ground="plugin",
+        opensim=False,
+        tolerances=(),
+    )
     (row,) = report.rows
     assert report.ground == "plugin" and not row.error
     assert 0 < row.max_dgrf_bw < 1e-3 and 0 < row.smooth_max_dgrf_bw < 1e-8
 
 
 def test_a_run_at_the_engines_own_steps_is_gated_at_its_own_tolerance():
-    row = dict(preset="andrade2015", kind="5dof", sole="soft", speed="8",
-               integrator=validate.ADAPTIVE_ROW, dt_s=None, tol_bw=1e-4, estimate_bw=9e-5)
+    row = dict(
+        preset="andrade2015",
+        kind="5dof",
+        sole="soft",
+        speed="8",
+        integrator=validate.ADAPTIVE_ROW,
+        dt_s=None,
+        tol_bw=1e-4,
+        estimate_bw=9e-5,
+    )
     within = validate.Row(**row, max_dgrf_bw=9e-5)
     beyond = validate.Row(**row, max_dgrf_bw=2e-4)  # within the report's 1e-3 gate, not its own
     report = validate.Report(rows=[within, beyond], tolerance_bw=1e-3, t_max=0.25)

@@ -35,9 +35,22 @@ def xvfb(tmp_path_factory):
     fbdir = tmp_path_factory.mktemp("xvfb")
     read, write = os.pipe()
     proc = subprocess.Popen(
-        ["Xvfb", "-displayfd", str(write), "-screen", "0", f"{SCREEN[0]}x{SCREEN[1]}x24",
-         "-fbdir", str(fbdir), "-nolisten", "tcp"],
-        pass_fds=(write,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        [
+            "Xvfb",
+            "-displayfd",
+            str(write),
+            "-screen",
+            "0",
+            f"{SCREEN[0]}x{SCREEN[1]}x24",
+            "-fbdir",
+            str(fbdir),
+            "-nolisten",
+            "tcp",
+        ],
+        pass_fds=(write,),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     os.close(write)
     try:
         ready, _, _ = select.select([read], [], [], 20.0)
@@ -69,8 +82,13 @@ def _press(display: str, keysym: int) -> None:
     x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
     x11.XKeysymToKeycode.argtypes = [ctypes.c_void_p, ctypes.c_ulong]
     x11.XFlush.argtypes = x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
-    xtst.XTestFakeMotionEvent.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int,
-                                          ctypes.c_int, ctypes.c_ulong]
+    xtst.XTestFakeMotionEvent.argtypes = [
+        ctypes.c_void_p,
+        ctypes.c_int,
+        ctypes.c_int,
+        ctypes.c_int,
+        ctypes.c_ulong,
+    ]
     xtst.XTestFakeKeyEvent.argtypes = [ctypes.c_void_p, ctypes.c_uint, ctypes.c_int, ctypes.c_ulong]
     dpy = x11.XOpenDisplay(display.encode())
     assert dpy, display
@@ -87,8 +105,14 @@ def _view(*args: str, display: str | None, **popen) -> subprocess.Popen:
     env["MUJOCO_GL"] = "glfw"
     if display is not None:
         env["DISPLAY"] = display
-    return subprocess.Popen([sys.executable, "-m", "grf_mujoco.cli", "view", *args], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
+    return subprocess.Popen(
+        [sys.executable, "-m", "grf_mujoco.cli", "view", *args],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **popen,
+    )
 
 
 def _floor(image: np.ndarray) -> float:
@@ -129,8 +153,11 @@ def test_the_viewer_runs_shows_the_stance_restarts_on_backspace_and_closes(xvfb,
     assert red.sum() > 50  # the plugin's GRF arrow, drawn by MuJoCo's viewer
     assert len(np.unique(second.reshape(-1, 3), axis=0)) > 200
     assert np.mean(np.any(first != second, axis=2)) > 0.001
-    match = re.fullmatch(r"viewer closed after (\d+) steps, (\d+) restart\(s\) at touchdown, "
-                         r"t = ([\d.]+) s, GRF = ([\d.]+) BW\n", out)
+    match = re.fullmatch(
+        r"viewer closed after (\d+) steps, (\d+) restart\(s\) at touchdown, "
+        r"t = ([\d.]+) s, GRF = ([\d.]+) BW\n",
+        out,
+    )
     assert match, out
     assert (int(match[1]), int(match[2])) == (steps, 1)
     # restarted at touchdown: the GRF where the window closed is simulate()'s at that time
@@ -144,8 +171,16 @@ def test_the_viewer_runs_shows_the_stance_restarts_on_backspace_and_closes(xvfb,
 
 def test_a_failing_stance_holds_and_exits_1_with_simulates_message(xvfb):
     """The viewer checks every step as simulate() does: the same failure, the same words."""
-    proc = _view("--set", "Ac=0.01", "--allow-unphysical", "--max-steps", "5000",
-                 "--slowdown", "1", display=xvfb[0])
+    proc = _view(
+        "--set",
+        "Ac=0.01",
+        "--allow-unphysical",
+        "--max-steps",
+        "5000",
+        "--slowdown",
+        "1",
+        display=xvfb[0],
+    )
     out, err = proc.communicate(timeout=60)
     with pytest.raises(SimulationError) as failed:
         simulate(make_params(overrides={"Ac": 0.01}), model="5dof", allow_unphysical=True, dt=1e-4)

@@ -20,8 +20,16 @@ import pytest
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate.readers import G
-from grf_mujoco.waveform import (DT_BOUNDS_S, M1_SHARE, RISING_EDGE_FRACTION, TwoMass, bell, fit_impact, r2,
-                                 rmse)
+from grf_mujoco.waveform import (
+    DT_BOUNDS_S,
+    M1_SHARE,
+    RISING_EDGE_FRACTION,
+    TwoMass,
+    bell,
+    fit_impact,
+    r2,
+    rmse,
+)
 
 TC, TA, DT = 0.25, 0.12, 0.03
 
@@ -35,9 +43,15 @@ def test_constants_are_the_papers_and_the_models():
     assert TwoMass(TC, TA, DT, 1.5).g == G == 9.81
 
 
-@pytest.mark.parametrize("tc, ta, dt, dv, share", [
-    (0.25, 0.12, 0.03, 1.5, 0.08), (0.10, 0.13, 0.012, 4.0, 0.08), (0.30, 0.08, 0.06, 0.3, 0.08),
-    (0.25, 0.12, 0.03, 1.5, 0.16)])
+@pytest.mark.parametrize(
+    "tc, ta, dt, dv, share",
+    [
+        (0.25, 0.12, 0.03, 1.5, 0.08),
+        (0.10, 0.13, 0.012, 4.0, 0.08),
+        (0.30, 0.08, 0.06, 0.3, 0.08),
+        (0.25, 0.12, 0.03, 1.5, 0.16),
+    ],
+)
 def test_integrated_impulse_is_body_weight_over_the_step(tc, ta, dt, dv, share):
     m = TwoMass(tc, ta, dt, dv, m1_share=share)
     t = fine(tc)
@@ -77,8 +91,9 @@ def test_impulse_2_peaks_at_mid_contact_with_its_hand_value():
 def slope(m: TwoMass, t: float) -> float:
     """dF/dt (BW/s) from the equations: −A·π/(2C)·sin(π(t − B)/C) for each bell."""
     c1, c2 = m.impact_dt_s, m.contact_s / 2
-    return (-m.a1_bw * math.pi / (2 * c1) * math.sin(math.pi * (t - c1) / c1)
-            - m.a2_bw * math.pi / (2 * c2) * math.sin(math.pi * (t - c2) / c2))
+    return -m.a1_bw * math.pi / (2 * c1) * math.sin(math.pi * (t - c1) / c1) - m.a2_bw * math.pi / (
+        2 * c2
+    ) * math.sin(math.pi * (t - c2) / c2)
 
 
 def local_maxima(y: np.ndarray) -> np.ndarray:
@@ -112,7 +127,9 @@ def test_peak_grows_as_contact_shortens_at_fixed_aerial_time():
     short, long_ = TwoMass(0.20, TA, DT, 1.5), TwoMass(0.25, TA, DT, 1.5)
     assert short.bw(fine(0.20, 2001)).max() == pytest.approx(3.0296758, rel=1e-7)
     assert long_.bw(fine(0.25, 2501)).max() == pytest.approx(2.8237407, rel=1e-7)
-    peaks = [TwoMass(tc, TA, DT, 1.5).bw(fine(tc, 4001)).max() for tc in (0.30, 0.25, 0.20, 0.15, 0.10)]
+    peaks = [
+        TwoMass(tc, TA, DT, 1.5).bw(fine(tc, 4001)).max() for tc in (0.30, 0.25, 0.20, 0.15, 0.10)
+    ]
     assert np.all(np.diff(peaks) > 0)
 
 
@@ -147,7 +164,9 @@ def test_fit_predicts_another_stride_with_the_same_impact():
     fit = fit_impact(t, y, contact_s=TC, aerial_s=TA)
     other = fit.at(contact_s=0.20, aerial_s=0.13)
     assert (other.contact_s, other.aerial_s) == (0.20, 0.13)
-    assert other.impact_dt_s == fit.model.impact_dt_s and other.impact_dv_ms == fit.model.impact_dv_ms
+    assert (
+        other.impact_dt_s == fit.model.impact_dt_s and other.impact_dv_ms == fit.model.impact_dv_ms
+    )
     assert other.impulse_bw_s() == pytest.approx(0.33)
     with pytest.raises(ParameterError, match="impact_dt_s"):
         fit.at(contact_s=0.05, aerial_s=0.13)
@@ -165,7 +184,9 @@ def test_r2_and_rmse_against_hand_values():
 
 def test_bell_integral_is_amplitude_times_half_width():
     t = fine(1.0)
-    assert np.trapezoid(bell(t, amplitude=2.0, center_s=0.5, half_width_s=0.2), t) == pytest.approx(0.4, rel=1e-8)
+    assert np.trapezoid(bell(t, amplitude=2.0, center_s=0.5, half_width_s=0.2), t) == pytest.approx(
+        0.4, rel=1e-8
+    )
 
 
 def one_line(excinfo, *words: str) -> None:
@@ -175,15 +196,18 @@ def one_line(excinfo, *words: str) -> None:
         assert w in text
 
 
-@pytest.mark.parametrize("kwargs, words", [
-    (dict(contact_s=-0.25), ("contact_s", "-0.25", " s")),
-    (dict(aerial_s=0.0), ("aerial_s", "0", " s")),
-    (dict(impact_dt_s=float("nan")), ("impact_dt_s", "nan", " s")),
-    (dict(impact_dv_ms=-1.0), ("impact_dv_ms", "-1", "m/s")),
-    (dict(m1_share=1.5), ("m1_share", "1.5")),
-    (dict(impact_dt_s=0.125), ("impact_dt_s", "0.125 s", "contact_s/2")),
-    (dict(impact_dv_ms=50.0), ("impact_dv_ms", "50 m/s", "BW·s")),
-])
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        (dict(contact_s=-0.25), ("contact_s", "-0.25", " s")),
+        (dict(aerial_s=0.0), ("aerial_s", "0", " s")),
+        (dict(impact_dt_s=float("nan")), ("impact_dt_s", "nan", " s")),
+        (dict(impact_dv_ms=-1.0), ("impact_dv_ms", "-1", "m/s")),
+        (dict(m1_share=1.5), ("m1_share", "1.5")),
+        (dict(impact_dt_s=0.125), ("impact_dt_s", "0.125 s", "contact_s/2")),
+        (dict(impact_dv_ms=50.0), ("impact_dv_ms", "50 m/s", "BW·s")),
+    ],
+)
 def test_validation_errors_are_one_line(kwargs, words):
     args = dict(contact_s=TC, aerial_s=TA, impact_dt_s=DT, impact_dv_ms=1.5) | kwargs
     with pytest.raises(ParameterError) as excinfo:

@@ -22,8 +22,12 @@ from grf_mujoco.io.outputs import OutputError
 
 #: modules adding subcommands (each defines ``add_parser(subparsers)``)
 SUBCOMMANDS: list[str] = [
-    "grf_mujoco.cli.simulate", "grf_mujoco.cli.demo", "grf_mujoco.cli.validate",
-    "grf_mujoco.cli.sweep", "grf_mujoco.cli.reproduce", "grf_mujoco.cli.render",
+    "grf_mujoco.cli.simulate",
+    "grf_mujoco.cli.demo",
+    "grf_mujoco.cli.validate",
+    "grf_mujoco.cli.sweep",
+    "grf_mujoco.cli.reproduce",
+    "grf_mujoco.cli.render",
     "grf_mujoco.cli.export_osim",
     "grf_mujoco.cli.explore",
     "grf_mujoco.cli.view",

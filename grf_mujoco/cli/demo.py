@@ -15,8 +15,16 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("demo", help="the main job: both models on both soles, the paper's study "
-                       "reproduced, a stance video; plots, tables and videos to renders/")
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
-                   help="output folder (default renders/; the demo replaces its own files)")
+    p = sub.add_parser(
+        "demo",
+        help="the main job: both models on both soles, the paper's study "
+        "reproduced, a stance video; plots, tables and videos to renders/",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=DEFAULT_OUT,
+        metavar="DIR",
+        help="output folder (default renders/; the demo replaces its own files)",
+    )
     p.set_defaults(func=_cmd_demo)

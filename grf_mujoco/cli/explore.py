@@ -12,8 +12,10 @@ def _cmd_explore(args: argparse.Namespace) -> int:
     try:
         from grf_mujoco.explore import serve
     except ImportError as exc:
-        raise ParameterError(f"explore: needs the explore extra ({exc.name} is missing): "
-                             "pip install 'grf_mujoco[explore]'") from None
+        raise ParameterError(
+            f"explore: needs the explore extra ({exc.name} is missing): "
+            "pip install 'grf_mujoco[explore]'"
+        ) from None
     try:
         serve(host=args.host, port=args.port, open_browser=not args.no_browser)
     except KeyboardInterrupt:
@@ -22,12 +24,22 @@ def _cmd_explore(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("explore", help="an interactive explorer in the browser: move a slider, "
-                       "see the GRF, the metrics and the body respond")
-    p.add_argument("--host", default=DEFAULT_HOST,
-                   help=f"address to listen on (default {DEFAULT_HOST}: this machine only; "
-                   "another address lets others on the network use it)")
-    p.add_argument("--port", type=int, default=DEFAULT_PORT,
-                   help=f"port (default {DEFAULT_PORT}; 0 picks a free one)")
+    p = sub.add_parser(
+        "explore",
+        help="an interactive explorer in the browser: move a slider, "
+        "see the GRF, the metrics and the body respond",
+    )
+    p.add_argument(
+        "--host",
+        default=DEFAULT_HOST,
+        help=f"address to listen on (default {DEFAULT_HOST}: this machine only; "
+        "another address lets others on the network use it)",
+    )
+    p.add_argument(
+        "--port",
+        type=int,
+        default=DEFAULT_PORT,
+        help=f"port (default {DEFAULT_PORT}; 0 picks a free one)",
+    )
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
     p.set_defaults(func=_cmd_explore)

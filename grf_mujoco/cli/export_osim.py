@@ -23,23 +23,44 @@ RUN_OPTIONS = ("engine", "dt", "t_max", "integrator", "ground")  # used only wit
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "export-osim", help="write the model as an OpenSim .osim (and its GRF as .mot)",
+        "export-osim",
+        help="write the model as an OpenSim .osim (and its GRF as .mot)",
         description="Write the 4-DOF or 5-DOF model with the chosen parameters as an OpenSim "
         "model (bodies, slider and pin joints, coordinate springs and dampers, the k3 "
         "coupling, the Cole ground force; the touchdown state as the default coordinate "
-        "values and speeds). Needs the extra: pip install 'grf_mujoco[opensim]'.")
+        "values and speeds). Needs the extra: pip install 'grf_mujoco[opensim]'.",
+    )
     add_simulate_options(p)
-    p.add_argument("--engine", default=None, choices=list(ENGINES),
-                   help="engine of the --mot run (default mujoco)")
-    p.add_argument("--out", type=Path, required=True, metavar="FILE.osim",
-                   help="the OpenSim model file to write")
-    p.add_argument("--mot", type=Path, default=None, metavar="FILE.mot",
-                   help="also simulate the stance and write its GRF as an OpenSim external-loads "
-                   "file (.mot or .sto; --engine, --dt, --t-max, --integrator, --ground apply "
-                   "to this run only)")
-    p.add_argument("--states", type=Path, default=None, metavar="FILE.sto",
-                   help="also simulate the stance and write its coordinates and speeds as an "
-                   "OpenSim states file of the exported model (to play it back in OpenSim)")
+    p.add_argument(
+        "--engine",
+        default=None,
+        choices=list(ENGINES),
+        help="engine of the --mot run (default mujoco)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        metavar="FILE.osim",
+        help="the OpenSim model file to write",
+    )
+    p.add_argument(
+        "--mot",
+        type=Path,
+        default=None,
+        metavar="FILE.mot",
+        help="also simulate the stance and write its GRF as an OpenSim external-loads "
+        "file (.mot or .sto; --engine, --dt, --t-max, --integrator, --ground apply "
+        "to this run only)",
+    )
+    p.add_argument(
+        "--states",
+        type=Path,
+        default=None,
+        metavar="FILE.sto",
+        help="also simulate the stance and write its coordinates and speeds as an "
+        "OpenSim states file of the exported model (to play it back in OpenSim)",
+    )
     p.add_argument("--overwrite", action="store_true", help="replace existing files")
     p.set_defaults(func=_cmd_export_osim, parser=p)
 
@@ -48,21 +69,28 @@ def _check_paths(args: argparse.Namespace) -> None:
     if args.out.suffix != ".osim":
         raise ParameterError(f"--out = {str(args.out)!r}: an OpenSim model file ends in .osim")
     if args.mot is None and args.states is None:
-        given = [f"--{k.replace('_', '-')}" for k in RUN_OPTIONS
-                 if getattr(args, k) != args.parser.get_default(k)]
+        given = [
+            f"--{k.replace('_', '-')}"
+            for k in RUN_OPTIONS
+            if getattr(args, k) != args.parser.get_default(k)
+        ]
         if given:
-            raise ParameterError(f"{given[0]}: applies to the --mot/--states run only; add "
-                                 "--mot FILE.mot or --states FILE.sto, or drop it")
+            raise ParameterError(
+                f"{given[0]}: applies to the --mot/--states run only; add "
+                "--mot FILE.mot or --states FILE.sto, or drop it"
+            )
     seen = {args.out.resolve(): "--out"}
     for option, path in (("--mot", args.mot), ("--states", args.states)):
         if path is None:
             continue
         if path.suffix not in (".mot", ".sto"):
-            raise ParameterError(f"{option} = {str(path)!r}: an OpenSim data file ends in "
-                                 ".mot or .sto")
+            raise ParameterError(
+                f"{option} = {str(path)!r}: an OpenSim data file ends in .mot or .sto"
+            )
         if path.resolve() in seen:
-            raise ParameterError(f"{option} = {str(path)!r}: the same file as "
-                                 f"{seen[path.resolve()]}")
+            raise ParameterError(
+                f"{option} = {str(path)!r}: the same file as {seen[path.resolve()]}"
+            )
         seen[path.resolve()] = option
 
 
@@ -96,8 +124,9 @@ def _cmd_export_osim(args: argparse.Namespace) -> int:
         check_out_dir(folder, list(names), overwrite=args.overwrite)
     params, kind = _model_params(args)
     clamp = not args.no_clamp
-    folders[args.out.parent][args.out.name] = lambda path: write_osim(params, kind, path,
-                                                                      clamp=clamp)
+    folders[args.out.parent][args.out.name] = lambda path: write_osim(
+        params, kind, path, clamp=clamp
+    )
     result = None
     if len(targets) > 1:
         from grf_mujoco.engine.stance import simulate
@@ -110,6 +139,8 @@ def _cmd_export_osim(args: argparse.Namespace) -> int:
         write_files(folder, files, overwrite=args.overwrite)
     if result is not None:
         print(result.summary())
-    print(f"wrote {', '.join(str(p) for p in targets)} ({kind} model, preset {params.preset}, "
-          f"sole {params.sole})")
+    print(
+        f"wrote {', '.join(str(p) for p in targets)} ({kind} model, preset {params.preset}, "
+        f"sole {params.sole})"
+    )
     return 0

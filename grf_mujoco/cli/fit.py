@@ -10,8 +10,14 @@ from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate.readers import UNITS
 from grf_mujoco.forceplate.steps import DEFAULT_OFF_N, DEFAULT_ON_N
 from grf_mujoco.model import KINDS
-from grf_mujoco.params import (DEFAULT_PRESET, DEFAULT_SOLE, PARAMETERS, PRESETS, parse_assignments,
-                               parse_number)
+from grf_mujoco.params import (
+    DEFAULT_PRESET,
+    DEFAULT_SOLE,
+    PARAMETERS,
+    PRESETS,
+    parse_assignments,
+    parse_number,
+)
 
 
 def parse_bounds(texts: list[str]) -> dict[str, tuple[float, float]]:
@@ -24,7 +30,9 @@ def parse_bounds(texts: list[str]) -> dict[str, tuple[float, float]]:
         if not sep or not colon or not name:
             raise ParameterError(f"--bounds {text!r}: expected NAME=LO:HI")
         if name not in PARAMETERS:
-            raise ParameterError(f"--bounds {name!r}: unknown parameter; valid: {' '.join(PARAMETERS)}")
+            raise ParameterError(
+                f"--bounds {name!r}: unknown parameter; valid: {' '.join(PARAMETERS)}"
+            )
         if name in out:
             raise ParameterError(f"--bounds {name}: given twice")
         unit = PARAMETERS[name].unit
@@ -40,7 +48,14 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     from grf_mujoco.checks import check_positive
     from grf_mujoco.fit import DEFAULT_MAX_NFEV, fit
     from grf_mujoco.fit.priors import DEFAULT_PRIOR_BW
-    from grf_mujoco.fit.report import OUTPUTS, fit_csv, fit_figure, fit_json, fit_markdown, params_json
+    from grf_mujoco.fit.report import (
+        OUTPUTS,
+        fit_csv,
+        fit_figure,
+        fit_json,
+        fit_markdown,
+        params_json,
+    )
     from grf_mujoco.forceplate import Detection
     from grf_mujoco.io.outputs import check_out_dir, write_files
 
@@ -53,96 +68,219 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     stance_options = {"filter_target": args.filter_target}
     if args.cutoff is not None:
         stance_options["cutoff_hz"] = None if args.cutoff == 0 else args.cutoff
-    fr = fit(args.data, mass_kg=args.mass, speed_kmh=speed, model=args.model, free=free,
-             bounds=bounds, preset=args.preset, sole=args.sole, overrides=overrides,
-             impact_weight=args.impact_weight, starts=args.starts, touchdown=args.touchdown,
-             per_trial=None if args.touchdown_ratios == "per-trial" else (),
-             prior_bw=DEFAULT_PRIOR_BW if args.prior_bw is None else args.prior_bw,
-             stance_options=stance_options,
-             max_nfev=DEFAULT_MAX_NFEV if args.max_nfev is None else args.max_nfev,
-             seed=args.seed, allow_unphysical=args.allow_unphysical, column=_column(args.column),
-             rate_hz=args.rate, unit=args.unit, detection=Detection(on_n=args.on, off_n=args.off),
-             tol_bw=args.tol_bw, progress=None)
+    fr = fit(
+        args.data,
+        mass_kg=args.mass,
+        speed_kmh=speed,
+        model=args.model,
+        free=free,
+        bounds=bounds,
+        preset=args.preset,
+        sole=args.sole,
+        overrides=overrides,
+        impact_weight=args.impact_weight,
+        starts=args.starts,
+        touchdown=args.touchdown,
+        per_trial=None if args.touchdown_ratios == "per-trial" else (),
+        prior_bw=DEFAULT_PRIOR_BW if args.prior_bw is None else args.prior_bw,
+        stance_options=stance_options,
+        max_nfev=DEFAULT_MAX_NFEV if args.max_nfev is None else args.max_nfev,
+        seed=args.seed,
+        allow_unphysical=args.allow_unphysical,
+        column=_column(args.column),
+        rate_hz=args.rate,
+        unit=args.unit,
+        detection=Detection(on_n=args.on, off_n=args.off),
+        tol_bw=args.tol_bw,
+        progress=None,
+    )
     fig = fit_figure(fr)
-    write_files(args.out, {
-        "fit.json": fit_json(fr),
-        "fit.csv": fit_csv(fr),
-        "params.json": params_json(fr, path_hint=str(Path(args.out) / "params.json")),
-        "fit.png": lambda path: fig.savefig(path, dpi=130),
-        "fit.md": fit_markdown(fr),
-    }, overwrite=args.overwrite)
+    write_files(
+        args.out,
+        {
+            "fit.json": fit_json(fr),
+            "fit.csv": fit_csv(fr),
+            "params.json": params_json(fr, path_hint=str(Path(args.out) / "params.json")),
+            "fit.png": lambda path: fig.savefig(path, dpi=130),
+            "fit.md": fit_markdown(fr),
+        },
+        overwrite=args.overwrite,
+    )
     n_steps = sum(tf.stances.n_steps for tf in fr.trials)
-    print(f"fit of {', '.join(fr.space.names)} to {n_steps} stances in {len(fr.trials)} trial(s): "
-          f"RMSE {fr.rmse_bw:.4f} BW (preset {fr.rmse_bw_start:.4f} BW), {fr.n_sims} stances, "
-          f"{fr.wall_s:.1f} s")
+    print(
+        f"fit of {', '.join(fr.space.names)} to {n_steps} stances in {len(fr.trials)} trial(s): "
+        f"RMSE {fr.rmse_bw:.4f} BW (preset {fr.rmse_bw_start:.4f} BW), {fr.n_sims} stances, "
+        f"{fr.wall_s:.1f} s"
+    )
     for tf in fr.trials:
         print(f"  {tf.label}: RMSE {tf.rmse_bw:.4f} BW")
-    print(f"starts: {fr.n_converged} of {len(fr.starts)} converged ({fr.starts_requested} "
-          "requested); identifiable: "
-          + (", ".join(n for n, ok in zip(fr.space.names, fr.identifiability.identifiable) if ok)
-             or "none"))
+    print(
+        f"starts: {fr.n_converged} of {len(fr.starts)} converged ({fr.starts_requested} "
+        "requested); identifiable: "
+        + (
+            ", ".join(n for n, ok in zip(fr.space.names, fr.identifiability.identifiable) if ok)
+            or "none"
+        )
+    )
     print(f"wrote {', '.join(str(Path(args.out) / n) for n in OUTPUTS)}")
     return 0
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("fit", help="fit model parameters to force-plate data; write fit.json, "
-                       "fit.csv, params.json, fit.png, fit.md")
-    p.add_argument("--data", nargs="+", required=True, type=Path, metavar="FILE",
-                   help="force-plate file(s): CSV/TSV (.gz too), OpenSim .mot/.sto; several "
-                   "files are trials of one runner: files at one speed pooled, a trial per speed "
-                   "(fitted jointly)")
+    p = sub.add_parser(
+        "fit",
+        help="fit model parameters to force-plate data; write fit.json, "
+        "fit.csv, params.json, fit.png, fit.md",
+    )
+    p.add_argument(
+        "--data",
+        nargs="+",
+        required=True,
+        type=Path,
+        metavar="FILE",
+        help="force-plate file(s): CSV/TSV (.gz too), OpenSim .mot/.sto; several "
+        "files are trials of one runner: files at one speed pooled, a trial per speed "
+        "(fitted jointly)",
+    )
     p.add_argument("--mass", type=float, required=True, metavar="KG", help="the runner's mass (kg)")
-    p.add_argument("--speed", type=float, action="append", default=None, metavar="KMH",
-                   help="running speed (km/h; 5-DOF: sets omega0 = -v0/R3): once for every file, "
-                   "or once per file in order; default: the file name's (Fukuchi et al. 2017 "
-                   "names), else the preset's omega0")
-    p.add_argument("--touchdown", default="flight", choices=["flight", "free"],
-                   help="flight (default): v1..v4 from each trial's measured aerial time and "
-                   "two shared ratios; free: v1..v4 as --set/--free say (docs/fitting.md)")
-    p.add_argument("--touchdown-ratios", default="per-trial", choices=["per-trial", "shared"],
-                   help="joint fits: each speed its own touchdown-law ratios (default; predict "
-                   "takes them linear in speed), or one pair for every speed")
-    p.add_argument("--prior-bw", type=float, default=None, metavar="BW",
-                   help="weight of the priors: one prior SD costs this much RMSE (BW, default "
-                   "0.005; 0: plain least squares)")
-    p.add_argument("--cutoff", type=float, default=None, metavar="HZ",
-                   help="low-pass cut-off of the measured landmarks (Hz, default 50; 0: none)")
-    p.add_argument("--filter-target", action="store_true",
-                   help="fit the low-pass filtered mean (default: the unfiltered one)")
+    p.add_argument(
+        "--speed",
+        type=float,
+        action="append",
+        default=None,
+        metavar="KMH",
+        help="running speed (km/h; 5-DOF: sets omega0 = -v0/R3): once for every file, "
+        "or once per file in order; default: the file name's (Fukuchi et al. 2017 "
+        "names), else the preset's omega0",
+    )
+    p.add_argument(
+        "--touchdown",
+        default="flight",
+        choices=["flight", "free"],
+        help="flight (default): v1..v4 from each trial's measured aerial time and "
+        "two shared ratios; free: v1..v4 as --set/--free say (docs/fitting.md)",
+    )
+    p.add_argument(
+        "--touchdown-ratios",
+        default="per-trial",
+        choices=["per-trial", "shared"],
+        help="joint fits: each speed its own touchdown-law ratios (default; predict "
+        "takes them linear in speed), or one pair for every speed",
+    )
+    p.add_argument(
+        "--prior-bw",
+        type=float,
+        default=None,
+        metavar="BW",
+        help="weight of the priors: one prior SD costs this much RMSE (BW, default "
+        "0.005; 0: plain least squares)",
+    )
+    p.add_argument(
+        "--cutoff",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help="low-pass cut-off of the measured landmarks (Hz, default 50; 0: none)",
+    )
+    p.add_argument(
+        "--filter-target",
+        action="store_true",
+        help="fit the low-pass filtered mean (default: the unfiltered one)",
+    )
     p.add_argument("--model", default="5dof", choices=list(KINDS), help="default 5dof")
-    p.add_argument("--preset", default=DEFAULT_PRESET, help=f"the start: {', '.join(PRESETS)} "
-                   f"(default {DEFAULT_PRESET}; the masses not --set scaled to make up --mass)")
+    p.add_argument(
+        "--preset",
+        default=DEFAULT_PRESET,
+        help=f"the start: {', '.join(PRESETS)} "
+        f"(default {DEFAULT_PRESET}; the masses not --set scaled to make up --mass)",
+    )
     p.add_argument("--sole", default=DEFAULT_SOLE, help=f"soft or hard (default {DEFAULT_SOLE})")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="a start (or fixed) value, in simulate --set units (repeatable)")
-    p.add_argument("--free", default=None, metavar="NAME,...",
-                   help="the parameters to fit (default: docs/fitting.md)")
-    p.add_argument("--bounds", action="append", nargs="+", default=[], metavar="NAME=LO:HI",
-                   help="bounds of free parameters, user units (default: docs/fitting.md)")
-    p.add_argument("--impact-weight", type=float, default=1.0, metavar="W",
-                   help="weight of the residuals up to 50 ms (default 1: none)")
-    p.add_argument("--starts", type=int, default=5, metavar="N",
-                   help="starts that must converge: the preset, then Latin-hypercube points "
-                   "about it; failed ones replaced, 3 N tried at most (default 5)")
-    p.add_argument("--max-nfev", type=int, default=None, metavar="N",
-                   help="residual evaluations a start (default: grf_mujoco.fit.DEFAULT_MAX_NFEV)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a start (or fixed) value, in simulate --set units (repeatable)",
+    )
+    p.add_argument(
+        "--free",
+        default=None,
+        metavar="NAME,...",
+        help="the parameters to fit (default: docs/fitting.md)",
+    )
+    p.add_argument(
+        "--bounds",
+        action="append",
+        nargs="+",
+        default=[],
+        metavar="NAME=LO:HI",
+        help="bounds of free parameters, user units (default: docs/fitting.md)",
+    )
+    p.add_argument(
+        "--impact-weight",
+        type=float,
+        default=1.0,
+        metavar="W",
+        help="weight of the residuals up to 50 ms (default 1: none)",
+    )
+    p.add_argument(
+        "--starts",
+        type=int,
+        default=5,
+        metavar="N",
+        help="starts that must converge: the preset, then Latin-hypercube points "
+        "about it; failed ones replaced, 3 N tried at most (default 5)",
+    )
+    p.add_argument(
+        "--max-nfev",
+        type=int,
+        default=None,
+        metavar="N",
+        help="residual evaluations a start (default: grf_mujoco.fit.DEFAULT_MAX_NFEV)",
+    )
     p.add_argument("--seed", type=int, default=0, help="of the extra starts (default 0)")
-    p.add_argument("--column", default=None, metavar="NAME|N",
-                   help="the vertical force column (name or 1-based number; default: see "
-                   "docs/fitting.md)")
-    p.add_argument("--rate", type=float, default=None, metavar="HZ",
-                   help="sampling rate, for files without a time column")
+    p.add_argument(
+        "--column",
+        default=None,
+        metavar="NAME|N",
+        help="the vertical force column (name or 1-based number; default: see docs/fitting.md)",
+    )
+    p.add_argument(
+        "--rate",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help="sampling rate, for files without a time column",
+    )
     p.add_argument("--unit", default="N", choices=list(UNITS), help="the column's unit (default N)")
-    p.add_argument("--on", type=float, default=DEFAULT_ON_N, metavar="N",
-                   help=f"stance detection: upper level (default {DEFAULT_ON_N:g} N)")
-    p.add_argument("--off", type=float, default=DEFAULT_OFF_N, metavar="N",
-                   help=f"stance detection: lower level (default {DEFAULT_OFF_N:g} N)")
-    p.add_argument("--tol", type=float, default=DEFAULT_TOL_BW, metavar="BW", dest="tol_bw",
-                   help="the engine's vertical-GRF tolerance for every stance of the fit (BW; "
-                   f"default {DEFAULT_TOL_BW:g}, simulate's, so that it reruns the fit exactly)")
-    p.add_argument("--allow-unphysical", action="store_true",
-                   help="allow bounds and runs beyond the plausible ranges (docs/parameters.md)")
+    p.add_argument(
+        "--on",
+        type=float,
+        default=DEFAULT_ON_N,
+        metavar="N",
+        help=f"stance detection: upper level (default {DEFAULT_ON_N:g} N)",
+    )
+    p.add_argument(
+        "--off",
+        type=float,
+        default=DEFAULT_OFF_N,
+        metavar="N",
+        help=f"stance detection: lower level (default {DEFAULT_OFF_N:g} N)",
+    )
+    p.add_argument(
+        "--tol",
+        type=float,
+        default=DEFAULT_TOL_BW,
+        metavar="BW",
+        dest="tol_bw",
+        help="the engine's vertical-GRF tolerance for every stance of the fit (BW; "
+        f"default {DEFAULT_TOL_BW:g}, simulate's, so that it reruns the fit exactly)",
+    )
+    p.add_argument(
+        "--allow-unphysical",
+        action="store_true",
+        help="allow bounds and runs beyond the plausible ranges (docs/parameters.md)",
+    )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs in --out")
     p.set_defaults(func=_cmd_fit)

@@ -20,55 +20,105 @@ from grf_mujoco.params import (
     refuse_leg_rotation,
 )
 
-
 _DEFAULT = make_params()
 _DEFAULT_OMEGA0_DEG_S = _DEFAULT.omega0_effective / DEG
 _DEFAULT_SPEED_KMH = -_DEFAULT.omega0_effective * _DEFAULT.R3 / KMH
 
 
-def add_simulate_options(p: argparse.ArgumentParser, *, model: bool = True,
-                         tol: float | None = DEFAULT_TOL_BW, t_max: float = DEFAULT_T_MAX) -> None:
+def add_simulate_options(
+    p: argparse.ArgumentParser,
+    *,
+    model: bool = True,
+    tol: float | None = DEFAULT_TOL_BW,
+    t_max: float = DEFAULT_T_MAX,
+) -> None:
     """The options every simulating subcommand shares (``tol``, ``t_max``: this command's defaults;
     ``tol`` None: a command that steps at dt, without ``--tol``)."""
     if model:
-        p.add_argument("--model", default="5dof",
-                       help="4dof, 5dof, or a path to an MJCF file (default 5dof)")
-    p.add_argument("--preset", default=DEFAULT_PRESET, help=f"{', '.join(PRESETS)} (default {DEFAULT_PRESET})")
+        p.add_argument(
+            "--model", default="5dof", help="4dof, 5dof, or a path to an MJCF file (default 5dof)"
+        )
+    p.add_argument(
+        "--preset", default=DEFAULT_PRESET, help=f"{', '.join(PRESETS)} (default {DEFAULT_PRESET})"
+    )
     p.add_argument("--sole", default=DEFAULT_SOLE, help=f"soft or hard (default {DEFAULT_SOLE})")
-    p.add_argument("--speed", type=float, default=None, metavar="KMH",
-                   help="running speed in km/h, 5-DOF model only: sets the leg's angular "
-                   "velocity at touchdown, omega0 = -v0/R3 (default: omega0 = "
-                   f"{_DEFAULT_OMEGA0_DEG_S:g} deg/s of Andrade et al. 2015, i.e. about "
-                   f"{_DEFAULT_SPEED_KMH:.0f} km/h)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="override a parameter (repeatable); names: " + " ".join(PARAMETERS)
-                   + " (theta0 in deg, omega0 in deg/s, v0 in m/s, ka/kk in N*m/rad/kg, rest SI; "
-                   "theta0, omega0, v0: 5-DOF only)")
+    p.add_argument(
+        "--speed",
+        type=float,
+        default=None,
+        metavar="KMH",
+        help="running speed in km/h, 5-DOF model only: sets the leg's angular "
+        "velocity at touchdown, omega0 = -v0/R3 (default: omega0 = "
+        f"{_DEFAULT_OMEGA0_DEG_S:g} deg/s of Andrade et al. 2015, i.e. about "
+        f"{_DEFAULT_SPEED_KMH:.0f} km/h)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter (repeatable); names: "
+        + " ".join(PARAMETERS)
+        + " (theta0 in deg, omega0 in deg/s, v0 in m/s, ka/kk in N*m/rad/kg, rest SI; "
+        "theta0, omega0, v0: 5-DOF only)",
+    )
     if tol is not None:
-        p.add_argument("--tol", type=float, default=tol, metavar="BW", dest="tol_bw",
-                       help="the largest vertical-GRF error accepted (BW, against the exact "
-                       f"solution; default {tol:g}): the engine picks its steps to meet it and "
-                       "every result reports its estimate")
-    p.add_argument("--dt", type=float, default=None, metavar="SECONDS",
-                   help="a uniform time step (default: steps picked to meet --tol; an MJCF's own "
-                   "dt; the callback ground 1e-4 s); with --engine reference or printed, the "
-                   "spacing of the output samples k*dt (the solver picks its own steps)")
-    p.add_argument("--t-max", type=float, default=t_max, metavar="SECONDS",
-                   help=f"end of the run without liftoff (default {t_max:g} s)")
-    p.add_argument("--integrator", default=None, choices=list(INTEGRATORS),
-                   help="MuJoCo integrator (default RK4)")
+        p.add_argument(
+            "--tol",
+            type=float,
+            default=tol,
+            metavar="BW",
+            dest="tol_bw",
+            help="the largest vertical-GRF error accepted (BW, against the exact "
+            f"solution; default {tol:g}): the engine picks its steps to meet it and "
+            "every result reports its estimate",
+        )
+    p.add_argument(
+        "--dt",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="a uniform time step (default: steps picked to meet --tol; an MJCF's own "
+        "dt; the callback ground 1e-4 s); with --engine reference or printed, the "
+        "spacing of the output samples k*dt (the solver picks its own steps)",
+    )
+    p.add_argument(
+        "--t-max",
+        type=float,
+        default=t_max,
+        metavar="SECONDS",
+        help=f"end of the run without liftoff (default {t_max:g} s)",
+    )
+    p.add_argument(
+        "--integrator",
+        default=None,
+        choices=list(INTEGRATORS),
+        help="MuJoCo integrator (default RK4)",
+    )
     p.add_argument("--no-clamp", action="store_true", help="do not clip the ground force at F >= 0")
-    p.add_argument("--ground", default=None, choices=["callback", "plugin"],
-                   help="apply the Cole force by the native plugin (default) or a Python callback")
-    p.add_argument("--allow-unphysical", action="store_true",
-                   help="run parameters outside a running human's bounds (refused by default; "
-                   "the ranges: docs/parameters.md)")
+    p.add_argument(
+        "--ground",
+        default=None,
+        choices=["callback", "plugin"],
+        help="apply the Cole force by the native plugin (default) or a Python callback",
+    )
+    p.add_argument(
+        "--allow-unphysical",
+        action="store_true",
+        help="run parameters outside a running human's bounds (refused by default; "
+        "the ranges: docs/parameters.md)",
+    )
 
 
 def params_from_args(args: argparse.Namespace):
     """The Params an argparse namespace describes (None for an MJCF --model)."""
     if not _is_builtin(args.model):
-        if args.set or args.speed is not None or args.preset != DEFAULT_PRESET or args.sole != DEFAULT_SOLE:
+        if (
+            args.set
+            or args.speed is not None
+            or args.preset != DEFAULT_PRESET
+            or args.sole != DEFAULT_SOLE
+        ):
             raise ParameterError(
                 f"--model = {args.model!r}: an MJCF file holds its own parameters; "
                 "drop --preset/--sole/--speed/--set"
@@ -76,9 +126,13 @@ def params_from_args(args: argparse.Namespace):
         return None
     overrides = parse_assignments(args.set)
     if args.model == "4dof":
-        refuse_leg_rotation(args.speed, overrides, speed_as=lambda v: f"--speed = {v:g} km/h",
-                            value_as=lambda n, v: f"--set {n}={v:g}",
-                            instead="use --model 5dof, or drop it")
+        refuse_leg_rotation(
+            args.speed,
+            overrides,
+            speed_as=lambda v: f"--speed = {v:g} km/h",
+            value_as=lambda n, v: f"--set {n}={v:g}",
+            instead="use --model 5dof, or drop it",
+        )
     return make_params(args.preset, args.sole, speed_kmh=args.speed, overrides=overrides)
 
 

@@ -14,40 +14,81 @@ def _cmd_predict(args: argparse.Namespace) -> int:
     from grf_mujoco.predict.report import OUTPUTS, params_json, predict_csv, predict_json
 
     check_out_dir(args.out, OUTPUTS, overwrite=args.overwrite)  # refuse before working
-    column = (int(args.column) if args.column is not None and args.column.isdecimal()
-              and args.column.isascii() else args.column)
-    pred = predict(args.fit, speed_kmh=args.speed, sole=args.sole, data=args.data,
-                   read=dict(column=column, rate_hz=args.rate, unit=args.unit))
-    write_files(args.out, {
-        "predict.json": predict_json(pred),
-        "predict.csv": predict_csv(pred),
-        "params.json": params_json(pred, path_hint=str(Path(args.out) / "params.json")),
-    }, overwrite=args.overwrite)
-    print(f"predicted {pred.fit.model} at {args.speed:g} km/h from {pred.fit.path}"
-          + (f" ({'; '.join(pred.uses)})" if pred.uses else ""))
+    column = (
+        int(args.column)
+        if args.column is not None and args.column.isdecimal() and args.column.isascii()
+        else args.column
+    )
+    pred = predict(
+        args.fit,
+        speed_kmh=args.speed,
+        sole=args.sole,
+        data=args.data,
+        read=dict(column=column, rate_hz=args.rate, unit=args.unit),
+    )
+    write_files(
+        args.out,
+        {
+            "predict.json": predict_json(pred),
+            "predict.csv": predict_csv(pred),
+            "params.json": params_json(pred, path_hint=str(Path(args.out) / "params.json")),
+        },
+        overwrite=args.overwrite,
+    )
+    print(
+        f"predicted {pred.fit.model} at {args.speed:g} km/h from {pred.fit.path}"
+        + (f" ({'; '.join(pred.uses)})" if pred.uses else "")
+    )
     if pred.scores:
-        line = ", ".join(f"{n} {s['rmse_bw']:.3f} BW (R² {s['r2']:.3f})" for n, s in pred.scores.items())
+        line = ", ".join(
+            f"{n} {s['rmse_bw']:.3f} BW (R² {s['r2']:.3f})" for n, s in pred.scores.items()
+        )
         print(f"RMSE against the measured mean: {line}")
         if not pred.beats_time_scaled:
-            print("the model is WORSE than the time-scaled baseline (the fit's own measured mean "
-                  "stretched to the target's stance time)")
+            print(
+                "the model is WORSE than the time-scaled baseline (the fit's own measured mean "
+                "stretched to the target's stance time)"
+            )
     print(f"wrote {', '.join(str(Path(args.out) / n) for n in OUTPUTS)}")
     return 0
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("predict", help="the fitted runner at another speed or sole, scored "
-                       "against baselines; write predict.json, predict.csv, params.json")
-    p.add_argument("--fit", required=True, type=Path, metavar="DIR",
-                   help="a folder grf-mujoco fit wrote (its fit.json)")
-    p.add_argument("--speed", type=float, required=True, metavar="KMH", help="the target speed (km/h)")
-    p.add_argument("--sole", default=None, help="soft or hard: the preset's sole instead of the fitted one")
-    p.add_argument("--data", nargs="+", default=None, type=Path, metavar="FILE",
-                   help="the target's force-plate record(s) at that speed: the prediction is "
-                   "scored against its measured mean, beside the baselines (docs/fitting.md)")
+    p = sub.add_parser(
+        "predict",
+        help="the fitted runner at another speed or sole, scored "
+        "against baselines; write predict.json, predict.csv, params.json",
+    )
+    p.add_argument(
+        "--fit",
+        required=True,
+        type=Path,
+        metavar="DIR",
+        help="a folder grf-mujoco fit wrote (its fit.json)",
+    )
+    p.add_argument(
+        "--speed", type=float, required=True, metavar="KMH", help="the target speed (km/h)"
+    )
+    p.add_argument(
+        "--sole", default=None, help="soft or hard: the preset's sole instead of the fitted one"
+    )
+    p.add_argument(
+        "--data",
+        nargs="+",
+        default=None,
+        type=Path,
+        metavar="FILE",
+        help="the target's force-plate record(s) at that speed: the prediction is "
+        "scored against its measured mean, beside the baselines (docs/fitting.md)",
+    )
     p.add_argument("--column", default=None, metavar="NAME|N", help="the vertical force column")
-    p.add_argument("--rate", type=float, default=None, metavar="HZ",
-                   help="sampling rate, for files without a time column")
+    p.add_argument(
+        "--rate",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help="sampling rate, for files without a time column",
+    )
     p.add_argument("--unit", default="N", choices=list(UNITS), help="the column's unit (default N)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs in --out")

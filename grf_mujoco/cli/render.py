@@ -90,14 +90,17 @@ def _check_options(args: argparse.Namespace) -> tuple[str, tuple[int, int] | Non
     """Refuse bad options before anything is simulated; (format, size or None)."""
     fmt = video_format(Path(args.out))
     size = parse_size(args.size) if args.size is not None else None
-    check_number("fps", DEFAULT_FPS[fmt] if args.fps is None else args.fps, "frames/s",
-                 upper=MAX_FPS)
+    check_number(
+        "fps", DEFAULT_FPS[fmt] if args.fps is None else args.fps, "frames/s", upper=MAX_FPS
+    )
     check_number("slowmo", args.slowmo, "x")
     if args.t_end is not None:
         check_number("t_end", args.t_end, "s")
         if args.t_end > args.t_max:
-            raise ParameterError(f"t_end = {args.t_end:g} s: after t_max = {args.t_max:g} s; "
-                                 "raise --t-max or lower --t-end")
+            raise ParameterError(
+                f"t_end = {args.t_end:g} s: after t_max = {args.t_max:g} s; "
+                "raise --t-max or lower --t-end"
+            )
     return fmt, size
 
 
@@ -118,39 +121,90 @@ def _cmd_render(args: argparse.Namespace) -> int:
     runs = [simulate(**kwargs) for kwargs in jobs]
     for res in runs:
         print(res.summary())
-    info = render_video(runs, out, slowmo=args.slowmo, fps=args.fps, size=size, t_end=args.t_end,
-                        gif=args.gif, shadows=args.shadows, overwrite=args.overwrite, extras=extras)
+    info = render_video(
+        runs,
+        out,
+        slowmo=args.slowmo,
+        fps=args.fps,
+        size=size,
+        t_end=args.t_end,
+        gif=args.gif,
+        shadows=args.shadows,
+        overwrite=args.overwrite,
+        extras=extras,
+    )
     for path, n, sz, f in zip(info.paths, info.n_frames, info.size, info.fps):
-        print(f"wrote {path} ({n} frames, {sz[0]}x{sz[1]}, {f:g} fps, {n / f:.1f} s, "
-              f"{path.stat().st_size / 1024:.0f} kB)")
+        print(
+            f"wrote {path} ({n} frames, {sz[0]}x{sz[1]}, {f:g} fps, {n / f:.1f} s, "
+            f"{path.stat().st_size / 1024:.0f} kB)"
+        )
     total = sum(info.n_frames)
-    print(f"rendered {total} frames in {info.render_s:.1f} s ({total / info.render_s:.0f} frames/s)")
+    print(
+        f"rendered {total} frames in {info.render_s:.1f} s ({total / info.render_s:.0f} frames/s)"
+    )
     return 0
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register ``grf-mujoco render``."""
-    p = sub.add_parser("render", help="render a stance video (MP4 or GIF) off-screen",
-                       description="Simulate one stance (or two, --compare) and render it as a "
-                                   "slow-motion video: masses, springs, dampers, GRF arrows, "
-                                   "contact close-up and the GRF trace with a moving cursor.")
+    p = sub.add_parser(
+        "render",
+        help="render a stance video (MP4 or GIF) off-screen",
+        description="Simulate one stance (or two, --compare) and render it as a "
+        "slow-motion video: masses, springs, dampers, GRF arrows, "
+        "contact close-up and the GRF trace with a moving cursor.",
+    )
     add_simulate_options(p)
-    p.add_argument("--compare", default=None, metavar="WHAT",
-                   help="a second run side by side, differing in one thing: a model (4dof, 5dof), "
-                        "a sole (soft, hard), a preset, speed=KMH, or NAME=VALUE as in --set")
-    p.add_argument("--slowmo", type=float, default=DEFAULT_SLOWMO, metavar="N",
-                   help=f"slow-motion factor (default {DEFAULT_SLOWMO:g})")
-    p.add_argument("--fps", type=float, default=None, metavar="N",
-                   help="video frames per second (default 30; 10 for a .gif)")
-    p.add_argument("--size", default=None, metavar="WxH",
-                   help="frame size in px, even numbers (default 960x540; 640x360 for a .gif)")
-    p.add_argument("--t-end", type=float, default=None, metavar="SECONDS",
-                   help="last simulated time shown (default: the stance end)")
-    p.add_argument("--gif", action="store_true",
-                   help="also write a GIF beside the MP4 (same name, .gif; 10 fps, 640x360)")
-    p.add_argument("--shadows", action="store_true",
-                   help="MuJoCo shadows and reflections (several times slower)")
-    p.add_argument("--out", type=Path, default=Path("grf_output") / "stance.mp4", metavar="FILE",
-                   help="the video, .mp4 or .gif (default grf_output/stance.mp4)")
+    p.add_argument(
+        "--compare",
+        default=None,
+        metavar="WHAT",
+        help="a second run side by side, differing in one thing: a model (4dof, 5dof), "
+        "a sole (soft, hard), a preset, speed=KMH, or NAME=VALUE as in --set",
+    )
+    p.add_argument(
+        "--slowmo",
+        type=float,
+        default=DEFAULT_SLOWMO,
+        metavar="N",
+        help=f"slow-motion factor (default {DEFAULT_SLOWMO:g})",
+    )
+    p.add_argument(
+        "--fps",
+        type=float,
+        default=None,
+        metavar="N",
+        help="video frames per second (default 30; 10 for a .gif)",
+    )
+    p.add_argument(
+        "--size",
+        default=None,
+        metavar="WxH",
+        help="frame size in px, even numbers (default 960x540; 640x360 for a .gif)",
+    )
+    p.add_argument(
+        "--t-end",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="last simulated time shown (default: the stance end)",
+    )
+    p.add_argument(
+        "--gif",
+        action="store_true",
+        help="also write a GIF beside the MP4 (same name, .gif; 10 fps, 640x360)",
+    )
+    p.add_argument(
+        "--shadows",
+        action="store_true",
+        help="MuJoCo shadows and reflections (several times slower)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("grf_output") / "stance.mp4",
+        metavar="FILE",
+        help="the video, .mp4 or .gif (default grf_output/stance.mp4)",
+    )
     p.add_argument("--overwrite", action="store_true", help="replace an existing file")
     p.set_defaults(func=_cmd_render)

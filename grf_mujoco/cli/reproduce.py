@@ -29,10 +29,17 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     kwargs = dict(
         engines=None if args.engines is None else [e.strip() for e in args.engines.split(",")],
         soles=[s.strip() for s in args.soles.split(",")],
-        speeds=_floats(args.speeds, "speeds"), ka_values=_floats(args.ka, "ka"),
-        kk_values=_floats(args.kk, "kk"), preset=args.preset, t_max=args.t_max, dt=args.dt,
-        measured=not args.no_measured, trial=args.trial, workers=args.workers,
-        progress=args.progress, sensitivity_n=args.sensitivity_n,
+        speeds=_floats(args.speeds, "speeds"),
+        ka_values=_floats(args.ka, "ka"),
+        kk_values=_floats(args.kk, "kk"),
+        preset=args.preset,
+        t_max=args.t_max,
+        dt=args.dt,
+        measured=not args.no_measured,
+        trial=args.trial,
+        workers=args.workers,
+        progress=args.progress,
+        sensitivity_n=args.sensitivity_n,
     )
     with executor_from_args(args) as executor:
         rep = reproduce(args.out, executor=executor, **kwargs)
@@ -42,38 +49,81 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             print(f"  ({v.number}) {v.verdict}: {v.claim}")
     for n in rep.notes:
         print(f"note: {n}")
-    print(f"{len(rep.cases)} curves in {rep.seconds:.1f} s; wrote {len(rep.paths)} files to {args.out}/")
+    print(
+        f"{len(rep.cases)} curves in {rep.seconds:.1f} s; wrote {len(rep.paths)} files to {args.out}/"
+    )
     return 0
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "reproduce", help="Figures 3 and 4 of Andrade et al. 2015, its claims tested, measured data",
+        "reproduce",
+        help="Figures 3 and 4 of Andrade et al. 2015, its claims tested, measured data",
         description="Run the study of Andrade et al. 2015 (ka, kk and speed series, both soles, "
-                    "4-DOF comparison) and write its figures, a metrics table and a claims report to "
-                    "--out (default renders/), replacing this command's own files there.",
+        "4-DOF comparison) and write its figures, a metrics table and a claims report to "
+        "--out (default renders/), replacing this command's own files there.",
     )
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
-                   help="output folder (default renders/)")
-    p.add_argument("--engines", default=None, metavar="E1,E2",
-                   help="engines to run (default mujoco,printed, those installed)")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=DEFAULT_OUT,
+        metavar="DIR",
+        help="output folder (default renders/)",
+    )
+    p.add_argument(
+        "--engines",
+        default=None,
+        metavar="E1,E2",
+        help="engines to run (default mujoco,printed, those installed)",
+    )
     p.add_argument("--soles", default=",".join(SOLES), metavar="S1,S2", help="default soft,hard")
-    p.add_argument("--speeds", default=",".join(f"{v:g}" for v in PAPER_SPEEDS_KMH), metavar="KMH,...",
-                   help="speed series in km/h (default the paper's 8,12,16,20,24)")
-    p.add_argument("--ka", default=",".join(f"{v:g}" for v in PAPER_KA), metavar="V,...",
-                   help="ka series, N*m/rad/kg (default 7.03,11.54,18.66)")
-    p.add_argument("--kk", default=",".join(f"{v:g}" for v in PAPER_KK), metavar="V,...",
-                   help="kk series, N*m/rad/kg (default 6.06,8.46,13.86)")
-    p.add_argument("--preset", default=DEFAULT_PRESET, help=f"parameter preset (default {DEFAULT_PRESET})")
-    p.add_argument("--t-max", type=float, default=None, metavar="SECONDS",
-                   help="end of each run without liftoff (default 0.4 s; 0.5 s for the printed "
-                        "equations, whose stance wave ends at 0.40-0.44 s)")
-    p.add_argument("--dt", type=float, default=None, metavar="SECONDS", help="time step (default 1e-4 s)")
-    p.add_argument("--trial", type=Path, default=None, metavar="PATH",
-                   help="a Fukuchi et al. (2017) force file (default: the shipped RBDS008 3.5 m/s trial)")
+    p.add_argument(
+        "--speeds",
+        default=",".join(f"{v:g}" for v in PAPER_SPEEDS_KMH),
+        metavar="KMH,...",
+        help="speed series in km/h (default the paper's 8,12,16,20,24)",
+    )
+    p.add_argument(
+        "--ka",
+        default=",".join(f"{v:g}" for v in PAPER_KA),
+        metavar="V,...",
+        help="ka series, N*m/rad/kg (default 7.03,11.54,18.66)",
+    )
+    p.add_argument(
+        "--kk",
+        default=",".join(f"{v:g}" for v in PAPER_KK),
+        metavar="V,...",
+        help="kk series, N*m/rad/kg (default 6.06,8.46,13.86)",
+    )
+    p.add_argument(
+        "--preset", default=DEFAULT_PRESET, help=f"parameter preset (default {DEFAULT_PRESET})"
+    )
+    p.add_argument(
+        "--t-max",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="end of each run without liftoff (default 0.4 s; 0.5 s for the printed "
+        "equations, whose stance wave ends at 0.40-0.44 s)",
+    )
+    p.add_argument(
+        "--dt", type=float, default=None, metavar="SECONDS", help="time step (default 1e-4 s)"
+    )
+    p.add_argument(
+        "--trial",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="a Fukuchi et al. (2017) force file (default: the shipped RBDS008 3.5 m/s trial)",
+    )
     p.add_argument("--no-measured", action="store_true", help="leave the measured data out")
-    p.add_argument("--sensitivity-n", type=int, default=DEFAULT_PAPER_N, metavar="N",
-                   help="Sobol' base points of the global check of claim 5 (speed, a, ka, kk "
-                        f"varied at once; N*6 runs; default {DEFAULT_PAPER_N}, 0 leaves it out)")
+    p.add_argument(
+        "--sensitivity-n",
+        type=int,
+        default=DEFAULT_PAPER_N,
+        metavar="N",
+        help="Sobol' base points of the global check of claim 5 (speed, a, ka, kk "
+        f"varied at once; N*6 runs; default {DEFAULT_PAPER_N}, 0 leaves it out)",
+    )
     add_pool_options(p)
     p.set_defaults(func=_cmd_reproduce)

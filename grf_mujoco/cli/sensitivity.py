@@ -7,14 +7,14 @@ import contextlib
 import sys
 from pathlib import Path
 
+import grf_mujoco.sensitivity as lib
 from grf_mujoco.cli.options import add_simulate_options, params_from_args
-from grf_mujoco.engine.accuracy import STUDY_TOL_BW
 from grf_mujoco.cli.pool_options import add_progress_option
+from grf_mujoco.engine.accuracy import STUDY_TOL_BW
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io.outputs import check_out_dir
 from grf_mujoco.model import KINDS
 from grf_mujoco.params import parse_assignments
-import grf_mujoco.sensitivity as lib
 from grf_mujoco.sensitivity.analysis import (
     DEFAULT_MAX_MISSING,
     DEFAULT_METHOD,
@@ -42,43 +42,74 @@ def _ranges(texts: list[str]) -> dict[str, tuple[float, float]]:
 
 def _setup(args: argparse.Namespace) -> lib.ModelSetup:
     if args.model not in KINDS:
-        raise ParameterError(f"--model = {args.model!r}: sensitivity needs {' or '.join(KINDS)} "
-                             "(an MJCF file fixes its own parameters)")
+        raise ParameterError(
+            f"--model = {args.model!r}: sensitivity needs {' or '.join(KINDS)} "
+            "(an MJCF file fixes its own parameters)"
+        )
     if args.ground == "callback":
-        raise ParameterError("--ground = 'callback': sensitivity runs the batched fast path, "
-                             "which applies the ground force by the plugin; drop --ground")
+        raise ParameterError(
+            "--ground = 'callback': sensitivity runs the batched fast path, "
+            "which applies the ground force by the plugin; drop --ground"
+        )
     params_from_args(args)  # the base case, checked as simulate checks it
-    return lib.ModelSetup(model=args.model, preset=args.preset, sole=args.sole,
-                          fixed=parse_assignments(args.set), speed_kmh=args.speed, dt=args.dt,
-                          t_max=args.t_max, integrator=args.integrator,
-                          clamp=False if args.no_clamp else None,
-                          allow_unphysical=args.allow_unphysical, tol_bw=args.tol_bw)
+    return lib.ModelSetup(
+        model=args.model,
+        preset=args.preset,
+        sole=args.sole,
+        fixed=parse_assignments(args.set),
+        speed_kmh=args.speed,
+        dt=args.dt,
+        t_max=args.t_max,
+        integrator=args.integrator,
+        clamp=False if args.no_clamp else None,
+        allow_unphysical=args.allow_unphysical,
+        tol_bw=args.tol_bw,
+    )
 
 
 def _cmd_sensitivity(args: argparse.Namespace) -> int:
 
     setup = _setup(args)
-    space = lib.model_space(args.params.split(","), ranges=_ranges(args.ranges), model=setup.model,
-                            preset=setup.preset, sole=setup.sole, fixed=setup.fixed,
-                            speed_kmh=setup.speed_kmh, allow_unphysical=setup.allow_unphysical)
-    check_design_args(args.method, args.n, args.seed, d=len(space.names),
-                      second_order=args.second_order)
+    space = lib.model_space(
+        args.params.split(","),
+        ranges=_ranges(args.ranges),
+        model=setup.model,
+        preset=setup.preset,
+        sole=setup.sole,
+        fixed=setup.fixed,
+        speed_kmh=setup.speed_kmh,
+        allow_unphysical=setup.allow_unphysical,
+    )
+    check_design_args(
+        args.method, args.n, args.seed, d=len(space.names), second_order=args.second_order
+    )
     check_max_missing(args.max_missing)
     check_chunk(args.chunk, "--chunk")
     check_out_dir(args.out, FILES, overwrite=args.overwrite)  # refuse before the work
     scheduler = dask_executor(args.scheduler) if args.scheduler else contextlib.nullcontext()
     with scheduler as executor:
-        evaluate = lib.model_evaluator(setup, space=space, executor=executor,
-                                       chunk_size=args.chunk, progress=args.progress)
-        result = lib.run_sensitivity(space, evaluate, method=args.method, n=args.n,
-                                     seed=args.seed, second_order=args.second_order,
-                                     max_missing=args.max_missing, setup=setup)
+        evaluate = lib.model_evaluator(
+            setup, space=space, executor=executor, chunk_size=args.chunk, progress=args.progress
+        )
+        result = lib.run_sensitivity(
+            space,
+            evaluate,
+            method=args.method,
+            n=args.n,
+            seed=args.seed,
+            second_order=args.second_order,
+            max_missing=args.max_missing,
+            setup=setup,
+        )
     written = lib.write_outputs(result, args.out, overwrite=args.overwrite)
     runs, failed = len(result.outputs.status), result.outputs.n_failed
     print(f"{runs} runs in {result.seconds:.1f} s; wrote {', '.join(str(p) for p in written)}")
     if failed:
-        print(f"grf-mujoco: {failed} of {runs} runs failed; samples.csv says why, summary.md how "
-              "they were treated", file=sys.stderr)
+        print(
+            f"grf-mujoco: {failed} of {runs} runs failed; samples.csv says why, summary.md how "
+            "they were treated",
+            file=sys.stderr,
+        )
     if not any(m.estimated for m in result.indices):
         print("grf-mujoco: no metric could be estimated; summary.md says why", file=sys.stderr)
         return 1
@@ -87,36 +118,73 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "sensitivity", help="global sensitivity (Sobol' or Morris) of the GRF metrics to "
+        "sensitivity",
+        help="global sensitivity (Sobol' or Morris) of the GRF metrics to "
         "parameters; write indices.csv, heatmap.png, summary.md",
         description="Sample the --params over their ranges (SALib), run every sample through "
-                    "the batched fast path and write each GRF metric's Sobol' indices (S1, ST "
-                    "with 95 % intervals; S2) or Morris mu* to --out (docs/sensitivity.md).",
+        "the batched fast path and write each GRF metric's Sobol' indices (S1, ST "
+        "with 95 % intervals; S2) or Morris mu* to --out (docs/sensitivity.md).",
     )
     add_simulate_options(p, t_max=SENSITIVITY_T_MAX, tol=STUDY_TOL_BW)
-    p.add_argument("--params", required=True, metavar="K1,K2,...",
-                   help="the parameters to vary: speed (km/h) or any --set name")
-    p.add_argument("--ranges", action="extend", nargs="+", default=[], metavar="NAME=LO:HI",
-                   help="a parameter's range in its unit (default: the paper's tested ranges for "
-                        "speed, ka, kk and the sole's a, b, d; +-30%% around the preset elsewhere, "
-                        "clipped to the plausible range)")
-    p.add_argument("--n", type=int, default=DEFAULT_N, metavar="N",
-                   help=f"Sobol' base points, a power of 2 (N*(2d+2) runs), or Morris "
-                        f"trajectories (N*(d+1) runs); default {DEFAULT_N}")
-    p.add_argument("--method", default=DEFAULT_METHOD,
-                   help=f"{' or '.join(METHODS)}: Sobol' indices, or Morris elementary effects "
-                        f"(the cheap screen); default {DEFAULT_METHOD}")
+    p.add_argument(
+        "--params",
+        required=True,
+        metavar="K1,K2,...",
+        help="the parameters to vary: speed (km/h) or any --set name",
+    )
+    p.add_argument(
+        "--ranges",
+        action="extend",
+        nargs="+",
+        default=[],
+        metavar="NAME=LO:HI",
+        help="a parameter's range in its unit (default: the paper's tested ranges for "
+        "speed, ka, kk and the sole's a, b, d; +-30%% around the preset elsewhere, "
+        "clipped to the plausible range)",
+    )
+    p.add_argument(
+        "--n",
+        type=int,
+        default=DEFAULT_N,
+        metavar="N",
+        help=f"Sobol' base points, a power of 2 (N*(2d+2) runs), or Morris "
+        f"trajectories (N*(d+1) runs); default {DEFAULT_N}",
+    )
+    p.add_argument(
+        "--method",
+        default=DEFAULT_METHOD,
+        help=f"{' or '.join(METHODS)}: Sobol' indices, or Morris elementary effects "
+        f"(the cheap screen); default {DEFAULT_METHOD}",
+    )
     p.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"default {DEFAULT_SEED}")
-    p.add_argument("--second-order", action=argparse.BooleanOptionalAction, default=True,
-                   help="Sobol': the pairwise S2 too (interactions.csv; N*(2d+2) runs, else "
-                        "N*(d+2)); default on")
-    p.add_argument("--max-missing", type=float, default=DEFAULT_MAX_MISSING, metavar="SHARE",
-                   help="a metric missing in more than this share of the design's blocks is "
-                        f"not estimated (default {DEFAULT_MAX_MISSING:g})")
-    p.add_argument("--chunk", type=int, default=DEFAULT_CHUNK, metavar="RUNS",
-                   help=f"runs per batch (one task on a cluster); default {DEFAULT_CHUNK}")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="run the chunks on a Dask distributed cluster at ADDRESS")
+    p.add_argument(
+        "--second-order",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="Sobol': the pairwise S2 too (interactions.csv; N*(2d+2) runs, else "
+        "N*(d+2)); default on",
+    )
+    p.add_argument(
+        "--max-missing",
+        type=float,
+        default=DEFAULT_MAX_MISSING,
+        metavar="SHARE",
+        help="a metric missing in more than this share of the design's blocks is "
+        f"not estimated (default {DEFAULT_MAX_MISSING:g})",
+    )
+    p.add_argument(
+        "--chunk",
+        type=int,
+        default=DEFAULT_CHUNK,
+        metavar="RUNS",
+        help=f"runs per batch (one task on a cluster); default {DEFAULT_CHUNK}",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the chunks on a Dask distributed cluster at ADDRESS",
+    )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs in --out")
     add_progress_option(p)

@@ -22,13 +22,28 @@ def _kwargs(args: argparse.Namespace) -> dict:
         return simulate_kwargs(args)
     from grf_mujoco.io.run_record import load_run
 
-    given = [f"--{k.replace('_', '-')}" for k in ("model", "preset", "sole", "speed", "set", "dt",
-                                                   "t_max", "integrator", "no_clamp", "ground",
-                                                   "engine")
-             if getattr(args, k) != args.parser.get_default(k)]
+    given = [
+        f"--{k.replace('_', '-')}"
+        for k in (
+            "model",
+            "preset",
+            "sole",
+            "speed",
+            "set",
+            "dt",
+            "t_max",
+            "integrator",
+            "no_clamp",
+            "ground",
+            "engine",
+        )
+        if getattr(args, k) != args.parser.get_default(k)
+    ]
     if given:
-        raise ParameterError(f"--params = {str(args.params)!r}: the file holds the whole run; "
-                             f"drop {', '.join(given)}")
+        raise ParameterError(
+            f"--params = {str(args.params)!r}: the file holds the whole run; "
+            f"drop {', '.join(given)}"
+        )
     params, settings = load_run(args.params)
     return dict(params=params, **settings)
 
@@ -40,15 +55,21 @@ def size_note(kwargs: dict) -> str | None:
 
     dt = kwargs.get("dt") or DEFAULT_DT
     t_max = kwargs.get("t_max")
-    if not (isinstance(dt, float) and isinstance(t_max, float) and 0 < dt < math.inf
-            and 0 < t_max < math.inf):
+    if not (
+        isinstance(dt, float)
+        and isinstance(t_max, float)
+        and 0 < dt < math.inf
+        and 0 < t_max < math.inf
+    ):
         return None  # simulate() names the bad value
     rows = t_max / dt + 1
     size = rows * CSV_COLUMNS_MAX * CSV_BYTES_PER_VALUE
     if size <= SIZE_NOTE_BYTES or rows > MAX_STEPS + 1:
         return None  # small, or a run simulate() refuses anyway
-    return (f"note: grf.csv may reach {size / 1e6:.1f} MB ({rows:.3g} samples of dt = {dt:g} s up "
-            f"to t_max = {t_max:g} s); a shorter --t-max or a larger --dt writes less")
+    return (
+        f"note: grf.csv may reach {size / 1e6:.1f} MB ({rows:.3g} samples of dt = {dt:g} s up "
+        f"to t_max = {t_max:g} s); a shorter --t-max or a larger --dt writes less"
+    )
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -63,15 +84,20 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if note:
         print(note, file=sys.stderr)
     result = simulate(**kwargs, progress=None)  # a bar on a terminal, past 2 s
-    record = run_record(result, t_max=kwargs["t_max"],
-                        stop_at_liftoff=kwargs.get("stop_at_liftoff", True))
+    record = run_record(
+        result, t_max=kwargs["t_max"], stop_at_liftoff=kwargs.get("stop_at_liftoff", True)
+    )
     fig = grf_figure([result])
-    write_files(args.out, {
-        "grf.csv": result.csv_text(),
-        "metrics.json": result.metrics_json(),
-        "params.json": record_json(record, path_hint=str(Path(args.out) / "params.json")),
-        "grf.png": lambda path: fig.savefig(path, dpi=130),
-    }, overwrite=args.overwrite)
+    write_files(
+        args.out,
+        {
+            "grf.csv": result.csv_text(),
+            "metrics.json": result.metrics_json(),
+            "params.json": record_json(record, path_hint=str(Path(args.out) / "params.json")),
+            "grf.png": lambda path: fig.savefig(path, dpi=130),
+        },
+        overwrite=args.overwrite,
+    )
     print(result.summary())
     print(f"wrote {', '.join(str(Path(args.out) / n) for n in OUTPUTS)}")
     return 0
@@ -80,14 +106,28 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def add_parser(sub) -> None:
     p = sub.add_parser("simulate", help="simulate one stance; write " + ", ".join(OUTPUTS))
     add_simulate_options(p)
-    p.add_argument("--engine", default=None, choices=list(ENGINES),
-                   help="mujoco (default); reference: the scipy integrator of Lagrange's "
-                   "equations; printed: the equations of Andrade et al. (2015) as printed "
-                   "(--integrator is MuJoCo's only; --dt spaces their samples)")
-    p.add_argument("--params", type=Path, default=None, metavar="FILE",
-                   help="rerun the run a params.json (written by simulate --out) records, "
-                   "exactly: its parameters and settings")
-    p.add_argument("--out", type=Path, default=Path("grf_output"), metavar="DIR",
-                   help="output folder (default ./grf_output)")
+    p.add_argument(
+        "--engine",
+        default=None,
+        choices=list(ENGINES),
+        help="mujoco (default); reference: the scipy integrator of Lagrange's "
+        "equations; printed: the equations of Andrade et al. (2015) as printed "
+        "(--integrator is MuJoCo's only; --dt spaces their samples)",
+    )
+    p.add_argument(
+        "--params",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="rerun the run a params.json (written by simulate --out) records, "
+        "exactly: its parameters and settings",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("grf_output"),
+        metavar="DIR",
+        help="output folder (default ./grf_output)",
+    )
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs in --out")
     p.set_defaults(func=_cmd_simulate, parser=p)

@@ -5,13 +5,14 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from grf_mujoco.checks import check_t_max
 from grf_mujoco.cli.options import add_simulate_options
-from grf_mujoco.engine.accuracy import STUDY_TOL_BW
 from grf_mujoco.cli.pool_options import add_pool_options, executor_from_args
+from grf_mujoco.engine.accuracy import STUDY_TOL_BW
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io.outputs import check_out_dir
 from grf_mujoco.model import KINDS
@@ -35,11 +36,19 @@ def base_from_args(args: argparse.Namespace, grid: Mapping[str, Any]) -> CaseSpe
         raise ParameterError("--speed and --grid speed both given: give it once")
     check_t_max(args.t_max, args.dt)  # every case would fail on it: refuse before the grid runs
     return CaseSpec(
-        preset=args.preset, sole=args.sole, model=args.model, speed_kmh=args.speed,
-        overrides=tuple(sorted(overrides.items())), engine=args.engine or "mujoco",
-        dt=args.dt, t_max=args.t_max, integrator=args.integrator,
-        clamp=False if args.no_clamp else None, ground=getattr(args, "ground", None),
-        allow_unphysical=args.allow_unphysical, tol_bw=args.tol_bw,
+        preset=args.preset,
+        sole=args.sole,
+        model=args.model,
+        speed_kmh=args.speed,
+        overrides=tuple(sorted(overrides.items())),
+        engine=args.engine or "mujoco",
+        dt=args.dt,
+        t_max=args.t_max,
+        integrator=args.integrator,
+        clamp=False if args.no_clamp else None,
+        ground=getattr(args, "ground", None),
+        allow_unphysical=args.allow_unphysical,
+        tol_bw=args.tol_bw,
     )
 
 
@@ -48,8 +57,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     base = base_from_args(args, grid)
     cases = grid_cases(grid, base=base)
     note = size_note(grid)
-    check_out_dir(args.out, SWEEP_FILES, overwrite=args.overwrite,  # refuse before working
-                  need_bytes=sum(output_bytes(grid).values()))
+    check_out_dir(
+        args.out,
+        SWEEP_FILES,
+        overwrite=args.overwrite,  # refuse before working
+        need_bytes=sum(output_bytes(grid).values()),
+    )
     if note:
         print(f"grf-mujoco: {note}", file=sys.stderr)
     with executor_from_args(args) as executor:
@@ -57,7 +70,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         outcomes = run_cases(cases, executor=executor, workers=args.workers, progress=args.progress)
         table = SweepTable(grid, base, tuple(outcomes), time.perf_counter() - start)
     written = table.write(args.out, overwrite=args.overwrite)
-    print(f"{len(cases)} cases in {table.seconds:.1f} s; wrote {', '.join(str(p) for p in written)}")
+    print(
+        f"{len(cases)} cases in {table.seconds:.1f} s; wrote {', '.join(str(p) for p in written)}"
+    )
     return _report_failures(table, fail_on_error=args.fail_on_error)
 
 
@@ -68,32 +83,47 @@ def _report_failures(table: SweepTable, *, fail_on_error: bool) -> int:
         return 0
     first = next(o for o in table.outcomes if not o.ok)
     everything = " (every case)" if bad == n else ""
-    print(f"grf-mujoco: {bad} of {n} cases failed{everything}, their rows say why (status failed, "
-          f"the error column); first: {first.spec.label()}: {first.error}", file=sys.stderr)
+    print(
+        f"grf-mujoco: {bad} of {n} cases failed{everything}, their rows say why (status failed, "
+        f"the error column); first: {first.spec.label()}: {first.error}",
+        file=sys.stderr,
+    )
     return 1 if fail_on_error else 0
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "sweep", help="run a grid of cases; write sweep.csv, sweep.json (and sweep.parquet) with "
+        "sweep",
+        help="run a grid of cases; write sweep.csv, sweep.json (and sweep.parquet) with "
         "their metrics and statuses",
         description="Run the Cartesian product of the --grid values (the other options fixed) "
-                    "and write one row per case to DIR/sweep.csv: the grid values, the metrics "
-                    "(metrics.json names; empty = undefined) and the run's status (a case that "
-                    "fails is a row with status failed and its error); DIR/sweep.json holds the "
-                    "grid and the fixed options (docs/outputs.md).",
+        "and write one row per case to DIR/sweep.csv: the grid values, the metrics "
+        "(metrics.json names; empty = undefined) and the run's status (a case that "
+        "fails is a row with status failed and its error); DIR/sweep.json holds the "
+        "grid and the fixed options (docs/outputs.md).",
     )
     add_simulate_options(p, tol=STUDY_TOL_BW)
     p.add_argument("--engine", default=None, help="simulation engine (default mujoco)")
-    p.add_argument("--grid", action="append", required=True, metavar="NAME=V1,V2,...",
-                   help="values of one parameter (repeatable; the product is swept). NAME: "
-                        "speed (km/h), sole, model, preset, engine, or any --set name (its unit); "
-                        "grid values replace --sole/--model/--preset")
+    p.add_argument(
+        "--grid",
+        action="append",
+        required=True,
+        metavar="NAME=V1,V2,...",
+        help="values of one parameter (repeatable; the product is swept). NAME: "
+        "speed (km/h), sole, model, preset, engine, or any --set name (its unit); "
+        "grid values replace --sole/--model/--preset",
+    )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
-    p.add_argument("--overwrite", action="store_true",
-                   help="replace existing outputs in --out (once all new ones are written)")
-    p.add_argument("--fail-on-error", action="store_true",
-                   help="exit 1 if any case failed (default: exit 0 once the table is written; "
-                        "failed cases are rows with status failed)")
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace existing outputs in --out (once all new ones are written)",
+    )
+    p.add_argument(
+        "--fail-on-error",
+        action="store_true",
+        help="exit 1 if any case failed (default: exit 0 once the table is written; "
+        "failed cases are rows with status failed)",
+    )
     add_pool_options(p)
     p.set_defaults(func=_cmd_sweep)

@@ -43,33 +43,85 @@ def _floats(text: str) -> list[float]:
 
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser(
-        "validate", help="cross-validate the MuJoCo engine against the reference integrator",
+        "validate",
+        help="cross-validate the MuJoCo engine against the reference integrator",
         description="Cross-validate the MuJoCo engine against the scipy reference integrator "
-        "over a grid of models, soles and speeds, at several time steps and integrators.")
-    p.add_argument("--preset", action="append", choices=list(PRESETS), default=None,
-                   help="preset (repeatable; default all)")
-    p.add_argument("--model", action="append", choices=list(mjcf.KINDS), default=None,
-                   help="model (repeatable; default both)")
-    p.add_argument("--sole", action="append", choices=sorted(SOLES["andrade2015"]), default=None,
-                   help="sole (repeatable; default both)")
-    p.add_argument("--speeds", default=",".join(f"{v:g}" for v in PAPER_SPEEDS_KMH),
-                   metavar="KMH,...", help="running speeds for the 5-DOF model (default the paper's)")
-    p.add_argument("--dts", default=",".join(f"{v:g}" for v in DEFAULT_DTS), metavar="S,...",
-                   help="engine time steps (default %(default)s; 1e-4 is always included)")
-    p.add_argument("--integrators", default=",".join(DEFAULT_INTEGRATORS), metavar="NAME,...",
-                   help=f"engine integrators (default %(default)s; RK4 always included); "
-                   f"valid: {', '.join(INTEGRATORS)}")
-    p.add_argument("--t-max", type=float, default=DEFAULT_T_MAX, metavar="SECONDS",
-                   help=f"length of each run (default {DEFAULT_T_MAX} s)")
-    p.add_argument("--tolerance", type=float, default=TOLERANCE_BW, metavar="BW",
-                   help=f"largest allowed |dGRF| at the default setting (default {TOLERANCE_BW:g} BW)")
-    p.add_argument("--ground", choices=list(mjcf.GROUNDS), default="callback",
-                   help="how MuJoCo applies the Cole force (default callback)")
-    p.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
-                   help="worker processes (default min(2, CPUs))")
+        "over a grid of models, soles and speeds, at several time steps and integrators.",
+    )
+    p.add_argument(
+        "--preset",
+        action="append",
+        choices=list(PRESETS),
+        default=None,
+        help="preset (repeatable; default all)",
+    )
+    p.add_argument(
+        "--model",
+        action="append",
+        choices=list(mjcf.KINDS),
+        default=None,
+        help="model (repeatable; default both)",
+    )
+    p.add_argument(
+        "--sole",
+        action="append",
+        choices=sorted(SOLES["andrade2015"]),
+        default=None,
+        help="sole (repeatable; default both)",
+    )
+    p.add_argument(
+        "--speeds",
+        default=",".join(f"{v:g}" for v in PAPER_SPEEDS_KMH),
+        metavar="KMH,...",
+        help="running speeds for the 5-DOF model (default the paper's)",
+    )
+    p.add_argument(
+        "--dts",
+        default=",".join(f"{v:g}" for v in DEFAULT_DTS),
+        metavar="S,...",
+        help="engine time steps (default %(default)s; 1e-4 is always included)",
+    )
+    p.add_argument(
+        "--integrators",
+        default=",".join(DEFAULT_INTEGRATORS),
+        metavar="NAME,...",
+        help=f"engine integrators (default %(default)s; RK4 always included); "
+        f"valid: {', '.join(INTEGRATORS)}",
+    )
+    p.add_argument(
+        "--t-max",
+        type=float,
+        default=DEFAULT_T_MAX,
+        metavar="SECONDS",
+        help=f"length of each run (default {DEFAULT_T_MAX} s)",
+    )
+    p.add_argument(
+        "--tolerance",
+        type=float,
+        default=TOLERANCE_BW,
+        metavar="BW",
+        help=f"largest allowed |dGRF| at the default setting (default {TOLERANCE_BW:g} BW)",
+    )
+    p.add_argument(
+        "--ground",
+        choices=list(mjcf.GROUNDS),
+        default="callback",
+        help="how MuJoCo applies the Cole force (default callback)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=min(2, os.cpu_count() or 1),
+        help="worker processes (default min(2, CPUs))",
+    )
     add_progress_option(p)
-    p.add_argument("--out", type=Path, default=Path("renders"), metavar="DIR",
-                   help=f"output folder for {', '.join(OUTPUT_NAMES)} (default ./renders)")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("renders"),
+        metavar="DIR",
+        help=f"output folder for {', '.join(OUTPUT_NAMES)} (default ./renders)",
+    )
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs in --out")
     p.set_defaults(func=_cmd_validate)
 
@@ -82,25 +134,39 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         check_number("--speeds", v, "km/h")
     check_out_dir(args.out, OUTPUT_NAMES, overwrite=args.overwrite)  # refuse before working
     report = validate(
-        presets=args.preset or tuple(PRESETS), kinds=args.model or mjcf.KINDS,
-        soles=args.sole or ("soft", "hard"), speeds=speeds, dts=_floats(args.dts),
+        presets=args.preset or tuple(PRESETS),
+        kinds=args.model or mjcf.KINDS,
+        soles=args.sole or ("soft", "hard"),
+        speeds=speeds,
+        dts=_floats(args.dts),
         integrators=[v.strip() for v in args.integrators.split(",") if v.strip()],
-        t_max=args.t_max, tolerance_bw=args.tolerance, ground=args.ground, jobs=args.jobs,
+        t_max=args.t_max,
+        tolerance_bw=args.tolerance,
+        ground=args.ground,
+        jobs=args.jobs,
         progress=args.progress,
     )
     text = summary_text(report)
     fig = convergence_figure(report)
-    write_files(args.out, {
-        "validate_cases.csv": cases_csv(report.rows),
-        "validate_summary.md": summary_markdown(report),
-        "validate_convergence.png": lambda path: fig.savefig(path, dpi=130),
-    }, overwrite=args.overwrite)
+    write_files(
+        args.out,
+        {
+            "validate_cases.csv": cases_csv(report.rows),
+            "validate_summary.md": summary_markdown(report),
+            "validate_convergence.png": lambda path: fig.savefig(path, dpi=130),
+        },
+        overwrite=args.overwrite,
+    )
     print(text)
-    print(f"{len(report.rows)} engine runs in {report.wall_s:.1f} s; wrote "
-          + ", ".join(str(Path(args.out) / n) for n in OUTPUT_NAMES))
+    print(
+        f"{len(report.rows)} engine runs in {report.wall_s:.1f} s; wrote "
+        + ", ".join(str(Path(args.out) / n) for n in OUTPUT_NAMES)
+    )
     fails = report.failures()
     for r in fails:
         what = r.error or f"max|dGRF| = {fmt(r.max_dgrf_bw)} BW"
-        print(f"grf-mujoco validate: {r.preset} {r.kind} {r.sole} {r.speed} km/h: {what}",
-              file=sys.stderr)
+        print(
+            f"grf-mujoco validate: {r.preset} {r.kind} {r.sole} {r.speed} km/h: {what}",
+            file=sys.stderr,
+        )
     return 1 if fails else 0

@@ -10,8 +10,16 @@ from grf_mujoco.cli.options import add_simulate_options, simulate_kwargs
 from grf_mujoco.viewer import DEFAULT_SLOWDOWN, view
 
 #: simulate()'s arguments the viewer takes (it steps at dt: no tolerance, no other engine)
-_VIEW_ARGUMENTS = ("params", "model", "dt", "t_max", "integrator", "clamp", "ground",
-                   "allow_unphysical")
+_VIEW_ARGUMENTS = (
+    "params",
+    "model",
+    "dt",
+    "t_max",
+    "integrator",
+    "clamp",
+    "ground",
+    "allow_unphysical",
+)
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
@@ -27,15 +35,27 @@ def _cmd_view(args: argparse.Namespace) -> int:
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register ``grf-mujoco view``."""
     p = sub.add_parser(
-        "view", help="MuJoCo's interactive viewer on a stance, in slow motion",
+        "view",
+        help="MuJoCo's interactive viewer on a stance, in slow motion",
         description="Open MuJoCo's viewer on the model and parameters simulate would run, at "
-                    "touchdown, stepping in slow motion; the overlay shows the vertical GRF "
-                    "(BW) and the time. Backspace restarts at touchdown, Space pauses. Needs a "
-                    "display; `grf-mujoco render` writes a video without one.")
+        "touchdown, stepping in slow motion; the overlay shows the vertical GRF "
+        "(BW) and the time. Backspace restarts at touchdown, Space pauses. Needs a "
+        "display; `grf-mujoco render` writes a video without one.",
+    )
     add_simulate_options(p, tol=None)  # it steps at dt, live: no tolerance to meet
-    p.add_argument("--slowdown", type=float, default=DEFAULT_SLOWDOWN, metavar="N",
-                   help=f"wall seconds per simulated second (default {DEFAULT_SLOWDOWN:g})")
-    p.add_argument("--max-steps", type=int, default=None, metavar="N",
-                   help="close the viewer after N time steps, or when the stance holds "
-                        "(liftoff, t_max, a failure) if sooner (for scripts and tests)")
+    p.add_argument(
+        "--slowdown",
+        type=float,
+        default=DEFAULT_SLOWDOWN,
+        metavar="N",
+        help=f"wall seconds per simulated second (default {DEFAULT_SLOWDOWN:g})",
+    )
+    p.add_argument(
+        "--max-steps",
+        type=int,
+        default=None,
+        metavar="N",
+        help="close the viewer after N time steps, or when the stance holds "
+        "(liftoff, t_max, a failure) if sooner (for scripts and tests)",
+    )
     p.set_defaults(func=_cmd_view)

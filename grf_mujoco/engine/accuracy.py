@@ -14,7 +14,8 @@ import dataclasses
 import functools
 import math
 import warnings
-from typing import NamedTuple, Sequence
+from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -46,24 +47,30 @@ class Numerics(NamedTuple):
     tol_bw: float
 
     @classmethod
-    def of(cls, dt: float | None, integrator: str | None, clamp: bool | None,
-           tol_bw: float | None) -> Numerics:
+    def of(
+        cls, dt: float | None, integrator: str | None, clamp: bool | None, tol_bw: float | None
+    ) -> Numerics:
         """Checked numerics; an explicit integrator other than RK4 without dt steps at DEFAULT_DT."""
         tol = DEFAULT_TOL_BW if tol_bw is None else check_number("tol_bw", tol_bw, "BW")
         if integrator is not None:
             check_choice("integrator", integrator, INTEGRATORS)
         if dt is None and integrator not in (None, ADAPTIVE_INTEGRATOR):
             dt = DEFAULT_DT
-        return cls(None if dt is None else check_number("dt", dt, "s"),
-                   integrator or DEFAULT_INTEGRATOR, True if clamp is None else bool(clamp), tol)
+        return cls(
+            None if dt is None else check_number("dt", dt, "s"),
+            integrator or DEFAULT_INTEGRATOR,
+            True if clamp is None else bool(clamp),
+            tol,
+        )
 
     @property
     def adaptive(self) -> bool:
         return self.dt is None
 
 
-def grf_difference(fine: StanceResult | Curve, other: StanceResult | Curve, *,
-                   until: float | None) -> float:
+def grf_difference(
+    fine: StanceResult | Curve, other: StanceResult | Curve, *, until: float | None
+) -> float:
     """The largest |ΔGRF| (BW) at the samples two runs share; other's steps are twice fine's.
 
     Every sample of ``other`` is every second sample of ``fine``
@@ -97,8 +104,15 @@ def with_estimate(result: StanceResult, estimate: float, tol_bw: float) -> Stanc
     return dataclasses.replace(result, error_estimate_bw=estimate, tol_bw=tol_bw)
 
 
-def run_adaptive(template: Template, cases: Sequence[tuple[int, Params]], *, tol_bw: float,
-                 t_max: float, stop: str, nthread: int | None = None) -> dict[int, Outcome]:
+def run_adaptive(
+    template: Template,
+    cases: Sequence[tuple[int, Params]],
+    *,
+    tol_bw: float,
+    t_max: float,
+    stop: str,
+    nthread: int | None = None,
+) -> dict[int, Outcome]:
     """Each case at steps of its own, refined until its GRF error estimate meets tol_bw.
 
     A case runs on :func:`~grf_mujoco.engine.schedule.adaptive_schedule`,
@@ -121,8 +135,10 @@ def run_adaptive(template: Template, cases: Sequence[tuple[int, Params]], *, tol
             del params[i]
     if not params:
         return outcomes
-    schedules = {i: adaptive_schedule(p, tol_bw, t_max, rate=rate)
-                 for (i, p), rate in zip(params.items(), rates[np.isfinite(rates)])}
+    schedules = {
+        i: adaptive_schedule(p, tol_bw, t_max, rate=rate)
+        for (i, p), rate in zip(params.items(), rates[np.isfinite(rates)])
+    }
     run = functools.partial(_run, template, t_max=t_max, nthread=nthread, images={})
     checks: dict[int, tuple[Outcome, Outcome]] = {}  # each case's coarse and coarser run
     refinement = _Refinement(tol_bw, t_max)
@@ -131,8 +147,9 @@ def run_adaptive(template: Template, cases: Sequence[tuple[int, Params]], *, tol
         checks = _check_runs(run, params, schedules, main, checks)
         again = {}
         for i, outcome in main.items():
-            verdict = refinement.judge(i, outcome, *checks.get(i, (None, None)), schedules[i],
-                                       level)
+            verdict = refinement.judge(
+                i, outcome, *checks.get(i, (None, None)), schedules[i], level
+            )
             if isinstance(verdict, Schedule):
                 again[i] = verdict
             else:
@@ -145,9 +162,13 @@ def run_adaptive(template: Template, cases: Sequence[tuple[int, Params]], *, tol
     return outcomes
 
 
-def _check_runs(run, params: dict[int, Params], schedules: dict[int, Schedule],
-                main: dict[int, Outcome],
-                before: dict[int, tuple[Outcome, Outcome]]) -> dict[int, tuple[Outcome, Outcome]]:
+def _check_runs(
+    run,
+    params: dict[int, Params],
+    schedules: dict[int, Schedule],
+    main: dict[int, Outcome],
+    before: dict[int, tuple[Outcome, Outcome]],
+) -> dict[int, tuple[Outcome, Outcome]]:
     """Each result's coarse and coarser runs (its schedule doubled, and doubled again).
 
     Both run to the end of the result's stance (and a sample past it), on
@@ -160,19 +181,32 @@ def _check_runs(run, params: dict[int, Params], schedules: dict[int, Schedule],
     ends = {i: r.metrics.stance_end_t_s for i, r in main.items() if isinstance(r, StanceResult)}
     out = {i: before.get(i, (None, None)) for i in ends}
     missing = {i: params[i] for i in ends if not _covers(out[i][0], main[i], ends[i])}
-    fresh = run(missing, {i: schedules[i].doubled() for i in missing}, stop="t_max",
-                curves_only=True, ends=ends)
+    fresh = run(
+        missing,
+        {i: schedules[i].doubled() for i in missing},
+        stop="t_max",
+        curves_only=True,
+        ends=ends,
+    )
     out.update({i: (curve, out[i][1]) for i, curve in fresh.items()})
     enough = {}
     for i in ends:
         coarse = out[i][0]
-        near = (grf_difference(main[i], coarse, until=ends[i])
-                if isinstance(coarse, (StanceResult, Curve)) else math.inf)
+        near = (
+            grf_difference(main[i], coarse, until=ends[i])
+            if isinstance(coarse, (StanceResult, Curve))
+            else math.inf
+        )
         if 0.0 < near < math.inf and not _covers(out[i][1], coarse, ends[i]):  # else not needed
-            enough[i] = (coarse.grf_bw[::2][:_compared(coarse, ends[i])], 2.0 * near)
-    fresh = run({i: params[i] for i in enough},
-                {i: schedules[i].doubled().doubled() for i in enough}, stop="t_max",
-                curves_only=True, ends=ends, enough=enough)
+            enough[i] = (coarse.grf_bw[::2][: _compared(coarse, ends[i])], 2.0 * near)
+    fresh = run(
+        {i: params[i] for i in enough},
+        {i: schedules[i].doubled().doubled() for i in enough},
+        stop="t_max",
+        curves_only=True,
+        ends=ends,
+        enough=enough,
+    )
     out.update({i: (out[i][0], curve) for i, curve in fresh.items()})
     return out
 
@@ -197,8 +231,11 @@ def observed_estimate(fine: StanceResult, coarse: Outcome, coarser: Outcome) -> 
     near = grf_difference(fine, coarse, until=until)
     if near == 0.0:
         return 0.0
-    far = (grf_difference(coarse, coarser, until=until)
-           if isinstance(coarser, (StanceResult, Curve)) else math.inf)
+    far = (
+        grf_difference(coarse, coarser, until=until)
+        if isinstance(coarser, (StanceResult, Curve))
+        else math.inf
+    )
     ratio = far / near  # 2^p as observed
     return near * max(1.0, 1.0 / (ratio - 1.0)) if ratio > 1.0 else math.inf
 
@@ -210,8 +247,15 @@ class _Refinement:
         self.tol_bw, self.t_max = tol_bw, t_max
         self.previous: dict[int, float] = {}  # each case's estimate one level coarser
 
-    def judge(self, i: int, outcome: Outcome, coarse: Outcome, coarser: Outcome,
-              schedule: Schedule, level: int) -> Outcome | Schedule:
+    def judge(
+        self,
+        i: int,
+        outcome: Outcome,
+        coarse: Outcome,
+        coarser: Outcome,
+        schedule: Schedule,
+        level: int,
+    ) -> Outcome | Schedule:
         """The outcome to keep, or the schedule to run the case on next."""
         if not isinstance(outcome, StanceResult):
             return outcome
@@ -223,15 +267,25 @@ class _Refinement:
         fall = before / estimate
         needed = (math.log(estimate / self.tol_bw) / math.log(fall)) if fall > 1.0 else math.inf
         finer = schedule.halved()
-        if level == MAX_REFINEMENTS or (math.isfinite(before) and level + needed > MAX_REFINEMENTS) \
-                or finer.steps_to(self.t_max) > MAX_STEPS:
+        if (
+            level == MAX_REFINEMENTS
+            or (math.isfinite(before) and level + needed > MAX_REFINEMENTS)
+            or finer.steps_to(self.t_max) > MAX_STEPS
+        ):
             return _not_met(outcome, estimate, self.tol_bw, level)
         return finer
 
 
-def run_fixed(template: Template, cases: Sequence[tuple[int, Params]], *, dt: float,
-              tol_bw: float, t_max: float, stop: str,
-              nthread: int | None = None) -> dict[int, Outcome]:
+def run_fixed(
+    template: Template,
+    cases: Sequence[tuple[int, Params]],
+    *,
+    dt: float,
+    tol_bw: float,
+    t_max: float,
+    stop: str,
+    nthread: int | None = None,
+) -> dict[int, Outcome]:
     """Each case at the caller's uniform dt, with the estimate of its error from a run at dt/2.
 
     The finer run's difference bounds the coarser's error as twice itself
@@ -243,15 +297,22 @@ def run_fixed(template: Template, cases: Sequence[tuple[int, Params]], *, dt: fl
     runs = run(params, {i: Schedule.uniform(dt) for i in params}, stop=stop)
     ends = {i: r.metrics.stance_end_t_s for i, r in runs.items() if isinstance(r, StanceResult)}
     # to the end of each stance, on through any liftoff of its own (see _check_runs)
-    finer = run({i: params[i] for i in ends}, {i: Schedule.uniform(dt / 2) for i in ends},
-                stop="t_max", curves_only=True, ends=ends)
+    finer = run(
+        {i: params[i] for i in ends},
+        {i: Schedule.uniform(dt / 2) for i in ends},
+        stop="t_max",
+        curves_only=True,
+        ends=ends,
+    )
     outcomes: dict[int, Outcome] = {}
     for i, outcome in runs.items():
         check = finer.get(i)
         if isinstance(outcome, StanceResult):
-            estimate = (2.0 * grf_difference(check, outcome,
-                                             until=outcome.metrics.stance_end_t_s)
-                        if isinstance(check, Curve) else math.inf)
+            estimate = (
+                2.0 * grf_difference(check, outcome, until=outcome.metrics.stance_end_t_s)
+                if isinstance(check, Curve)
+                else math.inf
+            )
             outcome = _flag_fixed(with_estimate(outcome, estimate, tol_bw))
         outcomes[i] = outcome
     return outcomes
@@ -261,15 +322,18 @@ def _flag_fixed(result: StanceResult) -> StanceResult:
     """A warning and a message when a run at the caller's numerics misses its tolerance."""
     if result.error_estimate_bw <= result.tol_bw:
         return result
-    note = (f"; its GRF error estimate {result.error_estimate_bw:.2g} BW exceeds the tolerance "
-            f"{result.tol_bw:.2g} BW at dt = {result.dt:g} s ({result.integrator}): use a smaller "
-            "dt, or leave dt and the integrator to the engine")
+    note = (
+        f"; its GRF error estimate {result.error_estimate_bw:.2g} BW exceeds the tolerance "
+        f"{result.tol_bw:.2g} BW at dt = {result.dt:g} s ({result.integrator}): use a smaller "
+        "dt, or leave dt and the integrator to the engine"
+    )
     warnings.warn(f"{result.message}{note}", AccuracyWarning, stacklevel=4)
     return dataclasses.replace(result, message=result.message + note)
 
 
-def _not_met(result: StanceResult, estimate: float, tol_bw: float,
-             halvings: int) -> SimulationError:
+def _not_met(
+    result: StanceResult, estimate: float, tol_bw: float, halvings: int
+) -> SimulationError:
     steps = np.diff(result.t)
     return SimulationError(
         f"the GRF error estimate {estimate:.2g} BW exceeds tol_bw = {tol_bw:g} BW after "
@@ -277,23 +341,44 @@ def _not_met(result: StanceResult, estimate: float, tol_bw: float,
         "and halving them further cannot meet it within "
         f"{MAX_REFINEMENTS} halvings or {MAX_STEPS} steps: the equations are too stiff or "
         "singular here (a Cole exponent far from the presets?); give a larger tol_bw, or an "
-        "explicit dt to run it with its estimate reported", time=0.0,
-        state=np.concatenate([result.q[0], result.qd[0]]))
+        "explicit dt to run it with its estimate reported",
+        time=0.0,
+        state=np.concatenate([result.q[0], result.qd[0]]),
+    )
 
 
-def _run(template: Template, params: dict[int, Params], schedules: dict[int, Schedule], *,
-         t_max: float, stop: str, nthread: int | None, curves_only: bool = False,
-         images: dict[int, Image] | None = None, ends: dict[int, float] | None = None,
-         enough: dict | None = None) -> dict[int, Outcome]:
+def _run(
+    template: Template,
+    params: dict[int, Params],
+    schedules: dict[int, Schedule],
+    *,
+    t_max: float,
+    stop: str,
+    nthread: int | None,
+    curves_only: bool = False,
+    images: dict[int, Image] | None = None,
+    ends: dict[int, float] | None = None,
+    enough: dict | None = None,
+) -> dict[int, Outcome]:
     cases = [(i, params[i], schedules[i]) for i in params]
     if not cases:
         return {}
-    return run_cases(template, cases, t_max=t_max, stop=stop, nthread=nthread,
-                     curves_only=curves_only, images=images, ends=ends, enough=enough)
+    return run_cases(
+        template,
+        cases,
+        t_max=t_max,
+        stop=stop,
+        nthread=nthread,
+        curves_only=curves_only,
+        images=images,
+        ends=ends,
+        enough=enough,
+    )
 
 
-def estimate_loop(prep: PreparedModel, result: StanceResult, tol_bw: float, *,
-                  t_max: float) -> StanceResult:
+def estimate_loop(
+    prep: PreparedModel, result: StanceResult, tol_bw: float, *, t_max: float
+) -> StanceResult:
     """A stepping-loop result with its estimate: the same model run again at dt/2, as run_fixed
     (to a sample past the result's stance end, on through any liftoff of its own)."""
     half = prep._replace(model=copy.copy(prep.model))

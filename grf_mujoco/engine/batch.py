@@ -15,7 +15,7 @@ reports its own time, state and MuJoCo's warning text, in its place.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from grf_mujoco.checks import check_choice, check_t_max
 from grf_mujoco.engine.accuracy import Numerics, estimate_loop, run_adaptive, run_fixed
@@ -86,14 +86,22 @@ def simulate_many(
     params = list(params)
     out: list = [None] * len(params)
     accepted = _accepted(params, out, allow_unphysical, errors)
-    for i, outcome in sorted(run_batch(accepted, model, numerics, t_max=t_max, stop=stop,
-                                       nthread=nthread).items()):
+    for i, outcome in sorted(
+        run_batch(accepted, model, numerics, t_max=t_max, stop=stop, nthread=nthread).items()
+    ):
         out[i] = outcome if isinstance(outcome, StanceResult) else _fail(outcome, errors)
     return out
 
 
-def run_batch(cases: Sequence[tuple[int, Params]], kind: str, numerics: Numerics, *,
-              t_max: float, stop: str, nthread: int | None = None) -> Outcomes:
+def run_batch(
+    cases: Sequence[tuple[int, Params]],
+    kind: str,
+    numerics: Numerics,
+    *,
+    t_max: float,
+    stop: str,
+    nthread: int | None = None,
+) -> Outcomes:
     """Each case's result or error by index, on the fast path (checked cases of one kind)."""
     if not numerics.adaptive:
         n_steps_of(t_max, numerics.dt)  # refuses a run beyond MAX_STEPS before any starts
@@ -102,8 +110,9 @@ def run_batch(cases: Sequence[tuple[int, Params]], kind: str, numerics: Numerics
     template = template_for(kind, numerics.integrator, numerics.clamp)
     run = run_adaptive if numerics.adaptive else run_fixed
     extra = {} if numerics.adaptive else {"dt": numerics.dt}
-    outcomes = run(template, cases, tol_bw=numerics.tol_bw, t_max=t_max, stop=stop,
-                   nthread=nthread, **extra)
+    outcomes = run(
+        template, cases, tol_bw=numerics.tol_bw, t_max=t_max, stop=stop, nthread=nthread, **extra
+    )
     params = dict(cases)
     for i, outcome in outcomes.items():
         if outcome is None:  # MuJoCo warned, or cannot hold it written: the case reports itself
@@ -111,8 +120,9 @@ def run_batch(cases: Sequence[tuple[int, Params]], kind: str, numerics: Numerics
     return outcomes
 
 
-def _accepted(params: list, out: list, allow_unphysical: bool,
-              errors: str) -> list[tuple[int, Params]]:
+def _accepted(
+    params: list, out: list, allow_unphysical: bool, errors: str
+) -> list[tuple[int, Params]]:
     """The (index, params) that may run; each implausible case's error in its place in ``out``.
 
     (The time step is checked with the model, in simulate()'s order: run_cases.)
@@ -134,8 +144,9 @@ def _accepted(params: list, out: list, allow_unphysical: bool,
 def _check_shared(model: str, nthread: int | None) -> None:
     if model not in KINDS:
         raise ParameterError(f"model = {model!r}: simulate_many takes {' or '.join(KINDS)}")
-    if nthread is not None and (isinstance(nthread, bool) or not isinstance(nthread, int)
-                                or nthread < 1):
+    if nthread is not None and (
+        isinstance(nthread, bool) or not isinstance(nthread, int) or nthread < 1
+    ):
         raise ParameterError(f"nthread = {nthread!r}: must be a whole number >= 1 (or None)")
 
 
@@ -158,8 +169,14 @@ def _alone(p: Params, kind: str, numerics: Numerics, t_max: float, stop: str):
     """One case through the stepping loop with the plugin (at DEFAULT_DT when the engine picks)."""
     stop_at_liftoff = stop != "t_max"
     try:
-        prep = prepare_model(p, kind, dt=numerics.dt or DEFAULT_DT, integrator=numerics.integrator,
-                             clamp=numerics.clamp, ground="plugin")
+        prep = prepare_model(
+            p,
+            kind,
+            dt=numerics.dt or DEFAULT_DT,
+            integrator=numerics.integrator,
+            clamp=numerics.clamp,
+            ground="plugin",
+        )
         result = run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff)
         return estimate_loop(prep, result, numerics.tol_bw, t_max=t_max)
     except (ParameterError, SimulationError) as exc:

@@ -29,16 +29,17 @@ import dataclasses
 import functools
 import os
 import threading
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
-from typing import NamedTuple, Sequence
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
 from mujoco import rollout
 
 from grf_mujoco.engine.callback import compiling, exclusive
-from grf_mujoco.engine.schedule import Schedule, check_steps
 from grf_mujoco.engine.numerics import integrator_name
+from grf_mujoco.engine.schedule import Schedule, check_steps
 from grf_mujoco.engine.stop import End, Progress, StanceWatch, chunk_events
 from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import SimulationError
@@ -62,6 +63,7 @@ FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what rollout records: time, qpos, 
 #: fails (or runs) exactly as a compile makes it
 MIN_WRITABLE = 1e-12
 SLOTS_PER_LANE = 256  # models in flight per lane: few rollout calls, each a long one
+
 
 class Curve(NamedTuple):
     """What a check run of the error estimate keeps: its sample times (s) and GRF (BW), (n,)."""
@@ -109,11 +111,14 @@ class Template:
         self.kind, self.clamp, self.dt = kind, clamp, float(m.opt.timestep)
         self.integrator = integrator_name(m)
         self._body = {name: m.body(name).id for name in inertials(params, kind)}
-        self._joint = {name: (m.joint(name).id, int(m.joint(name).dofadr[0]))
-                       for name in joint_springs(params, kind)}
+        self._joint = {
+            name: (m.joint(name).id, int(m.joint(name).dofadr[0]))
+            for name in joint_springs(params, kind)
+        }
         self._k3 = m.tendon("k3").id
-        self._numeric = {name: int(m.numeric_adr[m.numeric(name).id])
-                         for name in numerics(params, clamp)}
+        self._numeric = {
+            name: int(m.numeric_adr[m.numeric(name).id]) for name in numerics(params, clamp)
+        }
         self._body_ids = np.array(list(self._body.values()))
         self._offset_ids = np.array([self._body[name] for name in offsets(params)])
         self._joint_ids = np.array([joint for joint, _ in self._joint.values()])
@@ -155,9 +160,12 @@ class Template:
             offsets=np.array(list(offsets(p).values())),
             stiffness=np.array([springs[name][0] for name in self._joint]),
             damping=np.array([springs[name][1] for name in self._joint]),
-            k3=p.k3, numerics=np.array(list(numerics(p, self.clamp).values())),
-            qpos=touchdown_positions(p, self.kind), qvel=touchdown_velocities(p, self.kind),
-            gravity=np.array([0.0, 0.0, -p.g]))
+            k3=p.k3,
+            numerics=np.array(list(numerics(p, self.clamp).values())),
+            qpos=touchdown_positions(p, self.kind),
+            qvel=touchdown_velocities(p, self.kind),
+            gravity=np.array([0.0, 0.0, -p.g]),
+        )
 
     def write(self, m: mujoco.MjModel, p: Params | Image) -> bool:
         """Make ``m`` (a :meth:`copy`) the model a compile of ``p`` gives; False if MuJoCo warned.
@@ -212,7 +220,7 @@ class Template:
         return np.append(recorded, self.foot_force_x(m, run.states(end)[-1]))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def template_for(kind: str, integrator: str, clamp: bool) -> Template:
     """The one Template of a kind and numerics in this process (each case sets its own steps).
 
@@ -230,11 +238,18 @@ def _all_writable(inertial) -> bool:
     return all(min(mass, *inertia) >= MIN_WRITABLE for mass, inertia in inertial)
 
 
-def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: str,
-              nthread: int | None = None, curves_only: bool = False,
-              images: dict[int, Image] | None = None,
-              ends: dict[int, float] | None = None,
-              enough: dict[int, tuple[np.ndarray, float]] | None = None) -> dict[int, Outcome]:
+def run_cases(
+    template: Template,
+    cases: Sequence[Case],
+    *,
+    t_max: float,
+    stop: str,
+    nthread: int | None = None,
+    curves_only: bool = False,
+    images: dict[int, Image] | None = None,
+    ends: dict[int, float] | None = None,
+    enough: dict[int, tuple[np.ndarray, float]] | None = None,
+) -> dict[int, Outcome]:
     """Each case's outcome, by its index: its result, its SimulationError, or None to run alone.
 
     None: MuJoCo warned while running it or while deriving its model's
@@ -266,9 +281,17 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
         raise ValueError(f"schedules with {sorted(chunks)} steps per chunk in one call")
     chunk = chunks.pop() if chunks else 2
     lanes = [list(cases[i::nthread]) for i in range(min(nthread, len(cases)))]
-    fly = functools.partial(_fly, template, t_max=t_max, stop=stop, chunk=chunk,
-                            curves_only=curves_only, images={} if images is None else images,
-                            ends=ends or {}, enough=enough or {})
+    fly = functools.partial(
+        _fly,
+        template,
+        t_max=t_max,
+        stop=stop,
+        chunk=chunk,
+        curves_only=curves_only,
+        images={} if images is None else images,
+        ends=ends or {},
+        enough=enough or {},
+    )
     outcomes: dict[int, Outcome] = {}
     # in the lock's quiet log: a warning of mj_setConst writes no MUJOCO_LOG.TXT
     with exclusive():
@@ -280,10 +303,19 @@ def run_cases(template: Template, cases: Sequence[Case], *, t_max: float, stop: 
     return outcomes
 
 
-def _fly(template: Template, lane: int, cases: Sequence[Case], *, t_max: float, stop: str,
-         chunk: int, curves_only: bool, images: dict[int, Image],
-         ends: dict[int, float],
-         enough: dict[int, tuple[np.ndarray, float]]) -> dict[int, Outcome]:
+def _fly(
+    template: Template,
+    lane: int,
+    cases: Sequence[Case],
+    *,
+    t_max: float,
+    stop: str,
+    chunk: int,
+    curves_only: bool,
+    images: dict[int, Image],
+    ends: dict[int, float],
+    enough: dict[int, tuple[np.ndarray, float]],
+) -> dict[int, Outcome]:
     """One lane of run_cases: its cases rolled out on this thread, chunk after chunk.
 
     Each lane rolls out on its own thread (rollout releases the GIL), so one
@@ -291,15 +323,25 @@ def _fly(template: Template, lane: int, cases: Sequence[Case], *, t_max: float, 
     """
     data = [mujoco.MjData(template.model)]
     with rollout.Rollout(nthread=0) as pool:
-        flight = _Flight(template, cases, min(len(cases), SLOTS_PER_LANE), lane=lane,
-                         t_max=t_max, stop=stop, curves_only=curves_only, images=images,
-                         ends=ends, enough=enough)
+        flight = _Flight(
+            template,
+            cases,
+            min(len(cases), SLOTS_PER_LANE),
+            lane=lane,
+            t_max=t_max,
+            stop=stop,
+            curves_only=curves_only,
+            images=images,
+            ends=ends,
+            enough=enough,
+        )
         while flight.active:
             slots = np.array(sorted(flight.active))
             for j in slots.tolist():
                 flight.set_step(j)
-            states, sensors = pool.rollout([flight.models[j] for j in slots], data,
-                                           flight.current[slots], nstep=chunk)
+            states, sensors = pool.rollout(
+                [flight.models[j] for j in slots], data, flight.current[slots], nstep=chunk
+            )
             flight.advance(slots, states, sensors)
     return flight.outcomes
 
@@ -307,10 +349,20 @@ def _fly(template: Template, lane: int, cases: Sequence[Case], *, t_max: float, 
 class _Flight:
     """The models in flight: slot j runs one case at a time, then takes the next one."""
 
-    def __init__(self, template: Template, cases: Sequence[Case], nslot: int, *, lane: int,
-                 t_max: float, stop: str, curves_only: bool,
-                 images: dict[int, Image], ends: dict[int, float],
-                 enough: dict[int, tuple[np.ndarray, float]]) -> None:
+    def __init__(
+        self,
+        template: Template,
+        cases: Sequence[Case],
+        nslot: int,
+        *,
+        lane: int,
+        t_max: float,
+        stop: str,
+        curves_only: bool,
+        images: dict[int, Image],
+        ends: dict[int, float],
+        enough: dict[int, tuple[np.ndarray, float]],
+    ) -> None:
         self.template, self.t_max, self.stop = template, t_max, stop
         self.curves_only, self.images = curves_only, images
         self.ends, self.enough = ends, enough
@@ -363,16 +415,27 @@ class _Flight:
         self.t0[j] = self.current[j, 0]
         self.watch.start(j, p)
         self.gap[j], self.seen[j] = 0.0, 0
-        self.runs[j] = (index, Progress(p, t.kind, self.current[j].copy(), t_max=self.t_max,
-                                        stop=self.stop, schedule=schedule, clamp=t.clamp,
-                                        n_steps=n_steps))
+        self.runs[j] = (
+            index,
+            Progress(
+                p,
+                t.kind,
+                self.current[j].copy(),
+                t_max=self.t_max,
+                stop=self.stop,
+                schedule=schedule,
+                clamp=t.clamp,
+                n_steps=n_steps,
+            ),
+        )
         self.active.add(j)
 
     def advance(self, slots: np.ndarray, states: np.ndarray, sensors: np.ndarray) -> None:
         """Record a chunk, states (na, k, nstate); each case that ended gives its slot up."""
         k = states.shape[1]
-        events = chunk_events(states, self.current[slots], self.template.kind,
-                              liftoff=self.stop != "t_max")
+        events = chunk_events(
+            states, self.current[slots], self.template.kind, liftoff=self.stop != "t_max"
+        )
         maybe = np.zeros(len(slots), dtype=bool)
         if self.stop == "stance":
             maybe = self.watch.update(slots, states, states[:, :, 0] - self.t0[slots, None])
@@ -386,14 +449,20 @@ class _Flight:
                 run.append(states[row], chunk_sensors)
                 end = self._enough(j, index, run)
             else:
-                end = run.extend(states[row], chunk_sensors, int(events.stall[row]),
-                                 int(events.liftoff[row]), int(events.bad[row]),
-                                 maybe_stance_end=bool(maybe[row]))
+                end = run.extend(
+                    states[row],
+                    chunk_sensors,
+                    int(events.stall[row]),
+                    int(events.liftoff[row]),
+                    int(events.bad[row]),
+                    maybe_stance_end=bool(maybe[row]),
+                )
                 end = end or self._enough(j, index, run)
             if end is None:
                 continue
-            self.outcomes[index] = _outcome(self.template, self.models[j], run, end,
-                                            self.curves_only)
+            self.outcomes[index] = _outcome(
+                self.template, self.models[j], run, end, self.curves_only
+            )
             self._start(j)
 
     def _enough(self, j: int, index: int, run: Progress) -> End | None:
@@ -404,22 +473,27 @@ class _Flight:
         start, upto = self.seen[j], min(run.n + 1, len(target))  # the samples not yet compared
         if upto > start:
             recorded = run.states(run.n)[start:upto]
-            grf = cole_force(recorded[:, 1], recorded[:, 1 + run.nq], *run.params.cole,
-                             clamp=run.clamp) / run.params.body_weight
+            grf = (
+                cole_force(
+                    recorded[:, 1], recorded[:, 1 + run.nq], *run.params.cole, clamp=run.clamp
+                )
+                / run.params.body_weight
+            )
             self.gap[j] = max(self.gap[j], float(np.max(np.abs(grf - target[start:upto]))))
             self.seen[j] = upto
         return End("enough", run.n) if self.gap[j] >= margin else None
 
 
-def _outcome(t: Template, m: mujoco.MjModel, run: Progress, end: End,
-             curves_only: bool = False) -> Outcome:
+def _outcome(
+    t: Template, m: mujoco.MjModel, run: Progress, end: End, curves_only: bool = False
+) -> Outcome:
     """The result (or error) of a case that ended; None when MuJoCo warned on it."""
     if end.how == "warned":
         return None
     states = run.states(end.sample)
     times = run.times(states)
     nq = m.nq
-    q, qd = states[:, 1:1 + nq].copy(), states[:, 1 + nq:1 + 2 * nq].copy()
+    q, qd = states[:, 1 : 1 + nq].copy(), states[:, 1 + nq : 1 + 2 * nq].copy()
     uniform = run.schedule.is_uniform
     try:
         if end.how == "unphysical":
@@ -430,12 +504,23 @@ def _outcome(t: Template, m: mujoco.MjModel, run: Progress, end: End,
             grf = cole_force(q[:, 0], qd[:, 0], *run.params.cole, clamp=t.clamp)
             return Curve(times, grf / run.params.body_weight)
         result = assemble_result(
-            run.params, t.kind, q, qd, times, end.liftoff_t, engine="mujoco",
-            integrator=t.integrator, dt=run.schedule.first_s if uniform else None, clamp=t.clamp,
-            grf_x_n=t.horizontal_grf(m, run, end.sample), ground="plugin")
+            run.params,
+            t.kind,
+            q,
+            qd,
+            times,
+            end.liftoff_t,
+            engine="mujoco",
+            integrator=t.integrator,
+            dt=run.schedule.first_s if uniform else None,
+            clamp=t.clamp,
+            grf_x_n=t.horizontal_grf(m, run, end.sample),
+            ground="plugin",
+        )
     except SimulationError as exc:
         return exc
     if end.how == "stance_end":
-        result = dataclasses.replace(result, status=Status.STANCE_END,
-                                     message=Status.STANCE_END.message)
+        result = dataclasses.replace(
+            result, status=Status.STANCE_END, message=Status.STANCE_END.message
+        )
     return result

@@ -16,8 +16,9 @@ from __future__ import annotations
 import copy
 import math
 import warnings
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable, ContextManager, NamedTuple
+from typing import ContextManager, NamedTuple
 
 import mujoco
 import numpy as np
@@ -29,13 +30,29 @@ from grf_mujoco.engine.numerics import INTEGRATORS, integrator_name, liftoff_tim
 from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.limits import check_foot_entered_ground, check_state, simulation_failure
+from grf_mujoco.params import (
+    DEFAULT_T_MAX,
+    Params,
+    check_plausible,
+    make_params,
+    touchdown_positions,
+    touchdown_velocities,
+)
 from grf_mujoco.progress import progress_bar
-from grf_mujoco.params import (DEFAULT_T_MAX, Params, check_plausible, make_params,
-                               touchdown_positions, touchdown_velocities)
 from grf_mujoco.result import StanceResult, assemble_result
 
-__all__ = ["DEFAULT_T_MAX", "ENGINES", "INTEGRATORS", "PreparedModel", "integrator_name",
-           "liftoff_time", "prepare_model", "run_from_state", "run_stance", "step_states"]
+__all__ = [
+    "DEFAULT_T_MAX",
+    "ENGINES",
+    "INTEGRATORS",
+    "PreparedModel",
+    "integrator_name",
+    "liftoff_time",
+    "prepare_model",
+    "run_from_state",
+    "run_stance",
+    "step_states",
+]
 
 MAX_STEPS = 5_000_000  # bounds every run
 PROGRESS_EVERY = 1000  # steps between progress-bar updates (a bar update costs ~1 µs)
@@ -68,10 +85,16 @@ class PreparedModel(NamedTuple):
         return lambda: ground_force(self.model, self.params.cole, clamp=self.clamp)
 
 
-def prepare_model(params: Params | None, model: str | Path | mujoco.MjModel, *,
-                  dt: float | None = None, integrator: str | None = None,
-                  clamp: bool | None = None, ground: str | None = None,
-                  allow_unphysical: bool = True) -> PreparedModel:
+def prepare_model(
+    params: Params | None,
+    model: str | Path | mujoco.MjModel,
+    *,
+    dt: float | None = None,
+    integrator: str | None = None,
+    clamp: bool | None = None,
+    ground: str | None = None,
+    allow_unphysical: bool = True,
+) -> PreparedModel:
     """The model of a run: built from ``params`` for "4dof"/"5dof", or an MJCF's own (a copy).
 
     ``allow_unphysical=False`` refuses parameters outside a running human's
@@ -85,8 +108,11 @@ def prepare_model(params: Params | None, model: str | Path | mujoco.MjModel, *,
             check_plausible(params)
         clamp = True if clamp is None else bool(clamp)
         ground = check_choice("ground", ground or "callback", mjcf.GROUNDS)
-        m = _compiled(lambda: mjcf.build_model(params, str(model), clamp=clamp, ground=ground),
-                      params, str(model))
+        m = _compiled(
+            lambda: mjcf.build_model(params, str(model), clamp=clamp, ground=ground),
+            params,
+            str(model),
+        )
         prep = PreparedModel(m, params, str(model), clamp, ground)
     else:
         prep = _prepare_mjcf(params, model, clamp, ground)
@@ -99,40 +125,52 @@ def prepare_model(params: Params | None, model: str | Path | mujoco.MjModel, *,
     return prep
 
 
-def _compiled(compile_model: Callable[[], mujoco.MjModel], params: Params | None,
-              kind: str | None) -> mujoco.MjModel:
+def _compiled(
+    compile_model: Callable[[], mujoco.MjModel], params: Params | None, kind: str | None
+) -> mujoco.MjModel:
     """compile_model()'s model; MuJoCo's warnings while compiling (Python UserWarnings) raise."""
     with compiling(), warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         m = compile_model()
-    texts = [" ".join(str(w.message).split()) for w in caught if issubclass(w.category, UserWarning)]
+    texts = [
+        " ".join(str(w.message).split()) for w in caught if issubclass(w.category, UserWarning)
+    ]
     for w in caught:
         if not issubclass(w.category, UserWarning):
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     if not texts:
         return m
     if params is None:  # an MJCF: its touchdown state is not known before it compiles
-        raise SimulationError(f"MuJoCo warned while compiling the model: {'; '.join(texts)}",
-                              time=0.0)
+        raise SimulationError(
+            f"MuJoCo warned while compiling the model: {'; '.join(texts)}", time=0.0
+        )
     raise simulation_failure(
-        touchdown_positions(params, kind), touchdown_velocities(params, kind), 0.0,
+        touchdown_positions(params, kind),
+        touchdown_velocities(params, kind),
+        0.0,
         f"MuJoCo warned while compiling the model: {'; '.join(texts)}",
-        "check the masses, I_shank and the lever arms R2, R3, R4")
+        "check the masses, I_shank and the lever arms R2, R3, R4",
+    )
 
 
 def _prepare_mjcf(params, model, clamp, ground) -> PreparedModel:
     if params is not None:
         raise ParameterError("params given with an MJCF model: the MJCF holds its own")
     # a copy: setting dt or the integrator must not change the caller's model
-    m = copy.copy(model) if isinstance(model, mujoco.MjModel) else _compiled(
-        lambda: mjcf.load_model(model), None, None)
+    m = (
+        copy.copy(model)
+        if isinstance(model, mujoco.MjModel)
+        else _compiled(lambda: mjcf.load_model(model), None, None)
+    )
     params, kind = mjcf.params_from_model(m)
     declared = "plugin" if mjcf.uses_plugin(m) else "callback"
     in_file = mjcf.numeric(m, "cole_clamp") != 0.0
     if declared == "plugin" and clamp is not None and bool(clamp) != in_file:
         # the plugin applies the clamp of its own configuration
-        raise ParameterError(f"clamp = {clamp}: this MJCF's ground-force plugin is configured "
-                             f"with clamp = {int(in_file)}; edit the file to change it")
+        raise ParameterError(
+            f"clamp = {clamp}: this MJCF's ground-force plugin is configured "
+            f"with clamp = {int(in_file)}; edit the file to change it"
+        )
     clamp = in_file if clamp is None else clamp
     if ground not in (None, declared):
         raise ParameterError(
@@ -147,13 +185,22 @@ def warning_names(d: mujoco.MjData) -> list[str]:
 
     (``mjtWarning`` is not iterable in the bindings: the warnings are indexed.)
     """
-    return [f"{mujoco.mjtWarning(i).name}: {mujoco.mju_warningText(i, d.warning[i].lastinfo)}"
-            for i in range(len(d.warning)) if d.warning[i].number]
+    return [
+        f"{mujoco.mjtWarning(i).name}: {mujoco.mju_warningText(i, d.warning[i].lastinfo)}"
+        for i in range(len(d.warning))
+        if d.warning[i].number
+    ]
 
 
-def step_states(prep: PreparedModel, d: mujoco.MjData, n_steps: int, *, t0: float = 0.0,
-                stop_at_liftoff: bool = False, progress: bool | None = False,
-                ) -> tuple[np.ndarray, np.ndarray, float | None]:
+def step_states(
+    prep: PreparedModel,
+    d: mujoco.MjData,
+    n_steps: int,
+    *,
+    t0: float = 0.0,
+    stop_at_liftoff: bool = False,
+    progress: bool | None = False,
+) -> tuple[np.ndarray, np.ndarray, float | None]:
     """Step ``d`` n_steps times, checking every state; (q, qd, liftoff time or None).
 
     q, qd: shape (n + 1, nq), from d's state on; n = n_steps, or fewer at liftoff.
@@ -164,8 +211,10 @@ def step_states(prep: PreparedModel, d: mujoco.MjData, n_steps: int, *, t0: floa
     qd = np.empty((n_steps + 1, m.nv))
     q[0], qd[0] = d.qpos, d.qvel
     liftoff_t, n = None, n_steps
-    with prep.force()(), progress_bar(n_steps, enabled=progress, label="stance",
-                                      unit="steps") as bar:
+    with (
+        prep.force()(),
+        progress_bar(n_steps, enabled=progress, label="stance", unit="steps") as bar,
+    ):
         for i in range(1, n_steps + 1):
             if i % PROGRESS_EVERY == 0:
                 bar.update(PROGRESS_EVERY)
@@ -193,33 +242,58 @@ def n_steps_of(t_max: float, dt: float) -> int:
     return n_steps
 
 
-def run_stance(prep: PreparedModel, *, t_max: float, stop_at_liftoff: bool = True,
-               progress: bool | None = False) -> StanceResult:
+def run_stance(
+    prep: PreparedModel,
+    *,
+    t_max: float,
+    stop_at_liftoff: bool = True,
+    progress: bool | None = False,
+) -> StanceResult:
     """One stance of a prepared model from its touchdown keyframe (simulate()'s MuJoCo half)."""
     check_time_step(prep.params, prep.dt, prep.kind)
     n_steps = n_steps_of(t_max, prep.dt)
     d = mujoco.MjData(prep.model)
     mujoco.mj_resetDataKeyframe(prep.model, d, prep.model.key("touchdown").id)
-    q, qd, liftoff_t = step_states(prep, d, n_steps, stop_at_liftoff=stop_at_liftoff,
-                                   progress=progress)
+    q, qd, liftoff_t = step_states(
+        prep, d, n_steps, stop_at_liftoff=stop_at_liftoff, progress=progress
+    )
     return result_of(prep, q, qd, liftoff_t)
 
 
-def result_of(prep: PreparedModel, q: np.ndarray, qd: np.ndarray,
-              liftoff_t: float | None) -> StanceResult:
+def result_of(
+    prep: PreparedModel, q: np.ndarray, qd: np.ndarray, liftoff_t: float | None
+) -> StanceResult:
     """The StanceResult of states q, qd (n, nq) sampled every dt from touchdown."""
     check_foot_entered_ground(q, qd, prep.dt)
     return assemble_result(
-        prep.params, prep.kind, q, qd, prep.dt * np.arange(len(q)), liftoff_t,
-        engine="mujoco", integrator=prep.integrator, dt=prep.dt, clamp=prep.clamp,
+        prep.params,
+        prep.kind,
+        q,
+        qd,
+        prep.dt * np.arange(len(q)),
+        liftoff_t,
+        engine="mujoco",
+        integrator=prep.integrator,
+        dt=prep.dt,
+        clamp=prep.clamp,
         grf_x_n=horizontal_grf(prep, q, qd) if prep.kind == "5dof" else None,
         ground=prep.ground,
     )
 
 
-def run_from_state(params: Params, kind: str, q0: np.ndarray, qd0: np.ndarray, *, dt: float,
-                   n_steps: int, integrator: str, clamp: bool = True, ground: str = "callback",
-                   t0: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def run_from_state(
+    params: Params,
+    kind: str,
+    q0: np.ndarray,
+    qd0: np.ndarray,
+    *,
+    dt: float,
+    n_steps: int,
+    integrator: str,
+    clamp: bool = True,
+    ground: str = "callback",
+    t0: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray]:
     """The engine from any state (q0, qd0, shape (n,)) at time t0, through the stance's loop.
 
     :func:`simulate` always starts at touchdown; a convergence measurement on

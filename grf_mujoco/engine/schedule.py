@@ -25,8 +25,8 @@ import math
 
 import numpy as np
 
-from grf_mujoco.engine.timestep import fastest_rate
 from grf_mujoco.checks import check_number
+from grf_mujoco.engine.timestep import fastest_rate
 from grf_mujoco.errors import SimulationError
 from grf_mujoco.params import Params, touchdown_positions, touchdown_velocities
 
@@ -87,13 +87,15 @@ class Schedule:
         """Twice each step, half the steps per chunk: the same chunk boundaries."""
         if self.chunk % 2:
             raise ValueError(f"chunk = {self.chunk}: a schedule with an odd chunk cannot double")
-        return dataclasses.replace(self, first_s=2 * self.first_s, largest_s=2 * self.largest_s,
-                                   chunk=self.chunk // 2)
+        return dataclasses.replace(
+            self, first_s=2 * self.first_s, largest_s=2 * self.largest_s, chunk=self.chunk // 2
+        )
 
     def halved(self) -> Schedule:
         """Half each step, twice the steps per chunk: the same chunk boundaries."""
-        return dataclasses.replace(self, first_s=self.first_s / 2, largest_s=self.largest_s / 2,
-                                   chunk=self.chunk * 2)
+        return dataclasses.replace(
+            self, first_s=self.first_s / 2, largest_s=self.largest_s / 2, chunk=self.chunk * 2
+        )
 
     def steps_to(self, t_end: float) -> int:
         """How many steps reach t_end (s) from touchdown (whole chunks of growth, then single steps)."""
@@ -106,7 +108,6 @@ class Schedule:
                 break
             n, t, k = n + self.chunk, t + self.chunk * h, k + 1
         return n + int(math.ceil((t_end - t) / self.step(k) - 1e-9))
-
 
     def time_at(self, n: int) -> float:
         """The time (s) after n steps from touchdown."""
@@ -127,8 +128,9 @@ class Schedule:
         return n - 1
 
 
-def adaptive_schedule(params: Params, tol_bw: float, t_end: float | None = None, *,
-                      rate: float | None = None) -> Schedule:
+def adaptive_schedule(
+    params: Params, tol_bw: float, t_end: float | None = None, *, rate: float | None = None
+) -> Schedule:
     """The schedule the engine starts from for a tolerance (BW) on this case.
 
     Tuned on the presets at REFERENCE_TOL_BW; a tolerance 16× tighter gives
@@ -162,8 +164,9 @@ def landing_on(schedule: Schedule, t_end: float) -> Schedule:
     """
     start, k = _growth_end(schedule)
     while start >= t_end and schedule.largest_s > schedule.first_s:
-        schedule = dataclasses.replace(schedule, largest_s=max(schedule.first_s,
-                                                               schedule.largest_s / 2))
+        schedule = dataclasses.replace(
+            schedule, largest_s=max(schedule.first_s, schedule.largest_s / 2)
+        )
         start, k = _growth_end(schedule)
     landed = schedule
     for _ in range(8):  # a shorter largest step may end the growth a chunk sooner: again then
@@ -185,6 +188,10 @@ def check_steps(schedule: Schedule, t_max: float, params: Params, kind: str) -> 
             f"this case needs {n:.3g} steps (largest {schedule.largest_s:.2g} s, which its "
             f"contact's stiffness bounds) to reach t_max = {t_max:g} s, over the {MAX_STEPS} a "
             "run may take: the sole is too stiff for a runner (check Ac, a, b), or give a "
-            "shorter t_max", time=0.0, state=np.concatenate(
-                [touchdown_positions(params, kind), touchdown_velocities(params, kind)]))
+            "shorter t_max",
+            time=0.0,
+            state=np.concatenate(
+                [touchdown_positions(params, kind), touchdown_velocities(params, kind)]
+            ),
+        )
     return n

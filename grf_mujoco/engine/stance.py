@@ -22,38 +22,78 @@ from grf_mujoco import model as mjcf
 from grf_mujoco.checks import check_choice, check_flag, check_number, check_t_max, fmt
 from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW, Numerics, estimate_loop
 from grf_mujoco.engine.batch import run_batch
-from grf_mujoco.engine.loop import (ENGINES, INTEGRATORS, MAX_STEPS, PreparedModel,
-                                    horizontal_grf, integrator_name, liftoff_time, n_steps_of,
-                                    prepare_model, result_of, run_from_state, run_stance,
-                                    step_states, warning_names)
+from grf_mujoco.engine.loop import (
+    ENGINES,
+    INTEGRATORS,
+    MAX_STEPS,
+    PreparedModel,
+    horizontal_grf,
+    integrator_name,
+    liftoff_time,
+    n_steps_of,
+    prepare_model,
+    result_of,
+    run_from_state,
+    run_stance,
+    step_states,
+    warning_names,
+)
 from grf_mujoco.params import DEFAULT_T_MAX, Params, check_plausible, make_params
 from grf_mujoco.result import StanceResult
 
-__all__ = ["DEFAULT_T_MAX", "DEFAULT_TOL_BW", "ENGINES", "INTEGRATORS", "MAX_STEPS",
-           "PreparedModel", "horizontal_grf", "integrator_name", "liftoff_time", "n_steps_of",
-           "prepare_model", "result_of", "run_from_state", "run_stance", "simulate",
-           "step_states", "warning_names"]
+__all__ = [
+    "DEFAULT_T_MAX",
+    "DEFAULT_TOL_BW",
+    "ENGINES",
+    "INTEGRATORS",
+    "MAX_STEPS",
+    "PreparedModel",
+    "horizontal_grf",
+    "integrator_name",
+    "liftoff_time",
+    "n_steps_of",
+    "prepare_model",
+    "result_of",
+    "run_from_state",
+    "run_stance",
+    "simulate",
+    "step_states",
+    "warning_names",
+]
 
 
-def _check_run_types(params: Any, model: Any, *, clamp: Any, stop_at_liftoff: Any,
-                    allow_unphysical: Any) -> None:
+def _check_run_types(
+    params: Any, model: Any, *, clamp: Any, stop_at_liftoff: Any, allow_unphysical: Any
+) -> None:
     """The types of simulate()'s arguments, each named when wrong (values are checked later)."""
     if params is not None and not isinstance(params, Params):
-        raise TypeError(f"params = {fmt(params)[:80]}: must be a Params (grf_mujoco.make_params) "
-                        "or None")
+        raise TypeError(
+            f"params = {fmt(params)[:80]}: must be a Params (grf_mujoco.make_params) or None"
+        )
     if not isinstance(model, (str, Path, mujoco.MjModel)):
-        raise TypeError(f"model = {fmt(model)[:80]}: must be '4dof', '5dof', an MJCF path or an "
-                        "MjModel")
+        raise TypeError(
+            f"model = {fmt(model)[:80]}: must be '4dof', '5dof', an MJCF path or an MjModel"
+        )
     check_flag("clamp", clamp, optional=True)
     check_flag("stop_at_liftoff", stop_at_liftoff)
     check_flag("allow_unphysical", allow_unphysical)
 
 
-def simulate(params: Params | None = None, *, model: str | Path | mujoco.MjModel = "5dof",
-             dt: float | None = None, t_max: float = DEFAULT_T_MAX, integrator: str | None = None,
-             clamp: bool | None = None, engine: str = "mujoco", ground: str | None = None,
-             stop_at_liftoff: bool = True, allow_unphysical: bool = False,
-             progress: bool | None = False, tol_bw: float | None = None) -> StanceResult:
+def simulate(
+    params: Params | None = None,
+    *,
+    model: str | Path | mujoco.MjModel = "5dof",
+    dt: float | None = None,
+    t_max: float = DEFAULT_T_MAX,
+    integrator: str | None = None,
+    clamp: bool | None = None,
+    engine: str = "mujoco",
+    ground: str | None = None,
+    stop_at_liftoff: bool = True,
+    allow_unphysical: bool = False,
+    progress: bool | None = False,
+    tol_bw: float | None = None,
+) -> StanceResult:
     """Simulate one stance from touchdown to liftoff or ``t_max``.
 
     Args:
@@ -89,10 +129,22 @@ def simulate(params: Params | None = None, *, model: str | Path | mujoco.MjModel
     state and a suggestion).
     """
     check_choice("engine", engine, ENGINES)
-    _check_run_types(params, model, clamp=clamp, stop_at_liftoff=stop_at_liftoff,
-                    allow_unphysical=allow_unphysical)
-    run = dict(dt=dt, t_max=t_max, integrator=integrator, clamp=clamp, ground=ground,
-               stop_at_liftoff=stop_at_liftoff, allow_unphysical=allow_unphysical)
+    _check_run_types(
+        params,
+        model,
+        clamp=clamp,
+        stop_at_liftoff=stop_at_liftoff,
+        allow_unphysical=allow_unphysical,
+    )
+    run = dict(
+        dt=dt,
+        t_max=t_max,
+        integrator=integrator,
+        clamp=clamp,
+        ground=ground,
+        stop_at_liftoff=stop_at_liftoff,
+        allow_unphysical=allow_unphysical,
+    )
     if engine != "mujoco":
         if tol_bw is not None:
             check_number("tol_bw", tol_bw, "BW")
@@ -100,10 +152,23 @@ def simulate(params: Params | None = None, *, model: str | Path | mujoco.MjModel
     t_max = check_t_max(t_max, dt)
     numerics = Numerics.of(dt, integrator, clamp, tol_bw)
     if isinstance(model, (str, Path)) and str(model) in mjcf.KINDS and ground in (None, "plugin"):
-        return _fast(params, str(model), numerics, t_max=t_max, stop_at_liftoff=stop_at_liftoff,
-                     allow_unphysical=allow_unphysical)
-    prep = prepare_model(params, model, dt=dt, integrator=integrator, clamp=clamp, ground=ground,
-                         allow_unphysical=allow_unphysical)
+        return _fast(
+            params,
+            str(model),
+            numerics,
+            t_max=t_max,
+            stop_at_liftoff=stop_at_liftoff,
+            allow_unphysical=allow_unphysical,
+        )
+    prep = prepare_model(
+        params,
+        model,
+        dt=dt,
+        integrator=integrator,
+        clamp=clamp,
+        ground=ground,
+        allow_unphysical=allow_unphysical,
+    )
     result = run_stance(prep, t_max=t_max, stop_at_liftoff=stop_at_liftoff, progress=progress)
     return estimate_loop(prep, result, numerics.tol_bw, t_max=t_max)
 
@@ -115,13 +180,26 @@ def _other_engine(engine: str, params: Params | None, model, run: dict) -> Stanc
     return other.simulate_engine(engine, params, model=model, **run)
 
 
-def _fast(params: Params | None, kind: str, numerics: Numerics, *, t_max: float,
-          stop_at_liftoff: bool, allow_unphysical: bool) -> StanceResult:
+def _fast(
+    params: Params | None,
+    kind: str,
+    numerics: Numerics,
+    *,
+    t_max: float,
+    stop_at_liftoff: bool,
+    allow_unphysical: bool,
+) -> StanceResult:
     p = make_params() if params is None else params
     if not allow_unphysical:
         check_plausible(p)
-    outcome = run_batch([(0, p)], kind, numerics, t_max=t_max,
-                        stop="liftoff" if stop_at_liftoff else "t_max", nthread=1)[0]
+    outcome = run_batch(
+        [(0, p)],
+        kind,
+        numerics,
+        t_max=t_max,
+        stop="liftoff" if stop_at_liftoff else "t_max",
+        nthread=1,
+    )[0]
     if not isinstance(outcome, StanceResult):
         raise outcome
     return outcome

@@ -26,8 +26,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from grf_mujoco.engine.schedule import Schedule
 from grf_mujoco.engine.numerics import liftoff_time
+from grf_mujoco.engine.schedule import Schedule
 from grf_mujoco.ground import cole_force
 from grf_mujoco.limits import unphysical_rows
 from grf_mujoco.metrics import (
@@ -48,7 +48,7 @@ INITIAL_ROWS = 256  # samples a run's record holds before it first grows
 def _grown(rows: np.ndarray, need: int) -> np.ndarray:
     """``rows`` copied into an array of at least ``need`` rows (twice as many, or more)."""
     out = np.empty((max(need, 2 * len(rows)), rows.shape[1]))
-    out[:len(rows)] = rows
+    out[: len(rows)] = rows
     return out
 
 
@@ -81,7 +81,7 @@ def chunk_events(states: np.ndarray, prev: np.ndarray, kind: str, *, liftoff: bo
     if not liftoff:
         up[:] = False
     flat = states.reshape(na * k, -1)
-    bad = unphysical_rows(flat[:, 1:1 + nq], flat[:, 1 + nq:1 + 2 * nq], kind).reshape(na, k)
+    bad = unphysical_rows(flat[:, 1 : 1 + nq], flat[:, 1 + nq : 1 + 2 * nq], kind).reshape(na, k)
     return Events(*(np.where(m.any(axis=1), m.argmax(axis=1), k) for m in (stall, up, bad)))
 
 
@@ -96,8 +96,18 @@ class Progress:
       n_steps: the steps to t_max (``schedule.steps_within(t_max)``, if the caller has it).
     """
 
-    def __init__(self, params: Params, kind: str, state0: np.ndarray, *, t_max: float,
-                 stop: str, schedule: Schedule, clamp: bool, n_steps: int | None = None) -> None:
+    def __init__(
+        self,
+        params: Params,
+        kind: str,
+        state0: np.ndarray,
+        *,
+        t_max: float,
+        stop: str,
+        schedule: Schedule,
+        clamp: bool,
+        n_steps: int | None = None,
+    ) -> None:
         self.params, self.kind, self.stop = params, kind, stop
         self.schedule, self.clamp = schedule, clamp
         self.n_steps = schedule.steps_within(t_max) if n_steps is None else n_steps
@@ -122,13 +132,13 @@ class Progress:
         k, n = len(states), self.n
         if n + 1 + k > len(self._states):
             self._states = _grown(self._states, n + 1 + k)
-        self._states[n + 1:n + 1 + k] = states
+        self._states[n + 1 : n + 1 + k] = states
         if sensors is not None:
             if self._sensors is None:
                 self._sensors = np.empty((len(self._states), sensors.shape[1]))
             elif n + k > len(self._sensors):
                 self._sensors = _grown(self._sensors, n + k)
-            self._sensors[n:n + k] = sensors
+            self._sensors[n : n + k] = sensors
         self.n, self.k = n + k, self.k + 1
 
     def times(self, states: np.ndarray) -> np.ndarray:
@@ -137,15 +147,24 @@ class Progress:
             return self.schedule.first_s * np.arange(len(states))
         return states[:, 0] - states[0, 0]
 
-    def liftoff_time(self, i: int, t_before: float, t_at: float, x_before: float,
-                     x_at: float) -> float:
+    def liftoff_time(
+        self, i: int, t_before: float, t_at: float, x_before: float, x_at: float
+    ) -> float:
         """Liftoff between samples i − 1 (x1 < 0) and i (x1 ≥ 0), linearly interpolated."""
         if self.schedule.is_uniform:
             return liftoff_time(i, x_before, x_at, self.schedule.first_s)
         return t_before + (-x_before) / (x_at - x_before) * (t_at - t_before)
 
-    def extend(self, states: np.ndarray, sensors: np.ndarray | None, stall: int, liftoff: int,
-               bad: int, *, maybe_stance_end: bool = False) -> End | None:
+    def extend(
+        self,
+        states: np.ndarray,
+        sensors: np.ndarray | None,
+        stall: int,
+        liftoff: int,
+        bad: int,
+        *,
+        maybe_stance_end: bool = False,
+    ) -> End | None:
         """Add a chunk after the last sample, (k, nstate), with its events; the End, if any.
 
         stall, liftoff, bad: the first row of each event (:class:`Events`, k
@@ -162,8 +181,15 @@ class Progress:
         if liftoff < k:
             i = s + 1 + liftoff
             prev = states[liftoff - 1] if liftoff else before
-            ends.append(End("liftoff", i, self.liftoff_time(
-                i, prev[0] - t0, states[liftoff, 0] - t0, prev[1], states[liftoff, 1])))
+            ends.append(
+                End(
+                    "liftoff",
+                    i,
+                    self.liftoff_time(
+                        i, prev[0] - t0, states[liftoff, 0] - t0, prev[1], states[liftoff, 1]
+                    ),
+                )
+            )
         if self.n >= self.n_steps:
             ends.append(End("t_max", self.n_steps))
         if maybe_stance_end:
@@ -216,10 +242,12 @@ class StanceWatch:
         y = y / self.body_weight[slots, None]
         before = np.maximum.accumulate(np.concatenate([self.peak[slots, None], y], axis=1), axis=1)
         late_low = (t >= STANCE_END_EARLIEST_S * (1 - self._LOOSE)) & (
-            y < STANCE_END_FRACTION * before[:, :-1] * (1 + self._LOOSE))
+            y < STANCE_END_FRACTION * before[:, :-1] * (1 + self._LOOSE)
+        )
         low = np.where(late_low, y, np.inf)
-        lowest = np.minimum.accumulate(np.concatenate([self.lowest[slots, None], low], axis=1),
-                                       axis=1)
+        lowest = np.minimum.accumulate(
+            np.concatenate([self.lowest[slots, None], low], axis=1), axis=1
+        )
         risen = y >= lowest[:, :-1] + STOP_MARGIN_BW * (1 - self._LOOSE)
         self.triggered[slots] |= risen.any(axis=1)
         self.peak[slots], self.lowest[slots] = before[:, -1], lowest[:, -1]
@@ -236,5 +264,5 @@ def certain_stance_end(t: np.ndarray, grf_bw: np.ndarray) -> int | None:
     i = stance_wave_end(t, grf_bw)
     if i is None:
         return None
-    rise = np.flatnonzero(grf_bw[i + 1:] >= grf_bw[i] + STOP_MARGIN_BW)
+    rise = np.flatnonzero(grf_bw[i + 1 :] >= grf_bw[i] + STOP_MARGIN_BW)
     return i + 1 + int(rise[0]) if rise.size else None

@@ -8,7 +8,7 @@ instead of a run that blows up halfway.
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -24,8 +24,9 @@ MAX_LAMBDA_DT = 1.0  # |λ|·dt above this: the step is too large for the contac
 _LINKS = ((0, 2, "k1", "c1"), (0, 1, "k2", "c2"), (1, 2, "k3", None), (2, 3, "k45", "c4"))
 
 
-def _chain_matrices(params: Sequence[Params], k_contact: np.ndarray,
-                    c_contact: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _chain_matrices(
+    params: Sequence[Params], k_contact: np.ndarray, c_contact: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Stiffness and damping matrices (n, 4, 4) of the vertical chain in x1..x4, per set."""
     n = len(params)
     K, C = np.zeros((n, 4, 4)), np.zeros((n, 4, 4))
@@ -100,26 +101,38 @@ def not_linearisable(params: Params, kind: str = "5dof") -> SimulationError:
         stiffness = Ac * a * b * pen ** (b - 1.0)
         damping = Ac * c * pen**d
     if math.isfinite(stiffness) and math.isfinite(damping):
-        problem = ("the vertical chain's rates are not finite (stiffnesses over masses "
-                   "overflow, or its eigenvalues did not converge)")
+        problem = (
+            "the vertical chain's rates are not finite (stiffnesses over masses "
+            "overflow, or its eigenvalues did not converge)"
+        )
         fix = "check k1..k5, c1, c2, c4 and the masses m1..m4"
     else:
-        problem = (f"the ground contact cannot be linearised at a {STIFFNESS_LOAD_BW:g} BW load: "
-                   f"the Cole law's penetration there, (load/(Ac*a))^(1/b) = {pen:.3g} m, gives "
-                   f"a tangent stiffness of {stiffness:.3g} N/m and damping {damping:.3g} N*s/m "
-                   f"(Ac = {Ac:g} m^2, a = {a:g}, b = {b:g}, d = {d:g})")
+        problem = (
+            f"the ground contact cannot be linearised at a {STIFFNESS_LOAD_BW:g} BW load: "
+            f"the Cole law's penetration there, (load/(Ac*a))^(1/b) = {pen:.3g} m, gives "
+            f"a tangent stiffness of {stiffness:.3g} N/m and damping {damping:.3g} N*s/m "
+            f"(Ac = {Ac:g} m^2, a = {a:g}, b = {b:g}, d = {d:g})"
+        )
         fix = "use an exponent b nearer the soles' 1.38-1.56"
-    return simulation_failure(touchdown_positions(params, kind), touchdown_velocities(params, kind),
-                              0.0, f"no time step can follow this set: {problem}", fix)
+    return simulation_failure(
+        touchdown_positions(params, kind),
+        touchdown_velocities(params, kind),
+        0.0,
+        f"no time step can follow this set: {problem}",
+        fix,
+    )
 
 
 def check_time_step(params: Params, dt: float, kind: str) -> None:
     """Refuse, before running, a time step too large for the ground's stiffness."""
     rate = fastest_rate(params, kind)
     if rate * dt > MAX_LAMBDA_DT:
-        state = np.concatenate([touchdown_positions(params, kind), touchdown_velocities(params, kind)])
+        state = np.concatenate(
+            [touchdown_positions(params, kind), touchdown_velocities(params, kind)]
+        )
         raise SimulationError(
             f"dt = {dt:g} s is too large for this contact (fastest rate {rate:.4g} 1/s "
             f"at a {STIFFNESS_LOAD_BW:g} BW load): use dt <= {MAX_LAMBDA_DT / rate:.2g} s",
-            time=0.0, state=state,
+            time=0.0,
+            state=state,
         )

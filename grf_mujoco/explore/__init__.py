@@ -13,8 +13,15 @@ from importlib import import_module
 DEFAULT_HOST = "127.0.0.1"  # this machine only
 DEFAULT_PORT = 8765
 
-_LAZY = {"create_app": "app", "Running": "server", "running": "server", "serve": "server",
-         "RunRequest": "state", "parse_state": "state", "run": "state"}
+_LAZY = {
+    "create_app": "app",
+    "Running": "server",
+    "running": "server",
+    "serve": "server",
+    "RunRequest": "state",
+    "parse_state": "state",
+    "run": "state",
+}
 
 __all__ = ["DEFAULT_HOST", "DEFAULT_PORT", *_LAZY]
 

@@ -23,8 +23,8 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections.abc import Callable
 from importlib import resources
-from typing import Callable
 
 from starlette.applications import Starlette
 from starlette.middleware import Middleware
@@ -40,14 +40,18 @@ from grf_mujoco.explore.state import parse_state, run
 MAX_QUERY_BYTES = 4096  # a state is ~40 entries of a few characters
 MAX_CONCURRENT_RUNS = 4  # more requests wait: the work in flight stays bounded
 LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "[::1]", "::1")
-CSP = ("default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
-       "img-src 'self' data: blob:; connect-src 'self'; object-src 'none'; base-uri 'none'; "
-       "frame-ancestors 'none'")
-STATIC = {"": ("index.html", "text/html; charset=utf-8"),
-          "explorer.js": ("explorer.js", "text/javascript; charset=utf-8"),
-          "plots.js": ("plots.js", "text/javascript; charset=utf-8"),
-          "stage.js": ("stage.js", "text/javascript; charset=utf-8"),
-          "explorer.css": ("explorer.css", "text/css; charset=utf-8")}
+CSP = (
+    "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
+    "img-src 'self' data: blob:; connect-src 'self'; object-src 'none'; base-uri 'none'; "
+    "frame-ancestors 'none'"
+)
+STATIC = {
+    "": ("index.html", "text/html; charset=utf-8"),
+    "explorer.js": ("explorer.js", "text/javascript; charset=utf-8"),
+    "plots.js": ("plots.js", "text/javascript; charset=utf-8"),
+    "stage.js": ("stage.js", "text/javascript; charset=utf-8"),
+    "explorer.css": ("explorer.css", "text/css; charset=utf-8"),
+}
 
 log = logging.getLogger("grf_mujoco.explore")
 _RUNS = threading.BoundedSemaphore(MAX_CONCURRENT_RUNS)
@@ -72,8 +76,11 @@ def _guarded(handler: Callable[[Request], Response]) -> Callable[[Request], Resp
 
     def endpoint(request: Request) -> Response:
         if len(request.url.query.encode()) > MAX_QUERY_BYTES:
-            return _error(414, f"query: {len(request.url.query)} characters, over the "
-                          f"explorer's {MAX_QUERY_BYTES}")
+            return _error(
+                414,
+                f"query: {len(request.url.query)} characters, over the "
+                f"explorer's {MAX_QUERY_BYTES}",
+            )
         try:
             return handler(request)
         except ParameterError as exc:
@@ -110,7 +117,9 @@ def api_run(request: Request) -> Response:
     response = JSONResponse(run_payload(result, checked))
     t2 = time.perf_counter()
     # the page's status line and the README's latency split: simulation vs the rest
-    response.headers["Server-Timing"] = f"run;dur={(t1 - t0) * 1e3:.1f}, encode;dur={(t2 - t1) * 1e3:.1f}"
+    response.headers["Server-Timing"] = (
+        f"run;dur={(t1 - t0) * 1e3:.1f}, encode;dur={(t2 - t1) * 1e3:.1f}"
+    )
     response.headers["Cache-Control"] = "no-store"
     return response
 
@@ -121,8 +130,11 @@ def api_file(request: Request) -> Response:
         return _error(404, f"file = {name!r}: unknown; valid: {', '.join(FILES)}")
     checked, result = _run(request, whole=True)
     media = "text/csv" if name.endswith(".csv") else "application/json"
-    return Response(run_files(result, checked)[name], media_type=media,
-                    headers={"Content-Disposition": f'attachment; filename="{name}"'})
+    return Response(
+        run_files(result, checked)[name],
+        media_type=media,
+        headers={"Content-Disposition": f'attachment; filename="{name}"'},
+    )
 
 
 def api_schema(request: Request) -> Response:
@@ -139,8 +151,11 @@ def page(request: Request) -> Response:
 
 
 def plotly_js(request: Request) -> Response:
-    return Response(_plotly_js(), media_type="text/javascript; charset=utf-8",
-                    headers={"Cache-Control": "max-age=86400"})
+    return Response(
+        _plotly_js(),
+        media_type="text/javascript; charset=utf-8",
+        headers={"Cache-Control": "max-age=86400"},
+    )
 
 
 def _headers(app):
@@ -150,8 +165,10 @@ def _headers(app):
         async def send_with_headers(message):
             if message["type"] == "http.response.start":
                 message.setdefault("headers", [])
-                message["headers"] += [(b"content-security-policy", CSP.encode()),
-                                       (b"x-content-type-options", b"nosniff")]
+                message["headers"] += [
+                    (b"content-security-policy", CSP.encode()),
+                    (b"x-content-type-options", b"nosniff"),
+                ]
             await send(message)
 
         await app(scope, receive, send_with_headers)
@@ -163,12 +180,17 @@ def create_app(*, allowed_hosts: list[str] | None = None) -> Callable:
     """The ASGI app.  ``allowed_hosts``: the Host headers answered (default: loopback names only,
     which keeps another web site from reaching a local explorer through DNS rebinding)."""
     routes = [
-        Route("/", page), Route("/{name:str}", page_or_404),
-        Route("/api/schema", _guarded(api_schema)), Route("/api/references", _guarded(api_references)),
-        Route("/api/run", _guarded(api_run)), Route("/api/file/{name:str}", _guarded(api_file)),
+        Route("/", page),
+        Route("/{name:str}", page_or_404),
+        Route("/api/schema", _guarded(api_schema)),
+        Route("/api/references", _guarded(api_references)),
+        Route("/api/run", _guarded(api_run)),
+        Route("/api/file/{name:str}", _guarded(api_file)),
     ]
     hosts = list(allowed_hosts) if allowed_hosts else list(LOOPBACK_HOSTS)
-    app = Starlette(routes=routes, middleware=[Middleware(TrustedHostMiddleware, allowed_hosts=hosts)])
+    app = Starlette(
+        routes=routes, middleware=[Middleware(TrustedHostMiddleware, allowed_hosts=hosts)]
+    )
     return _headers(app)
 
 

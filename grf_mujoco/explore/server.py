@@ -15,6 +15,7 @@ import uvicorn
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.explore import DEFAULT_HOST, DEFAULT_PORT
 from grf_mujoco.explore.app import LOOPBACK_HOSTS, create_app
+
 START_TIMEOUT_S = 20.0
 
 
@@ -41,8 +42,10 @@ def bind(host: str, port: int) -> socket.socket:
         sock.bind(info[4])
     except OSError as exc:
         sock.close()
-        raise ParameterError(f"--port = {port}: cannot listen on {host}:{port} "
-                             f"({exc.strerror or exc}); another --port, or 0 for any free one") from None
+        raise ParameterError(
+            f"--port = {port}: cannot listen on {host}:{port} "
+            f"({exc.strerror or exc}); another --port, or 0 for any free one"
+        ) from None
     sock.listen(64)
     return sock
 
@@ -55,8 +58,9 @@ def _url(host: str, sock: socket.socket) -> str:
 
 def _server(host: str) -> uvicorn.Server:
     allowed = None if host in LOOPBACK_HOSTS else ["*"]  # a public bind is the user's choice
-    config = uvicorn.Config(create_app(allowed_hosts=allowed), log_level="warning",
-                            access_log=False, lifespan="off")
+    config = uvicorn.Config(
+        create_app(allowed_hosts=allowed), log_level="warning", access_log=False, lifespan="off"
+    )
     return uvicorn.Server(config)
 
 

@@ -15,8 +15,8 @@ line.  The explorer bounds the work of one request (``MAX_T_MAX_S``,
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 from grf_mujoco.checks import check_choice, check_t_max, fmt
 from grf_mujoco.engine.batch import simulate_many
@@ -70,16 +70,21 @@ def parse_state(raw: Mapping[str, str]) -> RunRequest:
         if not isinstance(value, str):
             raise ParameterError(f"{key} = {fmt(value)}: must be text as typed")
         if len(value) > MAX_VALUE_CHARS:
-            raise ParameterError(f"{key} = {value[:MAX_VALUE_CHARS]!r}...: longer than "
-                                 f"{MAX_VALUE_CHARS} characters")
+            raise ParameterError(
+                f"{key} = {value[:MAX_VALUE_CHARS]!r}...: longer than {MAX_VALUE_CHARS} characters"
+            )
     state = {k: raw[k].strip() for k in STATE_KEYS if raw.get(k, "").strip()}
     kind = check_choice("model", state.get("model", DEFAULT_MODEL), KINDS)
     overrides = {n: parse_number(n, state[n], PARAMETERS[n].unit) for n in PARAMETERS if n in state}
     speed = _number(state, "speed", "km/h")
     if kind == "4dof":
-        refuse_leg_rotation(speed, overrides, speed_as=lambda v: f"speed = {v:g} km/h",
-                            value_as=lambda n, v: f"{n} = {v:g} {PARAMETERS[n].unit}",
-                            instead="use the 5-DOF model, or clear it")
+        refuse_leg_rotation(
+            speed,
+            overrides,
+            speed_as=lambda v: f"speed = {v:g} km/h",
+            value_as=lambda n, v: f"{n} = {v:g} {PARAMETERS[n].unit}",
+            instead="use the 5-DOF model, or clear it",
+        )
     preset = state.get("preset", DEFAULT_PRESET)
     sole = state.get("sole", DEFAULT_SOLE)
     params = make_params(preset, sole, speed_kmh=speed, overrides=overrides)
@@ -90,16 +95,23 @@ def parse_state(raw: Mapping[str, str]) -> RunRequest:
     flag = state.get("unphysical", "").lower()
     if flag not in FLAGS:
         raise ParameterError(f"unphysical = {state['unphysical']!r}: must be 1 or 0")
-    return RunRequest(params=params, kind=kind, dt=dt, t_max=t_max, allow_unphysical=FLAGS[flag],
-                      state=state)
+    return RunRequest(
+        params=params, kind=kind, dt=dt, t_max=t_max, allow_unphysical=FLAGS[flag], state=state
+    )
 
 
 def _number(state: Mapping[str, str], key: str, unit: str) -> float | None:
     return parse_number(key, state[key], unit) if key in state else None
 
 
-def _with_body_mass(params: Params, body_mass: float, preset: str, sole: str,
-                    speed: float | None, overrides: Mapping[str, float]) -> Params:
+def _with_body_mass(
+    params: Params,
+    body_mass: float,
+    preset: str,
+    sole: str,
+    speed: float | None,
+    overrides: Mapping[str, float],
+) -> Params:
     """The same set with m1..m4 scaled in proportion so that they add up to ``body_mass``."""
     if not (math.isfinite(body_mass) and body_mass > 0):
         raise ParameterError(f"body_mass = {body_mass:g} kg: must be finite and > 0")
@@ -114,17 +126,23 @@ def _work(state: Mapping[str, str]) -> tuple[float | None, float]:
     t_max = _number(state, "t_max", "s")
     t_max = DEFAULT_T_MAX if t_max is None else t_max
     if dt is not None and not (math.isfinite(dt) and dt >= MIN_DT_S):
-        raise ParameterError(f"dt = {state['dt']} s: the explorer takes steps of at least "
-                             f"{MIN_DT_S:g} s (grf-mujoco simulate runs finer ones)")
+        raise ParameterError(
+            f"dt = {state['dt']} s: the explorer takes steps of at least "
+            f"{MIN_DT_S:g} s (grf-mujoco simulate runs finer ones)"
+        )
     check_t_max(t_max, dt)  # the floor every run has (simulate's one line)
     if t_max > MAX_T_MAX_S:
-        raise ParameterError(f"t_max = {state['t_max']} s: the explorer runs 0 < t_max <= "
-                             f"{MAX_T_MAX_S:g} s (grf-mujoco simulate runs longer ones)")
+        raise ParameterError(
+            f"t_max = {state['t_max']} s: the explorer runs 0 < t_max <= "
+            f"{MAX_T_MAX_S:g} s (grf-mujoco simulate runs longer ones)"
+        )
     steps = t_max / (DEFAULT_DT if dt is None else dt)
     if steps > MAX_RUN_STEPS:
-        raise ParameterError(f"t_max = {t_max:g} s with dt = {dt:g} s: {steps:.3g} steps, over "
-                             f"the explorer's {MAX_RUN_STEPS} per run; a larger dt or a shorter "
-                             "t_max")
+        raise ParameterError(
+            f"t_max = {t_max:g} s with dt = {dt:g} s: {steps:.3g} steps, over "
+            f"the explorer's {MAX_RUN_STEPS} per run; a larger dt or a shorter "
+            "t_max"
+        )
     return dt, t_max
 
 
@@ -140,7 +158,14 @@ def run(request: RunRequest, *, whole: bool = False) -> StanceResult:
 
     Raises ParameterError (e.g. implausible values) or SimulationError.
     """
-    (result,) = simulate_many([request.params], model=request.kind, dt=request.dt,
-                              t_max=request.t_max, allow_unphysical=request.allow_unphysical,
-                              nthread=1, errors="raise", stop="liftoff" if whole else "stance")
+    (result,) = simulate_many(
+        [request.params],
+        model=request.kind,
+        dt=request.dt,
+        t_max=request.t_max,
+        allow_unphysical=request.allow_unphysical,
+        nthread=1,
+        errors="raise",
+        stop="liftoff" if whole else "stance",
+    )
     return result

@@ -32,6 +32,17 @@ class CallableModule(types.ModuleType):
 
 sys.modules[__name__].__class__ = CallableModule
 
-__all__ = ["BOUNDS", "DEFAULT_FREE", "DEFAULT_MAX_NFEV", "DEFAULT_STARTS", "LEGACY_FREE", "MASS_SHARES",
-           "CallableModule", "FitResult", "TrialFit",
-           "default_bounds", "fit", "start_params"]
+__all__ = [
+    "BOUNDS",
+    "DEFAULT_FREE",
+    "DEFAULT_MAX_NFEV",
+    "DEFAULT_STARTS",
+    "LEGACY_FREE",
+    "MASS_SHARES",
+    "CallableModule",
+    "FitResult",
+    "TrialFit",
+    "default_bounds",
+    "fit",
+    "start_params",
+]

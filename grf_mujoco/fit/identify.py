@@ -26,8 +26,8 @@ direction's loadings name the parameters trading off.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -66,18 +66,34 @@ class Identifiability:
 
     def as_dict(self) -> dict:
         return {
-            "rule": (f"the converged starts within {DELTA_RMSE_BW:g} BW RMSE of the best (at "
-                     f"least {MIN_STARTS}) agree within {RANGE_TOLERANCE:.0%}, and held "
-                     f"{RANGE_TOLERANCE:.0%} off its value either way, the others refitted, the "
-                     f"RMSE rises by more than {DELTA_RMSE_BW:g} BW"),
+            "rule": (
+                f"the converged starts within {DELTA_RMSE_BW:g} BW RMSE of the best (at "
+                f"least {MIN_STARTS}) agree within {RANGE_TOLERANCE:.0%}, and held "
+                f"{RANGE_TOLERANCE:.0%} off its value either way, the others refitted, the "
+                f"RMSE rises by more than {DELTA_RMSE_BW:g} BW"
+            ),
             "best_rmse_bw": self.best_rmse_bw,
             "band_starts": self.band_starts,
-            "parameters": {n: {"range": [float(lo), float(hi)], "ci95_half": float(h),
-                               "profile_rmse_bw": list(self.profile.get(n, (None, None))),
-                               "interval": self.interval(i), "identifiable": ok, "reason": why}
-                           for i, (n, lo, hi, h, ok, why) in enumerate(zip(
-                               self.names, self.low, self.high, self.interval_half,
-                               self.identifiable, self.reasons))},
+            "parameters": {
+                n: {
+                    "range": [float(lo), float(hi)],
+                    "ci95_half": float(h),
+                    "profile_rmse_bw": list(self.profile.get(n, (None, None))),
+                    "interval": self.interval(i),
+                    "identifiable": ok,
+                    "reason": why,
+                }
+                for i, (n, lo, hi, h, ok, why) in enumerate(
+                    zip(
+                        self.names,
+                        self.low,
+                        self.high,
+                        self.interval_half,
+                        self.identifiable,
+                        self.reasons,
+                    )
+                )
+            },
             "singular_values": [float(s) for s in self.singular_values],
             "weakest_direction": self.weakest,
         }
@@ -96,23 +112,27 @@ def _spread(lo: float, hi: float, value: float) -> float:
     return hi / lo - 1.0 if lo > 0 else (hi - lo) / max(abs(value), 1e-300)
 
 
-def band_agrees(names: Sequence[str], best_values: np.ndarray, ref: np.ndarray,
-                outcomes: Sequence[StartOutcome]) -> dict[str, bool]:
+def band_agrees(
+    names: Sequence[str], best_values: np.ndarray, ref: np.ndarray, outcomes: Sequence[StartOutcome]
+) -> dict[str, bool]:
     """Rule 1 for each parameter: enough starts in the band, agreeing within RANGE_TOLERANCE."""
     members = band(outcomes)
     if len(members) < MIN_STARTS:
         return {n: False for n in names}
     xs = np.array([o.z * ref for o in members])
-    return {n: bool(_spread(a, b, v) <= RANGE_TOLERANCE)
-            for n, a, b, v in zip(names, xs.min(axis=0), xs.max(axis=0), best_values)}
+    return {
+        n: bool(_spread(a, b, v) <= RANGE_TOLERANCE)
+        for n, a, b, v in zip(names, xs.min(axis=0), xs.max(axis=0), best_values)
+    }
 
 
 def _risen(rmse: float | None, best: float | None) -> bool:
     return rmse is None or best is None or rmse > best + DELTA_RMSE_BW
 
 
-def _verdict(name: str, value: float, lo: float, hi: float, n_band: int,
-             profile: dict, best: float | None) -> tuple[bool, str]:
+def _verdict(
+    name: str, value: float, lo: float, hi: float, n_band: int, profile: dict, best: float | None
+) -> tuple[bool, str]:
     if n_band < MIN_STARTS:
         return False, f"{n_band} converged start(s) in the band: fewer than {MIN_STARTS}"
     spread = _spread(lo, hi, value)
@@ -122,27 +142,43 @@ def _verdict(name: str, value: float, lo: float, hi: float, n_band: int,
     flat = [side for side, r in (("below", below), ("above", above)) if not _risen(r, best)]
     if flat:
         worst = max(r for r in (below, above) if not _risen(r, best))
-        return False, (f"held {RANGE_TOLERANCE:.0%} {' and '.join(flat)} its value, the others "
-                       f"refit to {worst - best:+.4f} BW of the best RMSE")
+        return False, (
+            f"held {RANGE_TOLERANCE:.0%} {' and '.join(flat)} its value, the others "
+            f"refit to {worst - best:+.4f} BW of the best RMSE"
+        )
     return True, "the starts agree and the profile rises on both sides"
 
 
-def identifiability(names: Sequence[str], best_values: np.ndarray, ref: np.ndarray,
-                    outcomes: Sequence[StartOutcome], stderr: np.ndarray, jac_data: np.ndarray,
-                    profile: dict[str, tuple[float | None, float | None]],
-                    best_rmse_bw: float | None) -> Identifiability:
+def identifiability(
+    names: Sequence[str],
+    best_values: np.ndarray,
+    ref: np.ndarray,
+    outcomes: Sequence[StartOutcome],
+    stderr: np.ndarray,
+    jac_data: np.ndarray,
+    profile: dict[str, tuple[float | None, float | None]],
+    best_rmse_bw: float | None,
+) -> Identifiability:
     """The verdict for each free parameter (module text); ``jac_data`` scaled, shape (P, n)."""
     members = band(outcomes)
     xs = np.array([o.z * ref for o in members]) if members else np.array([best_values])
     lo, hi = xs.min(axis=0), xs.max(axis=0)
-    verdicts = [_verdict(n, v, a, b, len(members), profile, best_rmse_bw)
-                for n, v, a, b in zip(names, best_values, lo, hi)]
+    verdicts = [
+        _verdict(n, v, a, b, len(members), profile, best_rmse_bw)
+        for n, v, a, b in zip(names, best_values, lo, hi)
+    ]
     _, sv, vt = np.linalg.svd(jac_data, full_matrices=False)
-    return Identifiability(names=tuple(names), values=np.asarray(best_values, dtype=float),
-                           band_starts=len(members), low=lo, high=hi,
-                           interval_half=Z95 * np.asarray(stderr), profile=dict(profile),
-                           best_rmse_bw=best_rmse_bw,
-                           identifiable=tuple(v[0] for v in verdicts),
-                           reasons=tuple(v[1] for v in verdicts),
-                           singular_values=sv / sv[0] if sv.size and sv[0] > 0 else sv,
-                           weakest={n: float(x) for n, x in zip(names, vt[-1])})
+    return Identifiability(
+        names=tuple(names),
+        values=np.asarray(best_values, dtype=float),
+        band_starts=len(members),
+        low=lo,
+        high=hi,
+        interval_half=Z95 * np.asarray(stderr),
+        profile=dict(profile),
+        best_rmse_bw=best_rmse_bw,
+        identifiable=tuple(v[0] for v in verdicts),
+        reasons=tuple(v[1] for v in verdicts),
+        singular_values=sv / sv[0] if sv.size and sv[0] > 0 else sv,
+        weakest={n: float(x) for n, x in zip(names, vt[-1])},
+    )

@@ -19,8 +19,8 @@ curve, which is worse than any stance's, so the solver steps back from it.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -61,8 +61,9 @@ class Target:
 
 def make_target(stances: StanceSet, *, impact_weight: float = DEFAULT_IMPACT_WEIGHT) -> Target:
     """The target of a fit to ``stances``' mean curve."""
-    if isinstance(impact_weight, bool) or not (isinstance(impact_weight, (int, float))
-                                               and 0 < impact_weight < np.inf):
+    if isinstance(impact_weight, bool) or not (
+        isinstance(impact_weight, (int, float)) and 0 < impact_weight < np.inf
+    ):
         raise ParameterError(f"impact_weight = {impact_weight!r}: must be a finite number > 0")
     w = np.where(stances.t_s <= IMPACT_WINDOW_S, np.sqrt(float(impact_weight)), 1.0)
     return Target(t_s=stances.t_s, mean_bw=stances.mean_bw, weight=w, on_bw=stances.on_bw)
@@ -89,12 +90,25 @@ def model_curve(result: StanceResult, target: Target) -> np.ndarray | None:
     return np.interp(target.t_s + t0, result.t, result.grf_bw, right=0.0)
 
 
-def run_batch(params: Sequence[Params], *, model: str, t_max: float, allow_unphysical: bool,
-              tol_bw: float, failures: list[str] | None = None) -> list[StanceResult | None]:
+def run_batch(
+    params: Sequence[Params],
+    *,
+    model: str,
+    t_max: float,
+    allow_unphysical: bool,
+    tol_bw: float,
+    failures: list[str] | None = None,
+) -> list[StanceResult | None]:
     """One simulate_many batch over ``params``, each to ``t_max`` (s): a result, or None where it
     failed (its reason appended to ``failures`` when given)."""
-    outcomes = simulate_many(params, model=model, t_max=t_max, errors="return",
-                             allow_unphysical=allow_unphysical, tol_bw=tol_bw)
+    outcomes = simulate_many(
+        params,
+        model=model,
+        t_max=t_max,
+        errors="return",
+        allow_unphysical=allow_unphysical,
+        tol_bw=tol_bw,
+    )
     if failures is not None:
         failures += [str(r) for r in outcomes if not isinstance(r, StanceResult)]
     return [r if isinstance(r, StanceResult) else None for r in outcomes]
@@ -121,8 +135,16 @@ class Evaluator:
     those that failed (``n_failed``).
     """
 
-    def __init__(self, space: Space, targets: Target | Sequence[Target], *, model: str,
-                 allow_unphysical: bool, tol_bw: float = DEFAULT_TOL_BW, priors=None) -> None:
+    def __init__(
+        self,
+        space: Space,
+        targets: Target | Sequence[Target],
+        *,
+        model: str,
+        allow_unphysical: bool,
+        tol_bw: float = DEFAULT_TOL_BW,
+        priors=None,
+    ) -> None:
         self.space, self.model = space, model
         self.targets = (targets,) if isinstance(targets, Target) else tuple(targets)
         if len(self.targets) != len(space.trials):
@@ -146,8 +168,9 @@ class Evaluator:
     def n_samples(self) -> int:
         return sum(t.t_s.size for t in self.targets)
 
-    def __call__(self, zs: Sequence[np.ndarray]
-                 ) -> tuple[np.ndarray, list[tuple[StanceResult | None, ...]]]:
+    def __call__(
+        self, zs: Sequence[np.ndarray]
+    ) -> tuple[np.ndarray, list[tuple[StanceResult | None, ...]]]:
         """Residual rows, shape (len(zs), P), and each point's results, one a trial (None: failed)."""
         params: list[list[Params | None]] = []
         for z in zs:
@@ -169,16 +192,25 @@ class Evaluator:
         if len(self.failures) < 5 and reason not in self.failures:
             self.failures.append(reason.splitlines()[0] if reason else "failed")
 
-    def run_params(self, params: Sequence[Sequence[Params | None]]
-                   ) -> tuple[np.ndarray, list[tuple[StanceResult | None, ...]]]:
+    def run_params(
+        self, params: Sequence[Sequence[Params | None]]
+    ) -> tuple[np.ndarray, list[tuple[StanceResult | None, ...]]]:
         """The data rows (no priors) of complete parameter sets, one a trial each (None: invalid)."""
         flat = [p for row in params for p in row]
         valid = [p for p in flat if p is not None]
         failures: list[str] = []
-        ran = iter(run_batch(valid, model=self.model, t_max=self.t_max,
-                             allow_unphysical=self.allow_unphysical, tol_bw=self.tol_bw,
-                             failures=failures)
-                   if valid else [])
+        ran = iter(
+            run_batch(
+                valid,
+                model=self.model,
+                t_max=self.t_max,
+                allow_unphysical=self.allow_unphysical,
+                tol_bw=self.tol_bw,
+                failures=failures,
+            )
+            if valid
+            else []
+        )
         for reason in failures:
             self._note(reason)
         results = [tuple(None if p is None else next(ran) for p in row) for row in params]

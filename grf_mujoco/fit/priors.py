@@ -61,8 +61,10 @@ class Priors:
         return math.sqrt(n_samples) * self.weight_bw * self.standardized(x)
 
     def as_dict(self) -> dict[str, dict[str, float | str]]:
-        return {n: {"centre": float(c), "sd": float(s), "kind": "log-normal" if ln else "normal"}
-                for n, c, s, ln in zip(self.names, self.centre, self.spread, self.log_normal)}
+        return {
+            n: {"centre": float(c), "sd": float(s), "kind": "log-normal" if ln else "normal"}
+            for n, c, s, ln in zip(self.names, self.centre, self.spread, self.log_normal)
+        }
 
 
 def make_priors(space: Space, *, prior_bw: float = DEFAULT_PRIOR_BW) -> Priors | None:
@@ -82,5 +84,10 @@ def make_priors(space: Space, *, prior_bw: float = DEFAULT_PRIOR_BW) -> Priors |
         centre.append(c)
         spread.append(s)
         log_normal.append(ln)
-    return Priors(names=space.names, centre=np.array(centre), spread=np.array(spread),
-                  log_normal=np.array(log_normal), weight_bw=prior_bw)
+    return Priors(
+        names=space.names,
+        centre=np.array(centre),
+        spread=np.array(spread),
+        log_normal=np.array(log_normal),
+        weight_bw=prior_bw,
+    )

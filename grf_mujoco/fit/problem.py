@@ -11,7 +11,7 @@ others (:mod:`.identify` reads the RMSEs).
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -26,7 +26,9 @@ PROFILE_STEP = RANGE_TOLERANCE  # a profile holds a parameter this far (relative
 PROFILE_NFEV = 20  # residual evaluations of each profile refit (it starts at the fit)
 
 
-def jacobian_points(z: np.ndarray, zlo: np.ndarray, zhi: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+def jacobian_points(
+    z: np.ndarray, zlo: np.ndarray, zhi: np.ndarray
+) -> tuple[list[np.ndarray], np.ndarray]:
     """Perturbed points (one a parameter, stepping away from the nearer bound) and their steps."""
     h = FD_STEP * np.maximum(np.abs(z), 1.0)
     h = np.where(z + h > zhi, -h, h)
@@ -72,22 +74,37 @@ class Problem:
         """One start (:mod:`.starts` classifies how it ended)."""
         z0 = np.clip(z0, self.zlo, self.zhi)
         self.first_runs = None
-        sol = least_squares(self.fun, z0, jac=self.jac, bounds=(self.zlo, self.zhi), method="trf",
-                            ftol=TOLERANCE, xtol=TOLERANCE, gtol=TOLERANCE, max_nfev=max_nfev)
+        sol = least_squares(
+            self.fun,
+            z0,
+            jac=self.jac,
+            bounds=(self.zlo, self.zhi),
+            method="trf",
+            ftol=TOLERANCE,
+            xtol=TOLERANCE,
+            gtol=TOLERANCE,
+            max_nfev=max_nfev,
+        )
         if self.last is not None and np.array_equal(self.last[0], sol.x):
             row, runs = self.last[1], self.last[2]
         else:  # the end point's stances: do they all run?
             rows, results = self.evaluate([self.full(sol.x)])
             row, runs = rows[0], runs_all(self.evaluate, results[0])
-        return StartOutcome(z0=np.array(z0), z=sol.x, cost=float(sol.cost), nfev=int(sol.nfev),
-                            message=str(sol.message), status=int(sol.status),
-                            rmse_bw=data_rmse(self.evaluate, row) if runs else None,
-                            failure=classify(int(sol.status), str(sol.message), runs,
-                                             bool(self.first_runs)))
+        return StartOutcome(
+            z0=np.array(z0),
+            z=sol.x,
+            cost=float(sol.cost),
+            nfev=int(sol.nfev),
+            message=str(sol.message),
+            status=int(sol.status),
+            rmse_bw=data_rmse(self.evaluate, row) if runs else None,
+            failure=classify(int(sol.status), str(sol.message), runs, bool(self.first_runs)),
+        )
 
 
-def profile(evaluate: Evaluator, best: StartOutcome, names: Sequence[str]
-             ) -> dict[str, tuple[float | None, float | None]]:
+def profile(
+    evaluate: Evaluator, best: StartOutcome, names: Sequence[str]
+) -> dict[str, tuple[float | None, float | None]]:
     """Each named parameter held PROFILE_STEP off its fitted value both ways, the others refitted:
     the data RMSE each refit reaches (None: the value lies outside the bounds, or does not run)."""
     zlo, zhi = evaluate.space.z_bounds
@@ -113,15 +130,16 @@ class _NoBar:
 
 def runs_all(evaluate: Evaluator, results) -> bool:
     """Every trial's stance ran and touched down."""
-    return all(r is not None and model_curve(r, t) is not None
-               for r, t in zip(results, evaluate.targets))
+    return all(
+        r is not None and model_curve(r, t) is not None for r, t in zip(results, evaluate.targets)
+    )
 
 
 def data_rmse(evaluate: Evaluator, row: np.ndarray) -> float:
     """The unweighted RMSE over every trial's samples, from a residual row."""
     parts, i = [], 0
     for t in evaluate.targets:
-        parts.append(row[i:i + t.t_s.size] / t.weight)
+        parts.append(row[i : i + t.t_s.size] / t.weight)
         i += t.t_s.size
     return rmse(np.concatenate(parts))
 

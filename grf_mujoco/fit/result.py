@@ -140,6 +140,7 @@ class FitResult:
         """Free parameters that ended on a bound (within 1e-4 of its size, or of the scale at 0)."""
         x = np.array(list(self.values.values()))
         lo, hi, ref = self.space.lo, self.space.hi, self.space.ref
-        hit = ((x - lo <= 1e-4 * np.where(lo != 0, np.abs(lo), ref))
-               | (hi - x <= 1e-4 * np.where(hi != 0, np.abs(hi), ref)))
+        hit = (x - lo <= 1e-4 * np.where(lo != 0, np.abs(lo), ref)) | (
+            hi - x <= 1e-4 * np.where(hi != 0, np.abs(hi), ref)
+        )
         return tuple(n for n, h in zip(self.space.names, hit) if h)

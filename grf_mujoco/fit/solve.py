@@ -15,8 +15,8 @@ residuals of a curve are correlated, so they are lower bounds.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -24,7 +24,13 @@ from grf_mujoco.checks import check_choice, check_number
 from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.fit.identify import band_agrees, identifiability
-from grf_mujoco.fit.objective import DEFAULT_IMPACT_WEIGHT, Evaluator, Target, make_target, model_curve
+from grf_mujoco.fit.objective import (
+    DEFAULT_IMPACT_WEIGHT,
+    Evaluator,
+    Target,
+    make_target,
+    model_curve,
+)
 from grf_mujoco.fit.priors import DEFAULT_PRIOR_BW, make_priors
 from grf_mujoco.fit.problem import Problem, jacobian_points, profile, rmse, runs_all
 from grf_mujoco.fit.result import FitResult, TrialFit
@@ -42,20 +48,31 @@ DEFAULT_MAX_NFEV = 60  # residual evaluations a start (each Jacobian is one batc
 DEFAULT_STARTS = 5
 
 
-def start_params(*, mass_kg: float, model: str, speed_kmh: float | None, preset: str, sole: str,
-                 overrides: Mapping[str, float] | None) -> Params:
+def start_params(
+    *,
+    mass_kg: float,
+    model: str,
+    speed_kmh: float | None,
+    preset: str,
+    sole: str,
+    overrides: Mapping[str, float] | None,
+) -> Params:
     """The preset with ``overrides``; the masses not overridden scaled to make up ``mass_kg``."""
     if model == "4dof" and speed_kmh is not None:
-        raise ParameterError(f"speed = {speed_kmh:g} km/h: the 4-DOF model has no leg rotation, so "
-                             "it would be ignored; use model 5dof, or drop it")
+        raise ParameterError(
+            f"speed = {speed_kmh:g} km/h: the 4-DOF model has no leg rotation, so "
+            "it would be ignored; use model 5dof, or drop it"
+        )
     overrides = dict(overrides or {})
     base = make_params(preset, sole, speed_kmh=speed_kmh, overrides=overrides)
     given = [m for m in MASSES if m in overrides]
     rest = mass_kg - sum(overrides[m] for m in given)
     scaled = [m for m in MASSES if m not in given]
     if scaled and rest <= 0 or not scaled and abs(rest) > 1e-9 * mass_kg:
-        raise ParameterError(f"mass = {mass_kg:g} kg: the masses set ({', '.join(given)}) "
-                             f"leave {rest:g} kg for the rest of the body")
+        raise ParameterError(
+            f"mass = {mass_kg:g} kg: the masses set ({', '.join(given)}) "
+            f"leave {rest:g} kg for the rest of the body"
+        )
     scale = rest / sum(getattr(base, m) for m in scaled) if scaled else 1.0
     user = {k: v for k, v in base.user_values().items() if v is not None}
     user.update({m: getattr(base, m) * scale for m in scaled})
@@ -72,16 +89,30 @@ def _stderr(jac: np.ndarray, r: np.ndarray, ref: np.ndarray) -> np.ndarray:
     return np.sqrt(np.clip(np.diag(cov), 0.0, None)) * ref
 
 
-def _trial_starts(trials: Sequence[StanceSet], *, mass_kg: float, model: str,
-                  speed_kmh: float | None, preset: str, sole: str,
-                  overrides: Mapping[str, float] | None, touchdown: str) -> list[TrialStart]:
+def _trial_starts(
+    trials: Sequence[StanceSet],
+    *,
+    mass_kg: float,
+    model: str,
+    speed_kmh: float | None,
+    preset: str,
+    sole: str,
+    overrides: Mapping[str, float] | None,
+    touchdown: str,
+) -> list[TrialStart]:
     out = []
     for st in trials:
         speed = speed_kmh
         if speed is None and st.speed_ms is not None and model == "5dof":
             speed = st.speed_ms / KMH
-        start = start_params(mass_kg=mass_kg, model=model, speed_kmh=speed, preset=preset,
-                             sole=sole, overrides=overrides)
+        start = start_params(
+            mass_kg=mass_kg,
+            model=model,
+            speed_kmh=speed,
+            preset=preset,
+            sole=sole,
+            overrides=overrides,
+        )
         aerial = st.timing.mean_aerial_s
         if touchdown == "flight":
             aerial = check_aerial(aerial, trial_label(st))
@@ -95,18 +126,33 @@ def _check_counts(starts: int, max_nfev: int, seed: int) -> None:
             raise ParameterError(f"{name} = {v!r}: must be a whole number >= {low}")
 
 
-def fit(data, *, mass_kg: float, speed_kmh: float | Sequence[float] | None = None,
-        model: str = "5dof", free: Sequence[str] | None = None,
-        bounds: Mapping[str, tuple[float, float]] | None = None,
-        preset: str = DEFAULT_PRESET, sole: str = DEFAULT_SOLE,
-        overrides: Mapping[str, float] | None = None, impact_weight: float = DEFAULT_IMPACT_WEIGHT,
-        touchdown: str = DEFAULT_TOUCHDOWN, per_trial: Sequence[str] | None = None,
-        prior_bw: float = DEFAULT_PRIOR_BW,
-        starts: int = DEFAULT_STARTS, max_nfev: int = DEFAULT_MAX_NFEV, seed: int = 0,
-        allow_unphysical: bool = False, column: str | int | None = None,
-        rate_hz: float | None = None, unit: str = "N", detection: Detection | None = None,
-        stance_options: Mapping | None = None, tol_bw: float = DEFAULT_TOL_BW,
-        progress: bool | None = None) -> FitResult:
+def fit(
+    data,
+    *,
+    mass_kg: float,
+    speed_kmh: float | Sequence[float] | None = None,
+    model: str = "5dof",
+    free: Sequence[str] | None = None,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    preset: str = DEFAULT_PRESET,
+    sole: str = DEFAULT_SOLE,
+    overrides: Mapping[str, float] | None = None,
+    impact_weight: float = DEFAULT_IMPACT_WEIGHT,
+    touchdown: str = DEFAULT_TOUCHDOWN,
+    per_trial: Sequence[str] | None = None,
+    prior_bw: float = DEFAULT_PRIOR_BW,
+    starts: int = DEFAULT_STARTS,
+    max_nfev: int = DEFAULT_MAX_NFEV,
+    seed: int = 0,
+    allow_unphysical: bool = False,
+    column: str | int | None = None,
+    rate_hz: float | None = None,
+    unit: str = "N",
+    detection: Detection | None = None,
+    stance_options: Mapping | None = None,
+    tol_bw: float = DEFAULT_TOL_BW,
+    progress: bool | None = None,
+) -> FitResult:
     """Fit model parameters to a runner's measured vertical GRF, at one speed or several.
 
     Args:
@@ -145,45 +191,85 @@ def fit(data, *, mass_kg: float, speed_kmh: float | Sequence[float] | None = Non
     check_choice("model", model, KINDS)
     _check_counts(starts, max_nfev, seed)
     check_touchdown(touchdown, overrides)
-    trials = _data(data, mass_kg, speed_kmh, dict(column=column, rate_hz=rate_hz, unit=unit),
-                   dict(stance_options or {}, detection=detection))
+    trials = _data(
+        data,
+        mass_kg,
+        speed_kmh,
+        dict(column=column, rate_hz=rate_hz, unit=unit),
+        dict(stance_options or {}, detection=detection),
+    )
     one_speed = speed_kmh if isinstance(speed_kmh, (int, float)) else None  # else each trial's
-    trial_starts = _trial_starts(trials, mass_kg=mass_kg, model=model, speed_kmh=one_speed,
-                                 preset=preset, sole=sole, overrides=overrides, touchdown=touchdown)
+    trial_starts = _trial_starts(
+        trials,
+        mass_kg=mass_kg,
+        model=model,
+        speed_kmh=one_speed,
+        preset=preset,
+        sole=sole,
+        overrides=overrides,
+        touchdown=touchdown,
+    )
     if per_trial is None:
-        per_trial = [n for n in DEFAULT_PER_TRIAL if touchdown == "flight"
-                     and n in (DEFAULT_FREE if free is None else free)]
-    space = make_space(trial_starts, model=model, mass_kg=mass_kg, free=free, bounds=bounds,
-                       allow_unphysical=allow_unphysical, touchdown=touchdown, per_trial=per_trial)
+        per_trial = [
+            n
+            for n in DEFAULT_PER_TRIAL
+            if touchdown == "flight" and n in (DEFAULT_FREE if free is None else free)
+        ]
+    space = make_space(
+        trial_starts,
+        model=model,
+        mass_kg=mass_kg,
+        free=free,
+        bounds=bounds,
+        allow_unphysical=allow_unphysical,
+        touchdown=touchdown,
+        per_trial=per_trial,
+    )
     targets = [make_target(st, impact_weight=impact_weight) for st in trials]
     tol_bw = check_number("tol_bw", tol_bw, "BW")
     priors = make_priors(space, prior_bw=prior_bw)
-    evaluate = Evaluator(space, targets, model=model, allow_unphysical=allow_unphysical,
-                         tol_bw=tol_bw, priors=priors)
-    with progress_bar(starts * max_nfev, enabled=progress, label="fit",
-                      unit="evaluations") as bar:
+    evaluate = Evaluator(
+        space, targets, model=model, allow_unphysical=allow_unphysical, tol_bw=tol_bw, priors=priors
+    )
+    with progress_bar(starts * max_nfev, enabled=progress, label="fit", unit="evaluations") as bar:
         problem = Problem(evaluate, bar)
-        outcomes = run_starts(lambda z0: problem.solve(z0, max_nfev), start_points(space, seed=seed),
-                              starts)
+        outcomes = run_starts(
+            lambda z0: problem.solve(z0, max_nfev), start_points(space, seed=seed), starts
+        )
     return _finish(evaluate, tuple(outcomes), trials, model, touchdown, starts, t0)
 
 
-def _data(data, mass_kg: float, speed_kmh, read: Mapping, stance_options: Mapping) -> list[StanceSet]:
+def _data(
+    data, mass_kg: float, speed_kmh, read: Mapping, stance_options: Mapping
+) -> list[StanceSet]:
     sets = data if isinstance(data, Sequence) and not isinstance(data, (str, Path)) else [data]
     for st in sets:
         if isinstance(st, StanceSet) and st.mass_kg != mass_kg:
-            raise ParameterError(f"mass = {mass_kg:g} kg: the stances were normalised with "
-                                 f"{st.mass_kg:g} kg")
+            raise ParameterError(
+                f"mass = {mass_kg:g} kg: the stances were normalised with {st.mass_kg:g} kg"
+            )
         if not isinstance(st, (StanceSet, str, Path)):
             raise ParameterError(f"data = {data!r}: give a file, several files, or StanceSets")
     if not sets:
         raise ParameterError(f"data = {data!r}: give a file, several files, or StanceSets")
-    return load_trials(sets, mass_kg=mass_kg, speeds_kmh=speed_kmh, read=dict(read),
-                       stance_options=dict(stance_options))
+    return load_trials(
+        sets,
+        mass_kg=mass_kg,
+        speeds_kmh=speed_kmh,
+        read=dict(read),
+        stance_options=dict(stance_options),
+    )
 
 
-def _finish(evaluate: Evaluator, outcomes: tuple[StartOutcome, ...], trials: Sequence[StanceSet],
-            model: str, touchdown: str, requested: int, t0: float) -> FitResult:
+def _finish(
+    evaluate: Evaluator,
+    outcomes: tuple[StartOutcome, ...],
+    trials: Sequence[StanceSet],
+    model: str,
+    touchdown: str,
+    requested: int,
+    t0: float,
+) -> FitResult:
     """The result at the best point: its stances, the presets', the Jacobian's verdicts."""
     space = evaluate.space
     pool = [o for o in outcomes if o.converged] or list(outcomes)
@@ -191,29 +277,48 @@ def _finish(evaluate: Evaluator, outcomes: tuple[StartOutcome, ...], trials: Seq
     points, h = jacobian_points(best.z, *space.z_bounds)
     rows, results = evaluate([best.z] + points)
     if not runs_all(evaluate, results[0]):
-        raise ParameterError("fit: no start runs on this data (" + _why(evaluate) + "); check "
-                             "the mass, speed and tolerance, or try other starts or bounds")
+        raise ParameterError(
+            "fit: no start runs on this data (" + _why(evaluate) + "); check "
+            "the mass, speed and tolerance, or try other starts or bounds"
+        )
     start_rows, start_results = evaluate.run_params([[ts.start for ts in space.trials]])
     if not runs_all(evaluate, start_results[0]):
-        raise ParameterError("fit: the start (preset) does not run on this data (" + _why(evaluate)
-                             + "); set other values (overrides) or allow_unphysical")
+        raise ParameterError(
+            "fit: the start (preset) does not run on this data ("
+            + _why(evaluate)
+            + "); set other values (overrides) or allow_unphysical"
+        )
     n_data = evaluate.n_samples
     jac = (rows[1:, :n_data] - rows[0, :n_data]).T / h
     stderr = _stderr(jac, rows[0, :n_data], space.ref)
-    fits = tuple(_trial_fit(st, tg, ts, r, r0) for st, tg, ts, r, r0 in
-                 zip(trials, evaluate.targets, space.trials, results[0], start_results[0]))
+    fits = tuple(
+        _trial_fit(st, tg, ts, r, r0)
+        for st, tg, ts, r, r0 in zip(
+            trials, evaluate.targets, space.trials, results[0], start_results[0]
+        )
+    )
     values = np.array(list(space.values_at(best.z).values()))
     agree = band_agrees(space.names, values, space.ref, outcomes)
     profiles = profile(evaluate, best, [n for n, ok in agree.items() if ok])
     return FitResult(
-        trials=fits, space=space, stderr=stderr, condition=float(np.linalg.cond(jac)),
-        identifiability=identifiability(space.names, values, space.ref, outcomes, stderr, jac,
-                                        profiles, best.rmse_bw),
-        priors=evaluate.priors, model=model, touchdown=touchdown,
+        trials=fits,
+        space=space,
+        stderr=stderr,
+        condition=float(np.linalg.cond(jac)),
+        identifiability=identifiability(
+            space.names, values, space.ref, outcomes, stderr, jac, profiles, best.rmse_bw
+        ),
+        priors=evaluate.priors,
+        model=model,
+        touchdown=touchdown,
         rmse_bw=rmse(np.concatenate([f.curve_bw - f.target.mean_bw for f in fits])),
         rmse_bw_start=rmse(np.concatenate([f.start_curve_bw - f.target.mean_bw for f in fits])),
-        starts=outcomes, starts_requested=requested, n_sims=evaluate.n_sims,
-        n_failed=evaluate.n_failed, wall_s=time.perf_counter() - t0, t_max=evaluate.t_max,
+        starts=outcomes,
+        starts_requested=requested,
+        n_sims=evaluate.n_sims,
+        n_failed=evaluate.n_failed,
+        wall_s=time.perf_counter() - t0,
+        t_max=evaluate.t_max,
     )
 
 
@@ -224,12 +329,24 @@ def _why(evaluate: Evaluator) -> str:
     return f"its GRF never reaches the touchdown level {evaluate.target.on_bw:.3g} BW"
 
 
-def _trial_fit(stances: StanceSet, target: Target, ts: TrialStart, result: StanceResult,
-               start_result: StanceResult) -> TrialFit:
+def _trial_fit(
+    stances: StanceSet,
+    target: Target,
+    ts: TrialStart,
+    result: StanceResult,
+    start_result: StanceResult,
+) -> TrialFit:
     fitted, at_start = model_curve(result, target), model_curve(start_result, target)
-    return TrialFit(stances=stances, target=target, start=ts.start, params=result.params,
-                    start_result=start_result, result=result, start_curve_bw=at_start,
-                    curve_bw=fitted, rmse_bw_start=rmse(at_start - target.mean_bw),
-                    rmse_bw=rmse(fitted - target.mean_bw), aerial_s=ts.aerial_s)
-
-
+    return TrialFit(
+        stances=stances,
+        target=target,
+        start=ts.start,
+        params=result.params,
+        start_result=start_result,
+        result=result,
+        start_curve_bw=at_start,
+        curve_bw=fitted,
+        rmse_bw_start=rmse(at_start - target.mean_bw),
+        rmse_bw=rmse(fitted - target.mean_bw),
+        aerial_s=ts.aerial_s,
+    )

@@ -24,8 +24,8 @@ Defaults, fixed here (``docs/fitting.md`` says why):
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -45,11 +45,30 @@ LEGACY_FREE = ("m1", "m2", "m3", "k1", "k2", "k3", "k4", "a", "b", "c", "v1", "v
 MASS_SHARES = {"m1": (0.01, 0.12), "m2": (0.02, 0.20), "m3": (0.05, 0.40), "m4": (0.30, 0.90)}
 #: bounds in user units (PARAMETERS[...].unit)
 BOUNDS = {
-    "k1": (1e3, 3e5), "k2": (1e3, 3e5), "k3": (1e3, 3e5), "k4": (1e3, 3e5), "k5": (0.0, 3e5),
-    "c1": (0.0, 5e3), "c2": (0.0, 5e3), "c4": (0.0, 5e3), "ka": (0.0, 40.0), "kk": (0.0, 40.0),
-    "Ac": (0.5, 10.0), "a": (1e4, 1e7), "b": (0.8, 2.5), "c": (1e2, 1e6), "d": (0.3, 2.0),
-    "e": (0.5, 2.0), "v1": (-4.0, -0.05), "v2": (-4.0, 0.0), "v3": (-4.0, 0.0), "v4": (-4.0, 0.0),
-    "theta0": (0.0, 30.0), "omega0": (-600.0, 0.0), "v0": (0.5, 12.5), "I_shank": (0.05, 1.0),
+    "k1": (1e3, 3e5),
+    "k2": (1e3, 3e5),
+    "k3": (1e3, 3e5),
+    "k4": (1e3, 3e5),
+    "k5": (0.0, 3e5),
+    "c1": (0.0, 5e3),
+    "c2": (0.0, 5e3),
+    "c4": (0.0, 5e3),
+    "ka": (0.0, 40.0),
+    "kk": (0.0, 40.0),
+    "Ac": (0.5, 10.0),
+    "a": (1e4, 1e7),
+    "b": (0.8, 2.5),
+    "c": (1e2, 1e6),
+    "d": (0.3, 2.0),
+    "e": (0.5, 2.0),
+    "v1": (-4.0, -0.05),
+    "v2": (-4.0, 0.0),
+    "v3": (-4.0, 0.0),
+    "v4": (-4.0, 0.0),
+    "theta0": (0.0, 30.0),
+    "omega0": (-600.0, 0.0),
+    "v0": (0.5, 12.5),
+    "I_shank": (0.05, 1.0),
 }
 
 
@@ -91,8 +110,10 @@ def check_bound(name: str, lo: float, hi: float, *, allow_unphysical: bool = Fal
             raise ParameterError(f"{where}: outside the accepted range ({exc})") from None
     p_lo, p_hi = PARAMETERS[name].plausible
     if not allow_unphysical and (lo < p_lo or hi > p_hi):
-        raise ParameterError(f"{where}: outside the plausible range {p_lo:g}..{p_hi:g} {unit} "
-                             "(allow_unphysical=True / --allow-unphysical fits beyond it)")
+        raise ParameterError(
+            f"{where}: outside the plausible range {p_lo:g}..{p_hi:g} {unit} "
+            "(allow_unphysical=True / --allow-unphysical fits beyond it)"
+        )
 
 
 @dataclass(frozen=True)
@@ -176,11 +197,17 @@ class Space:
         return make_params(ts.start.preset, ts.start.sole, overrides=user)
 
 
-def make_space(start: Params | Sequence[TrialStart], *, model: str, mass_kg: float,
-               free: Sequence[str] | None = None,
-               bounds: Mapping[str, tuple[float, float]] | None = None,
-               allow_unphysical: bool = False, touchdown: str = "free",
-               per_trial: Sequence[str] = ()) -> Space:
+def make_space(
+    start: Params | Sequence[TrialStart],
+    *,
+    model: str,
+    mass_kg: float,
+    free: Sequence[str] | None = None,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    allow_unphysical: bool = False,
+    touchdown: str = "free",
+    per_trial: Sequence[str] = (),
+) -> Space:
     """The :class:`Space` of a fit (defaults: :data:`DEFAULT_FREE` under the flight law, else
     :data:`LEGACY_FREE`; :func:`default_bounds`).
 
@@ -196,15 +223,19 @@ def make_space(start: Params | Sequence[TrialStart], *, model: str, mass_kg: flo
     _check_free(names, model, touchdown)
     for name in per_trial:
         if name not in names:
-            raise ParameterError(f"per_trial {name!r}: not a free parameter (free: {', '.join(names)})")
+            raise ParameterError(
+                f"per_trial {name!r}: not a free parameter (free: {', '.join(names)})"
+            )
     if len(trials) > 1 and per_trial:
         names = tuple(n for n in names if n not in per_trial) + tuple(
-            trial_name(n, i) for n in per_trial for i in range(len(trials)))
+            trial_name(n, i) for n in per_trial for i in range(len(trials))
+        )
     bounds = dict(bounds or {})
     for name in bounds:
         if name not in {base_name(n) for n in names}:
-            raise ParameterError(f"bounds {name}: {name!r} is not a free parameter (free: "
-                                 f"{', '.join(names)})")
+            raise ParameterError(
+                f"bounds {name}: {name!r} is not a free parameter (free: {', '.join(names)})"
+            )
     lo, hi = [], []
     for name in names:
         b = bounds.get(base_name(name), default_bounds(name, mass_kg))
@@ -215,12 +246,23 @@ def make_space(start: Params | Sequence[TrialStart], *, model: str, mass_kg: flo
     user.update(start.user_values())
     for name in names:
         if user[base_name(name)] is None:
-            raise ParameterError(f"free {base_name(name)}: it has no start value (omega0 follows "
-                                 "the speed, -v0/R3); set one (--set omega0=DEG_PER_S) to fit it")
-    ref = [abs(user[base_name(n)]) if user[base_name(n)] else max(abs(a), abs(b))
-           for n, a, b in zip(names, lo, hi)]
-    return Space(trials=trials, names=names, lo=np.array(lo), hi=np.array(hi), ref=np.array(ref),
-                 mass_kg=float(mass_kg), touchdown=touchdown)
+            raise ParameterError(
+                f"free {base_name(name)}: it has no start value (omega0 follows "
+                "the speed, -v0/R3); set one (--set omega0=DEG_PER_S) to fit it"
+            )
+    ref = [
+        abs(user[base_name(n)]) if user[base_name(n)] else max(abs(a), abs(b))
+        for n, a, b in zip(names, lo, hi)
+    ]
+    return Space(
+        trials=trials,
+        names=names,
+        lo=np.array(lo),
+        hi=np.array(hi),
+        ref=np.array(ref),
+        mass_kg=float(mass_kg),
+        touchdown=touchdown,
+    )
 
 
 def _check_free(names: tuple[str, ...], model: str, touchdown: str) -> None:
@@ -228,20 +270,28 @@ def _check_free(names: tuple[str, ...], model: str, touchdown: str) -> None:
         raise ParameterError("free = (): name at least one parameter to fit")
     for name in names:
         if name in LAW_PARAMETERS and touchdown != "flight":
-            raise ParameterError(f"free {name!r}: a ratio of the flight touchdown law; it needs "
-                                 "touchdown 'flight'")
+            raise ParameterError(
+                f"free {name!r}: a ratio of the flight touchdown law; it needs touchdown 'flight'"
+            )
         if name in LAW_VELOCITIES and touchdown == "flight":
-            raise ParameterError(f"free {name!r}: the flight touchdown law sets v1..v4; use "
-                                 "touchdown 'free' to fit them")
+            raise ParameterError(
+                f"free {name!r}: the flight touchdown law sets v1..v4; use "
+                "touchdown 'free' to fit them"
+            )
         if name not in PARAMETERS and name not in LAW_PARAMETERS:
-            raise ParameterError(f"free {name!r}: unknown parameter; valid: {' '.join(PARAMETERS)} "
-                                 f"{' '.join(LAW_PARAMETERS)}")
+            raise ParameterError(
+                f"free {name!r}: unknown parameter; valid: {' '.join(PARAMETERS)} "
+                f"{' '.join(LAW_PARAMETERS)}"
+            )
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
         raise ParameterError(f"free {twice[0]}: given twice")
     if model == "4dof":
-        ignored = [n for n in names if n in LEG_ROTATION_INPUTS + ("I_shank", "R2", "R3", "R4",
-                                                                   "ka", "kk")]
+        ignored = [
+            n for n in names if n in LEG_ROTATION_INPUTS + ("I_shank", "R2", "R3", "R4", "ka", "kk")
+        ]
         if ignored:
-            raise ParameterError(f"free {ignored[0]}: the 4-DOF model has no leg rotation, so it "
-                                 "cannot fit it; use model 5dof or drop it")
+            raise ParameterError(
+                f"free {ignored[0]}: the 4-DOF model has no leg rotation, so it "
+                "cannot fit it; use model 5dof or drop it"
+            )

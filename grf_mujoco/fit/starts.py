@@ -18,8 +18,8 @@ converged or ``BUDGET`` × ``requested`` starts have been tried.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Callable, Iterator
 
 import numpy as np
 
@@ -82,8 +82,9 @@ def classify(status: int, message: str, runs_at_end: bool, first_runs: bool) -> 
     return None
 
 
-def run_starts(solve_one: Callable[[np.ndarray], StartOutcome], points: Iterator[np.ndarray],
-               requested: int) -> list[StartOutcome]:
+def run_starts(
+    solve_one: Callable[[np.ndarray], StartOutcome], points: Iterator[np.ndarray], requested: int
+) -> list[StartOutcome]:
     """Solve from ``points`` until ``requested`` converge or the budget is spent."""
     out: list[StartOutcome] = []
     while sum(o.converged for o in out) < requested and len(out) < BUDGET * requested:
@@ -94,11 +95,21 @@ def run_starts(solve_one: Callable[[np.ndarray], StartOutcome], points: Iterator
 def starts_record(outcomes: list[StartOutcome], requested: int) -> dict:
     """``fit.json["starts"]``: requested, converged, failed (each with its reason), every start."""
     return {
-        "requested": requested, "tried": len(outcomes),
+        "requested": requested,
+        "tried": len(outcomes),
         "converged": sum(o.converged for o in outcomes),
-        "failed": [{"start": i, "reason": o.failure} for i, o in enumerate(outcomes)
-                   if not o.converged],
+        "failed": [
+            {"start": i, "reason": o.failure} for i, o in enumerate(outcomes) if not o.converged
+        ],
         "budget": BUDGET * requested,
-        "each": [{"cost": o.cost, "rmse_bw": o.rmse_bw, "nfev": o.nfev, "message": o.message,
-                  "converged": o.converged} for o in outcomes],
+        "each": [
+            {
+                "cost": o.cost,
+                "rmse_bw": o.rmse_bw,
+                "nfev": o.nfev,
+                "message": o.message,
+                "converged": o.converged,
+            }
+            for o in outcomes
+        ],
     }

@@ -32,11 +32,20 @@ def _crossings(t: np.ndarray, f: np.ndarray, level: float) -> tuple[float, float
     return float(rise), float(fall)
 
 
-def synthetic_record(params: Params, *, model: str = "5dof", aerial_s: float, n_steps: int = 12,
-                     rate_hz: float = 1000.0, noise_bw: float | np.ndarray = 0.0,
-                     noise_t_s: np.ndarray | None = None, noise_stance_s: float | None = None,
-                     seed: int = 0,
-                     source: str = "synthetic", speed_ms: float | None = None) -> Recording:
+def synthetic_record(
+    params: Params,
+    *,
+    model: str = "5dof",
+    aerial_s: float,
+    n_steps: int = 12,
+    rate_hz: float = 1000.0,
+    noise_bw: float | np.ndarray = 0.0,
+    noise_t_s: np.ndarray | None = None,
+    noise_stance_s: float | None = None,
+    seed: int = 0,
+    source: str = "synthetic",
+    speed_ms: float | None = None,
+) -> Recording:
     """A record of ``n_steps`` stances of ``params`` (module text); noise SD in BW.
 
     ``noise_bw`` may be a curve on ``noise_t_s`` (s from touchdown, shape (q,)) of a
@@ -60,18 +69,35 @@ def synthetic_record(params: Params, *, model: str = "5dof", aerial_s: float, n_
         local = t - t0
         inside = (local >= 0) & (local <= end)
         clean = np.interp(local[inside], r.t, r.grf_n)
-        sd = (np.full(clean.shape, float(noise_bw)) if noise_t_s is None
-              else np.interp(local[inside] / (fall - rise) * (noise_stance_s or (fall - rise)),
-                             noise_t_s, np.asarray(noise_bw), right=0.0))
+        sd = (
+            np.full(clean.shape, float(noise_bw))
+            if noise_t_s is None
+            else np.interp(
+                local[inside] / (fall - rise) * (noise_stance_s or (fall - rise)),
+                noise_t_s,
+                np.asarray(noise_bw),
+                right=0.0,
+            )
+        )
         sd = np.where(clean >= 2 * DEFAULT_ON_N, sd, 0.0)
         force[inside] = clean + rng.normal(0.0, 1.0, clean.size) * sd * bw
     force = np.where(force > 0, force, 0.0)  # a plate reads no pull
     return Recording(force_n=force, rate_hz=rate_hz, source=source, column="Fz", speed_ms=speed_ms)
 
 
-def speed_set(values: dict[str, float], *, kappa_body: float, kappa_foot: float,
-              aerial_s: dict[float, float], mass_kg: float, model: str = "5dof",
-              n_steps: int = 12, rate_hz: float = 1000.0, noise=None, seed: int = 10):
+def speed_set(
+    values: dict[str, float],
+    *,
+    kappa_body: float,
+    kappa_foot: float,
+    aerial_s: dict[float, float],
+    mass_kg: float,
+    model: str = "5dof",
+    n_steps: int = 12,
+    rate_hz: float = 1000.0,
+    noise=None,
+    seed: int = 10,
+):
     """One runner at several speeds: a StanceSet a speed (m/s), from known parameters.
 
     ``values``: the runner's parameters (user units; the rest the preset's,
@@ -85,13 +111,29 @@ def speed_set(values: dict[str, float], *, kappa_body: float, kappa_foot: float,
 
     out = {}
     for i, (speed, aerial) in enumerate(sorted(aerial_s.items())):
-        params = start_params(mass_kg=mass_kg, model=model, speed_kmh=speed * 3.6,
-                              preset="andrade2015", sole="soft",
-                              overrides=dict(values, **law_velocities(kappa_body, kappa_foot, aerial)))
-        kw = {} if noise is None else dict(noise_bw=noise.sd_bw, noise_t_s=noise.t_s,
-                                           noise_stance_s=noise.mean_stance_s)
-        rec = synthetic_record(params, model=model, aerial_s=aerial, n_steps=n_steps,
-                               rate_hz=rate_hz, seed=seed + i, speed_ms=speed,
-                               source=f"synthetic {speed:g} m/s", **kw)
+        params = start_params(
+            mass_kg=mass_kg,
+            model=model,
+            speed_kmh=speed * 3.6,
+            preset="andrade2015",
+            sole="soft",
+            overrides=dict(values, **law_velocities(kappa_body, kappa_foot, aerial)),
+        )
+        kw = (
+            {}
+            if noise is None
+            else dict(noise_bw=noise.sd_bw, noise_t_s=noise.t_s, noise_stance_s=noise.mean_stance_s)
+        )
+        rec = synthetic_record(
+            params,
+            model=model,
+            aerial_s=aerial,
+            n_steps=n_steps,
+            rate_hz=rate_hz,
+            seed=seed + i,
+            speed_ms=speed,
+            source=f"synthetic {speed:g} m/s",
+            **kw,
+        )
         out[speed] = stance_set([rec], mass_kg=mass_kg)
     return out

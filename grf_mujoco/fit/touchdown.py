@@ -54,8 +54,9 @@ def ballistic_speed_ms(aerial_s: float, *, g: float = G) -> float:
     return g * aerial_s / 2.0
 
 
-def law_velocities(kappa_body: float, kappa_foot: float, aerial_s: float, *,
-                   g: float = G) -> dict[str, float]:
+def law_velocities(
+    kappa_body: float, kappa_foot: float, aerial_s: float, *, g: float = G
+) -> dict[str, float]:
     """v1..v4 (m/s, negative: downward) the flight law gives for one trial."""
     vb = ballistic_speed_ms(aerial_s, g=g)
     body = -kappa_body * vb
@@ -65,19 +66,25 @@ def law_velocities(kappa_body: float, kappa_foot: float, aerial_s: float, *,
 def check_touchdown(touchdown: str, overrides) -> None:
     """Refuse an unknown law, or a value the flight law would overwrite."""
     if touchdown not in TOUCHDOWN_LAWS:
-        raise ParameterError(f"touchdown = {touchdown!r}: unknown; valid: {', '.join(TOUCHDOWN_LAWS)}")
+        raise ParameterError(
+            f"touchdown = {touchdown!r}: unknown; valid: {', '.join(TOUCHDOWN_LAWS)}"
+        )
     if touchdown == "flight":
         given = [n for n in LAW_VELOCITIES if n in (overrides or {})]
         if given:
-            raise ParameterError(f"{given[0]} = {overrides[given[0]]:g} m/s: the flight touchdown "
-                                 "law sets v1..v4 from the measured aerial time; use "
-                                 "touchdown 'free' (--touchdown free) to set them")
+            raise ParameterError(
+                f"{given[0]} = {overrides[given[0]]:g} m/s: the flight touchdown "
+                "law sets v1..v4 from the measured aerial time; use "
+                "touchdown 'free' (--touchdown free) to set them"
+            )
 
 
 def check_aerial(aerial_s: float | None, source: str) -> float:
     """The measured mean aerial time of a trial, or a one-line error naming it."""
     if aerial_s is None or not aerial_s > 0:
-        raise ParameterError(f"aerial time of {source}: not measured (no flight between two "
-                             "stances in the record); the flight touchdown law needs it: use "
-                             "touchdown 'free' (--touchdown free)")
+        raise ParameterError(
+            f"aerial time of {source}: not measured (no flight between two "
+            "stances in the record); the flight touchdown law needs it: use "
+            "touchdown 'free' (--touchdown free)"
+        )
     return float(aerial_s)

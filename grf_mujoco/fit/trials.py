@@ -12,8 +12,8 @@ a speed with an unknown one).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate import StanceSet, read_recording, stance_set
@@ -29,8 +29,9 @@ def _speeds(n: int, speeds_kmh) -> list[float | None]:
     if len(speeds) == 1:
         return speeds * n
     if len(speeds) != n:
-        raise ParameterError(f"speed: {len(speeds)} values for {n} files; give one, or one a file "
-                             "in order")
+        raise ParameterError(
+            f"speed: {len(speeds)} values for {n} files; give one, or one a file in order"
+        )
     return speeds
 
 
@@ -39,16 +40,24 @@ def _group(items: Sequence, speeds_ms: Sequence[float | None]) -> list[tuple[flo
     known = {s for s in speeds_ms if s is not None}
     if known and None in speeds_ms:
         i = list(speeds_ms).index(None)
-        raise ParameterError(f"speed of data {i + 1}: unknown (its name states none) while "
-                             "others have one; give --speed once per file, in order")
+        raise ParameterError(
+            f"speed of data {i + 1}: unknown (its name states none) while "
+            "others have one; give --speed once per file, in order"
+        )
     groups: dict[float | None, list] = {}
     for item, s in zip(items, speeds_ms):
         groups.setdefault(None if s is None else round(s, 9), []).append(item)
     return list(groups.items())
 
 
-def load_trials(data, *, mass_kg: float, speeds_kmh=None, read: dict | None = None,
-                stance_options: dict | None = None) -> list[StanceSet]:
+def load_trials(
+    data,
+    *,
+    mass_kg: float,
+    speeds_kmh=None,
+    read: dict | None = None,
+    stance_options: dict | None = None,
+) -> list[StanceSet]:
     """The trials of a fit (module text): one StanceSet a speed, its ``speed_ms`` set.
 
     Args:
@@ -91,9 +100,11 @@ def _check_scale(stances: StanceSet, read: dict) -> None:
     lo, hi = PLAUSIBLE_PEAK_BW
     if not lo <= peak <= hi:
         unit = read.get("unit") or "N"
-        raise ParameterError(f"data = {stances.sources[0]!r}: its mean stance peaks at {peak:.4g} BW "
-                             f"(mass {stances.mass_kg:g} kg, unit {unit}); a running stance peaks "
-                             f"at {lo:g}-{hi:g} BW: check --unit and --mass")
+        raise ParameterError(
+            f"data = {stances.sources[0]!r}: its mean stance peaks at {peak:.4g} BW "
+            f"(mass {stances.mass_kg:g} kg, unit {unit}); a running stance peaks "
+            f"at {lo:g}-{hi:g} BW: check --unit and --mass"
+        )
 
 
 def _with_speed(stances: StanceSet, speed_kmh: float | None) -> StanceSet:
@@ -106,4 +117,3 @@ def trial_label(stances: StanceSet) -> str:
     """``"2.5 m/s: a.csv, b.csv"``: a trial's speed and files."""
     speed = "speed unknown" if stances.speed_ms is None else f"{stances.speed_ms:g} m/s"
     return f"{speed}: {', '.join(stances.sources)}"
-

@@ -14,14 +14,14 @@ and loading rate, :mod:`.timing` the contact and aerial times.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
-from typing import Sequence
 
 from grf_mujoco.forceplate.ensemble import StanceSet, stance_set
 from grf_mujoco.forceplate.filtering import DEFAULT_CUTOFF_HZ, lowpass
 from grf_mujoco.forceplate.peaks import StepPeaks, step_peaks
-from grf_mujoco.forceplate.readers import G, TRIAL_RESOURCE, UNITS, Recording, read_recording
+from grf_mujoco.forceplate.readers import TRIAL_RESOURCE, UNITS, G, Recording, read_recording
 from grf_mujoco.forceplate.steps import Detection, Steps, detect_steps
 from grf_mujoco.forceplate.timing import StrideTiming, pool_timing, steps_timing, stride_timing
 
@@ -31,10 +31,18 @@ def shipped_trial() -> Path:
     return Path(str(resources.files("grf_mujoco").joinpath(*TRIAL_RESOURCE)))
 
 
-def load_stances(paths: str | Path | Sequence[str | Path], *, mass_kg: float,
-                 column: str | int | None = None, rate_hz: float | None = None, unit: str = "N",
-                 detection: Detection | None = None, g: float = G,
-                 cutoff_hz: float | None = DEFAULT_CUTOFF_HZ, filter_target: bool = False) -> StanceSet:
+def load_stances(
+    paths: str | Path | Sequence[str | Path],
+    *,
+    mass_kg: float,
+    column: str | int | None = None,
+    rate_hz: float | None = None,
+    unit: str = "N",
+    detection: Detection | None = None,
+    g: float = G,
+    cutoff_hz: float | None = DEFAULT_CUTOFF_HZ,
+    filter_target: bool = False,
+) -> StanceSet:
     """Read one or more records (several trials of one runner) and pool their stances.
 
     Args:
@@ -46,13 +54,38 @@ def load_stances(paths: str | Path | Sequence[str | Path], *, mass_kg: float,
         target is filtered too, as :func:`stance_set`.
     """
     paths = [paths] if isinstance(paths, (str, Path)) else list(paths)
-    recs = [read_recording(p, mass_kg=mass_kg, column=column, rate_hz=rate_hz, unit=unit)
-            for p in paths]
-    return stance_set(recs, mass_kg=mass_kg, detection=detection, g=g, cutoff_hz=cutoff_hz,
-                      filter_target=filter_target)
+    recs = [
+        read_recording(p, mass_kg=mass_kg, column=column, rate_hz=rate_hz, unit=unit) for p in paths
+    ]
+    return stance_set(
+        recs,
+        mass_kg=mass_kg,
+        detection=detection,
+        g=g,
+        cutoff_hz=cutoff_hz,
+        filter_target=filter_target,
+    )
 
 
-__all__ = ["DEFAULT_CUTOFF_HZ", "G", "TRIAL_RESOURCE", "UNITS", "Detection", "Recording", "StanceSet",
-           "StepPeaks", "Steps", "StrideTiming", "detect_steps", "load_stances", "lowpass",
-           "pool_timing", "read_recording", "shipped_trial", "stance_set", "step_peaks", "steps_timing",
-           "stride_timing"]
+__all__ = [
+    "DEFAULT_CUTOFF_HZ",
+    "G",
+    "TRIAL_RESOURCE",
+    "UNITS",
+    "Detection",
+    "Recording",
+    "StanceSet",
+    "StepPeaks",
+    "Steps",
+    "StrideTiming",
+    "detect_steps",
+    "load_stances",
+    "lowpass",
+    "pool_timing",
+    "read_recording",
+    "shipped_trial",
+    "stance_set",
+    "step_peaks",
+    "steps_timing",
+    "stride_timing",
+]

@@ -23,8 +23,8 @@ filtered curves.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -33,9 +33,9 @@ from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate.filtering import DEFAULT_CUTOFF_HZ, check_cutoff, lowpass
 from grf_mujoco.forceplate.peaks import StepPeaks, step_peaks
 from grf_mujoco.forceplate.readers import G, Recording
+from grf_mujoco.forceplate.steps import Detection, Steps, detect_steps
 from grf_mujoco.forceplate.timing import StrideTiming, pool_timing, steps_timing
 from grf_mujoco.io import tables
-from grf_mujoco.forceplate.steps import Detection, Steps, detect_steps
 
 
 @dataclass(frozen=True)
@@ -142,11 +142,16 @@ def _cut(rec: Recording, steps: Steps, bw_n: float, landmark_n: np.ndarray):
 
 def _landmark_force(rec: Recording, cutoff_hz: float | None) -> np.ndarray:
     """The record the landmarks are read on: low-passed whole, so no filter edge at a touchdown."""
-    return rec.force_n if cutoff_hz is None else lowpass(rec.force_n, rate_hz=rec.rate_hz,
-                                                          cutoff_hz=cutoff_hz)
+    return (
+        rec.force_n
+        if cutoff_hz is None
+        else lowpass(rec.force_n, rate_hz=rec.rate_hz, cutoff_hz=cutoff_hz)
+    )
 
 
-def _check_filter(recordings: Sequence[Recording], cutoff_hz: float | None, filter_target: bool) -> None:
+def _check_filter(
+    recordings: Sequence[Recording], cutoff_hz: float | None, filter_target: bool
+) -> None:
     """Every filter argument error before any record is filtered."""
     check_flag("filter_target", filter_target)
     if filter_target and cutoff_hz is None:
@@ -156,9 +161,15 @@ def _check_filter(recordings: Sequence[Recording], cutoff_hz: float | None, filt
             check_cutoff(cutoff_hz, rate_hz=rec.rate_hz)
 
 
-def stance_set(recordings: Sequence[Recording], *, mass_kg: float, detection: Detection | None = None,
-               g: float = G, cutoff_hz: float | None = DEFAULT_CUTOFF_HZ,
-               filter_target: bool = False) -> StanceSet:
+def stance_set(
+    recordings: Sequence[Recording],
+    *,
+    mass_kg: float,
+    detection: Detection | None = None,
+    g: float = G,
+    cutoff_hz: float | None = DEFAULT_CUTOFF_HZ,
+    filter_target: bool = False,
+) -> StanceSet:
     """Detect, normalise and pool the stances of ``recordings`` (module text: the rules).
 
     Args:
@@ -184,9 +195,11 @@ def stance_set(recordings: Sequence[Recording], *, mass_kg: float, detection: De
     for rec in recordings:
         steps = detect_steps(rec.force_n, rate_hz=rec.rate_hz, detection=det)
         if len(steps) == 0:
-            raise ParameterError(f"data = {rec.source!r}: no stance phase found (force above "
-                                 f"{det.on_n:g} N for {det.min_stance_s:g}-{det.max_stance_s:g} s, "
-                                 f"column {rec.column!r})")
+            raise ParameterError(
+                f"data = {rec.source!r}: no stance phase found (force above "
+                f"{det.on_n:g} N for {det.min_stance_s:g}-{det.max_stance_s:g} s, "
+                f"column {rec.column!r})"
+            )
         cuts += _cut(rec, steps, bw_n, _landmark_force(rec, cutoff_hz))
         per_source.append(len(steps))
         timings.append(steps_timing(steps))
@@ -198,11 +211,18 @@ def stance_set(recordings: Sequence[Recording], *, mass_kg: float, detection: De
     raw = np.array([np.interp(grid, t, f, left=0.0, right=0.0) for t, f, *_ in cuts])
     filtered = np.array([np.interp(grid, t, f, left=0.0, right=0.0) for t, _, f, *_ in cuts])
     return StanceSet(
-        t_s=grid, curves_bw=filtered if filter_target else raw, stance_s=np.array([c[3] for c in cuts]),
-        peaks=tuple(c[4] for c in cuts), bw_n=bw_n, mass_kg=mass_kg,
-        sources=tuple(r.source for r in recordings), per_source=tuple(per_source),
-        rejected=rejected, on_bw=det.on_n / bw_n,
+        t_s=grid,
+        curves_bw=filtered if filter_target else raw,
+        stance_s=np.array([c[3] for c in cuts]),
+        peaks=tuple(c[4] for c in cuts),
+        bw_n=bw_n,
+        mass_kg=mass_kg,
+        sources=tuple(r.source for r in recordings),
+        per_source=tuple(per_source),
+        rejected=rejected,
+        on_bw=det.on_n / bw_n,
         speed_ms=speeds.pop() if len(speeds := {r.speed_ms for r in recordings}) == 1 else None,
-        cutoff_hz=None if cutoff_hz is None else float(cutoff_hz), filtered_bw=filtered,
+        cutoff_hz=None if cutoff_hz is None else float(cutoff_hz),
+        filtered_bw=filtered,
         timing=pool_timing(timings),
     )

@@ -33,15 +33,23 @@ def check_cutoff(cutoff_hz: float, *, rate_hz: float) -> float:
     """``cutoff_hz`` as float if 0 < cutoff < rate/2 (the Nyquist frequency), else ParameterError."""
     rate_hz = check_positive("rate", rate_hz, "Hz")
     nyquist = rate_hz / 2.0
-    ok = (not isinstance(cutoff_hz, bool) and isinstance(cutoff_hz, (int, float))
-          and math.isfinite(cutoff_hz) and 0.0 < cutoff_hz < nyquist)
+    ok = (
+        not isinstance(cutoff_hz, bool)
+        and isinstance(cutoff_hz, (int, float))
+        and math.isfinite(cutoff_hz)
+        and 0.0 < cutoff_hz < nyquist
+    )
     if not ok:
-        raise ParameterError(f"cutoff = {fmt(cutoff_hz)} Hz: must be > 0 and below the Nyquist "
-                             f"frequency {nyquist:g} Hz (rate {rate_hz:g} Hz)")
+        raise ParameterError(
+            f"cutoff = {fmt(cutoff_hz)} Hz: must be > 0 and below the Nyquist "
+            f"frequency {nyquist:g} Hz (rate {rate_hz:g} Hz)"
+        )
     return float(cutoff_hz)
 
 
-def lowpass(force: np.ndarray, *, rate_hz: float, cutoff_hz: float = DEFAULT_CUTOFF_HZ) -> np.ndarray:
+def lowpass(
+    force: np.ndarray, *, rate_hz: float, cutoff_hz: float = DEFAULT_CUTOFF_HZ
+) -> np.ndarray:
     """``force`` low-passed at ``cutoff_hz`` with zero lag (module text: the method).
 
     Args:

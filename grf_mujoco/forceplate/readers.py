@@ -78,8 +78,14 @@ class Recording:
         return np.arange(len(self.force_n)) / self.rate_hz
 
 
-def read_recording(path: str | Path, *, mass_kg: float | None = None, column: str | int | None = None,
-                   rate_hz: float | None = None, unit: str = "N") -> Recording:
+def read_recording(
+    path: str | Path,
+    *,
+    mass_kg: float | None = None,
+    column: str | int | None = None,
+    rate_hz: float | None = None,
+    unit: str = "N",
+) -> Recording:
     """Read the vertical force of one file (see the module text for the rules).
 
     Args:
@@ -111,7 +117,7 @@ def read_recording(path: str | Path, *, mass_kg: float | None = None, column: st
     data = _numbers(table, len(header), p.name)
     force = data[:, j] * _newtons_per_unit(unit, mass_kg)
     speed = _fukuchi_speed(p.name)
-    fukuchi = speed is not None or tuple(header[:len(FUKUCHI_HEADER)]) == FUKUCHI_HEADER
+    fukuchi = speed is not None or tuple(header[: len(FUKUCHI_HEADER)]) == FUKUCHI_HEADER
     rate = _rate(header, data, rate_hz, p.name, fukuchi=fukuchi)
     if not np.all(np.isfinite(force)):
         raise ParameterError(f"data = {p.name!r}: column {header[j]!r} holds non-finite values")
@@ -135,8 +141,10 @@ def _split_opensim(text: str, name: str) -> tuple[list[str], list[str]]:
     lines = text.splitlines()
     ends = [i for i, ln in enumerate(lines) if ln.strip().lower() == "endheader"]
     if not ends:
-        raise ParameterError(f"data = {name!r}: an OpenSim file needs a header ending in 'endheader'")
-    rest = [ln for ln in lines[ends[0] + 1:] if ln.strip()]
+        raise ParameterError(
+            f"data = {name!r}: an OpenSim file needs a header ending in 'endheader'"
+        )
+    rest = [ln for ln in lines[ends[0] + 1 :] if ln.strip()]
     if len(rest) < 2:
         raise ParameterError(f"data = {name!r}: no data rows after 'endheader'")
     header = [h.strip() for h in re.split(r"\t|\s+", rest[0].strip())]
@@ -158,21 +166,32 @@ def _column_index(header: list[str], column: str | int | None, name: str, *, ope
     listed = ", ".join(header)
     if isinstance(column, int) and not isinstance(column, bool):
         if not 1 <= column <= len(header):
-            raise ParameterError(f"column = {column}: {name!r} has columns 1..{len(header)} ({listed})")
+            raise ParameterError(
+                f"column = {column}: {name!r} has columns 1..{len(header)} ({listed})"
+            )
         return column - 1
     if column is not None:
         for wanted in (str(column), f"{column}_N"):
             if wanted in header:
                 return header.index(wanted)
-        raise ParameterError(f"column = {fmt(column)}: {name!r} has no column {fmt(column)}; "
-                             f"columns: {listed}")
+        raise ParameterError(
+            f"column = {fmt(column)}: {name!r} has no column {fmt(column)}; columns: {listed}"
+        )
     forces = [h for h in header if h not in TIME_COLUMNS]
-    candidates = (forces if len(forces) == 1
-                  else [h for h in forces if h.endswith("_vy")] if opensim
-                  else ["Fy"] if tuple(header[:len(FUKUCHI_HEADER)]) == FUKUCHI_HEADER else [])
+    candidates = (
+        forces
+        if len(forces) == 1
+        else [h for h in forces if h.endswith("_vy")]
+        if opensim
+        else ["Fy"]
+        if tuple(header[: len(FUKUCHI_HEADER)]) == FUKUCHI_HEADER
+        else []
+    )
     if len(candidates) != 1:
-        raise ParameterError(f"column = None: {name!r} has several columns ({listed}); "
-                             "name the vertical force (--column)")
+        raise ParameterError(
+            f"column = None: {name!r} has several columns ({listed}); "
+            "name the vertical force (--column)"
+        )
     return header.index(candidates[0])
 
 
@@ -182,13 +201,15 @@ def _numbers(rows: list[str], n_columns: int, name: str) -> np.ndarray:
     except ValueError as exc:
         raise ParameterError(f"data = {name!r}: unreadable numbers ({exc})") from None
     if data.shape[1] != n_columns:
-        raise ParameterError(f"data = {name!r}: {data.shape[1]} numbers a row, "
-                             f"{n_columns} column names")
+        raise ParameterError(
+            f"data = {name!r}: {data.shape[1]} numbers a row, {n_columns} column names"
+        )
     return data
 
 
-def _rate(header: list[str], data: np.ndarray, rate_hz: float | None, name: str, *,
-          fukuchi: bool) -> float:
+def _rate(
+    header: list[str], data: np.ndarray, rate_hz: float | None, name: str, *, fukuchi: bool
+) -> float:
     if rate_hz is not None:
         return check_positive("rate", rate_hz, "Hz")
     times = [header.index(h) for h in TIME_COLUMNS if h in header]
@@ -196,13 +217,16 @@ def _rate(header: list[str], data: np.ndarray, rate_hz: float | None, name: str,
     if fukuchi and (not times or np.allclose(np.diff(data[:, times[0]]), 1.0)):
         return FUKUCHI_RATE_HZ
     if not times:
-        raise ParameterError(f"rate = None Hz: {name!r} has no time column; give the sampling "
-                             "rate (--rate)")
+        raise ParameterError(
+            f"rate = None Hz: {name!r} has no time column; give the sampling rate (--rate)"
+        )
     step = np.diff(data[:, times[0]])
     if step.size == 0 or not np.all(step > 0):
         raise ParameterError(f"data = {name!r}: the time column {header[times[0]]!r} must increase")
     mean = float(step.mean())
     if np.max(np.abs(step - mean)) > RATE_TOLERANCE * mean:
-        raise ParameterError(f"data = {name!r}: the time column {header[times[0]]!r} is not "
-                             f"uniform (steps {step.min():g}..{step.max():g} s); resample it")
+        raise ParameterError(
+            f"data = {name!r}: the time column {header[times[0]]!r} is not "
+            f"uniform (steps {step.min():g}..{step.max():g} s); resample it"
+        )
     return 1.0 / mean

@@ -58,16 +58,21 @@ class Detection:
         check_positive("on_n", self.on_n, "N")
         check_positive("off_n", self.off_n, "N")
         if self.off_n > self.on_n:
-            raise ParameterError(f"off_n = {self.off_n:g} N: must be <= on_n = {self.on_n:g} N "
-                                 "(the hysteresis' lower level)")
-        if isinstance(self.max_gap_s, bool) or not (isinstance(self.max_gap_s, (int, float))
-                                                     and 0 <= self.max_gap_s < math.inf):
+            raise ParameterError(
+                f"off_n = {self.off_n:g} N: must be <= on_n = {self.on_n:g} N "
+                "(the hysteresis' lower level)"
+            )
+        if isinstance(self.max_gap_s, bool) or not (
+            isinstance(self.max_gap_s, (int, float)) and 0 <= self.max_gap_s < math.inf
+        ):
             raise ParameterError(f"max_gap_s = {self.max_gap_s!r} s: must be >= 0")
         check_positive("min_stance_s", self.min_stance_s, "s")
         check_positive("max_stance_s", self.max_stance_s, "s")
         if self.max_stance_s <= self.min_stance_s:
-            raise ParameterError(f"max_stance_s = {self.max_stance_s:g} s: must exceed "
-                                 f"min_stance_s = {self.min_stance_s:g} s")
+            raise ParameterError(
+                f"max_stance_s = {self.max_stance_s:g} s: must exceed "
+                f"min_stance_s = {self.min_stance_s:g} s"
+            )
         check_positive("duration_tolerance", self.duration_tolerance)
 
 
@@ -107,7 +112,7 @@ def _runs(y: np.ndarray, det: Detection, rate_hz: float) -> list[list[int]]:
             runs[-1][1] = int(e)
         else:
             runs.append([int(s), int(e)])
-    return [r for r in runs if np.any(y[r[0]:r[1]] >= det.on_n)]
+    return [r for r in runs if np.any(y[r[0] : r[1]] >= det.on_n)]
 
 
 def _touchdown(y: np.ndarray, start: int, level: float, rate_hz: float) -> float:
@@ -128,7 +133,9 @@ def _liftoff(y: np.ndarray, start: int, stop: int, level: float, rate_hz: float)
     return (i + frac) / rate_hz
 
 
-def detect_steps(force_n: np.ndarray, *, rate_hz: float, detection: Detection | None = None) -> Steps:
+def detect_steps(
+    force_n: np.ndarray, *, rate_hz: float, detection: Detection | None = None
+) -> Steps:
     """The stance phases of a vertical force record (module text: the rules).
 
     Args:
@@ -147,8 +154,15 @@ def detect_steps(force_n: np.ndarray, *, rate_hz: float, detection: Detection | 
     kept = []  # (start, stop, run number)
     for n, (s, e) in enumerate(_runs(y, det, rate_hz)):
         duration = (e - s) / rate_hz
-        reason = ("partial" if s == 0 or e == len(y) else "too short" if duration < det.min_stance_s
-                  else "too long" if duration > det.max_stance_s else None)
+        reason = (
+            "partial"
+            if s == 0 or e == len(y)
+            else "too short"
+            if duration < det.min_stance_s
+            else "too long"
+            if duration > det.max_stance_s
+            else None
+        )
         if reason:
             rejected[reason] += 1
         else:
@@ -162,5 +176,10 @@ def detect_steps(force_n: np.ndarray, *, rate_hz: float, detection: Detection | 
     bounds = table[:, :2]
     touchdown = np.array([_touchdown(y, s, det.on_n, rate_hz) for s, _ in bounds])
     liftoff = np.array([_liftoff(y, s, e, det.on_n, rate_hz) for s, e in bounds])
-    return Steps(bounds=bounds, touchdown_s=touchdown, rejected={k: v for k, v in rejected.items() if v},
-                 liftoff_s=liftoff, run_index=table[:, 2])
+    return Steps(
+        bounds=bounds,
+        touchdown_s=touchdown,
+        rejected={k: v for k, v in rejected.items() if v},
+        liftoff_s=liftoff,
+        run_index=table[:, 2],
+    )

@@ -14,8 +14,9 @@ the aerial summary is then empty: its consumer must say so.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -70,10 +71,18 @@ class StrideTiming:
 
     def as_dict(self) -> dict[str, dict[str, Any]]:
         """The JSON-ready summary: {"contact_s"|"aerial_s": {"mean", "sd", "n"}}."""
-        return {"contact_s": {"mean": self.mean_contact_s, "sd": self.sd_contact_s,
-                              "n": int(self.contact_s.size)},
-                "aerial_s": {"mean": self.mean_aerial_s, "sd": self.sd_aerial_s,
-                             "n": int(self.aerial_s.size)}}
+        return {
+            "contact_s": {
+                "mean": self.mean_contact_s,
+                "sd": self.sd_contact_s,
+                "n": int(self.contact_s.size),
+            },
+            "aerial_s": {
+                "mean": self.mean_aerial_s,
+                "sd": self.sd_aerial_s,
+                "n": int(self.aerial_s.size),
+            },
+        }
 
 
 def steps_timing(steps: Steps) -> StrideTiming:
@@ -83,8 +92,9 @@ def steps_timing(steps: Steps) -> StrideTiming:
     return StrideTiming(contact_s=steps.liftoff_s - steps.touchdown_s, aerial_s=aerial)
 
 
-def stride_timing(force_n: np.ndarray, *, rate_hz: float, detection: Detection | None = None
-                  ) -> StrideTiming:
+def stride_timing(
+    force_n: np.ndarray, *, rate_hz: float, detection: Detection | None = None
+) -> StrideTiming:
     """Contact and aerial times of one vertical force record.
 
     Args:
@@ -97,5 +107,7 @@ def stride_timing(force_n: np.ndarray, *, rate_hz: float, detection: Detection |
 
 def pool_timing(timings: Sequence[StrideTiming]) -> StrideTiming:
     """Several records' timings as one: their stances and their flights (never across records)."""
-    return StrideTiming(contact_s=np.concatenate([np.zeros(0)] + [t.contact_s for t in timings]),
-                        aerial_s=np.concatenate([np.zeros(0)] + [t.aerial_s for t in timings]))
+    return StrideTiming(
+        contact_s=np.concatenate([np.zeros(0)] + [t.contact_s for t in timings]),
+        aerial_s=np.concatenate([np.zeros(0)] + [t.aerial_s for t in timings]),
+    )

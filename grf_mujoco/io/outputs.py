@@ -20,8 +20,9 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
-from typing import Callable, Collection, Mapping, Union
+from typing import Union
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io import staging
@@ -48,8 +49,14 @@ def _existing_ancestor(path: Path) -> Path:
     return path
 
 
-def check_out_dir(out_dir: Path, names: Collection[str], *, overwrite: bool, need_bytes: float = 0.0,
-                  what: str = "--out") -> None:
+def check_out_dir(
+    out_dir: Path,
+    names: Collection[str],
+    *,
+    overwrite: bool,
+    need_bytes: float = 0.0,
+    what: str = "--out",
+) -> None:
     """Refuse, in one line, a target the outputs ``names`` cannot be written to.
 
     Raises ParameterError when ``out_dir`` is a file, or lies below a file;
@@ -60,21 +67,27 @@ def check_out_dir(out_dir: Path, names: Collection[str], *, overwrite: bool, nee
     out = Path(out_dir)
     head = f"{what} = {str(out)!r}"
     if os.path.lexists(out) and not out.is_dir():
-        raise ParameterError(f"{head}: exists and is not a directory" if out.exists()
-                             else f"{head}: a link to nothing")
+        raise ParameterError(
+            f"{head}: exists and is not a directory"
+            if out.exists()
+            else f"{head}: a link to nothing"
+        )
     base = _existing_ancestor(out)
     if not base.is_dir():
         raise ParameterError(f"{head}: {str(base)!r} is a file, not a folder")
     clash = [n for n in names if out.is_dir() and os.path.lexists(out / n)]
     if clash and not overwrite:
-        raise ParameterError(f"{head}: already holds {', '.join(sorted(clash))}; "
-                             "pass --overwrite to replace them")
+        raise ParameterError(
+            f"{head}: already holds {', '.join(sorted(clash))}; pass --overwrite to replace them"
+        )
     _check_writable(head, out, base, names)
     if need_bytes > 0:
         free = shutil.disk_usage(base).free
         if free < need_bytes:
-            raise ParameterError(f"{head}: the outputs need about {need_bytes / _MB:.0f} MB, "
-                                 f"{free / _MB:.0f} MB are free there")
+            raise ParameterError(
+                f"{head}: the outputs need about {need_bytes / _MB:.0f} MB, "
+                f"{free / _MB:.0f} MB are free there"
+            )
 
 
 def _check_writable(head: str, out: Path, base: Path, names: Collection[str]) -> None:
@@ -100,8 +113,14 @@ def _check_names(names: Collection[str]) -> None:
             raise ValueError(f"write_files: {name!r} is not a plain, visible file name")
 
 
-def write_files(out_dir: Path, files: Mapping[str, Content], *, overwrite: bool = False,
-                owned: Collection[str] = (), what: str = "--out") -> list[Path]:
+def write_files(
+    out_dir: Path,
+    files: Mapping[str, Content],
+    *,
+    overwrite: bool = False,
+    owned: Collection[str] = (),
+    what: str = "--out",
+) -> list[Path]:
     """Write ``files`` into ``out_dir`` as one set; returns their paths.
 
     Args:
@@ -137,13 +156,17 @@ def write_files(out_dir: Path, files: Mapping[str, Content], *, overwrite: bool 
             with staging.locked(target.parent, target):
                 staging.commit(stage, target, names=names, owned=mine, overwrite=overwrite)
         except staging.ExistingOutputs as exc:
-            raise ParameterError(f"{head}: already holds {exc} (written by another run meanwhile); "
-                                 "pass --overwrite to replace them") from None
+            raise ParameterError(
+                f"{head}: already holds {exc} (written by another run meanwhile); "
+                "pass --overwrite to replace them"
+            ) from None
         except OutputError:
             raise
         except OSError as exc:
-            raise OutputError(f"{head}: could not put the new files in place ({_reason(exc)}); "
-                              "the old outputs are intact") from None
+            raise OutputError(
+                f"{head}: could not put the new files in place ({_reason(exc)}); "
+                "the old outputs are intact"
+            ) from None
         finally:
             shutil.rmtree(stage, ignore_errors=True)
     except BaseException:
@@ -196,5 +219,7 @@ def _write_all(head: str, stage: Path, files: Mapping[str, Content]) -> None:
         try:
             write_content(stage / name, content)
         except OSError as exc:
-            raise OutputError(f"{head}: could not write {name} ({_reason(exc)}); nothing was "
-                              "written, the old outputs are intact") from None
+            raise OutputError(
+                f"{head}: could not write {name} ({_reason(exc)}); nothing was "
+                "written, the old outputs are intact"
+            ) from None

@@ -5,13 +5,27 @@ Regenerate: ``python -c "from grf_mujoco.io.parameters_doc import parameters_mar
 
 from __future__ import annotations
 
-from grf_mujoco.params import BODY_MASS_KG, DEG, MAX_EXPONENT, MAX_THETA0, PARAMETERS, PRESETS, make_params
+from grf_mujoco.params import (
+    BODY_MASS_KG,
+    DEG,
+    MAX_EXPONENT,
+    MAX_THETA0,
+    PARAMETERS,
+    PRESETS,
+    make_params,
+)
 
 
 def parameters_markdown() -> str:
     """The Markdown table of every parameter: unit, rule, plausible range, the presets' values."""
-    rules = {"positive": "> 0", "nonnegative": ">= 0", "any": "any", "downward": "< 0",
-             "exponent": f"in (0, {MAX_EXPONENT:g}]", "angle": f"within +-{MAX_THETA0 / DEG:g}"}
+    rules = {
+        "positive": "> 0",
+        "nonnegative": ">= 0",
+        "any": "any",
+        "downward": "< 0",
+        "exponent": f"in (0, {MAX_EXPONENT:g}]",
+        "angle": f"within +-{MAX_THETA0 / DEG:g}",
+    }
     defaults = {name: make_params(name).user_values() for name in PRESETS}
     lines = [
         "# Parameters",
@@ -30,6 +44,9 @@ def parameters_markdown() -> str:
     for name, info in PARAMETERS.items():
         lo, hi = info.plausible
         cells = ["" if defaults[k][name] is None else f"{defaults[k][name]:g}" for k in PRESETS]
-        lines.append(f"| `{name}` | {info.unit} | {rules[info.rule]} | {lo:g}..{hi:g} | "
-                     + " | ".join(cells) + f" | {info.description} |")
+        lines.append(
+            f"| `{name}` | {info.unit} | {rules[info.rule]} | {lo:g}..{hi:g} | "
+            + " | ".join(cells)
+            + f" | {info.description} |"
+        )
     return "\n".join(lines) + "\n"

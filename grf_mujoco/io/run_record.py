@@ -19,19 +19,35 @@ from grf_mujoco.result import StanceResult
 
 FORMAT = "grf_mujoco.run/1"
 #: simulate() settings a record holds besides the parameters
-SETTINGS = ("model", "engine", "dt", "t_max", "integrator", "clamp", "ground", "stop_at_liftoff",
-            "tol_bw")
+SETTINGS = (
+    "model",
+    "engine",
+    "dt",
+    "t_max",
+    "integrator",
+    "clamp",
+    "ground",
+    "stop_at_liftoff",
+    "tol_bw",
+)
 
 
-def run_record(result: StanceResult, *, t_max: float, stop_at_liftoff: bool = True) -> dict[str, Any]:
+def run_record(
+    result: StanceResult, *, t_max: float, stop_at_liftoff: bool = True
+) -> dict[str, Any]:
     """The record of a run: parameters (SI and user units), what differs from the preset, settings."""
     from grf_mujoco import __version__
 
     p = result.params
     settings = {
-        "model": result.kind, "engine": result.engine, "dt": result.dt, "t_max": float(t_max),
+        "model": result.kind,
+        "engine": result.engine,
+        "dt": result.dt,
+        "t_max": float(t_max),
         "integrator": None if result.engine != "mujoco" else result.integrator,
-        "clamp": result.clamp, "ground": result.ground, "stop_at_liftoff": bool(stop_at_liftoff),
+        "clamp": result.clamp,
+        "ground": result.ground,
+        "stop_at_liftoff": bool(stop_at_liftoff),
         "tol_bw": result.tol_bw,
     }
     return {
@@ -54,8 +70,19 @@ def record_json(record: dict[str, Any], *, path_hint: str = "params.json") -> st
 
 
 #: the keys a record holds (run_record()'s and record_json()'s): any other is refused, not ignored
-RECORD_KEYS = ("format", "grf_mujoco", "preset", "sole", "settings", "changed_from_preset",
-               "params", "units", "params_si", "status", "command")
+RECORD_KEYS = (
+    "format",
+    "grf_mujoco",
+    "preset",
+    "sole",
+    "settings",
+    "changed_from_preset",
+    "params",
+    "units",
+    "params_si",
+    "status",
+    "command",
+)
 #: bytes: a record is about 3 kB; this bounds what a mistaken --params (a data file) reads
 MAX_RECORD_BYTES = 1 << 20
 
@@ -88,8 +115,11 @@ def load_run(path: str | Path) -> tuple[Params, dict[str, Any]]:
     missing = [n for n in PARAMETERS if n not in values]
     if missing:
         raise ParameterError(f"{where}: params_si lacks {', '.join(missing)}")
-    params = Params(**{n: values[n] for n in PARAMETERS}, preset=str(record.get("preset", "custom")),
-                    sole=str(record.get("sole", "custom")))
+    params = Params(
+        **{n: values[n] for n in PARAMETERS},
+        preset=str(record.get("preset", "custom")),
+        sole=str(record.get("sole", "custom")),
+    )
     settings = _section(where, record, "settings")
     _refuse_unknown(where, "settings.", settings, SETTINGS)
     return params, dict(settings)
@@ -99,8 +129,9 @@ def _section(where: str, record: dict[str, Any], key: str) -> dict[str, Any]:
     """record[key], an object (a missing one reads as empty: its check names what lacks)."""
     value = record.get(key, {})
     if not isinstance(value, dict):
-        raise ParameterError(f"{where}: {key} = {json.dumps(value)[:40]}: must be an object "
-                             "({...})")
+        raise ParameterError(
+            f"{where}: {key} = {json.dumps(value)[:40]}: must be an object ({{...}})"
+        )
     return value
 
 
@@ -108,5 +139,6 @@ def _refuse_unknown(where: str, prefix: str, section: dict[str, Any], known) -> 
     """A key a record never holds is a mistake to name (a misspelt one would be silently lost)."""
     unknown = [k for k in section if k not in known]
     if unknown:
-        raise ParameterError(f"{where}: unknown key {prefix}{unknown[0][:40]!r}; valid: "
-                             f"{' '.join(known)}")
+        raise ParameterError(
+            f"{where}: unknown key {prefix}{unknown[0][:40]!r}; valid: {' '.join(known)}"
+        )

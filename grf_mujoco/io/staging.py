@@ -39,8 +39,8 @@ import re
 import secrets
 import shutil
 import socket
+from collections.abc import Collection, Iterator
 from pathlib import Path
-from typing import Collection, Iterator
 
 try:
     import fcntl
@@ -51,8 +51,10 @@ except ImportError:  # pragma: no cover - not on POSIX: no locking, renames only
 MAX_LINKED = 1000
 COMMIT_MARK = ".grf-commit"
 _HOST = hashlib.sha1(socket.gethostname().encode()).hexdigest()[:8]
-_NAME = re.compile(r"^\.(?:(?P<target>.+)\.)?(?P<kind>grf-staging|grf-old|grf-probe)-"
-                   r"(?P<host>[0-9a-f]{8})-(?P<pid>\d+)-[0-9a-f]{8}$")
+_NAME = re.compile(
+    r"^\.(?:(?P<target>.+)\.)?(?P<kind>grf-staging|grf-old|grf-probe)-"
+    r"(?P<host>[0-9a-f]{8})-(?P<pid>\d+)-[0-9a-f]{8}$"
+)
 
 
 class ExistingOutputs(Exception):
@@ -175,7 +177,9 @@ def _move_in(staging: Path, target: Path, remove: Collection[str]) -> None:
             os.unlink(target / name)
 
 
-def _commit_files(staging: Path, target: Path, names: Collection[str], owned: Collection[str]) -> None:
+def _commit_files(
+    staging: Path, target: Path, names: Collection[str], owned: Collection[str]
+) -> None:
     """The one-by-one commit: the mark first, so that a killed move is rolled forward."""
     for entry in os.listdir(staging):
         if entry not in names:
@@ -208,8 +212,10 @@ def _retire(old: Path, target: Path, owned: Collection[str]) -> None:
                 continue
             dst = target / entry.name
             with contextlib.suppress(OSError):
-                if not (os.path.lexists(dst) and os.path.samestat(entry.stat(follow_symlinks=False),
-                                                                   os.lstat(dst))):
+                if not (
+                    os.path.lexists(dst)
+                    and os.path.samestat(entry.stat(follow_symlinks=False), os.lstat(dst))
+                ):
                     os.replace(entry.path, dst)  # created or replaced during the swap: keep it
     shutil.rmtree(old, ignore_errors=True)
 
@@ -229,8 +235,9 @@ def _swap(staging: Path, target: Path, owned: Collection[str]) -> None:
     _retire(old, target, owned)
 
 
-def commit(staging: Path, target: Path, *, names: Collection[str], owned: Collection[str],
-           overwrite: bool) -> None:
+def commit(
+    staging: Path, target: Path, *, names: Collection[str], owned: Collection[str], overwrite: bool
+) -> None:
     """Put the staged ``names`` at ``target`` (hold :func:`locked` around this).
 
     Raises ExistingOutputs when ``target`` holds any of ``owned`` and not
@@ -297,8 +304,9 @@ def clean_stale(target: Path) -> list[Path]:
                 m = _NAME.match(entry)
                 if not m or not _is_dead(m["host"], int(m["pid"])):
                     continue
-                if m["kind"] == "grf-probe" or (m["target"] == want and
-                                                (want is not None or m["kind"] == "grf-staging")):
+                if m["kind"] == "grf-probe" or (
+                    m["target"] == want and (want is not None or m["kind"] == "grf-staging")
+                ):
                     found.append(folder / entry)
                     with contextlib.suppress(OSError, ValueError):
                         _recover(folder / entry, m["kind"], target)

@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import csv
 import io
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 Row = Mapping[str, Any]
 
@@ -68,8 +69,13 @@ def have_pyarrow() -> bool:
 PARQUET_KINDS = ("float", "int", "string")
 
 
-def write_parquet(path: Path, columns: Sequence[str], rows: Sequence[Row], *,
-                  kinds: Mapping[str, str] | None = None) -> None:
+def write_parquet(
+    path: Path,
+    columns: Sequence[str],
+    rows: Sequence[Row],
+    *,
+    kinds: Mapping[str, str] | None = None,
+) -> None:
     """Write the table as a Parquet file.
 
     ``kinds``: column -> ``"float"`` (the default), ``"int"`` or ``"string"``;

@@ -21,13 +21,39 @@ from grf_mujoco.model.build import (
     mass_radius,
     mjcf_string,
 )
-from grf_mujoco.model.files import (MODEL_FILES, MODELS_DIR, PLUGIN_MODEL_FILES, model_path,
-                                    write_models)
+from grf_mujoco.model.files import (
+    MODEL_FILES,
+    MODELS_DIR,
+    PLUGIN_MODEL_FILES,
+    model_path,
+    write_models,
+)
 from grf_mujoco.model.read import load_model, model_kind, numeric, params_from_model, uses_plugin
 
 __all__ = [
-    "COLE_NAMES", "DEFAULT_DT", "DEFAULT_INTEGRATOR", "FOOT_BODY", "GRF_SENSOR", "GROUNDS", "INTEGRATORS",
-    "JOINTS", "KINDS", "MODEL_FILES", "MODELS_DIR", "PLUGIN_MODEL_FILES", "build_model", "build_spec", "check_ground",
-    "check_kind", "load_model", "mass_radius", "mjcf_string", "model_kind", "model_path",
-    "numeric", "params_from_model", "uses_plugin", "write_models",
+    "COLE_NAMES",
+    "DEFAULT_DT",
+    "DEFAULT_INTEGRATOR",
+    "FOOT_BODY",
+    "GRF_SENSOR",
+    "GROUNDS",
+    "INTEGRATORS",
+    "JOINTS",
+    "KINDS",
+    "MODEL_FILES",
+    "MODELS_DIR",
+    "PLUGIN_MODEL_FILES",
+    "build_model",
+    "build_spec",
+    "check_ground",
+    "check_kind",
+    "load_model",
+    "mass_radius",
+    "mjcf_string",
+    "model_kind",
+    "model_path",
+    "numeric",
+    "params_from_model",
+    "uses_plugin",
+    "write_models",
 ]

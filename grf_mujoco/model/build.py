@@ -135,13 +135,18 @@ def rollout_spec(
     spec.stat.meanmass, spec.stat.meansize, spec.stat.extent = 1.0, 0.2, 2.0
     spec.stat.center = [0.0, 0.0, 0.0]
     if kind == "5dof":
-        spec.add_sensor(name=FOOT_FORCE_SENSOR, type=mujoco.mjtSensor.mjSENS_FORCE,
-                        objtype=mujoco.mjtObj.mjOBJ_SITE, objname="foot_site")
+        spec.add_sensor(
+            name=FOOT_FORCE_SENSOR,
+            type=mujoco.mjtSensor.mjSENS_FORCE,
+            objtype=mujoco.mjtObj.mjOBJ_SITE,
+            objname="foot_site",
+        )
     return spec
 
 
-def _spec(params: Params, kind: str, dt: float, integrator: str, clamp: bool, ground: str, *,
-          visual: bool) -> mujoco.MjSpec:
+def _spec(
+    params: Params, kind: str, dt: float, integrator: str, clamp: bool, ground: str, *, visual: bool
+) -> mujoco.MjSpec:
     check_kind(kind)
     check_choice("integrator", integrator, INTEGRATORS)
     spec = mujoco.MjSpec()
@@ -159,8 +164,11 @@ def _spec(params: Params, kind: str, dt: float, integrator: str, clamp: bool, gr
     k3 = spec.add_tendon(name="k3", stiffness=[params.k3, 0.0, 0.0], springlength=[0.0, 0.0])
     k3.wrap_joint("r3", 1.0)
     k3.wrap_joint("r2", -1.0)
-    spec.add_key(name="touchdown", qpos=touchdown_positions(params, kind),
-                 qvel=touchdown_velocities(params, kind))
+    spec.add_key(
+        name="touchdown",
+        qpos=touchdown_positions(params, kind),
+        qvel=touchdown_velocities(params, kind),
+    )
     return spec
 
 
@@ -183,8 +191,9 @@ def mjcf_string(
     ground: str = "callback",
 ) -> str:
     """The MJCF text of :func:`build_spec` (same arguments); it compiles to the same model."""
-    return build_spec(params, kind, dt=dt, integrator=integrator, clamp=clamp,
-                      ground=ground).to_xml()
+    return build_spec(
+        params, kind, dt=dt, integrator=integrator, clamp=clamp, ground=ground
+    ).to_xml()
 
 
 def _header(p: Params, kind: str, ground: str) -> str:
@@ -239,15 +248,18 @@ def _ground_plugin(spec: mujoco.MjSpec, p: Params, clamp: bool, *, coefficients:
     if coefficients:
         config = {k: repr(float(v)) for k, v in zip(COLE_NAMES, p.cole)}
         config.update(clamp="1" if clamp else "0", joint=JOINTS["4dof"][0])
-    spec.add_plugin(name=GROUND_INSTANCE, plugin_name=plugin.PLUGIN_NAME,
-                    active=True).config = config
+    spec.add_plugin(
+        name=GROUND_INSTANCE, plugin_name=plugin.PLUGIN_NAME, active=True
+    ).config = config
 
 
 def _plugin_on_foot(spec: mujoco.MjSpec) -> None:
     """The instance attached to the foot, and its sensor: the force readable in any loop."""
     foot = spec.body(FOOT_BODY)
-    for ref in (foot.plugin, spec.add_sensor(name=GRF_SENSOR,
-                                            type=mujoco.mjtSensor.mjSENS_PLUGIN).plugin):
+    for ref in (
+        foot.plugin,
+        spec.add_sensor(name=GRF_SENSOR, type=mujoco.mjtSensor.mjSENS_PLUGIN).plugin,
+    ):
         ref.plugin_name, ref.name, ref.active = plugin.PLUGIN_NAME, GROUND_INSTANCE, True
 
 
@@ -259,18 +271,29 @@ def _custom(spec: mujoco.MjSpec, p: Params, kind: str, clamp: bool) -> None:
 
 def _scenery(spec: mujoco.MjSpec) -> None:
     """What only the eye needs: a ground plane, a light, the camera ``side``."""
-    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
-                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, rgb1=[0.82, 0.84, 0.86],
-                     rgb2=[0.72, 0.74, 0.76], width=256, height=256)
+    spec.add_texture(
+        name="grid",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        rgb1=[0.82, 0.84, 0.86],
+        rgb2=[0.72, 0.74, 0.76],
+        width=256,
+        height=256,
+    )
     grid = spec.add_material(name="grid", texrepeat=[8.0, 8.0], reflectance=0.0)
     grid.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
     spec.default.geom.contype = 0  # no native contact, whatever else changes
     spec.default.geom.conaffinity = 0
     world = spec.worldbody
-    world.add_light(name="key", pos=[0.5, -2.5, 3.0], dir=[-0.2, 0.6, -1.0],
-                    type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
-    world.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3.0, 1.0, 0.05],
-                   material="grid")
+    world.add_light(
+        name="key",
+        pos=[0.5, -2.5, 3.0],
+        dir=[-0.2, 0.6, -1.0],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+    )
+    world.add_geom(
+        name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3.0, 1.0, 0.05], material="grid"
+    )
     side = world.add_camera(name="side", pos=[0.0, -3.0, 0.75], fovy=40.0)
     side.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
     side.alt.xyaxes = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0]
@@ -319,45 +342,97 @@ def _bodies(spec: mujoco.MjSpec, p: Params, kind: str, visual: bool) -> None:
     The geoms are for the eye only (the inertias are explicit, contact is off).
     """
     inertial, springs = inertials(p, kind), joint_springs(p, kind)
-    foot = spec.worldbody.add_body(name=FOOT_BODY, mass=inertial[FOOT_BODY].mass,
-                                   ipos=[0.0, 0.0, 0.0], inertia=inertial[FOOT_BODY].inertia,
-                                   explicitinertial=True)
+    foot = spec.worldbody.add_body(
+        name=FOOT_BODY,
+        mass=inertial[FOOT_BODY].mass,
+        ipos=[0.0, 0.0, 0.0],
+        inertia=inertial[FOOT_BODY].inertia,
+        explicitinertial=True,
+    )
     foot.add_joint(name="x1", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=_UP)
     if visual:
-        foot.add_geom(name="foot_geom", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.12, 0.05, 0.025],
-                      pos=[0.04, 0.0, 0.025], rgba=[0.25, 0.3, 0.7, 1.0])
+        foot.add_geom(
+            name="foot_geom",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[0.12, 0.05, 0.025],
+            pos=[0.04, 0.0, 0.025],
+            rgba=[0.25, 0.3, 0.7, 1.0],
+        )
     foot.add_site(name="foot_site")
     leg = foot
     if kind == "5dof":
-        leg = foot.add_body(name="leg", mass=inertial["leg"].mass, ipos=[0.0, 0.0, 0.0],
-                            inertia=inertial["leg"].inertia, explicitinertial=True)
-        leg.add_joint(name="theta", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0.0, -1.0, 0.0],
-                      stiffness=[springs["theta"][0], 0.0, 0.0])
+        leg = foot.add_body(
+            name="leg",
+            mass=inertial["leg"].mass,
+            ipos=[0.0, 0.0, 0.0],
+            inertia=inertial["leg"].inertia,
+            explicitinertial=True,
+        )
+        leg.add_joint(
+            name="theta",
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=[0.0, -1.0, 0.0],
+            stiffness=[springs["theta"][0], 0.0, 0.0],
+        )
     if visual:
-        leg.add_geom(name="leg_geom", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                     fromto=[0.0, 0.0, 0.0, 0.0, 0.0, p.R3], size=[0.018, 0.0, 0.0],
-                     rgba=[0.6, 0.6, 0.65, 0.6])
+        leg.add_geom(
+            name="leg_geom",
+            type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+            fromto=[0.0, 0.0, 0.0, 0.0, 0.0, p.R3],
+            size=[0.018, 0.0, 0.0],
+            rgba=[0.6, 0.6, 0.65, 0.6],
+        )
     along = offsets(p)
-    colour = dict(zip(POINT_BODIES, ([0.9, 0.6, 0.6, 1.0], [0.75, 0.3, 0.3, 1.0],
-                                     [0.85, 0.55, 0.35, 1.0]))) if visual else {}
+    colour = (
+        dict(
+            zip(
+                POINT_BODIES, ([0.9, 0.6, 0.6, 1.0], [0.75, 0.3, 0.3, 1.0], [0.85, 0.55, 0.35, 1.0])
+            )
+        )
+        if visual
+        else {}
+    )
 
     def point(parent: mujoco.MjsBody, name: str, joint: str) -> mujoco.MjsBody:
-        return _point_body(parent, name, joint, along[name], inertial[name], springs[joint],
-                           colour.get(name))
+        return _point_body(
+            parent, name, joint, along[name], inertial[name], springs[joint], colour.get(name)
+        )
 
     point(leg, "shank_wobble", "r2")
     point(point(leg, "upper_rigid", "r3"), "upper_wobble", "r4")
 
 
-def _point_body(parent: mujoco.MjsBody, name: str, joint: str, along: float, inertial: Inertial,
-                spring: tuple[float, float], rgba: list[float] | None) -> mujoco.MjsBody:
+def _point_body(
+    parent: mujoco.MjsBody,
+    name: str,
+    joint: str,
+    along: float,
+    inertial: Inertial,
+    spring: tuple[float, float],
+    rgba: list[float] | None,
+) -> mujoco.MjsBody:
     """A point mass ``along`` m up its parent's axis, on a slide with a spring and damper."""
-    body = parent.add_body(name=name, pos=[0.0, 0.0, along], mass=inertial.mass,
-                           ipos=[0.0, 0.0, 0.0], inertia=inertial.inertia, explicitinertial=True)
-    body.add_joint(name=joint, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=_UP,
-                   stiffness=[spring[0], 0.0, 0.0], damping=[spring[1], 0.0, 0.0])
+    body = parent.add_body(
+        name=name,
+        pos=[0.0, 0.0, along],
+        mass=inertial.mass,
+        ipos=[0.0, 0.0, 0.0],
+        inertia=inertial.inertia,
+        explicitinertial=True,
+    )
+    body.add_joint(
+        name=joint,
+        type=mujoco.mjtJoint.mjJNT_SLIDE,
+        axis=_UP,
+        stiffness=[spring[0], 0.0, 0.0],
+        damping=[spring[1], 0.0, 0.0],
+    )
     if rgba is not None:  # drawn: the radius is rounded, it is visual only and keeps the file short
-        body.add_geom(name=f"{name}_geom", type=mujoco.mjtGeom.mjGEOM_SPHERE,
-                      size=[round(mass_radius(inertial.mass), 4), 0.0, 0.0], rgba=rgba)
+        body.add_geom(
+            name=f"{name}_geom",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[round(mass_radius(inertial.mass), 4), 0.0, 0.0],
+            rgba=rgba,
+        )
     body.add_site(name=f"{name}_site")
     return body

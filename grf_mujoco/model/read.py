@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import mujoco
 
-from grf_mujoco.engine import plugin
 from grf_mujoco.checks import read_regular_file
+from grf_mujoco.engine import plugin
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.model.build import COLE_NAMES, FOOT_BODY, JOINTS, check_kind
 from grf_mujoco.model.contract import check_mechanism, check_options
@@ -53,7 +54,7 @@ def _text(model: mujoco.MjModel, name: str) -> str | None:
     if i < 0:
         return None
     start, size = model.text_adr[i], model.text_size[i]
-    return bytes(model.text_data[start:start + size]).rstrip(b"\0").decode()
+    return bytes(model.text_data[start : start + size]).rstrip(b"\0").decode()
 
 
 def model_kind(model: mujoco.MjModel) -> str:
@@ -137,14 +138,22 @@ def _chain(model: mujoco.MjModel) -> dict[str, float]:
     damp = lambda n: float(joint(n).damping[0])  # noqa: E731
     k3 = _named(model.tendon, "k3", "tendon")
     return dict(
-        m1=float(body(FOOT_BODY).mass[0]), m2=float(body("shank_wobble").mass[0]),
-        m3=float(body("upper_rigid").mass[0]), m4=float(body("upper_wobble").mass[0]),
+        m1=float(body(FOOT_BODY).mass[0]),
+        m2=float(body("shank_wobble").mass[0]),
+        m3=float(body("upper_rigid").mass[0]),
+        m4=float(body("upper_wobble").mass[0]),
         # the tendon view names its stiffness "_stiffness": index the array by id instead
-        k1=stiff("r3"), k2=stiff("r2"), k3=float(model.tendon_stiffness[k3.id]),
+        k1=stiff("r3"),
+        k2=stiff("r2"),
+        k3=float(model.tendon_stiffness[k3.id]),
         # k4 and k5 are in parallel: the file holds their sum, we report it as k4.
-        k4=stiff("r4"), k5=0.0,
-        c1=damp("r3"), c2=damp("r2"), c4=damp("r4"),
-        R2=float(body("shank_wobble").pos[2]), R3=float(body("upper_rigid").pos[2]),
+        k4=stiff("r4"),
+        k5=0.0,
+        c1=damp("r3"),
+        c2=damp("r2"),
+        c4=damp("r4"),
+        R2=float(body("shank_wobble").pos[2]),
+        R3=float(body("upper_rigid").pos[2]),
         R4=float(body("upper_wobble").pos[2]),
     )
 
@@ -153,15 +162,18 @@ def _touchdown(v: dict, kind: str, qpos, qvel) -> dict[str, float]:
     """Invert :func:`~grf_mujoco.params.touchdown_velocities`: vertical mass velocities from qvel."""
     if kind == "4dof":
         x1d, r2d, r3d, r4d = (float(x) for x in qvel)
-        return dict(v1=x1d, v2=x1d + r2d, v3=x1d + r3d, v4=x1d + r3d + r4d,
-                    theta0=0.0, omega0=0.0)
+        return dict(v1=x1d, v2=x1d + r2d, v3=x1d + r3d, v4=x1d + r3d + r4d, theta0=0.0, omega0=0.0)
     x1d, om, r2d, r3d, r4d = (float(x) for x in qvel)
     th = float(qpos[1])
     cos, sin = math.cos(th), math.sin(th)
     vert = lambda rho_dot, rho: x1d + rho_dot * cos - rho * om * sin  # noqa: E731
     return dict(
-        v1=x1d, v2=vert(r2d, v["R2"]), v3=vert(r3d, v["R3"]),
-        v4=vert(r3d + r4d, v["R3"] + v["R4"]), theta0=th, omega0=om,
+        v1=x1d,
+        v2=vert(r2d, v["R2"]),
+        v3=vert(r3d, v["R3"]),
+        v4=vert(r3d + r4d, v["R3"] + v["R4"]),
+        theta0=th,
+        omega0=om,
     )
 
 
@@ -222,5 +234,6 @@ def _check_timestep_text(text: str, where: str) -> None:
         except ValueError:
             continue  # MuJoCo names what it cannot read
         if not (math.isfinite(dt) and dt > 0):
-            raise ParameterError(f"{where}: <option timestep> = {written.strip()} s: must be "
-                                 "finite and > 0")
+            raise ParameterError(
+                f"{where}: <option timestep> = {written.strip()} s: must be finite and > 0"
+            )

@@ -22,9 +22,21 @@ from grf_mujoco.opensim.engine import DEFAULT_ACCURACY, INTEGRATOR, simulate_ope
 from grf_mujoco.opensim.mot import MOT_COLUMNS, mot_text, states_text, write_mot
 from grf_mujoco.opensim.read import params_from_osim
 
-__all__ = ["DEFAULT_ACCURACY", "INTEGRATOR", "MOT_COLUMNS", "available", "build_osim",
-           "cole_expression", "load_osim", "mot_text", "params_from_osim", "simulate_opensim",
-           "states_text", "write_mot", "write_osim"]
+__all__ = [
+    "DEFAULT_ACCURACY",
+    "INTEGRATOR",
+    "MOT_COLUMNS",
+    "available",
+    "build_osim",
+    "cole_expression",
+    "load_osim",
+    "mot_text",
+    "params_from_osim",
+    "simulate_opensim",
+    "states_text",
+    "write_mot",
+    "write_osim",
+]
 
 
 def available() -> bool:

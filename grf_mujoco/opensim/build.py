@@ -48,8 +48,14 @@ POINT_BODIES = ("shank_wobble", "upper_rigid", "upper_wobble")  # m2, m3, m4
 COLE_FORCE = "cole_ground"
 K3_FORCE = "k3"
 #: SpringGeneralizedForce name -> (coordinate, stiffness field, viscosity field or None)
-SPRINGS = {"k1": ("r3", "k1", "c1"), "k2": ("r2", "k2", "c2"), "k4": ("r4", "k4", "c4"),
-           "k5": ("r4", "k5", None), "ka": ("theta", "ka", None), "kk": ("theta", "kk", None)}
+SPRINGS = {
+    "k1": ("r3", "k1", "c1"),
+    "k2": ("r2", "k2", "c2"),
+    "k4": ("r4", "k4", "c4"),
+    "k5": ("r4", "k5", None),
+    "ka": ("theta", "ka", None),
+    "kk": ("theta", "kk", None),
+}
 RECORD_KEY = "grf_mujoco parameters: "
 _NUMBER = r"([-+0-9.eE]+|inf|nan)"
 
@@ -64,8 +70,10 @@ def opensim_module():
     try:
         import opensim
     except ImportError as exc:
-        raise ParameterError(f"OpenSim is not installed ({exc}): pip install "
-                             "'grf_mujoco[opensim]' (the PyPI package opensim)") from None
+        raise ParameterError(
+            f"OpenSim is not installed ({exc}): pip install "
+            "'grf_mujoco[opensim]' (the PyPI package opensim)"
+        ) from None
     opensim.Logger.setLevelString("warn")  # not a Manager report per run on stdout
     opensim.Logger.removeFileSink()  # no opensim.log left in the user's working directory
     return opensim
@@ -78,16 +86,17 @@ def cole_expression(params: Params, *, clamp: bool = True) -> str:
     ``step`` (the parser has no ``sign``); every number keeps all its digits.
     """
     Ac, a, b, c, d, e = (repr(float(v)) for v in params.cole)
-    raw = (f"{Ac}*({a}*max(-q,0)^{b}+{c}*max(-q,0)^{d}*"
-           f"(step(-qdot)-step(qdot))*abs(qdot)^{e})")
+    raw = f"{Ac}*({a}*max(-q,0)^{b}+{c}*max(-q,0)^{d}*(step(-qdot)-step(qdot))*abs(qdot)^{e})"
     return f"max(0,{raw})" if clamp else raw  # no blanks: OpenSim stores it without
 
 
 def cole_pattern() -> re.Pattern:
     """:func:`cole_expression`'s text as a pattern; groups: Ac..e clamped (6), then Ac..e raw (6)."""
     n = _NUMBER
-    raw = (rf"{n}\*\({n}\*max\(-q,0\)\^{n}\+{n}\*max\(-q,0\)\^{n}\*"
-           rf"\(step\(-qdot\)-step\(qdot\)\)\*abs\(qdot\)\^{n}\)")
+    raw = (
+        rf"{n}\*\({n}\*max\(-q,0\)\^{n}\+{n}\*max\(-q,0\)\^{n}\*"
+        rf"\(step\(-qdot\)-step\(qdot\)\)\*abs\(qdot\)\^{n}\)"
+    )
     return re.compile(rf"^(?:max\(0,{raw}\)|{raw})$")
 
 
@@ -98,15 +107,20 @@ def build_osim(params: Params, kind: str = "5dof", *, clamp: bool = True):
     m = osim.Model()
     m.setName(f"grf_{kind}")
     m.setGravity(osim.Vec3(0.0, -params.g, 0.0))
-    m.set_credits(f"Exported by grf_mujoco {__version__}. " + RECORD_KEY + _record(params, kind, clamp))
-    m.set_publications(f"{TITLES[kind]} running model; ground force: Cole et al. (1995). "
-                       "Positions are displacements from touchdown (the default coordinate "
-                       "values and speeds are the touchdown state).")
+    m.set_credits(
+        f"Exported by grf_mujoco {__version__}. " + RECORD_KEY + _record(params, kind, clamp)
+    )
+    m.set_publications(
+        f"{TITLES[kind]} running model; ground force: Cole et al. (1995). "
+        "Positions are displacements from touchdown (the default coordinate "
+        "values and speeds are the touchdown state)."
+    )
     leg = _bodies(osim, m, params, kind)
     _forces(osim, m, params, kind, leg, clamp)
     coords = m.getCoordinateSet()
-    for name, q, u in zip(JOINTS[kind], touchdown_positions(params, kind),
-                          touchdown_velocities(params, kind)):
+    for name, q, u in zip(
+        JOINTS[kind], touchdown_positions(params, kind), touchdown_velocities(params, kind)
+    ):
         coord = coords.get(name)
         coord.setDefaultValue(float(q))
         coord.setDefaultSpeedValue(float(u))
@@ -117,8 +131,16 @@ def build_osim(params: Params, kind: str = "5dof", *, clamp: bool = True):
 
 
 def _record(p: Params, kind: str, clamp: bool) -> str:
-    return json.dumps({"model": kind, "preset": p.preset, "sole": p.sole, "clamp": clamp,
-                       "params": p.user_values()}, separators=(",", ":"))
+    return json.dumps(
+        {
+            "model": kind,
+            "preset": p.preset,
+            "sole": p.sole,
+            "clamp": clamp,
+            "params": p.user_values(),
+        },
+        separators=(",", ":"),
+    )
 
 
 def _bodies(osim, m, p: Params, kind: str):
@@ -131,8 +153,9 @@ def _bodies(osim, m, p: Params, kind: str):
         return b
 
     def slider(coord: str, parent, child, along: float) -> None:
-        j = osim.SliderJoint(joint_name(coord), parent, osim.Vec3(0.0, along, 0.0), turn,
-                             child, osim.Vec3(0.0), turn)
+        j = osim.SliderJoint(
+            joint_name(coord), parent, osim.Vec3(0.0, along, 0.0), turn, child, osim.Vec3(0.0), turn
+        )
         j.upd_coordinates(0).setName(coord)
         m.addJoint(j)
 
@@ -141,8 +164,15 @@ def _bodies(osim, m, p: Params, kind: str):
     leg = foot
     if kind == "5dof":
         leg = body("leg", EPS_MASS, p.I_shank)
-        pin = osim.PinJoint(joint_name("theta"), foot, osim.Vec3(0.0), osim.Vec3(0.0),
-                            leg, osim.Vec3(0.0), osim.Vec3(0.0))
+        pin = osim.PinJoint(
+            joint_name("theta"),
+            foot,
+            osim.Vec3(0.0),
+            osim.Vec3(0.0),
+            leg,
+            osim.Vec3(0.0),
+            osim.Vec3(0.0),
+        )
         pin.upd_coordinates(0).setName("theta")
         m.addJoint(pin)
     m2, m3, m4 = (body(name, mass) for name, mass in zip(POINT_BODIES, (p.m2, p.m3, p.m4)))
@@ -164,15 +194,20 @@ def _forces(osim, m, p: Params, kind: str, leg, clamp: bool) -> None:
         spring.setViscosity(0.0 if c is None else getattr(p, c))
         m.addForce(spring)
     bodies = m.getBodySet()
-    on_m2 = osim.PhysicalOffsetFrame("k3_on_shank_wobble", bodies.get(POINT_BODIES[0]),
-                                     osim.Transform())
-    on_m3 = osim.PhysicalOffsetFrame("k3_on_upper_rigid", bodies.get(POINT_BODIES[1]),
-                                     osim.Transform(osim.Vec3(0.0, -(p.R3 - p.R2), 0.0)))
+    on_m2 = osim.PhysicalOffsetFrame(
+        "k3_on_shank_wobble", bodies.get(POINT_BODIES[0]), osim.Transform()
+    )
+    on_m3 = osim.PhysicalOffsetFrame(
+        "k3_on_upper_rigid",
+        bodies.get(POINT_BODIES[1]),
+        osim.Transform(osim.Vec3(0.0, -(p.R3 - p.R2), 0.0)),
+    )
     bodies.get(POINT_BODIES[0]).addComponent(on_m2)
     bodies.get(POINT_BODIES[1]).addComponent(on_m3)
     zero = osim.Vec3(0.0)
-    m.addForce(osim.BushingForce(K3_FORCE, on_m2, on_m3, osim.Vec3(0.0, p.k3, 0.0), zero, zero,
-                                 zero))
+    m.addForce(
+        osim.BushingForce(K3_FORCE, on_m2, on_m3, osim.Vec3(0.0, p.k3, 0.0), zero, zero, zero)
+    )
     cole = osim.ExpressionBasedCoordinateForce("x1", cole_expression(p, clamp=clamp))
     cole.setName(COLE_FORCE)
     m.addForce(cole)
@@ -192,15 +227,18 @@ def load_osim(path: str | Path):
     try:
         return osim.Model(str(path))
     except RuntimeError as exc:
-        raise ParameterError(f"model = {str(path)!r}: OpenSim cannot read it: "
-                             f"{' '.join(str(exc).split())[:200]}") from None
+        raise ParameterError(
+            f"model = {str(path)!r}: OpenSim cannot read it: {' '.join(str(exc).split())[:200]}"
+        ) from None
 
 
 def model_kind(m) -> str:
-    """"5dof" when the model has the coordinate theta, else "4dof" (refused if not ours)."""
+    """ "5dof" when the model has the coordinate theta, else "4dof" (refused if not ours)."""
     names = {m.getCoordinateSet().get(i).getName() for i in range(m.getCoordinateSet().getSize())}
     for kind in ("5dof", "4dof"):
         if names == set(JOINTS[kind]):
             return kind
-    raise ParameterError(f"OpenSim model {m.getName()!r}: coordinates {sorted(names)}, expected "
-                         f"{', '.join(JOINTS['4dof'])} (and theta): not a grf_mujoco model")
+    raise ParameterError(
+        f"OpenSim model {m.getName()!r}: coordinates {sorted(names)}, expected "
+        f"{', '.join(JOINTS['4dof'])} (and theta): not a grf_mujoco model"
+    )

@@ -30,8 +30,7 @@ from grf_mujoco import model as mjcf
 from grf_mujoco.checks import check_number, check_t_max
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.limits import check_foot_entered_ground, check_state
-from grf_mujoco.opensim.build import (COLE_FORCE, build_osim, joint_name, load_osim,
-                                      opensim_module)
+from grf_mujoco.opensim.build import COLE_FORCE, build_osim, joint_name, load_osim, opensim_module
 from grf_mujoco.opensim.read import params_from_osim
 from grf_mujoco.params import DEFAULT_T_MAX, Params, check_plausible, make_params
 from grf_mujoco.result import StanceResult, assemble_result
@@ -53,8 +52,10 @@ def _resolve(params: Params | None, model, clamp: bool | None):
         m = load_osim(model)
         params, kind, in_file = params_from_osim(m)
         if clamp is not None and bool(clamp) != in_file:
-            raise ParameterError(f"clamp = {clamp}: this .osim's Cole force is written with "
-                                 f"clamp = {int(in_file)}; edit the file to change it")
+            raise ParameterError(
+                f"clamp = {clamp}: this .osim's Cole force is written with "
+                f"clamp = {int(in_file)}; edit the file to change it"
+            )
         return m, params, kind, in_file, None
     mj = model if isinstance(model, mujoco.MjModel) else mjcf.load_model(model)
     params, kind = mjcf.params_from_model(mj)
@@ -107,25 +108,46 @@ def simulate_opensim(
     grid = _sample_times(dt, t_max) if times is None else _check_times(times)
     t, q, qd, fx, liftoff_t = _Run(m, kind, accuracy).samples(grid, stop_at_liftoff)
     check_foot_entered_ground(q, qd, float(t[1] - t[0]) if len(t) > 1 else dt)
-    return assemble_result(params, kind, q, qd, t, liftoff_t, engine="opensim",
-                           integrator=INTEGRATOR, dt=dt, clamp=clamp, grf_x_n=fx)
+    return assemble_result(
+        params,
+        kind,
+        q,
+        qd,
+        t,
+        liftoff_t,
+        engine="opensim",
+        integrator=INTEGRATOR,
+        dt=dt,
+        clamp=clamp,
+        grf_x_n=fx,
+    )
 
 
 def _sample_times(dt: float, t_max: float) -> np.ndarray:
     """k·dt up to the first one ≥ t_max, as the reference integrator's, shape (n + 1,)."""
     n = int(math.ceil(t_max / dt - 1e-9))
     if n > MAX_SAMPLES:
-        raise ParameterError(f"t_max = {t_max:g} s with dt = {dt:g} s: {n} samples exceed "
-                             f"{MAX_SAMPLES}; use a larger dt or a shorter t_max")
+        raise ParameterError(
+            f"t_max = {t_max:g} s with dt = {dt:g} s: {n} samples exceed "
+            f"{MAX_SAMPLES}; use a larger dt or a shorter t_max"
+        )
     return dt * np.arange(n + 1)
 
 
 def _check_times(times) -> np.ndarray:
     t = np.asarray(times, dtype=float)
-    if t.ndim != 1 or len(t) < 2 or t[0] != 0.0 or not np.all(np.diff(t) > 0) \
-            or not np.all(np.isfinite(t)) or len(t) > MAX_SAMPLES:
-        raise ParameterError(f"times: shape {t.shape}, expected finite, increasing sample "
-                             f"times (s) from 0, at most {MAX_SAMPLES}")
+    if (
+        t.ndim != 1
+        or len(t) < 2
+        or t[0] != 0.0
+        or not np.all(np.diff(t) > 0)
+        or not np.all(np.isfinite(t))
+        or len(t) > MAX_SAMPLES
+    ):
+        raise ParameterError(
+            f"times: shape {t.shape}, expected finite, increasing sample "
+            f"times (s) from 0, at most {MAX_SAMPLES}"
+        )
     return t
 
 
@@ -160,9 +182,11 @@ class _Run:
         try:
             return mgr.integrate(t)
         except RuntimeError as exc:
-            raise SimulationError(f"OpenSim integration failed before t = {t:.5f} s: "
-                                  f"{' '.join(str(exc).split())[:300]}; check the parameters",
-                                  time=t) from None
+            raise SimulationError(
+                f"OpenSim integration failed before t = {t:.5f} s: "
+                f"{' '.join(str(exc).split())[:300]}; check the parameters",
+                time=t,
+            ) from None
 
     def samples(self, times: np.ndarray, stop_at_liftoff: bool):
         """(t, q, qd, horizontal GRF or None, liftoff time or None) at ``times`` (up to liftoff)."""
@@ -178,13 +202,15 @@ class _Run:
             q[i], qd[i], fx[i] = self.read(state)
             check_state(q[i], qd[i], float(times[i]), self.kind)
             if stop_at_liftoff and q[i, 0] >= 0.0 and q[i - 1, 0] < 0.0:
-                liftoff_t = self.liftoff(times[i - 1:i + 1], q[i - 1:i + 1, 0], qd[i - 1:i + 1, 0])
+                liftoff_t = self.liftoff(
+                    times[i - 1 : i + 1], q[i - 1 : i + 1, 0], qd[i - 1 : i + 1, 0]
+                )
                 redo = self.manager(before)  # held: the state it returns is its own
                 q[i], qd[i], fx[i] = self.read(self.step(redo, liftoff_t))
                 q[i, 0] = 0.0  # the root up to the interpolant's error: the foot is at the ground
                 last = i
                 break
-        t = np.array(times[:last + 1])
+        t = np.array(times[: last + 1])
         if liftoff_t is not None:
             t[-1] = liftoff_t
         keep = slice(0, last + 1)
@@ -218,11 +244,19 @@ def opensim_ground_force(m, kind: str, q: np.ndarray, qd: np.ndarray) -> np.ndar
     return out
 
 
-def simulate_engine(engine: str, params: Params | None = None, *, model="5dof",
-                    dt: float | None = None,
-                    t_max: float = DEFAULT_T_MAX, integrator: str | None = None,
-                    clamp: bool | None = None, ground: str | None = None,
-                    stop_at_liftoff: bool = True, allow_unphysical: bool = False) -> StanceResult:
+def simulate_engine(
+    engine: str,
+    params: Params | None = None,
+    *,
+    model="5dof",
+    dt: float | None = None,
+    t_max: float = DEFAULT_T_MAX,
+    integrator: str | None = None,
+    clamp: bool | None = None,
+    ground: str | None = None,
+    stop_at_liftoff: bool = True,
+    allow_unphysical: bool = False,
+) -> StanceResult:
     """:func:`grf_mujoco.simulate`'s arguments for ``engine="opensim"`` (:func:`simulate_opensim`).
 
     ``integrator`` and ``ground`` are MuJoCo's and must be None (or "RungeKuttaMerson").
@@ -230,11 +264,22 @@ def simulate_engine(engine: str, params: Params | None = None, *, model="5dof",
     if engine != "opensim":
         raise ParameterError(f"engine = {engine!r}: not this module's; valid: opensim")
     if ground is not None:
-        raise ParameterError(f"ground = {ground!r}: engine 'opensim' applies the Cole force as "
-                             "an OpenSim force; drop --ground (it selects how MuJoCo applies it)")
+        raise ParameterError(
+            f"ground = {ground!r}: engine 'opensim' applies the Cole force as "
+            "an OpenSim force; drop --ground (it selects how MuJoCo applies it)"
+        )
     if integrator not in (None, INTEGRATOR):
-        raise ParameterError(f"integrator = {integrator!r}: engine 'opensim' integrates with "
-                             f"{INTEGRATOR} at accuracy {DEFAULT_ACCURACY:g}; drop --integrator "
-                             "(it selects MuJoCo's integrator)")
-    return simulate_opensim(params, model=model, dt=dt, t_max=t_max, clamp=clamp,
-                            stop_at_liftoff=stop_at_liftoff, allow_unphysical=allow_unphysical)
+        raise ParameterError(
+            f"integrator = {integrator!r}: engine 'opensim' integrates with "
+            f"{INTEGRATOR} at accuracy {DEFAULT_ACCURACY:g}; drop --integrator "
+            "(it selects MuJoCo's integrator)"
+        )
+    return simulate_opensim(
+        params,
+        model=model,
+        dt=dt,
+        t_max=t_max,
+        clamp=clamp,
+        stop_at_liftoff=stop_at_liftoff,
+        allow_unphysical=allow_unphysical,
+    )

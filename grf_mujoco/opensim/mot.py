@@ -34,9 +34,18 @@ from grf_mujoco.io.outputs import write_files
 from grf_mujoco.opensim.build import K3_FORCE, joint_name
 from grf_mujoco.result import StanceResult
 
-MOT_COLUMNS = ("time", "ground_force_vx", "ground_force_vy", "ground_force_vz",
-               "ground_force_px", "ground_force_py", "ground_force_pz",
-               "ground_torque_x", "ground_torque_y", "ground_torque_z")
+MOT_COLUMNS = (
+    "time",
+    "ground_force_vx",
+    "ground_force_vy",
+    "ground_force_vz",
+    "ground_force_px",
+    "ground_force_py",
+    "ground_force_pz",
+    "ground_torque_x",
+    "ground_torque_y",
+    "ground_torque_z",
+)
 
 
 def mot_table(result: StanceResult) -> np.ndarray:
@@ -51,8 +60,15 @@ def mot_table(result: StanceResult) -> np.ndarray:
 
 
 def _text(name: str, columns, table: np.ndarray) -> str:
-    head = [name, "version=1", f"nRows={table.shape[0]}", f"nColumns={table.shape[1]}",
-            "inDegrees=no", "endheader", "\t".join(columns)]
+    head = [
+        name,
+        "version=1",
+        f"nRows={table.shape[0]}",
+        f"nColumns={table.shape[1]}",
+        "inDegrees=no",
+        "endheader",
+        "\t".join(columns),
+    ]
     rows = ("\t".join(f"{v:.17g}" for v in row) for row in table)
     return "\n".join([*head, *rows]) + "\n"
 
@@ -65,8 +81,12 @@ def mot_text(result: StanceResult, *, name: str = "grf.mot") -> str:
 def state_columns(coords) -> list[str]:
     """The states file's columns: time, each coordinate's value, its speed, the k3 bushing's state."""
     paths = [f"/jointset/{joint_name(c)}/{c}" for c in coords]
-    return ["time", *(f"{p}/value" for p in paths), *(f"{p}/speed" for p in paths),
-            f"/forceset/{K3_FORCE}/dissipated_energy"]
+    return [
+        "time",
+        *(f"{p}/value" for p in paths),
+        *(f"{p}/speed" for p in paths),
+        f"/forceset/{K3_FORCE}/dissipated_energy",
+    ]
 
 
 def states_text(result: StanceResult, *, name: str = "states.sto") -> str:

@@ -17,8 +17,17 @@ from typing import Any
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.model import COLE_NAMES, JOINTS
-from grf_mujoco.opensim.build import (COLE_FORCE, FOOT, K3_FORCE, POINT_BODIES, RECORD_KEY,
-                                      SPRINGS, cole_pattern, joint_name, model_kind)
+from grf_mujoco.opensim.build import (
+    COLE_FORCE,
+    FOOT,
+    K3_FORCE,
+    POINT_BODIES,
+    RECORD_KEY,
+    SPRINGS,
+    cole_pattern,
+    joint_name,
+    model_kind,
+)
 from grf_mujoco.params import PARAMETERS, PRESETS, SOLES, Params, make_params
 
 #: relative difference below which a value read from the mechanism equals the record's
@@ -58,11 +67,13 @@ def _record(m) -> tuple[dict[str, Any], str, str]:
     try:
         rec = json.loads(text.split(RECORD_KEY, 1)[1].strip())
         user = rec["params"]
-        si = {n: None if user[n] is None else float(user[n]) * PARAMETERS[n].to_si
-              for n in PARAMETERS}
+        si = {
+            n: None if user[n] is None else float(user[n]) * PARAMETERS[n].to_si for n in PARAMETERS
+        }
     except (ValueError, KeyError, TypeError) as exc:
-        raise ParameterError(f"OpenSim model {m.getName()!r}: its credits' parameter record "
-                             f"cannot be read ({exc})") from None
+        raise ParameterError(
+            f"OpenSim model {m.getName()!r}: its credits' parameter record cannot be read ({exc})"
+        ) from None
     preset, sole = str(rec.get("preset", "custom")), str(rec.get("sole", "custom"))
     if preset not in PRESETS or sole not in SOLES.get(preset, ()):
         preset = sole = "custom"
@@ -101,8 +112,9 @@ def _force(m, forces, name: str, class_name: str):
     import opensim
 
     if not forces.contains(name):
-        raise ParameterError(f"OpenSim model {m.getName()!r}: no force {name!r} "
-                             "(not a grf_mujoco model)")
+        raise ParameterError(
+            f"OpenSim model {m.getName()!r}: no force {name!r} (not a grf_mujoco model)"
+        )
     return getattr(opensim, class_name).safeDownCast(forces.get(name))
 
 
@@ -111,8 +123,10 @@ def _cole(m) -> tuple[dict[str, float], bool]:
     text = "".join(force.get_expression().split())
     match = cole_pattern().match(text)
     if match is None:
-        raise ParameterError(f"OpenSim force {COLE_FORCE!r}: expression {text!r} is not the "
-                             "Cole law grf_mujoco writes")
+        raise ParameterError(
+            f"OpenSim force {COLE_FORCE!r}: expression {text!r} is not the "
+            "Cole law grf_mujoco writes"
+        )
     groups = match.groups()
     clamp = groups[0] is not None
     values = groups[:6] if clamp else groups[6:]
@@ -133,5 +147,11 @@ def _touchdown(m, kind: str, mech: dict[str, float]) -> dict[str, float]:
     def vertical(rho_dot: float, rho: float) -> float:
         return v1 + rho_dot * cos - rho * om * sin
 
-    return dict(v1=v1, v2=vertical(u["r2"], mech["R2"]), v3=vertical(u["r3"], mech["R3"]),
-                v4=vertical(u["r3"] + u["r4"], mech["R3"] + mech["R4"]), theta0=th, omega0=om)
+    return dict(
+        v1=v1,
+        v2=vertical(u["r2"], mech["R2"]),
+        v3=vertical(u["r3"], mech["R3"]),
+        v4=vertical(u["r3"] + u["r4"], mech["R3"] + mech["R4"]),
+        theta0=th,
+        omega0=om,
+    )

@@ -28,9 +28,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
@@ -85,25 +85,41 @@ def load_fit(fit_dir: str | Path) -> FitRecord:
     try:
         rec = json.loads(path.read_text())
         trials = tuple(_fit_trial(t) for t in rec["trials"])
-        return FitRecord(path=path, model=rec["model"], preset=rec["preset"], sole=rec["sole"],
-                         mass_kg=float(rec["data"]["mass_kg"]), touchdown=rec["touchdown"],
-                         law=dict(rec.get("law") or {}), trials=trials, tol_bw=float(rec["tol_bw"]),
-                         on_bw=float(rec["data"]["touchdown_level_bw"]))
+        return FitRecord(
+            path=path,
+            model=rec["model"],
+            preset=rec["preset"],
+            sole=rec["sole"],
+            mass_kg=float(rec["data"]["mass_kg"]),
+            touchdown=rec["touchdown"],
+            law=dict(rec.get("law") or {}),
+            trials=trials,
+            tol_bw=float(rec["tol_bw"]),
+            on_bw=float(rec["data"]["touchdown_level_bw"]),
+        )
     except FileNotFoundError:
-        raise ParameterError(f"fit = {str(fit_dir)!r}: no fit.json there (write one with "
-                             "grf-mujoco fit)") from None
+        raise ParameterError(
+            f"fit = {str(fit_dir)!r}: no fit.json there (write one with grf-mujoco fit)"
+        ) from None
     except (KeyError, TypeError, ValueError) as exc:
-        raise ParameterError(f"fit = {str(path)!r}: not a fit.json of this version ({exc!r})") from None
+        raise ParameterError(
+            f"fit = {str(path)!r}: not a fit.json of this version ({exc!r})"
+        ) from None
 
 
 def _fit_trial(t: dict) -> FitTrial:
     timing = t.get("stride_timing") or {}
     contact = (timing.get("contact_s") or {}).get("mean") or t["measured"]["stance_s"]
-    return FitTrial(speed_ms=t["speed_ms"], params=dict(t["params"]), law=dict(t.get("law") or {}),
-                    aerial_s=t["aerial_s"],
-                    contact_s=float(contact), t_s=np.array(t["measured"]["t_s"]),
-                    mean_bw=np.array(t["measured"]["mean_bw"]),
-                    stance_s=float(t["measured"]["stance_s"]))
+    return FitTrial(
+        speed_ms=t["speed_ms"],
+        params=dict(t["params"]),
+        law=dict(t.get("law") or {}),
+        aerial_s=t["aerial_s"],
+        contact_s=float(contact),
+        t_s=np.array(t["measured"]["t_s"]),
+        mean_bw=np.array(t["measured"]["mean_bw"]),
+        stance_s=float(t["measured"]["stance_s"]),
+    )
 
 
 @dataclass(frozen=True)
@@ -155,8 +171,11 @@ def _aerial(fit: FitRecord, speed_ms: float, target: StanceSet | None) -> tuple[
         measured = target.timing.mean_aerial_s
         if measured is not None:
             return float(measured), "the target's measured aerial time"
-    known = [(t.speed_ms, t.aerial_s) for t in fit.trials
-             if t.speed_ms is not None and t.aerial_s is not None]
+    known = [
+        (t.speed_ms, t.aerial_s)
+        for t in fit.trials
+        if t.speed_ms is not None and t.aerial_s is not None
+    ]
     if len({s for s, _ in known}) >= 2:
         slope, icpt = np.polyfit(*np.array(known).T, 1)
         return float(icpt + slope * speed_ms), "the fit's aerial times, linear in speed"
@@ -168,17 +187,21 @@ def _law(fit: FitRecord, speed_ms: float) -> tuple[dict[str, float], str]:
     """The touchdown law's ratios at ``speed_ms``: linear in speed through the fit's trials."""
     known = [t for t in fit.trials if t.speed_ms is not None and t.law]
     if len({t.speed_ms for t in known}) >= 2 and any(
-            len({t.law[n] for t in known}) > 1 for n in known[0].law):
+        len({t.law[n] for t in known}) > 1 for n in known[0].law
+    ):
         speeds = np.array([t.speed_ms for t in known])
-        out = {n: float(np.polyval(np.polyfit(speeds, [t.law[n] for t in known], 1), speed_ms))
-               for n in known[0].law}
+        out = {
+            n: float(np.polyval(np.polyfit(speeds, [t.law[n] for t in known], 1), speed_ms))
+            for n in known[0].law
+        }
         return out, "the trials' ratios, linear in speed"
     trial = fit.trials[_source(fit, speed_ms)]
     return (dict(trial.law) or dict(fit.law)), "the fit's ratios"
 
 
-def predicted_params(fit: FitRecord, *, speed_kmh: float, sole: str | None,
-                     target: StanceSet | None) -> tuple[Params, list[str]]:
+def predicted_params(
+    fit: FitRecord, *, speed_kmh: float, sole: str | None, target: StanceSet | None
+) -> tuple[Params, list[str]]:
     """The fitted runner at ``speed_kmh`` (and ``sole``), and what it used besides the speed."""
     speed_ms = speed_kmh * KMH
     user = dict(fit.trials[_source(fit, speed_ms)].params)
@@ -191,18 +214,24 @@ def predicted_params(fit: FitRecord, *, speed_kmh: float, sole: str | None,
     if fit.touchdown == "flight":
         aerial, why = _aerial(fit, speed_ms, target)
         if aerial is None or not aerial > 0:
-            raise ParameterError("predict: the fit's touchdown law needs an aerial time; give the "
-                                 "target's record (--data)")
+            raise ParameterError(
+                "predict: the fit's touchdown law needs an aerial time; give the "
+                "target's record (--data)"
+            )
         law, how = _law(fit, speed_ms)
         user.update(law_velocities(law["kappa_body"], law["kappa_foot"], aerial))
         uses.append(f"aerial_s = {aerial:.4f} s ({why})")
-        uses.append(f"kappa_body = {law['kappa_body']:.4f}, kappa_foot = {law['kappa_foot']:.4f} "
-                    f"({how})")
+        uses.append(
+            f"kappa_body = {law['kappa_body']:.4f}, kappa_foot = {law['kappa_foot']:.4f} ({how})"
+        )
     if sole is not None:
         changed = _sole_change(fit.preset, sole)
         user.update(changed)
-        uses.append(f"the {sole} sole: " + ", ".join(f"{n} = {v:g}" for n, v in changed.items())
-                    + f" (where the {fit.preset} preset's soles differ; the fitted rest kept)")
+        uses.append(
+            f"the {sole} sole: "
+            + ", ".join(f"{n} = {v:g}" for n, v in changed.items())
+            + f" (where the {fit.preset} preset's soles differ; the fitted rest kept)"
+        )
     return make_params(fit.preset, sole or fit.sole, overrides=user), uses
 
 
@@ -222,9 +251,14 @@ def _sole_change(preset: str, sole: str) -> dict[str, float]:
     return {n: values[sole][n] for n in differ}
 
 
-def predict(fit_dir: str | Path, *, speed_kmh: float, sole: str | None = None,
-            data: str | Path | Sequence[str | Path] | StanceSet | None = None,
-            read: dict | None = None) -> Prediction:
+def predict(
+    fit_dir: str | Path,
+    *,
+    speed_kmh: float,
+    sole: str | None = None,
+    data: str | Path | Sequence[str | Path] | StanceSet | None = None,
+    read: dict | None = None,
+) -> Prediction:
     """Predict the fitted runner's vertical GRF at ``speed_kmh`` (module text: what it uses).
 
     Args:
@@ -256,8 +290,10 @@ def _target(data, mass_kg: float, speed_kmh: float, read: dict) -> StanceSet:
         raise ParameterError("data: the target records are at more than one speed")
     stated = trials[0].speed_ms
     if stated is not None and abs(stated - speed_kmh * KMH) > 1e-6:
-        raise ParameterError(f"speed = {speed_kmh:g} km/h: the target data are at {stated:g} m/s "
-                             f"({stated / KMH:g} km/h)")
+        raise ParameterError(
+            f"speed = {speed_kmh:g} km/h: the target data are at {stated:g} m/s "
+            f"({stated / KMH:g} km/h)"
+        )
     return dataclasses.replace(trials[0], speed_ms=speed_kmh * KMH)
 
 
@@ -268,9 +304,18 @@ def _unscored(fit, params, result, uses, src, speed_kmh, t_max) -> Prediction:
     dt = float(np.median(np.diff(fit.trials[src].t_s)))
     t = np.arange(0.0, t_max - t0, dt)
     model = np.interp(t + t0, result.t, result.grf_bw, right=0.0)
-    return Prediction(params=params, result=result, t_s=t, model_bw=model,
-                      curves={"unchanged": _on(t, fit.trials[src].t_s, fit.trials[src].mean_bw)},
-                      uses=tuple(uses), source=src, fit=fit, speed_kmh=speed_kmh, t_max=t_max)
+    return Prediction(
+        params=params,
+        result=result,
+        t_s=t,
+        model_bw=model,
+        curves={"unchanged": _on(t, fit.trials[src].t_s, fit.trials[src].mean_bw)},
+        uses=tuple(uses),
+        source=src,
+        fit=fit,
+        speed_kmh=speed_kmh,
+        t_max=t_max,
+    )
 
 
 def _on(t: np.ndarray, t_src: np.ndarray, y_src: np.ndarray, scale: float = 1.0) -> np.ndarray:
@@ -278,29 +323,53 @@ def _on(t: np.ndarray, t_src: np.ndarray, y_src: np.ndarray, scale: float = 1.0)
     return np.interp(t * scale, t_src, y_src, right=0.0)
 
 
-def _scored(fit, params, result, uses, src, speed_kmh, t_max, target: StanceSet,
-            tgt: Target) -> Prediction:
+def _scored(
+    fit, params, result, uses, src, speed_kmh, t_max, target: StanceSet, tgt: Target
+) -> Prediction:
     model = model_curve(result, tgt)
     if model is None:
         raise ParameterError("predict: the predicted stance never reaches the touchdown level")
     s = fit.trials[src]
     t = tgt.t_s
     contact, aerial = target.timing.mean_contact_s, target.timing.mean_aerial_s
-    curves = {"measured": tgt.mean_bw, "model": model, "unchanged": _on(t, s.t_s, s.mean_bw),
-              "time_scaled": _on(t, s.t_s, s.mean_bw, scale=s.contact_s / contact)}
+    curves = {
+        "measured": tgt.mean_bw,
+        "model": model,
+        "unchanged": _on(t, s.t_s, s.mean_bw),
+        "time_scaled": _on(t, s.t_s, s.mean_bw, scale=s.contact_s / contact),
+    }
     two = {}
     if aerial is not None and s.aerial_s is not None:
         anchor = fit_impact(s.t_s, s.mean_bw, contact_s=s.contact_s, aerial_s=s.aerial_s)
         curves["two_mass"] = anchor.at(contact_s=contact, aerial_s=aerial).bw(t)
-        two = {"impact_dt_s": anchor.model.impact_dt_s, "impact_dv_ms": anchor.model.impact_dv_ms,
-               "contact_s": contact, "aerial_s": aerial}
-    scores = {name: {"rmse_bw": rmse(tgt.mean_bw, y), "r2": r2(tgt.mean_bw, y)}
-              for name, y in curves.items() if name != "measured"}
-    return Prediction(params=params, result=result, t_s=t, model_bw=model, curves=curves,
-                      uses=tuple(uses) + (f"contact_s = {contact:.4f} s (the target's measured "
-                                          "contact time, for the time-scaled and two-mass "
-                                          "baselines only)",),
-                      source=src, fit=fit, speed_kmh=speed_kmh, t_max=t_max, target=target,
-                      scores=scores, two_mass=two)
-
-
+        two = {
+            "impact_dt_s": anchor.model.impact_dt_s,
+            "impact_dv_ms": anchor.model.impact_dv_ms,
+            "contact_s": contact,
+            "aerial_s": aerial,
+        }
+    scores = {
+        name: {"rmse_bw": rmse(tgt.mean_bw, y), "r2": r2(tgt.mean_bw, y)}
+        for name, y in curves.items()
+        if name != "measured"
+    }
+    return Prediction(
+        params=params,
+        result=result,
+        t_s=t,
+        model_bw=model,
+        curves=curves,
+        uses=tuple(uses)
+        + (
+            f"contact_s = {contact:.4f} s (the target's measured "
+            "contact time, for the time-scaled and two-mass "
+            "baselines only)",
+        ),
+        source=src,
+        fit=fit,
+        speed_kmh=speed_kmh,
+        t_max=t_max,
+        target=target,
+        scores=scores,
+        two_mass=two,
+    )

@@ -44,11 +44,17 @@ def _landmarks(pred: Prediction) -> dict[str, dict[str, float | None]]:
     if pred.target is not None:
         return peak_errors(pred.target, pred.fit.on_bw, pred.result)
     peaks, top, t_top = model_peaks(pred.result, pred.fit.on_bw)
-    out = {key: {"measured": None, "model": None if getattr(peaks, name) is None
-                 else getattr(peaks, name) * scale}
-           for key, (name, scale) in PEAKS.items()}
-    out["peak_bw"], out["peak_t_ms"] = {"measured": None, "model": top}, {"measured": None,
-                                                                           "model": t_top * 1e3}
+    out = {
+        key: {
+            "measured": None,
+            "model": None if getattr(peaks, name) is None else getattr(peaks, name) * scale,
+        }
+        for key, (name, scale) in PEAKS.items()
+    }
+    out["peak_bw"], out["peak_t_ms"] = (
+        {"measured": None, "model": top},
+        {"measured": None, "model": t_top * 1e3},
+    )
     return out
 
 
@@ -56,27 +62,46 @@ def predict_record(pred: Prediction) -> dict[str, Any]:
     """The content of ``predict.json``."""
     p = pred.params
     rec: dict[str, Any] = {
-        "format": FORMAT, "fit": str(pred.fit.path), "model": pred.fit.model,
-        "speed_kmh": pred.speed_kmh, "speed_ms": pred.speed_kmh / 3.6, "sole": p.sole,
-        "uses": list(pred.uses), "source_trial": pred.source,
+        "format": FORMAT,
+        "fit": str(pred.fit.path),
+        "model": pred.fit.model,
+        "speed_kmh": pred.speed_kmh,
+        "speed_ms": pred.speed_kmh / 3.6,
+        "sole": p.sole,
+        "uses": list(pred.uses),
+        "source_trial": pred.source,
         "source_speed_ms": pred.fit.trials[pred.source].speed_ms,
         "params": {k: v for k, v in p.user_values().items() if v is not None},
-        "landmarks": _landmarks(pred), "t_max_s": pred.t_max,
+        "landmarks": _landmarks(pred),
+        "t_max_s": pred.t_max,
         "status": pred.result.status.value,
     }
     if pred.target is None:
         return rec
-    rec.update({
-        "data": {"sources": list(pred.target.sources), "n_steps": pred.target.n_steps,
-                 "stride_timing": pred.target.timing.as_dict()},
-        "rmse_bw": pred.scores["model"]["rmse_bw"], "r2": pred.scores["model"]["r2"],
-        "baselines": {name: dict(pred.scores[name], **({"impact": pred.two_mass}
-                                                        if name == "two_mass" else {}))
-                      for name in BASELINES if name in pred.scores},
-        "beats_time_scaled": pred.beats_time_scaled,
-        "beats": {name: pred.scores["model"]["rmse_bw"] < pred.scores[name]["rmse_bw"]
-                  for name in BASELINES if name in pred.scores},
-    })
+    rec.update(
+        {
+            "data": {
+                "sources": list(pred.target.sources),
+                "n_steps": pred.target.n_steps,
+                "stride_timing": pred.target.timing.as_dict(),
+            },
+            "rmse_bw": pred.scores["model"]["rmse_bw"],
+            "r2": pred.scores["model"]["r2"],
+            "baselines": {
+                name: dict(
+                    pred.scores[name], **({"impact": pred.two_mass} if name == "two_mass" else {})
+                )
+                for name in BASELINES
+                if name in pred.scores
+            },
+            "beats_time_scaled": pred.beats_time_scaled,
+            "beats": {
+                name: pred.scores["model"]["rmse_bw"] < pred.scores[name]["rmse_bw"]
+                for name in BASELINES
+                if name in pred.scores
+            },
+        }
+    )
     return rec
 
 

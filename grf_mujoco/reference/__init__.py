@@ -36,8 +36,21 @@ from grf_mujoco.reference.lagrange import accelerations, energies, horizontal_gr
 from grf_mujoco.reference.printed import printed_accelerations, printed_touchdown
 
 __all__ = [
-    "DEFAULT_ATOL", "DEFAULT_RTOL", "ENGINE_EQUATIONS", "EQUATIONS", "METHOD", "DenseState",
-    "accelerations", "energies", "grf_at", "horizontal_grf", "initial_state", "integrate",
-    "param_vector", "printed_accelerations", "printed_touchdown", "simulate_engine",
+    "DEFAULT_ATOL",
+    "DEFAULT_RTOL",
+    "ENGINE_EQUATIONS",
+    "EQUATIONS",
+    "METHOD",
+    "DenseState",
+    "accelerations",
+    "energies",
+    "grf_at",
+    "horizontal_grf",
+    "initial_state",
+    "integrate",
+    "param_vector",
+    "printed_accelerations",
+    "printed_touchdown",
+    "simulate_engine",
     "simulate_reference",
 ]

@@ -31,8 +31,25 @@ from sympy.printing.numpy import NumPyPrinter
 GENERATED = Path(__file__).resolve().parent / "_eom_generated.py"
 
 #: parameter order of every generated function's ``p`` argument
-PARAM_NAMES = ("m1", "m2", "m3", "m4", "I_shank", "R2", "R3", "R4",
-               "k1", "k2", "k3", "k45", "c1", "c2", "c4", "k_theta", "g")
+PARAM_NAMES = (
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "I_shank",
+    "R2",
+    "R3",
+    "R4",
+    "k1",
+    "k2",
+    "k3",
+    "k45",
+    "c1",
+    "c2",
+    "c4",
+    "k_theta",
+    "g",
+)
 COORDS = {"4dof": ("x1", "r2", "r3", "r4"), "5dof": ("x1", "theta", "r2", "r3", "r4")}
 
 P = dict(zip(PARAM_NAMES, sp.symbols(PARAM_NAMES, real=True)))
@@ -102,15 +119,22 @@ def derive(kind: str) -> dict[str, sp.Expr | sp.Matrix]:
         mixed = sum(sp.diff(dT_dqd, q[k]) * qd[k] for k in range(n))
         f[j] = Q[j] - sp.diff(D, qd[j]) - sp.diff(V, q[j]) + sp.diff(T, q[j]) - mixed
     out: dict = dict(
-        M=M.applyfunc(_tidy), f=f.applyfunc(_tidy), T=_tidy(T), V=_tidy(V),
-        P_diss=_tidy(2 * D), q=q, qd=qd, qdd=qdd,
+        M=M.applyfunc(_tidy),
+        f=f.applyfunc(_tidy),
+        T=_tidy(T),
+        V=_tidy(V),
+        P_diss=_tidy(2 * D),
+        q=q,
+        qd=qd,
+        qdd=qdd,
     )
     if kind == "5dof":
         # Gravity and the Cole force are vertical, so the only horizontal
         # external force is the world's reaction on the foot (whose x is fixed).
         px = sum(m * v[0] for m, v in zip(masses, vel))
-        fx = sum(sp.diff(px, qi) * qdi + sp.diff(px, qdi) * qddi
-                 for qi, qdi, qddi in zip(q, qd, qdd))
+        fx = sum(
+            sp.diff(px, qi) * qdi + sp.diff(px, qdi) * qddi for qi, qdi, qddi in zip(q, qd, qdd)
+        )
         out["Fx"] = _tidy(fx)
     return out
 
@@ -143,8 +167,9 @@ def _unpack_lines(kind: str, what: tuple[str, ...]) -> list[str]:
     return lines
 
 
-def _function(name: str, args: tuple[str, ...], kind: str, exprs, shape: tuple[int, ...],
-              doc: str) -> str:
+def _function(
+    name: str, args: tuple[str, ...], kind: str, exprs, shape: tuple[int, ...], doc: str
+) -> str:
     """Source of one NumPy function computing ``exprs`` (flat, row-major) with CSE."""
     subs, reduced = sp.cse(list(exprs), symbols=sp.numbered_symbols("t"), optimizations="basic")
     body = [f"def {name}({', '.join(args)}):", f'    """{doc}"""']
@@ -216,41 +241,89 @@ def generate_source() -> str:
     for kind in ("4dof", "5dof"):
         eq = derive(kind)
         n = len(eq["q"])
-        parts.append(_function(
-            f"mass_matrix_{kind}", ("q", "p"), kind, list(eq["M"]), (n, n),
-            f"Mass matrix M(q) of the {kind} mechanism, shape (..., {n}, {n})."))
-        parts.append(_function(
-            f"forces_{kind}", ("q", "qd", "F", "p"), kind, list(eq["f"]), (n,),
-            f"f(q, q̇, F) with M·q̈ = f ({kind}): springs, dampers, gravity, "
-            f"velocity terms and F on x1; shape (..., {n})."))
-        parts.append(_function(
-            f"kinetic_energy_{kind}", ("q", "qd", "p"), kind, [eq["T"]], (),
-            f"Kinetic energy T (J) of the {kind} mechanism, shape (...)."))
-        parts.append(_function(
-            f"potential_energy_{kind}", ("q", "p"), kind, [eq["V"]], (),
-            f"Potential energy V (J): gravity (z from the touchdown foot point) "
-            f"and springs, {kind}; shape (...)."))
-        parts.append(_function(
-            f"dissipated_power_{kind}", ("q", "qd", "p"), kind, [eq["P_diss"]], (),
-            f"Power (W) the dampers c1, c2, c4 dissipate, {kind}; shape (...)."))
+        parts.append(
+            _function(
+                f"mass_matrix_{kind}",
+                ("q", "p"),
+                kind,
+                list(eq["M"]),
+                (n, n),
+                f"Mass matrix M(q) of the {kind} mechanism, shape (..., {n}, {n}).",
+            )
+        )
+        parts.append(
+            _function(
+                f"forces_{kind}",
+                ("q", "qd", "F", "p"),
+                kind,
+                list(eq["f"]),
+                (n,),
+                f"f(q, q̇, F) with M·q̈ = f ({kind}): springs, dampers, gravity, "
+                f"velocity terms and F on x1; shape (..., {n}).",
+            )
+        )
+        parts.append(
+            _function(
+                f"kinetic_energy_{kind}",
+                ("q", "qd", "p"),
+                kind,
+                [eq["T"]],
+                (),
+                f"Kinetic energy T (J) of the {kind} mechanism, shape (...).",
+            )
+        )
+        parts.append(
+            _function(
+                f"potential_energy_{kind}",
+                ("q", "p"),
+                kind,
+                [eq["V"]],
+                (),
+                f"Potential energy V (J): gravity (z from the touchdown foot point) "
+                f"and springs, {kind}; shape (...).",
+            )
+        )
+        parts.append(
+            _function(
+                f"dissipated_power_{kind}",
+                ("q", "qd", "p"),
+                kind,
+                [eq["P_diss"]],
+                (),
+                f"Power (W) the dampers c1, c2, c4 dissipate, {kind}; shape (...).",
+            )
+        )
         if kind == "5dof":
-            parts.append(_function(
-                "horizontal_grf_5dof", ("q", "qd", "qdd", "p"), kind, [eq["Fx"]], (),
-                "Horizontal force (N, +x forward) of the world on the foot: the rate "
-                "of the point masses' horizontal momentum; shape (...)."))
+            parts.append(
+                _function(
+                    "horizontal_grf_5dof",
+                    ("q", "qd", "qdd", "p"),
+                    kind,
+                    [eq["Fx"]],
+                    (),
+                    "Horizontal force (N, +x forward) of the world on the foot: the rate "
+                    "of the point masses' horizontal momentum; shape (...).",
+                )
+            )
     return "\n\n".join(p.rstrip("\n") + "\n" for p in parts)
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--check", action="store_true",
-                    help="exit 1 if the generated module is not current; write nothing")
+    ap.add_argument(
+        "--check",
+        action="store_true",
+        help="exit 1 if the generated module is not current; write nothing",
+    )
     args = ap.parse_args(argv)
     text = generate_source()
     if args.check:
         current = GENERATED.read_text() if GENERATED.exists() else ""
         if current != text:
-            print(f"{GENERATED.name} is stale: run python -m grf_mujoco.reference.derive_eom", file=sys.stderr)
+            print(
+                f"{GENERATED.name} is stale: run python -m grf_mujoco.reference.derive_eom",
+                file=sys.stderr,
+            )
             return 1
         print(f"{GENERATED.name} is current")
         return 0

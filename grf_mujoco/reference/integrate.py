@@ -100,6 +100,7 @@ def _resolve_model(params, model, clamp) -> tuple[Params, str, float | None, boo
 
 def _failure_event(kind: str, equations: str):
     """A terminal event at the engine's sanity limits (≤ 0 means failed)."""
+
     def failed(t: float, y: np.ndarray) -> float:
         if equations == "printed":
             # r2, r3 = x3 − x1, r4 = x4 − x3; θ is y[4]
@@ -136,7 +137,9 @@ def _check_start(kind: str, equations: str, y0, t_span) -> tuple[np.ndarray, tup
     y0 = np.asarray(y0, dtype=float)
     ndof = 5 if equations == "printed" else len(mjcf.JOINTS[kind])
     if y0.shape != (2 * ndof,):
-        raise ParameterError(f"y0: shape {y0.shape}, expected ({2 * ndof},) for {kind}, {equations}")
+        raise ParameterError(
+            f"y0: shape {y0.shape}, expected ({2 * ndof},) for {kind}, {equations}"
+        )
     if not np.all(np.isfinite(y0)):
         raise ParameterError(f"y0 = [{', '.join(f'{v:.4g}' for v in y0)}]: not finite")
     return y0, (t0, t1)
@@ -155,9 +158,11 @@ def _liftoff_event(terminal: bool):
 def _check_solution(sol) -> None:
     """Raise SimulationError if solve_ivp failed or the state left the sane range."""
     if sol.status < 0:
-        raise SimulationError(f"reference integration failed: {sol.message}; "
-                              "check the parameters or loosen rtol", time=float(sol.t[-1]),
-                              state=sol.y[:, -1])
+        raise SimulationError(
+            f"reference integration failed: {sol.message}; check the parameters or loosen rtol",
+            time=float(sol.t[-1]),
+            state=sol.y[:, -1],
+        )
     if sol.t_events[1].size:
         tf, yf = float(sol.t_events[1][0]), sol.y_events[1][0]
         state = ", ".join(f"{v:.4g}" for v in yf)
@@ -165,7 +170,8 @@ def _check_solution(sol) -> None:
             f"reference run failed at t = {tf:.5g} s: the state left the sane range "
             f"(penetration {MAX_PENETRATION * 100:g} cm, stretch {MAX_STRETCH:g} m or leg angle "
             f"{math.degrees(MAX_LEG_ANGLE):g} deg); state = [{state}]; check the parameters",
-            time=tf, state=yf,
+            time=tf,
+            state=yf,
         )
 
 
@@ -206,9 +212,18 @@ def integrate(
     liftoff, failure = _liftoff_event(stop_at_liftoff), _failure_event(kind, equations)
     try:
         # t_bound = t1: DOP853 clips its last step there, so no call reaches past t1
-        sol = solve_ivp(rhs, (t0, t1), y0, method=METHOD, rtol=rtol, atol=atol,
-                        first_step=min(FIRST_STEP, t1 - t0), max_step=MAX_STEP,
-                        dense_output=True, events=(liftoff, failure))
+        sol = solve_ivp(
+            rhs,
+            (t0, t1),
+            y0,
+            method=METHOD,
+            rtol=rtol,
+            atol=atol,
+            first_step=min(FIRST_STEP, t1 - t0),
+            max_step=MAX_STEP,
+            dense_output=True,
+            events=(liftoff, failure),
+        )
     except (TooManyCalls, NonFiniteState) as exc:
         raise run_failure(exc) from None
     _check_solution(sol)
@@ -222,8 +237,10 @@ def integrate(
 def _n_samples(t_max: float, dt: float) -> int:
     n_samples = int(math.ceil(t_max / dt - 1e-9))
     if n_samples > MAX_SAMPLES:
-        raise ParameterError(f"t_max = {t_max:g} s with dt = {dt:g} s: {n_samples} samples "
-                             f"exceed {MAX_SAMPLES}; use a larger dt or a shorter t_max")
+        raise ParameterError(
+            f"t_max = {t_max:g} s with dt = {dt:g} s: {n_samples} samples "
+            f"exceed {MAX_SAMPLES}; use a larger dt or a shorter t_max"
+        )
     return n_samples
 
 
@@ -238,7 +255,10 @@ def _samples(dense: DenseState, dt: float, n_samples: int, liftoff_t: float | No
         i = int(np.argmax(bad))
         raise SimulationError(
             f"reference run failed at t = {t[i]:.5g} s: the dense output is not finite there; "
-            "check the parameters", time=float(t[i]), state=np.concatenate((q[i], qd[i])))
+            "check the parameters",
+            time=float(t[i]),
+            state=np.concatenate((q[i], qd[i])),
+        )
     if liftoff_t is not None:
         q[-1, 0] = 0.0  # the event's root up to its tolerance: the foot is at the ground
     return t, q, qd
@@ -292,18 +312,36 @@ def simulate_reference(
     dt = check_number("dt", dt, "s")
     n_samples = _n_samples(t_max, dt)
     dense, liftoff_t, nfev = integrate(
-        params, kind, initial_state(params, kind, equations), (0.0, n_samples * dt),
-        equations=equations, clamp=clamp, stop_at_liftoff=stop_at_liftoff, rtol=rtol, atol=atol)
+        params,
+        kind,
+        initial_state(params, kind, equations),
+        (0.0, n_samples * dt),
+        equations=equations,
+        clamp=clamp,
+        stop_at_liftoff=stop_at_liftoff,
+        rtol=rtol,
+        atol=atol,
+    )
     t, q, qd = _samples(dense, dt, n_samples, liftoff_t)
     grf_x_n = None
     if kind == "5dof" and equations == "lagrange":
         force = cole_force(q[:, 0], qd[:, 0], *params.cole, clamp=clamp)
         grf_x_n = lagrange.horizontal_grf(params, q, qd, force)
     engine = next(e for e, eq in ENGINE_EQUATIONS.items() if eq == equations)
-    return assemble_result(params, kind, q, qd, t, liftoff_t, engine=engine,
-                           integrator=METHOD, dt=dt, clamp=clamp, grf_x_n=grf_x_n,
-                           reference=ReferenceInfo(equations=equations, rtol=rtol, atol=atol,
-                                                   nfev=nfev, dense=dense))
+    return assemble_result(
+        params,
+        kind,
+        q,
+        qd,
+        t,
+        liftoff_t,
+        engine=engine,
+        integrator=METHOD,
+        dt=dt,
+        clamp=clamp,
+        grf_x_n=grf_x_n,
+        reference=ReferenceInfo(equations=equations, rtol=rtol, atol=atol, nfev=nfev, dense=dense),
+    )
 
 
 def simulate_engine(
@@ -332,16 +370,24 @@ def simulate_engine(
             "drop --ground (it selects how MuJoCo applies it)"
         )
     if engine not in ENGINE_EQUATIONS:
-        raise ParameterError(f"engine = {engine!r}: not a reference engine; valid: "
-                             f"{', '.join(ENGINE_EQUATIONS)}")
+        raise ParameterError(
+            f"engine = {engine!r}: not a reference engine; valid: {', '.join(ENGINE_EQUATIONS)}"
+        )
     if integrator not in (None, METHOD):
         raise ParameterError(
             f"integrator = {integrator!r}: engine {engine!r} integrates with {METHOD} at "
             f"rtol {DEFAULT_RTOL:g}; drop --integrator (it selects MuJoCo's integrator)"
         )
-    return simulate_reference(params, model=model, equations=ENGINE_EQUATIONS[engine], dt=dt,
-                              t_max=t_max, clamp=clamp, stop_at_liftoff=stop_at_liftoff,
-                              allow_unphysical=allow_unphysical)
+    return simulate_reference(
+        params,
+        model=model,
+        equations=ENGINE_EQUATIONS[engine],
+        dt=dt,
+        t_max=t_max,
+        clamp=clamp,
+        stop_at_liftoff=stop_at_liftoff,
+        allow_unphysical=allow_unphysical,
+    )
 
 
 def grf_at(reference: StanceResult, t: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:

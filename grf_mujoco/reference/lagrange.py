@@ -24,12 +24,14 @@ _DISSIPATED = {"4dof": eom.dissipated_power_4dof, "5dof": eom.dissipated_power_5
 def param_vector(params: Params) -> tuple[float, ...]:
     """The generated functions' ``p``: floats in the order of ``eom.PARAM_NAMES``."""
     derived = {"k45": params.k45, "k_theta": params.k_theta}
-    return tuple(float(derived[n]) if n in derived else float(getattr(params, n))
-                 for n in eom.PARAM_NAMES)
+    return tuple(
+        float(derived[n]) if n in derived else float(getattr(params, n)) for n in eom.PARAM_NAMES
+    )
 
 
-def accelerations(params: Params, kind: str, q: np.ndarray, qd: np.ndarray,
-                  force: np.ndarray | float) -> np.ndarray:
+def accelerations(
+    params: Params, kind: str, q: np.ndarray, qd: np.ndarray, force: np.ndarray | float
+) -> np.ndarray:
     """q̈ from Lagrange's equations, M(q)·q̈ = f(q, q̇, F).
 
     Args:
@@ -48,8 +50,9 @@ def accelerations(params: Params, kind: str, q: np.ndarray, qd: np.ndarray,
     return np.linalg.solve(M, f[..., None])[..., 0]
 
 
-def horizontal_grf(params: Params, q: np.ndarray, qd: np.ndarray,
-                   force: np.ndarray | float) -> np.ndarray:
+def horizontal_grf(
+    params: Params, q: np.ndarray, qd: np.ndarray, force: np.ndarray | float
+) -> np.ndarray:
     """Horizontal force of the world on the foot (N, +x forward), 5-DOF.
 
     The rate of the point masses' total horizontal momentum (the foot's x is

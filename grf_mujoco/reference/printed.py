@@ -14,8 +14,9 @@ import numpy as np
 from grf_mujoco.params import Params
 
 
-def printed_accelerations(params: Params, y: np.ndarray, yd: np.ndarray,
-                          force: np.ndarray | float) -> np.ndarray:
+def printed_accelerations(
+    params: Params, y: np.ndarray, yd: np.ndarray, force: np.ndarray | float
+) -> np.ndarray:
     """(ẍ1, r̈2, ẍ3, ẍ4, θ̈) of the equations as printed (Andrade et al. 2015).
 
     Args:
@@ -35,14 +36,21 @@ def printed_accelerations(params: Params, y: np.ndarray, yd: np.ndarray,
     R2, R3 = p.R2, p.R3
     I_G = p.I_shank + m2 * R2**2 + m3 * R3**2
     a1 = force / m1 + (c1 / m1) * r3d * cos + (k1 * r3 + c2 * r2d + k2 * r2) / m1 * cos - g
-    a_r2 = (-a1 * cos - (c2 / m2) * r2d + (thd**2 - (k2 + k3) / m2) * r2
-            + (k3 / m2) * r3 - g)
-    a3 = ((c4 / m3) * (x4d - x3d) + k45 / m3 * (x4 - x3)
-          - (k1 * r3 + k3 * (r3 - r2)) / m3 * cos - (c1 / m3) * r3d * cos - g)
+    a_r2 = -a1 * cos - (c2 / m2) * r2d + (thd**2 - (k2 + k3) / m2) * r2 + (k3 / m2) * r3 - g
+    a3 = (
+        (c4 / m3) * (x4d - x3d)
+        + k45 / m3 * (x4 - x3)
+        - (k1 * r3 + k3 * (r3 - r2)) / m3 * cos
+        - (c1 / m3) * r3d * cos
+        - g
+    )
     a4 = -(c4 / m4) * (x4d - x3d) - k45 / m4 * (x4 - x3) - g
-    a_th = ((m2 * R2 + m3 * R3) / I_G * a1 * sin
-            - 2 * (m2 * R2 * r2d + m3 * R3 * r3d) / I_G * thd
-            - p.k_theta / I_G * th + m2 * R2 * g / I_G * sin)
+    a_th = (
+        (m2 * R2 + m3 * R3) / I_G * a1 * sin
+        - 2 * (m2 * R2 * r2d + m3 * R3 * r3d) / I_G * thd
+        - p.k_theta / I_G * th
+        + m2 * R2 * g / I_G * sin
+    )
     return np.stack(np.broadcast_arrays(a1, a_r2, a3, a4, a_th), axis=-1)
 
 
@@ -62,6 +70,7 @@ def printed_touchdown(params: Params, kind: str) -> tuple[np.ndarray, np.ndarray
 
 def to_result_coords(kind: str, y: np.ndarray, yd: np.ndarray):
     """(x1, r2, x3, x4, θ) → the result's (x1, [θ,] r2, r3, r4); shapes (..., 5) → (..., n)."""
+
     def convert(a):
         x1, r2, x3, x4, th = np.moveaxis(a, -1, 0)
         cols = [x1, th, r2, x3 - x1, x4 - x3] if kind == "5dof" else [x1, r2, x3 - x1, x4 - x3]

@@ -11,7 +11,7 @@ and :class:`TooManyCalls` into one-line SimulationErrors.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
@@ -52,16 +52,21 @@ def run_failure(exc: TooManyCalls | NonFiniteState) -> SimulationError:
         return SimulationError(
             f"reference integration stopped at t = {exc.t:.5f} s after {MAX_NFEV} "
             "right-hand-side calls; loosen rtol/atol or check the parameters",
-            time=exc.t, state=exc.y)
+            time=exc.t,
+            state=exc.y,
+        )
     return SimulationError(
         f"reference run failed at t = {exc.t:.5g} s: {exc.what}; state = {_state_text(exc.y)}; "
         "velocities, stiffnesses or masses this far from a running human's overflow float64: "
         "check the parameters (the plausible ranges hold without --allow-unphysical)",
-        time=exc.t, state=exc.y)
+        time=exc.t,
+        state=exc.y,
+    )
 
 
-def right_hand_side(params: Params, kind: str, equations: str, clamp: bool
-                    ) -> tuple[Rhs, list[int]]:
+def right_hand_side(
+    params: Params, kind: str, equations: str, clamp: bool
+) -> tuple[Rhs, list[int]]:
     """f(t, y) for solve_ivp and a one-element call counter; raises the two exceptions above."""
     build = _printed if equations == "printed" else _lagrange
     raw = build(params, kind, clamp)
@@ -83,6 +88,7 @@ def right_hand_side(params: Params, kind: str, equations: str, clamp: bool
         if not np.all(np.isfinite(out)):
             raise NonFiniteState(t, y, "the equations of motion gave a non-finite rate")
         return out
+
     return rhs, calls
 
 
@@ -105,6 +111,7 @@ def _printed(params: Params, kind: str, clamp: bool) -> Callable[[np.ndarray], n
         if kind == "4dof":
             acc[4] = 0.0  # hinge locked (it stays at 0 anyway)
         return np.concatenate((y[5:], acc))
+
     return raw
 
 
@@ -120,4 +127,5 @@ def _lagrange(params: Params, kind: str, clamp: bool) -> Callable[[np.ndarray], 
         F = cole_force(float(y[0]), float(y[n]), *cole, clamp=clamp)
         M = M4 if M4 is not None else mass(q, p)
         return np.concatenate((qd, np.linalg.solve(M, forces(q, qd, F, p))))
+
     return raw

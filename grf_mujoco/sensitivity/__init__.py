@@ -25,5 +25,14 @@ from grf_mujoco.sensitivity.pipeline import SensitivityResult, model_evaluator, 
 from grf_mujoco.sensitivity.report import write_outputs
 from grf_mujoco.sensitivity.space import Space, model_space
 
-__all__ = ["METRICS", "ModelSetup", "Outputs", "SensitivityResult", "Space", "model_evaluator",
-           "model_space", "run_sensitivity", "write_outputs"]
+__all__ = [
+    "METRICS",
+    "ModelSetup",
+    "Outputs",
+    "SensitivityResult",
+    "Space",
+    "model_evaluator",
+    "model_space",
+    "run_sensitivity",
+    "write_outputs",
+]

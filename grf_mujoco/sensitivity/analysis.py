@@ -100,8 +100,9 @@ def salib(part: str):
 
         return importlib.import_module(f"SALib.{part}")
     except ImportError:
-        raise ParameterError("sensitivity analysis needs SALib "
-                             "(pip install grf_mujoco[sensitivity])") from None
+        raise ParameterError(
+            "sensitivity analysis needs SALib (pip install grf_mujoco[sensitivity])"
+        ) from None
 
 
 #: the most runs a design may have: the design's rows, their parameter sets and their outputs
@@ -118,8 +119,9 @@ def design_runs(method: str, n: int, d: int, second_order: bool = True) -> int:
     return n * (2 * d + 2 if second_order else d + 2)
 
 
-def check_design_args(method: str, n: object, seed: object, *, d: int = 1,
-                      second_order: bool = True) -> tuple[str, int, int]:
+def check_design_args(
+    method: str, n: object, seed: object, *, d: int = 1, second_order: bool = True
+) -> tuple[str, int, int]:
     """(method, n, seed) checked; one-line errors.  ``d``: the inputs varied (the design's
     size, refused past MAX_RUNS; 1, the least, when not known yet)."""
     check_choice("--method", method, METHODS)
@@ -127,12 +129,16 @@ def check_design_args(method: str, n: object, seed: object, *, d: int = 1,
         raise ParameterError(f"--n = {n!r}: must be a whole number >= 2")
     runs = design_runs(method, n, d, second_order and method == "sobol")
     if runs > MAX_RUNS:
-        raise ParameterError(f"--n = {n}: {runs:.4g} runs ({method}, {d} parameter"
-                             f"{'s' if d != 1 else ''}), over the {MAX_RUNS} a design may have "
-                             "in memory; a smaller --n")
+        raise ParameterError(
+            f"--n = {n}: {runs:.4g} runs ({method}, {d} parameter"
+            f"{'s' if d != 1 else ''}), over the {MAX_RUNS} a design may have "
+            "in memory; a smaller --n"
+        )
     if method == "sobol" and n & (n - 1):
-        raise ParameterError(f"--n = {n}: Sobol' designs need a power of 2 (e.g. "
-                             f"{1 << (n.bit_length() - 1)} or {1 << n.bit_length()})")
+        raise ParameterError(
+            f"--n = {n}: Sobol' designs need a power of 2 (e.g. "
+            f"{1 << (n.bit_length() - 1)} or {1 << n.bit_length()})"
+        )
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ParameterError(f"--seed = {seed!r}: must be a whole number >= 0")
     return method, n, seed
@@ -140,17 +146,27 @@ def check_design_args(method: str, n: object, seed: object, *, d: int = 1,
 
 def check_max_missing(max_missing: object) -> float:
     """A share of blocks in [0, 1); one-line error."""
-    if (isinstance(max_missing, bool) or not isinstance(max_missing, (int, float))
-            or not 0 <= max_missing < 1):
+    if (
+        isinstance(max_missing, bool)
+        or not isinstance(max_missing, (int, float))
+        or not 0 <= max_missing < 1
+    ):
         raise ParameterError(f"--max-missing = {max_missing!r}: must be a share in [0, 1)")
     return float(max_missing)
 
 
-def sample(space: Space, *, method: str = DEFAULT_METHOD, n: int = DEFAULT_N,
-           seed: int = DEFAULT_SEED, second_order: bool = True) -> Design:
+def sample(
+    space: Space,
+    *,
+    method: str = DEFAULT_METHOD,
+    n: int = DEFAULT_N,
+    seed: int = DEFAULT_SEED,
+    second_order: bool = True,
+) -> Design:
     """The design of ``method``: N·(2d+2) (or N·(d+2)) Sobol' rows, or N·(d+1) Morris rows."""
-    method, n, seed = check_design_args(method, n, seed, d=len(space.names),
-                                        second_order=second_order)
+    method, n, seed = check_design_args(
+        method, n, seed, d=len(space.names), second_order=second_order
+    )
     salib("sample")
     from SALib.sample import morris, sobol
 
@@ -166,25 +182,31 @@ def complete_blocks(y: np.ndarray, block: int) -> np.ndarray:
     return np.all(np.isfinite(y.reshape(-1, block)), axis=1)
 
 
-def analyze(space: Space, design: Design, outputs: Outputs, *,
-            max_missing: float = DEFAULT_MAX_MISSING) -> list[MetricIndices]:
+def analyze(
+    space: Space, design: Design, outputs: Outputs, *, max_missing: float = DEFAULT_MAX_MISSING
+) -> list[MetricIndices]:
     """Each metric's indices from the complete blocks (the module docstring's policy)."""
     check_max_missing(max_missing)
     if outputs.Y.shape[0] != design.X.shape[0]:
         raise ValueError("analyze: the outputs and the design differ in length")
-    return [_one_metric(space, design, name, outputs.Y[:, j], max_missing)
-            for j, name in enumerate(outputs.metrics)]
+    return [
+        _one_metric(space, design, name, outputs.Y[:, j], max_missing)
+        for j, name in enumerate(outputs.metrics)
+    ]
 
 
-def _one_metric(space: Space, design: Design, name: str, y: np.ndarray,
-                max_missing: float) -> MetricIndices:
+def _one_metric(
+    space: Space, design: Design, name: str, y: np.ndarray, max_missing: float
+) -> MetricIndices:
     keep = complete_blocks(y, design.block)
     out = MetricIndices(name, n_blocks=keep.size, n_used=int(keep.sum()))
     rows = np.repeat(keep, design.block)
     used = y[rows]
     if out.missing_share > max_missing:
-        out.reason = (f"missing in {out.missing_share:.0%} of the blocks (more than "
-                      f"{max_missing:.0%}): the rest would not sample the stated ranges")
+        out.reason = (
+            f"missing in {out.missing_share:.0%} of the blocks (more than "
+            f"{max_missing:.0%}): the rest would not sample the stated ranges"
+        )
     elif out.n_used < 2:
         out.reason = f"only {out.n_used} complete block(s)"
     elif np.ptp(used) == 0:
@@ -194,8 +216,9 @@ def _one_metric(space: Space, design: Design, name: str, y: np.ndarray,
     return out
 
 
-def _estimate(space: Space, design: Design, out: MetricIndices, y: np.ndarray,
-              X: np.ndarray) -> None:
+def _estimate(
+    space: Space, design: Design, out: MetricIndices, y: np.ndarray, X: np.ndarray
+) -> None:
     salib("analyze")
     from SALib.analyze import morris, sobol
 
@@ -203,13 +226,25 @@ def _estimate(space: Space, design: Design, out: MetricIndices, y: np.ndarray,
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # a 0/0 of an index is checked below
         if design.method == "sobol":
-            si = sobol.analyze(space.problem, y, calc_second_order=design.second_order,
-                                       num_resamples=RESAMPLES, conf_level=CONF_LEVEL, seed=seed)
+            si = sobol.analyze(
+                space.problem,
+                y,
+                calc_second_order=design.second_order,
+                num_resamples=RESAMPLES,
+                conf_level=CONF_LEVEL,
+                seed=seed,
+            )
             columns = SOBOL_COLUMNS
         else:
-            si = morris.analyze(space.problem, X, y, num_resamples=RESAMPLES,
-                                        conf_level=CONF_LEVEL, num_levels=MORRIS_LEVELS,
-                                        seed=seed)
+            si = morris.analyze(
+                space.problem,
+                X,
+                y,
+                num_resamples=RESAMPLES,
+                conf_level=CONF_LEVEL,
+                num_levels=MORRIS_LEVELS,
+                seed=seed,
+            )
             columns = MORRIS_COLUMNS
     for i, param in enumerate(space.names):
         out.values[param] = {c: float(si[c][i]) for c in columns}
@@ -217,8 +252,10 @@ def _estimate(space: Space, design: Design, out: MetricIndices, y: np.ndarray,
         d = len(space.names)
         for i in range(d):
             for j in range(i + 1, d):
-                out.s2[(space.names[i], space.names[j])] = (float(si["S2"][i, j]),
-                                                            float(si["S2_conf"][i, j]))
+                out.s2[(space.names[i], space.names[j])] = (
+                    float(si["S2"][i, j]),
+                    float(si["S2_conf"][i, j]),
+                )
 
 
 def finite_or_none(x: float) -> float | None:

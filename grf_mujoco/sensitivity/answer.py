@@ -17,8 +17,8 @@ index.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 from grf_mujoco.sensitivity.analysis import MetricIndices
 from grf_mujoco.sensitivity.evaluate import METRICS
@@ -66,27 +66,40 @@ def influences(indices: Sequence[MetricIndices], params: Sequence[str]) -> list[
     return [influence(m, p) for m in indices if m.estimated for p in params if p in m.values]
 
 
-def answer_lines(indices: Sequence[MetricIndices], names: Sequence[str],
-                 method: str) -> list[str]:
+def answer_lines(indices: Sequence[MetricIndices], names: Sequence[str], method: str) -> list[str]:
     """Markdown: the answer, with the numbers, for the parameters among ``names``."""
     stiff = [p for p in STIFFNESS if p in names]
     other = [p for p in SPEED_AND_SOLE if p in names]
-    what, threshold = (("total index ST", MATTERS_ST) if method == "sobol" else
-                       ("mu* relative to the metric's largest (a screen)", MATTERS_MORRIS))
-    lines = [f"A parameter matters for a metric when its {what} exceeds {threshold:.2g} "
-             f"beyond its 95 % interval, and is negligible when it stays below "
-             f"{threshold:.2g} within it.", ""]
+    what, threshold = (
+        ("total index ST", MATTERS_ST)
+        if method == "sobol"
+        else ("mu* relative to the metric's largest (a screen)", MATTERS_MORRIS)
+    )
+    lines = [
+        f"A parameter matters for a metric when its {what} exceeds {threshold:.2g} "
+        f"beyond its 95 % interval, and is negligible when it stays below "
+        f"{threshold:.2g} within it.",
+        "",
+    ]
     if not stiff or not other:
-        return lines + ["Not answered: the analysis needs ka or kk and the speed or a sole "
-                        "parameter among --params."]
+        return lines + [
+            "Not answered: the analysis needs ka or kk and the speed or a sole "
+            "parameter among --params."
+        ]
     rows = influences(indices, [*stiff, *other])
     if not rows:
         return lines + ["Not answered: no metric could be estimated (see above)."]
-    lines += ["| metric | " + " | ".join(stiff + other) + " |",
-              "|---|" + "---|" * (len(stiff) + len(other))]
+    lines += [
+        "| metric | " + " | ".join(stiff + other) + " |",
+        "|---|" + "---|" * (len(stiff) + len(other)),
+    ]
     for m in indices:
-        cells = [_cell(r) for p in [*stiff, *other] for r in rows
-                 if r.metric == m.metric and r.param == p]
+        cells = [
+            _cell(r)
+            for p in [*stiff, *other]
+            for r in rows
+            if r.metric == m.metric and r.param == p
+        ]
         if cells:
             lines.append(f"| {METRICS.get(m.metric, m.metric)} | " + " | ".join(cells) + " |")
     return lines + ["", verdict_sentence(rows, stiff, other)]
@@ -96,26 +109,32 @@ def _cell(r: Influence) -> str:
     return f"{r.value:.3f} ± {r.conf:.3f} ({r.verdict})"
 
 
-def verdict_sentence(rows: Sequence[Influence], stiff: Sequence[str],
-                     other: Sequence[str]) -> str:
+def verdict_sentence(rows: Sequence[Influence], stiff: Sequence[str], other: Sequence[str]) -> str:
     """One paragraph: the largest influence of ka/kk against that of speed and sole."""
     top_stiff = max((r for r in rows if r.param in stiff), key=lambda r: r.value)
     top_other = max((r for r in rows if r.param in other), key=lambda r: r.value)
     stiff_matter = [r for r in rows if r.param in stiff and r.verdict == MATTERS]
     other_matter = sorted({r.param for r in rows if r.param in other and r.verdict == MATTERS})
-    head = (f"**{' and '.join(stiff)}: largest influence {top_stiff.value:.3f} "
-            f"({top_stiff.param} on {METRICS.get(top_stiff.metric, top_stiff.metric)}); "
-            f"speed and sole: largest {top_other.value:.3f} ({top_other.param} on "
-            f"{METRICS.get(top_other.metric, top_other.metric)}).**")
+    head = (
+        f"**{' and '.join(stiff)}: largest influence {top_stiff.value:.3f} "
+        f"({top_stiff.param} on {METRICS.get(top_stiff.metric, top_stiff.metric)}); "
+        f"speed and sole: largest {top_other.value:.3f} ({top_other.param} on "
+        f"{METRICS.get(top_other.metric, top_other.metric)}).**"
+    )
     if stiff_matter:
-        named = ", ".join(f"{r.param} on {METRICS.get(r.metric, r.metric)} ({r.value:.3f})"
-                          for r in stiff_matter)
+        named = ", ".join(
+            f"{r.param} on {METRICS.get(r.metric, r.metric)} ({r.value:.3f})" for r in stiff_matter
+        )
         tail = f" Over these ranges ka/kk do matter for some metrics: {named}."
     elif all(r.verdict == NEGLIGIBLE for r in rows if r.param in stiff):
-        tail = (f" Over these ranges {' and '.join(stiff)} are negligible for every metric "
-                "estimated, as the paper found one at a time")
-        tail += (f", while {', '.join(other_matter)} matter." if other_matter else ".")
+        tail = (
+            f" Over these ranges {' and '.join(stiff)} are negligible for every metric "
+            "estimated, as the paper found one at a time"
+        )
+        tail += f", while {', '.join(other_matter)} matter." if other_matter else "."
     else:
-        tail = (f" {' and '.join(stiff)} never clearly matter, but not every index is clearly "
-                "below the threshold (see the table).")
+        tail = (
+            f" {' and '.join(stiff)} never clearly matter, but not every index is clearly "
+            "below the threshold (see the table)."
+        )
     return head + tail

@@ -23,9 +23,10 @@ and reports, what the estimators do with missing values.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -48,8 +49,9 @@ METRICS: dict[str, str] = {
     "impulse_bw_s": "impulse (BW·s)",
 }
 #: metrics that need the stance's end: missing when the run stopped before it
-AFTER_STANCE_END = frozenset({"active_peak_bw", "active_peak_t_s", "stance_end_t_s",
-                              "impulse_bw_s"})
+AFTER_STANCE_END = frozenset(
+    {"active_peak_bw", "active_peak_t_s", "stance_end_t_s", "impulse_bw_s"}
+)
 CUT = "cut"  # a sample whose stance did not end by t_max
 #: samples per simulate_many call: large enough that a compile per chunk is noise
 #: (~10 ms against ~10 s), small enough for a live progress bar and a Dask task each
@@ -102,13 +104,25 @@ class ModelSetup:
 
     def run_settings(self) -> dict[str, Any]:
         """simulate_many's shared keyword arguments."""
-        return dict(model=self.model, dt=self.dt, t_max=self.t_max, integrator=self.integrator,
-                    clamp=self.clamp, allow_unphysical=self.allow_unphysical, tol_bw=self.tol_bw)
+        return dict(
+            model=self.model,
+            dt=self.dt,
+            t_max=self.t_max,
+            integrator=self.integrator,
+            clamp=self.clamp,
+            allow_unphysical=self.allow_unphysical,
+            tol_bw=self.tol_bw,
+        )
 
     def record(self) -> dict[str, Any]:
         """The setup as plain data (the run's JSON record)."""
-        return dict(self.run_settings(), preset=self.preset, sole=self.sole,
-                    fixed=dict(self.fixed), speed_kmh=self.speed_kmh)
+        return dict(
+            self.run_settings(),
+            preset=self.preset,
+            sole=self.sole,
+            fixed=dict(self.fixed),
+            speed_kmh=self.speed_kmh,
+        )
 
 
 @dataclass(frozen=True)
@@ -136,7 +150,11 @@ def run_chunk(chunk: Chunk) -> tuple[np.ndarray, list[str], list[str | None]]:
         error.append(None)
         for j, name in enumerate(chunk.metrics):
             value = getattr(out.metrics, name)
-            if value is not None and math.isfinite(value) and not (cut and name in AFTER_STANCE_END):
+            if (
+                value is not None
+                and math.isfinite(value)
+                and not (cut and name in AFTER_STANCE_END)
+            ):
                 Y[i, j] = value
     return Y, status, error
 
@@ -149,8 +167,14 @@ def _check_setup(space: Space, setup: ModelSetup, settings: Mapping[str, Any]) -
     repeated for every sample.
     """
     centre = np.array([[(lo + hi) / 2 for lo, hi in space.bounds]])
-    (p,) = params_of_samples(space, centre, preset=setup.preset, sole=setup.sole,
-                             fixed=setup.fixed, speed_kmh=setup.speed_kmh)
+    (p,) = params_of_samples(
+        space,
+        centre,
+        preset=setup.preset,
+        sole=setup.sole,
+        fixed=setup.fixed,
+        speed_kmh=setup.speed_kmh,
+    )
     (out,) = _batch([p], dict(settings, t_max=min(settings["t_max"], CHECK_T_MAX)))
     if isinstance(out, (ParameterError, SimulationError)):
         raise type(out)(f"at the centre of the ranges: {out}")
@@ -185,23 +209,43 @@ def check_chunk(chunk_size: object, name: str = "chunk_size") -> int:
     return chunk_size
 
 
-def evaluate_model(space: Space, X: np.ndarray, setup: ModelSetup, *,
-                   metrics: Sequence[str] = tuple(METRICS), executor: Executor | None = None,
-                   chunk_size: int = DEFAULT_CHUNK, progress: bool | None = None) -> Outputs:
+def evaluate_model(
+    space: Space,
+    X: np.ndarray,
+    setup: ModelSetup,
+    *,
+    metrics: Sequence[str] = tuple(METRICS),
+    executor: Executor | None = None,
+    chunk_size: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+) -> Outputs:
     """The metrics of every row of ``X`` (shape (n, d), user units), as the module says.
 
     Raises ParameterError for a bad setup (unknown preset, a bad dt, ...)
     before anything runs; a sample that cannot run is a failed sample.
     """
     check_chunk(chunk_size)
-    params = params_of_samples(space, X, preset=setup.preset, sole=setup.sole,
-                               fixed=setup.fixed, speed_kmh=setup.speed_kmh)
+    params = params_of_samples(
+        space, X, preset=setup.preset, sole=setup.sole, fixed=setup.fixed, speed_kmh=setup.speed_kmh
+    )
     settings = setup.run_settings()
     _check_setup(space, setup, settings)
-    chunks = [Chunk(tuple(params[i:i + chunk_size]), settings, tuple(metrics))
-              for i in range(0, len(params), chunk_size)]
-    done = map_cases(run_chunk, chunks, executor=executor, workers=1, progress=progress,
-                     label=f"chunks of {chunk_size} runs")
+    chunks = [
+        Chunk(tuple(params[i : i + chunk_size]), settings, tuple(metrics))
+        for i in range(0, len(params), chunk_size)
+    ]
+    done = map_cases(
+        run_chunk,
+        chunks,
+        executor=executor,
+        workers=1,
+        progress=progress,
+        label=f"chunks of {chunk_size} runs",
+    )
     Y = np.concatenate([d[0] for d in done]) if done else np.empty((0, len(metrics)))
-    return Outputs(tuple(metrics), Y, tuple(s for d in done for s in d[1]),
-                   tuple(e for d in done for e in d[2]))
+    return Outputs(
+        tuple(metrics),
+        Y,
+        tuple(s for d in done for s in d[1]),
+        tuple(e for d in done for e in d[2]),
+    )

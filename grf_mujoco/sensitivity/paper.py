@@ -10,8 +10,8 @@ first-order and total indices only (N·(d+2) runs: 384 at the default N =
 from __future__ import annotations
 
 import importlib.util
+from collections.abc import Sequence
 from concurrent.futures import Executor
-from typing import Sequence
 
 from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE
 from grf_mujoco.sensitivity.analysis import DEFAULT_SEED
@@ -30,11 +30,17 @@ def available() -> bool:
     return importlib.util.find_spec("SALib") is not None
 
 
-def paper_sensitivity(*, n: int = DEFAULT_PAPER_N, preset: str = DEFAULT_PRESET,
-                      sole: str = DEFAULT_SOLE, t_max: float = SENSITIVITY_T_MAX,
-                      dt: float | None = None,
-                      seed: int = DEFAULT_SEED, executor: Executor | None = None,
-                      progress: bool | None = None) -> SensitivityResult:
+def paper_sensitivity(
+    *,
+    n: int = DEFAULT_PAPER_N,
+    preset: str = DEFAULT_PRESET,
+    sole: str = DEFAULT_SOLE,
+    t_max: float = SENSITIVITY_T_MAX,
+    dt: float | None = None,
+    seed: int = DEFAULT_SEED,
+    executor: Executor | None = None,
+    progress: bool | None = None,
+) -> SensitivityResult:
     """The Sobol' indices of the 5-DOF model over :data:`PAPER_PARAMS` (default ranges)."""
     setup = ModelSetup(model="5dof", preset=preset, sole=sole, t_max=t_max, dt=dt)
     space = model_space(PAPER_PARAMS, model="5dof", preset=preset, sole=sole)
@@ -45,16 +51,23 @@ def paper_sensitivity(*, n: int = DEFAULT_PAPER_N, preset: str = DEFAULT_PRESET,
 def claim5_lines(result: SensitivityResult, *, files: Sequence[str] = ()) -> list[str]:
     """Markdown for the claims report: the global check of claim 5, with its numbers."""
     d, s = result.design, result.setup
-    ranges = ", ".join(f"{n} {lo:g}-{hi:g} {u}" for n, (lo, hi), u in
-                       zip(result.space.names, result.space.bounds, result.space.units))
-    lines = [f"### Global check (Sobol', all four varied at once; {result.outputs.Y.shape[0]} "
-             f"runs, N = {d.n}, seed {d.seed})", "",
-             f"The 5-DOF model (MuJoCo), {s.sole} sole, t_max {s.t_max:g} s, uniform over "
-             f"{ranges}. Total index ST ± 95 % interval per metric; a parameter "
-             "matters above ST = 0.05 (grf_mujoco.sensitivity.answer)"
-             + (f"; {', '.join(files)}" if files else "") + ".", "",
-             "| metric | " + " | ".join(result.space.names) + " |",
-             "|---|" + "---|" * len(result.space.names)]
+    ranges = ", ".join(
+        f"{n} {lo:g}-{hi:g} {u}"
+        for n, (lo, hi), u in zip(result.space.names, result.space.bounds, result.space.units)
+    )
+    lines = [
+        f"### Global check (Sobol', all four varied at once; {result.outputs.Y.shape[0]} "
+        f"runs, N = {d.n}, seed {d.seed})",
+        "",
+        f"The 5-DOF model (MuJoCo), {s.sole} sole, t_max {s.t_max:g} s, uniform over "
+        f"{ranges}. Total index ST ± 95 % interval per metric; a parameter "
+        "matters above ST = 0.05 (grf_mujoco.sensitivity.answer)"
+        + (f"; {', '.join(files)}" if files else "")
+        + ".",
+        "",
+        "| metric | " + " | ".join(result.space.names) + " |",
+        "|---|" + "---|" * len(result.space.names),
+    ]
     for m in result.indices:
         label = METRICS.get(m.metric, m.metric)
         if not m.estimated:
@@ -75,19 +88,32 @@ def _claim5_sentences(result: SensitivityResult) -> list[str]:
         return ["", "No peak could be estimated: the global check says nothing on claim 5."]
     top_s, top_o = max(stiff, key=lambda r: r.value), max(other, key=lambda r: r.value)
     verdicts = {r.verdict for r in stiff}
-    agree = ("agrees with" if verdicts == {NEGLIGIBLE} else "does not bear out"
-             if MATTERS in verdicts else "neither confirms nor refutes (an interval "
-             "straddles the threshold)")
+    agree = (
+        "agrees with"
+        if verdicts == {NEGLIGIBLE}
+        else "does not bear out"
+        if MATTERS in verdicts
+        else "neither confirms nor refutes (an interval straddles the threshold)"
+    )
     peaks_done = sorted({METRICS[r.metric] for r in peaks})
-    out = ["", f"On the peaks ({', '.join(peaks_done)}), the largest total index of ka or kk is "
-           f"{top_s.value:.3f} ({top_s.param} on {METRICS[top_s.metric]}), against "
-           f"{top_o.value:.3f} for speed or sole ({top_o.param} on {METRICS[top_o.metric]}): "
-           f"this {agree} the one-at-a-time finding that ka and kk change the peaks little."]
-    beyond = [r for r in rows if r.param in STIFFNESS and r.metric not in PEAKS
-              and r.verdict == MATTERS]
+    out = [
+        "",
+        f"On the peaks ({', '.join(peaks_done)}), the largest total index of ka or kk is "
+        f"{top_s.value:.3f} ({top_s.param} on {METRICS[top_s.metric]}), against "
+        f"{top_o.value:.3f} for speed or sole ({top_o.param} on {METRICS[top_o.metric]}): "
+        f"this {agree} the one-at-a-time finding that ka and kk change the peaks little.",
+    ]
+    beyond = [
+        r for r in rows if r.param in STIFFNESS and r.metric not in PEAKS and r.verdict == MATTERS
+    ]
     if beyond:
-        out.append("Beyond the peaks (not claim 5), ka and kk do matter: " + ", ".join(
-            f"{r.param} on {METRICS[r.metric]} ST {r.value:.3f} ± {r.conf:.3f} (S1 "
-            f"{result.metric(r.metric).values[r.param]['S1']:.3f})" for r in beyond)
-            + "; S1 is the share alone, ST − S1 the share through interactions.")
+        out.append(
+            "Beyond the peaks (not claim 5), ka and kk do matter: "
+            + ", ".join(
+                f"{r.param} on {METRICS[r.metric]} ST {r.value:.3f} ± {r.conf:.3f} (S1 "
+                f"{result.metric(r.metric).values[r.param]['S1']:.3f})"
+                for r in beyond
+            )
+            + "; S1 is the share alone, ST − S1 the share through interactions."
+        )
     return out

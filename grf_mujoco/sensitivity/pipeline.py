@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import functools
 import time
+from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
-from typing import Callable, Sequence
 
 import numpy as np
 
@@ -57,22 +57,42 @@ class SensitivityResult:
         return next(m for m in self.indices if m.metric == name)
 
 
-def model_evaluator(setup: ModelSetup, *, metrics: Sequence[str] = tuple(METRICS),
-                    executor: Executor | None = None, chunk_size: int = DEFAULT_CHUNK,
-                    progress: bool | None = None, space: Space) -> Evaluator:
+def model_evaluator(
+    setup: ModelSetup,
+    *,
+    metrics: Sequence[str] = tuple(METRICS),
+    executor: Executor | None = None,
+    chunk_size: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+    space: Space,
+) -> Evaluator:
     """The GRF model of ``setup`` as an evaluator over ``space``."""
-    return functools.partial(_evaluate, space=space, setup=setup, metrics=tuple(metrics),
-                             executor=executor, chunk_size=chunk_size, progress=progress)
+    return functools.partial(
+        _evaluate,
+        space=space,
+        setup=setup,
+        metrics=tuple(metrics),
+        executor=executor,
+        chunk_size=chunk_size,
+        progress=progress,
+    )
 
 
 def _evaluate(X: np.ndarray, **kwargs) -> Outputs:
     return evaluate_model(kwargs.pop("space"), X, kwargs.pop("setup"), **kwargs)
 
 
-def run_sensitivity(space: Space, evaluate: Evaluator, *, method: str = DEFAULT_METHOD,
-                    n: int = DEFAULT_N, seed: int = DEFAULT_SEED, second_order: bool = True,
-                    max_missing: float = DEFAULT_MAX_MISSING,
-                    setup: ModelSetup | None = None) -> SensitivityResult:
+def run_sensitivity(
+    space: Space,
+    evaluate: Evaluator,
+    *,
+    method: str = DEFAULT_METHOD,
+    n: int = DEFAULT_N,
+    seed: int = DEFAULT_SEED,
+    second_order: bool = True,
+    max_missing: float = DEFAULT_MAX_MISSING,
+    setup: ModelSetup | None = None,
+) -> SensitivityResult:
     """Sample ``space`` (SALib), evaluate every row, estimate each metric's indices.
 
     Args:
@@ -92,5 +112,6 @@ def run_sensitivity(space: Space, evaluate: Evaluator, *, method: str = DEFAULT_
     design = sample(space, method=method, n=n, seed=seed, second_order=second_order)
     outputs = evaluate(design.X)
     indices = analyze(space, design, outputs, max_missing=max_missing)
-    return SensitivityResult(space, design, outputs, indices, max_missing,
-                             time.perf_counter() - start, setup)
+    return SensitivityResult(
+        space, design, outputs, indices, max_missing, time.perf_counter() - start, setup
+    )

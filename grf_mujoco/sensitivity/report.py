@@ -35,8 +35,14 @@ from grf_mujoco.sensitivity.heatmap import heatmap_figure
 from grf_mujoco.sensitivity.pipeline import SensitivityResult
 from grf_mujoco.study.figures import save_png
 
-FILES = ("indices.csv", "interactions.csv", "samples.csv", "heatmap.png", "summary.md",
-         "sensitivity.json")
+FILES = (
+    "indices.csv",
+    "interactions.csv",
+    "samples.csv",
+    "heatmap.png",
+    "summary.md",
+    "sensitivity.json",
+)
 
 
 def index_columns(method: str) -> tuple[str, ...]:
@@ -50,8 +56,13 @@ def index_rows(result: SensitivityResult) -> list[dict[str, Any]]:
     rows = []
     for m in result.indices:
         for p in result.space.names:
-            row = {"metric": m.metric, "param": p, "n_blocks": m.n_blocks, "n_used": m.n_used,
-                   "note": m.reason}
+            row = {
+                "metric": m.metric,
+                "param": p,
+                "n_blocks": m.n_blocks,
+                "n_used": m.n_used,
+                "note": m.reason,
+            }
             row.update({k: finite_or_none(v) for k, v in m.values.get(p, {}).items()})
             rows.append(row)
     return rows
@@ -59,9 +70,17 @@ def index_rows(result: SensitivityResult) -> list[dict[str, Any]]:
 
 def interaction_rows(result: SensitivityResult) -> list[dict[str, Any]]:
     """The rows of ``interactions.csv`` (empty without second order)."""
-    return [{"metric": m.metric, "param_i": i, "param_j": j, "S2": finite_or_none(s2),
-             "S2_conf": finite_or_none(conf)}
-            for m in result.indices for (i, j), (s2, conf) in m.s2.items()]
+    return [
+        {
+            "metric": m.metric,
+            "param_i": i,
+            "param_j": j,
+            "S2": finite_or_none(s2),
+            "S2_conf": finite_or_none(conf),
+        }
+        for m in result.indices
+        for (i, j), (s2, conf) in m.s2.items()
+    ]
 
 
 def samples_csv(result: SensitivityResult) -> str:
@@ -81,10 +100,16 @@ def record(result: SensitivityResult) -> dict[str, Any]:
     d = result.design
     return {
         "format": "grf_mujoco.sensitivity/1",
-        "method": d.method, "n": d.n, "seed": d.seed, "second_order": d.second_order,
-        "rows": int(d.X.shape[0]), "max_missing": result.max_missing,
-        "params": {n: {"range": list(b), "unit": u}
-                   for n, b, u in zip(result.space.names, result.space.bounds, result.space.units)},
+        "method": d.method,
+        "n": d.n,
+        "seed": d.seed,
+        "second_order": d.second_order,
+        "rows": int(d.X.shape[0]),
+        "max_missing": result.max_missing,
+        "params": {
+            n: {"range": list(b), "unit": u}
+            for n, b, u in zip(result.space.names, result.space.bounds, result.space.units)
+        },
         "setup": None if result.setup is None else result.setup.record(),
         "seconds": result.seconds,
     }
@@ -95,20 +120,28 @@ def summary_markdown(result: SensitivityResult) -> str:
     d, out = result.design, result.outputs
     lines = ["# Global sensitivity of the GRF", ""]
     lines += _setup_lines(result)
-    lines += ["", "## Missing values", "",
-              f"{out.n_failed} of {len(out.status)} runs failed"
-              + (f" (first: {first})" if (first := next((e for e in out.error if e), None))
-                 else "") + ". "
-              f"A block ({d.block} rows of the design) with any missing value is left out of "
-              "that metric's estimate; a metric missing in more than "
-              f"{result.max_missing:.0%} of the blocks is not estimated.", "",
-              "| metric | blocks used | note | where the missing values lie |",
-              "|---|---|---|---|"]
+    lines += [
+        "",
+        "## Missing values",
+        "",
+        f"{out.n_failed} of {len(out.status)} runs failed"
+        + (f" (first: {first})" if (first := next((e for e in out.error if e), None)) else "")
+        + ". "
+        f"A block ({d.block} rows of the design) with any missing value is left out of "
+        "that metric's estimate; a metric missing in more than "
+        f"{result.max_missing:.0%} of the blocks is not estimated.",
+        "",
+        "| metric | blocks used | note | where the missing values lie |",
+        "|---|---|---|---|",
+    ]
     for j, m in enumerate(result.indices):
-        note = m.reason or ("conditional on the metric being defined" if m.n_used < m.n_blocks
-                            else "")
-        lines.append(f"| {METRICS.get(m.metric, m.metric)} | {m.n_used} of {m.n_blocks} | {note} "
-                     f"| {missing_shift(result, j)} |")
+        note = m.reason or (
+            "conditional on the metric being defined" if m.n_used < m.n_blocks else ""
+        )
+        lines.append(
+            f"| {METRICS.get(m.metric, m.metric)} | {m.n_used} of {m.n_blocks} | {note} "
+            f"| {missing_shift(result, j)} |"
+        )
     lines += ["", "## Rankings", ""] + _ranking_lines(result)
     lines += ["", "## Do ka and kk matter compared to speed and sole?", ""]
     lines += answer_lines(result.indices, result.space.names, d.method)
@@ -133,22 +166,32 @@ def missing_shift(result: SensitivityResult, j: int) -> str:
         return "spread over the ranges"
     name, unit = result.space.names[k], result.space.units[k]
     side = "high" if shift[k] > 0 else "low"
-    return (f"mostly at {side} {name} (mean {X[missing, k].mean():.4g} there, "
-            f"{X[:, k].mean():.4g} overall, {unit}): not at random")
+    return (
+        f"mostly at {side} {name} (mean {X[missing, k].mean():.4g} there, "
+        f"{X[:, k].mean():.4g} overall, {unit}): not at random"
+    )
 
 
 def _setup_lines(result: SensitivityResult) -> list[str]:
     d, s = result.design, result.setup
-    method = ("Sobol' (Saltelli's scheme, SALib; bootstrap 95 % intervals)"
-              if d.method == "sobol" else "Morris elementary effects (SALib, 4 levels)")
-    lines = [f"- method: {method}; N = {d.n}, {d.X.shape[0]} runs, seed {d.seed}; "
-             f"{result.seconds:.1f} s"]
+    method = (
+        "Sobol' (Saltelli's scheme, SALib; bootstrap 95 % intervals)"
+        if d.method == "sobol"
+        else "Morris elementary effects (SALib, 4 levels)"
+    )
+    lines = [
+        f"- method: {method}; N = {d.n}, {d.X.shape[0]} runs, seed {d.seed}; {result.seconds:.1f} s"
+    ]
     if s is not None:
         base = ", ".join(f"{k}={v:g}" for k, v in s.fixed.items()) or "none"
-        lines.append(f"- model: {s.model}, preset {s.preset}, sole {s.sole}; --set: {base}; "
-                     f"t_max {s.t_max:g} s")
-    lines += [f"- {result.space.label(n)}: {lo:g} to {hi:g} (uniform)"
-              for n, (lo, hi) in zip(result.space.names, result.space.bounds)]
+        lines.append(
+            f"- model: {s.model}, preset {s.preset}, sole {s.sole}; --set: {base}; "
+            f"t_max {s.t_max:g} s"
+        )
+    lines += [
+        f"- {result.space.label(n)}: {lo:g} to {hi:g} (uniform)"
+        for n, (lo, hi) in zip(result.space.names, result.space.bounds)
+    ]
     return lines
 
 
@@ -178,8 +221,9 @@ def files_of(result: SensitivityResult) -> dict[str, Content]:
         "indices.csv": tables.csv_text(index_columns(result.design.method), index_rows(result)),
     }
     if result.design.second_order:
-        files["interactions.csv"] = tables.csv_text(("metric", "param_i", "param_j", "S2",
-                                                     "S2_conf"), interaction_rows(result))
+        files["interactions.csv"] = tables.csv_text(
+            ("metric", "param_i", "param_j", "S2", "S2_conf"), interaction_rows(result)
+        )
     files["samples.csv"] = samples_csv(result)
     files["heatmap.png"] = lambda p: save_png(fig, p)
     files["summary.md"] = summary_markdown(result)

@@ -21,8 +21,8 @@ plausible unless ``allow_unphysical``), so a sample never fails validation.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -84,8 +84,11 @@ class Space:
     @property
     def problem(self) -> dict:
         """SALib's problem dictionary."""
-        return {"num_vars": len(self.names), "names": list(self.names),
-                "bounds": [list(b) for b in self.bounds]}
+        return {
+            "num_vars": len(self.names),
+            "names": list(self.names),
+            "bounds": [list(b) for b in self.bounds],
+        }
 
     def label(self, name: str) -> str:
         """``"ka [N*m/rad/kg]"``."""
@@ -104,8 +107,10 @@ def default_range(name: str, *, preset: str, sole: str) -> tuple[float, float]:
     info = PARAMETERS[name]
     value = make_params(preset, sole).user_values()[name]
     if value is None or value == 0:
-        raise ParameterError(f"--params {name}: its preset value is {value} {info.unit}, so ±30 % "
-                             f"is no range; give one with --ranges {name}=LO:HI")
+        raise ParameterError(
+            f"--params {name}: its preset value is {value} {info.unit}, so ±30 % "
+            f"is no range; give one with --ranges {name}=LO:HI"
+        )
     lo, hi = sorted((value * (1 - SPREAD), value * (1 + SPREAD)))
     low, high = info.plausible
     return (max(lo, low), min(hi, high))
@@ -126,14 +131,20 @@ def parse_range(text: str) -> tuple[str, tuple[float, float]]:
 def check_name(name: str) -> None:
     """A name a space may vary: ``speed`` or a parameter of :data:`PARAMETERS`."""
     if name != SPEED and name not in PARAMETERS:
-        raise ParameterError(f"--params {name!r}: unknown; valid: {SPEED} "
-                             + " ".join(PARAMETERS))
+        raise ParameterError(f"--params {name!r}: unknown; valid: {SPEED} " + " ".join(PARAMETERS))
 
 
-def model_space(names: Sequence[str], *, ranges: Mapping[str, tuple[float, float]] | None = None,
-                model: str = "5dof", preset: str, sole: str,
-                fixed: Mapping[str, float] | None = None, speed_kmh: float | None = None,
-                allow_unphysical: bool = False) -> Space:
+def model_space(
+    names: Sequence[str],
+    *,
+    ranges: Mapping[str, tuple[float, float]] | None = None,
+    model: str = "5dof",
+    preset: str,
+    sole: str,
+    fixed: Mapping[str, float] | None = None,
+    speed_kmh: float | None = None,
+    allow_unphysical: bool = False,
+) -> Space:
     """The checked space of ``names`` for the GRF model (defaults: :func:`default_range`).
 
     ``ranges``: name -> (lo, hi) in user units, replacing defaults (each name
@@ -156,8 +167,9 @@ def model_space(names: Sequence[str], *, ranges: Mapping[str, tuple[float, float
     return Space(tuple(names), tuple(bounds), tuple(unit_of(n) for n in names))
 
 
-def _check_base(names: Sequence[str], model: str, fixed: Mapping[str, float],
-                speed_kmh: float | None) -> None:
+def _check_base(
+    names: Sequence[str], model: str, fixed: Mapping[str, float], speed_kmh: float | None
+) -> None:
     if SPEED in names and "v0" in names:
         raise ParameterError("--params speed and v0: both set the running speed; give one")
     given = set(fixed) | ({SPEED, "v0"} if speed_kmh is not None else set())
@@ -167,12 +179,15 @@ def _check_base(names: Sequence[str], model: str, fixed: Mapping[str, float],
     if model == "4dof":
         rotation = [n for n in names if n == SPEED or n in LEG_ROTATION_INPUTS]
         if rotation:
-            raise ParameterError(f"--params {rotation[0]}: the 4-DOF model has no leg rotation, "
-                                 "so it would be ignored; use --model 5dof, or drop it")
+            raise ParameterError(
+                f"--params {rotation[0]}: the 4-DOF model has no leg rotation, "
+                "so it would be ignored; use --model 5dof, or drop it"
+            )
 
 
-def _check_bounds(name: str, lo: float, hi: float, *, preset: str, sole: str,
-                  allow_unphysical: bool) -> None:
+def _check_bounds(
+    name: str, lo: float, hi: float, *, preset: str, sole: str, allow_unphysical: bool
+) -> None:
     """Both ends valid (and plausible) with the rest at the base: the rules are intervals,
     so every point between is too."""
     where = f"--ranges {name}={lo:g}:{hi:g} {unit_of(name)}"
@@ -189,8 +204,14 @@ def _check_bounds(name: str, lo: float, hi: float, *, preset: str, sole: str,
             raise ParameterError(f"{where}: {exc}") from None
 
 
-def params_at(values: Mapping[str, float], *, preset: str, sole: str,
-              fixed: Mapping[str, float] | None = None, speed_kmh: float | None = None) -> Params:
+def params_at(
+    values: Mapping[str, float],
+    *,
+    preset: str,
+    sole: str,
+    fixed: Mapping[str, float] | None = None,
+    speed_kmh: float | None = None,
+) -> Params:
     """The Params of one point of the space (user units; ``speed`` in km/h)."""
     over = dict(fixed or {})
     speed = speed_kmh
@@ -202,9 +223,19 @@ def params_at(values: Mapping[str, float], *, preset: str, sole: str,
     return make_params(preset, sole, speed_kmh=speed, overrides=over)
 
 
-def params_of_samples(space: Space, X: np.ndarray, *, preset: str, sole: str,
-                      fixed: Mapping[str, float] | None = None,
-                      speed_kmh: float | None = None) -> list[Params]:
+def params_of_samples(
+    space: Space,
+    X: np.ndarray,
+    *,
+    preset: str,
+    sole: str,
+    fixed: Mapping[str, float] | None = None,
+    speed_kmh: float | None = None,
+) -> list[Params]:
     """One Params per row of ``X`` (shape (n, len(space.names)), user units)."""
-    return [params_at(dict(zip(space.names, row)), preset=preset, sole=sole, fixed=fixed,
-                      speed_kmh=speed_kmh) for row in np.asarray(X, dtype=float)]
+    return [
+        params_at(
+            dict(zip(space.names, row)), preset=preset, sole=sole, fixed=fixed, speed_kmh=speed_kmh
+        )
+        for row in np.asarray(X, dtype=float)
+    ]

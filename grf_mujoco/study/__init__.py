@@ -18,5 +18,13 @@ from grf_mujoco.study.cases import CaseOutcome, CaseSpec, grid_cases
 from grf_mujoco.study.pool import dask_executor, map_cases
 from grf_mujoco.study.sweep import SweepTable, run_cases, run_sweep
 
-__all__ = ["CaseOutcome", "CaseSpec", "SweepTable", "dask_executor", "grid_cases", "map_cases",
-           "run_cases", "run_sweep"]
+__all__ = [
+    "CaseOutcome",
+    "CaseSpec",
+    "SweepTable",
+    "dask_executor",
+    "grid_cases",
+    "map_cases",
+    "run_cases",
+    "run_sweep",
+]

@@ -13,7 +13,7 @@ of a run to liftoff, in a fraction of its steps).
 from __future__ import annotations
 
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 from grf_mujoco.engine.batch import simulate_many
 from grf_mujoco.errors import ParameterError
@@ -32,15 +32,26 @@ def chunks(specs: Sequence[CaseSpec]) -> list[tuple[CaseSpec, ...]]:
     """The batchable cases in chunks of one model and numerics, each at most BATCH_CASES long."""
     groups: dict[tuple, list[CaseSpec]] = {}
     for spec in specs:
-        key = (spec.model, spec.dt, spec.t_max, spec.integrator, spec.clamp,
-               spec.allow_unphysical, spec.tol_bw)
+        key = (
+            spec.model,
+            spec.dt,
+            spec.t_max,
+            spec.integrator,
+            spec.clamp,
+            spec.allow_unphysical,
+            spec.tol_bw,
+        )
         groups.setdefault(key, []).append(spec)
-    return [tuple(group[i:i + BATCH_CASES]) for group in groups.values()
-            for i in range(0, len(group), BATCH_CASES)]
+    return [
+        tuple(group[i : i + BATCH_CASES])
+        for group in groups.values()
+        for i in range(0, len(group), BATCH_CASES)
+    ]
 
 
-def run_chunk(specs: Sequence[CaseSpec], keep_curves: bool = False,
-              nthread: int | None = None) -> list[CaseOutcome]:
+def run_chunk(
+    specs: Sequence[CaseSpec], keep_curves: bool = False, nthread: int | None = None
+) -> list[CaseOutcome]:
     """One chunk (cases sharing model and numerics) through one simulate_many batch."""
     start = time.perf_counter()
     first = specs[0]
@@ -53,13 +64,23 @@ def run_chunk(specs: Sequence[CaseSpec], keep_curves: bool = False,
             outcomes[i] = exc
     try:
         results = simulate_many(
-            [p for _, p in params], model=first.model, dt=first.dt, t_max=first.t_max,
-            integrator=first.integrator, clamp=first.clamp,
-            allow_unphysical=first.allow_unphysical, errors="return",
-            stop="liftoff" if keep_curves else "stance", tol_bw=first.tol_bw, nthread=nthread)
+            [p for _, p in params],
+            model=first.model,
+            dt=first.dt,
+            t_max=first.t_max,
+            integrator=first.integrator,
+            clamp=first.clamp,
+            allow_unphysical=first.allow_unphysical,
+            errors="return",
+            stop="liftoff" if keep_curves else "stance",
+            tol_bw=first.tol_bw,
+            nthread=nthread,
+        )
     except Exception:  # noqa: BLE001 - a bug the batch hit: each case then reports its own
         return [run_case(spec, keep_curves=keep_curves) for spec in specs]
     outcomes.update({i: r for (i, _), r in zip(params, results)})
     seconds = (time.perf_counter() - start) / len(specs)
-    return [outcome_of(spec, outcomes[i], seconds, keep_curves=keep_curves)
-            for i, spec in enumerate(specs)]
+    return [
+        outcome_of(spec, outcomes[i], seconds, keep_curves=keep_curves)
+        for i, spec in enumerate(specs)
+    ]

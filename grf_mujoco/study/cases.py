@@ -15,8 +15,9 @@ import dataclasses
 import itertools
 import math
 import time
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -38,8 +39,10 @@ from grf_mujoco.params import (
 from grf_mujoco.result import Status
 
 #: metric column names, in the order of ``metrics.json`` (the GRF error estimate last)
-METRIC_NAMES: tuple[str, ...] = (*(f.name for f in dataclasses.fields(Metrics)),
-                                 "error_estimate_bw")
+METRIC_NAMES: tuple[str, ...] = (
+    *(f.name for f in dataclasses.fields(Metrics)),
+    "error_estimate_bw",
+)
 #: grid names taking text values, and where their valid values come from
 CHOICE_NAMES: tuple[str, ...] = ("sole", "model", "preset", "engine")
 #: every name a grid may vary: the --set names, the speed (km/h) and the choices
@@ -105,10 +108,11 @@ class CaseSpec:
                 f"model = {self.model!r}: a sweep case needs one of {', '.join(KINDS)} "
                 "(an MJCF file fixes its own parameters)"
             )
-        return make_params(self.preset, self.sole, speed_kmh=self.speed_kmh,
-                           overrides=dict(self.overrides))
+        return make_params(
+            self.preset, self.sole, speed_kmh=self.speed_kmh, overrides=dict(self.overrides)
+        )
 
-    def with_value(self, name: str, value: Any) -> "CaseSpec":
+    def with_value(self, name: str, value: Any) -> CaseSpec:
         """A copy with one grid value set (``speed`` in km/h, others as for --set)."""
         if name == "speed":
             return dataclasses.replace(self, speed_kmh=float(value))
@@ -130,9 +134,14 @@ class CaseSpec:
 
     def simulate_kwargs(self) -> dict[str, Any]:
         """Keyword arguments of :func:`grf_mujoco.engine.stance.simulate` (Params rebuilt)."""
-        kwargs: dict[str, Any] = dict(params=self.params(), model=self.model, dt=self.dt,
-                                      t_max=self.t_max, integrator=self.integrator,
-                                      clamp=self.clamp)
+        kwargs: dict[str, Any] = dict(
+            params=self.params(),
+            model=self.model,
+            dt=self.dt,
+            t_max=self.t_max,
+            integrator=self.integrator,
+            clamp=self.clamp,
+        )
         if self.engine != "mujoco":
             kwargs["engine"] = self.engine  # only engines other than the default need it
         if self.ground is not None:
@@ -147,8 +156,9 @@ class CaseSpec:
         """The case in one line, for messages."""
         over = " ".join(f"{k}={v:g}" for k, v in self.overrides)
         speed = "" if self.speed_kmh is None else f" speed={self.speed_kmh:g}"
-        return (f"{self.model} {self.preset} {self.sole} {self.engine}{speed}"
-                + (f" {over}" if over else ""))
+        return f"{self.model} {self.preset} {self.sole} {self.engine}{speed}" + (
+            f" {over}" if over else ""
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -208,8 +218,9 @@ def run_case(spec: CaseSpec, keep_curves: bool = False) -> CaseOutcome:
     return outcome_of(spec, res, time.perf_counter() - start, keep_curves=keep_curves)
 
 
-def outcome_of(spec: CaseSpec, res: Any, seconds: float, *,
-               keep_curves: bool = False) -> CaseOutcome:
+def outcome_of(
+    spec: CaseSpec, res: Any, seconds: float, *, keep_curves: bool = False
+) -> CaseOutcome:
     """The outcome of a case from its StanceResult, or from the exception it raised."""
     if isinstance(res, Exception):
         message = " ".join(str(res).split())
@@ -218,8 +229,11 @@ def outcome_of(spec: CaseSpec, res: Any, seconds: float, *,
     metrics["error_estimate_bw"] = finite_or_none(res.error_estimate_bw)
     curves = {}
     if keep_curves:
-        curves = dict(t=np.asarray(res.t, dtype=float), grf_bw=np.asarray(res.grf_bw, dtype=float),
-                      grf_x_bw=None if res.grf_x_bw is None else np.asarray(res.grf_x_bw, dtype=float))
+        curves = dict(
+            t=np.asarray(res.t, dtype=float),
+            grf_bw=np.asarray(res.grf_bw, dtype=float),
+            grf_x_bw=None if res.grf_x_bw is None else np.asarray(res.grf_x_bw, dtype=float),
+        )
     return CaseOutcome(spec, metrics, Status(res.status), None, seconds, **curves)
 
 
@@ -237,8 +251,11 @@ def _check_values(name: str, values: Any) -> tuple[Any, ...]:
             check_choice(f"grid {name}", v, choices(name))
         return values
     for v in values:
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
-                or not math.isfinite(v):
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, (int, float, np.integer, np.floating))
+            or not math.isfinite(v)
+        ):
             raise ParameterError(
                 f"grid {name} = {v!r} {grid_unit(name)}: must be a finite number".rstrip()
             )
@@ -257,7 +274,9 @@ def check_grid(grid: Mapping[str, Sequence[Any]]) -> dict[str, tuple[Any, ...]]:
     return out
 
 
-def grid_cases(grid: Mapping[str, Sequence[Any]], *, base: CaseSpec | None = None) -> list[CaseSpec]:
+def grid_cases(
+    grid: Mapping[str, Sequence[Any]], *, base: CaseSpec | None = None
+) -> list[CaseSpec]:
     """The Cartesian product of ``grid`` on top of ``base``, last name varying fastest.
 
     Grid values replace the base's (an override of the same name, its speed,
@@ -296,9 +315,13 @@ def _parse_entry(text: str, grid: Mapping[str, Any]) -> tuple[str, tuple[Any, ..
     if not sep or not name:
         raise ParameterError(f"--grid {text!r}: expected NAME=V1,V2,...")
     if name not in GRID_NAMES:
-        raise ParameterError(f"--grid {text!r}: unknown name {name!r}; valid: {' '.join(GRID_NAMES)}")
+        raise ParameterError(
+            f"--grid {text!r}: unknown name {name!r}; valid: {' '.join(GRID_NAMES)}"
+        )
     if name in grid:
-        raise ParameterError(f"--grid {text!r}: {name} is already on the grid; give its values once")
+        raise ParameterError(
+            f"--grid {text!r}: {name} is already on the grid; give its values once"
+        )
     items = [v.strip() for v in rest.split(",")]
     if not rest.strip() or any(not v for v in items):
         raise ParameterError(f"--grid {text!r}: empty value; expected {name}=V1,V2,...")

@@ -12,7 +12,8 @@ slope of log(error) against log(dt).
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -30,8 +31,9 @@ SMOOTH_ATOL = 1e-15
 SLOPE_FLOOR_BW = 1e-10
 
 
-def smooth_window_reference(params: Params, kind: str, ref: StanceResult,
-                            window: tuple[float, float] = SMOOTH_WINDOW):
+def smooth_window_reference(
+    params: Params, kind: str, ref: StanceResult, window: tuple[float, float] = SMOOTH_WINDOW
+):
     """(q0, qd0, dense) for the smooth window, or None where it is not smooth.
 
     q0, qd0: the reference state at the window's start, shape (n,); dense: a
@@ -42,8 +44,15 @@ def smooth_window_reference(params: Params, kind: str, ref: StanceResult,
     t0, length = window
     q0, qd0 = (a[0] for a in ref.reference.dense(np.array([t0])))
     dense, liftoff_t, _ = reference.integrate(
-        params, kind, np.concatenate((q0, qd0)), (t0, t0 + length), clamp=ref.clamp,
-        stop_at_liftoff=True, rtol=SMOOTH_RTOL, atol=SMOOTH_ATOL)
+        params,
+        kind,
+        np.concatenate((q0, qd0)),
+        (t0, t0 + length),
+        clamp=ref.clamp,
+        stop_at_liftoff=True,
+        rtol=SMOOTH_RTOL,
+        atol=SMOOTH_ATOL,
+    )
     if liftoff_t is not None:
         return None
     q, qd = dense(np.linspace(t0, t0 + length, 401))
@@ -53,9 +62,16 @@ def smooth_window_reference(params: Params, kind: str, ref: StanceResult,
     return q0, qd0, dense
 
 
-def smooth_window_error(params: Params, kind: str, smooth, *, dt: float, integrator: str,
-                        ground: str = "callback",
-                        window: tuple[float, float] = SMOOTH_WINDOW) -> float:
+def smooth_window_error(
+    params: Params,
+    kind: str,
+    smooth,
+    *,
+    dt: float,
+    integrator: str,
+    ground: str = "callback",
+    window: tuple[float, float] = SMOOTH_WINDOW,
+) -> float:
     """Largest |ΔGRF| (BW) of the engine over the smooth window, from the same state.
 
     The engine runs through :func:`~grf_mujoco.engine.stance.run_from_state`:
@@ -64,16 +80,18 @@ def smooth_window_error(params: Params, kind: str, smooth, *, dt: float, integra
     q0, qd0, dense = smooth
     t0, length = window
     n = int(round(length / dt))
-    q, qd = run_from_state(params, kind, q0, qd0, dt=dt, n_steps=n, integrator=integrator,
-                           ground=ground, t0=t0)
+    q, qd = run_from_state(
+        params, kind, q0, qd0, dt=dt, n_steps=n, integrator=integrator, ground=ground, t0=t0
+    )
     qr, qdr = dense(t0 + dt * np.arange(n + 1))
     force = cole_force(q[:, 0], qd[:, 0], *params.cole)
     force_ref = cole_force(qr[:, 0], qdr[:, 0], *params.cole)
     return float(np.max(np.abs(force - force_ref))) / params.body_weight
 
 
-def observed_order(dts: Sequence[float], errors: Sequence[float | None],
-                   floor: float = SLOPE_FLOOR_BW) -> float | None:
+def observed_order(
+    dts: Sequence[float], errors: Sequence[float | None], floor: float = SLOPE_FLOOR_BW
+) -> float | None:
     """Least-squares slope of log(error) against log(dt), above ``floor``.
 
     None with fewer than two usable points.

@@ -21,9 +21,9 @@ from __future__ import annotations
 
 import io
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -85,12 +85,28 @@ class Panels:
         self.fig.panel_axes[name] = ax
         return self.fig.panels.setdefault(name, [])
 
-    def curve(self, ax: Axes, name: str, label: str, kind: str, outcome: CaseOutcome, *,
-              color, ls: str = "-", lw: float = 1.5) -> None:
+    def curve(
+        self,
+        ax: Axes,
+        name: str,
+        label: str,
+        kind: str,
+        outcome: CaseOutcome,
+        *,
+        color,
+        ls: str = "-",
+        lw: float = 1.5,
+    ) -> None:
         items = self._items(ax, name)
         if not outcome.ok or outcome.t is None:
-            ax.text(0.02, 0.02 + 0.06 * len(items), f"{label}: failed", transform=ax.transAxes,
-                    fontsize=7, color="red")
+            ax.text(
+                0.02,
+                0.02 + 0.06 * len(items),
+                f"{label}: failed",
+                transform=ax.transAxes,
+                fontsize=7,
+                color="red",
+            )
             return
         t_ms, y = outcome.t * 1e3, outcome.grf_bw
         end_s = outcome.metrics.get("stance_end_t_s")
@@ -98,7 +114,9 @@ class Panels:
         i = int(np.searchsorted(t_ms, end, side="right"))
         ax.plot(t_ms[:i], y[:i], color=color, ls=ls, lw=lw, label=label, gid=f"curve:{kind}")
         if i < len(t_ms):
-            ax.plot(t_ms[i - 1:], y[i - 1:], color=color, ls=ls, lw=0.7, alpha=0.3, gid=f"tail:{kind}")
+            ax.plot(
+                t_ms[i - 1 :], y[i - 1 :], color=color, ls=ls, lw=0.7, alpha=0.3, gid=f"tail:{kind}"
+            )
         items.append(PlottedCurve(label, kind, t_ms, y))
 
     def fukuchi(self, ax: Axes, name: str, ensemble: meas.StanceEnsemble) -> None:
@@ -112,12 +130,28 @@ class Panels:
         cl = meas.CAVANAGH_LAFORTUNE_1980
         t = np.array([cl.impact_peak_t_ms.mean, cl.active_peak_t_ms.mean, cl.contact_time_ms.mean])
         y = np.array([cl.impact_peak_bw.mean, cl.active_peak_bw.mean, 0.0])
-        terr = np.array([cl.impact_peak_t_ms.sd or 0.0, cl.active_peak_t_ms.sd or 0.0,
-                         cl.contact_time_ms.sd or 0.0])
+        terr = np.array(
+            [
+                cl.impact_peak_t_ms.sd or 0.0,
+                cl.active_peak_t_ms.sd or 0.0,
+                cl.contact_time_ms.sd or 0.0,
+            ]
+        )
         yerr = np.array([cl.impact_peak_bw.sd or 0.0, cl.active_peak_bw.sd or 0.0, 0.0])
         label = "Cavanagh & Lafortune 1980, 4.5 m/s"
-        cont = ax.errorbar(t, y, xerr=terr, yerr=yerr, fmt="D", ms=5, color="crimson",
-                           ecolor="crimson", capsize=3, lw=1.2, label=label)
+        cont = ax.errorbar(
+            t,
+            y,
+            xerr=terr,
+            yerr=yerr,
+            fmt="D",
+            ms=5,
+            color="crimson",
+            ecolor="crimson",
+            capsize=3,
+            lw=1.2,
+            label=label,
+        )
         cont.lines[0].set_gid("marker:measured")
         self._items(ax, name).append(PlottedMarker(label, t, y, terr, yerr))
 
@@ -157,9 +191,16 @@ def _colors(n: int, cmap: str = "viridis") -> list:
     return [cm(0.1 + 0.75 * i / max(n - 1, 1)) for i in range(n)]
 
 
-def figure3(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *, engine: str,
-            ensemble: meas.StanceEnsemble | None, soles: Sequence[str] = SOLES,
-            t_max: float | None = None, preset: str = DEFAULT_PRESET) -> Figure:
+def figure3(
+    cases: Sequence[Case],
+    outcomes: Sequence[CaseOutcome],
+    *,
+    engine: str,
+    ensemble: meas.StanceEnsemble | None,
+    soles: Sequence[str] = SOLES,
+    t_max: float | None = None,
+    preset: str = DEFAULT_PRESET,
+) -> Figure:
     """Figure 3's equivalent: rows ka / kk / speed, a column per sole.
 
     Panel names ``"<sole>/<series>"``.  Each has the series' 5-DOF curves and
@@ -171,16 +212,22 @@ def figure3(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *, engine: s
     kk0, ka0 = PRESETS[preset]["kk"], PRESETS[preset]["ka"]
     unit = "N·m/rad/kg"
     touchdown = "θ0 = 15°, ω0 = −150°/s"  # the paper's Table 3
-    titles = {"ka": f"ankle stiffness ka ({unit}; kk = {kk0:g}; {touchdown})",
-              "kk": f"knee stiffness kk ({unit}; ka = {ka0:g}; {touchdown})",
-              "speed": "running speed (ω0 = −v0/R3)"}
+    titles = {
+        "ka": f"ankle stiffness ka ({unit}; kk = {kk0:g}; {touchdown})",
+        "kk": f"knee stiffness kk ({unit}; ka = {ka0:g}; {touchdown})",
+        "speed": "running speed (ω0 = −v0/R3)",
+    }
     for col, sole in enumerate(soles):
         four = pick(cases, outcomes, model="4dof", sole=sole)
         for row, series in enumerate(("ka", "kk", "speed")):
             ax, name = axes[row, col], f"{sole}/{series}"
             items = pick(cases, outcomes, engine=engine, model="5dof", sole=sole, series=series)
             for (c, o), color in zip(items, _colors(len(items))):
-                value = f"{c.speed_kmh:g} km/h" if series == "speed" else f"{series} = {getattr(c, series):g}"
+                value = (
+                    f"{c.speed_kmh:g} km/h"
+                    if series == "speed"
+                    else f"{series} = {getattr(c, series):g}"
+                )
                 draw.curve(ax, name, f"5-DOF, {value}", "5dof", o, color=color)
             for c, o in four:
                 draw.curve(ax, name, "4-DOF", "4dof", o, color="black", ls=":", lw=1.6)
@@ -192,17 +239,24 @@ def figure3(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *, engine: s
                 ax.set_ylabel("vertical GRF (BW)")
             if row == 2:
                 ax.set_xlabel("time since touchdown (ms)")
-    fig.suptitle(f"Figure 3 of Andrade et al. 2015, reproduced: {engine_label(engine)}, "
-                 f"{preset} preset",
-                 fontsize=11)
+    fig.suptitle(
+        f"Figure 3 of Andrade et al. 2015, reproduced: {engine_label(engine)}, {preset} preset",
+        fontsize=11,
+    )
     if ensemble is not None:
         fig.supxlabel(_MEASURED_CAPTION.format(n=ensemble.n_steps), fontsize=7.5)
     return fig
 
 
-def figure4(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *, engine: str,
-            soles: Sequence[str] = SOLES, t_max: float | None = None,
-            preset: str = DEFAULT_PRESET) -> Figure:
+def figure4(
+    cases: Sequence[Case],
+    outcomes: Sequence[CaseOutcome],
+    *,
+    engine: str,
+    soles: Sequence[str] = SOLES,
+    t_max: float | None = None,
+    preset: str = DEFAULT_PRESET,
+) -> Figure:
     """Figure 4's equivalent: 5-DOF vs 4-DOF at the paper's Table 3 touchdown, a panel per sole.
 
     Panel names are the soles.  A figure of another engine than "mujoco"
@@ -222,22 +276,41 @@ def figure4(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *, engine: s
             draw.curve(ax, sole, f"5-DOF ({engine_label(engine)})", "5dof", o, color="C0")
         if engine != "mujoco":
             for c, o in baseline("mujoco", sole):
-                draw.curve(ax, sole, "5-DOF (consistent mechanics, MuJoCo)", "5dof-consistent", o,
-                           color="C2", ls="-.", lw=1.2)
+                draw.curve(
+                    ax,
+                    sole,
+                    "5-DOF (consistent mechanics, MuJoCo)",
+                    "5dof-consistent",
+                    o,
+                    color="C2",
+                    ls="-.",
+                    lw=1.2,
+                )
         for c, o in pick(cases, outcomes, model="4dof", sole=sole):
             draw.curve(ax, sole, "4-DOF (Nigg & Liu)", "4dof", o, color="black", ls=":", lw=1.6)
-        _style(ax, f"{sole} sole, touchdown θ0 = 15°, ω0 = −150°/s (Table 3), "
-                   f"ka = {ka0:g}, kk = {kk0:g}", _xlim(cases, t_max))
+        _style(
+            ax,
+            f"{sole} sole, touchdown θ0 = 15°, ω0 = −150°/s (Table 3), ka = {ka0:g}, kk = {kk0:g}",
+            _xlim(cases, t_max),
+        )
         ax.set_xlabel("time since touchdown (ms)")
     axes[0].set_ylabel("vertical GRF (BW)")
-    fig.suptitle(f"Figure 4 of Andrade et al. 2015, reproduced: 5-DOF vs 4-DOF, "
-                 f"{engine_label(engine)}", fontsize=11)
+    fig.suptitle(
+        f"Figure 4 of Andrade et al. 2015, reproduced: 5-DOF vs 4-DOF, {engine_label(engine)}",
+        fontsize=11,
+    )
     return fig
 
 
-def figure_measured(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *,
-                    engines: Sequence[str], ensemble: meas.StanceEnsemble | None,
-                    soles: Sequence[str] = SOLES, t_max: float | None = None) -> Figure:
+def figure_measured(
+    cases: Sequence[Case],
+    outcomes: Sequence[CaseOutcome],
+    *,
+    engines: Sequence[str],
+    ensemble: meas.StanceEnsemble | None,
+    soles: Sequence[str] = SOLES,
+    t_max: float | None = None,
+) -> Figure:
     """The models at the measured speeds against the measured data.
 
     Rows: 12.6 km/h (Fukuchi et al. 2017 mean ± SD) and 16.2 km/h (Cavanagh &
@@ -252,25 +325,39 @@ def figure_measured(cases: Sequence[Case], outcomes: Sequence[CaseOutcome], *,
             ax, name = axes[row, col], f"{sole}/{speed:g}"
             for engine in engines:
                 color, ls = styles.get(engine, ("C4", "--"))
-                for c, o in pick(cases, outcomes, engine=engine, model="5dof", sole=sole,
-                                  series="compare"):
+                for c, o in pick(
+                    cases, outcomes, engine=engine, model="5dof", sole=sole, series="compare"
+                ):
                     if math.isclose(c.speed_kmh, speed):
-                        draw.curve(ax, name, f"5-DOF, {engine_label(engine)}",
-                                   "5dof", o, color=color, ls=ls)
+                        draw.curve(
+                            ax,
+                            name,
+                            f"5-DOF, {engine_label(engine)}",
+                            "5dof",
+                            o,
+                            color=color,
+                            ls=ls,
+                        )
             for c, o in pick(cases, outcomes, model="4dof", sole=sole):
                 draw.curve(ax, name, "4-DOF", "4dof", o, color="black", ls=":", lw=1.6)
             if row == 0 and ensemble is not None:
                 draw.fukuchi(ax, name, ensemble)
             if row == 1:
                 draw.cavanagh(ax, name)
-            _style(ax, f"{sole} sole (model), {speed:g} km/h = {speed / 3.6:.1f} m/s",
-                   _xlim(cases, t_max))
+            _style(
+                ax,
+                f"{sole} sole (model), {speed:g} km/h = {speed / 3.6:.1f} m/s",
+                _xlim(cases, t_max),
+            )
             if col == 0:
                 ax.set_ylabel("vertical GRF (BW)")
             if row == 1:
                 ax.set_xlabel("time since touchdown (ms)")
-    fig.suptitle("Models at the measured running speeds vs measured GRF "
-                 "(neither model sole is matched to the measured runners' footwear)", fontsize=11)
+    fig.suptitle(
+        "Models at the measured running speeds vs measured GRF "
+        "(neither model sole is matched to the measured runners' footwear)",
+        fontsize=11,
+    )
     if ensemble is not None:
         fig.supxlabel(_MEASURED_CAPTION.format(n=ensemble.n_steps), fontsize=7.5)
     return fig

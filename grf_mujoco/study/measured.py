@@ -46,8 +46,18 @@ from grf_mujoco.forceplate.ensemble import G
 from grf_mujoco.forceplate.peaks import MEASURED_PROMINENCE_BW, StepPeaks, step_peaks
 from grf_mujoco.forceplate.readers import FUKUCHI_RATE_HZ, TRIAL_RESOURCE, read_recording
 
-__all__ = ["CAVANAGH_LAFORTUNE_1980", "FUKUCHI_RATE_HZ", "G", "MEASURED_PROMINENCE_BW", "StepPeaks",
-           "TRIAL_RESOURCE", "detect_steps", "load_trial", "stance_ensemble", "step_peaks"]
+__all__ = [
+    "CAVANAGH_LAFORTUNE_1980",
+    "FUKUCHI_RATE_HZ",
+    "G",
+    "MEASURED_PROMINENCE_BW",
+    "StepPeaks",
+    "TRIAL_RESOURCE",
+    "detect_steps",
+    "load_trial",
+    "stance_ensemble",
+    "step_peaks",
+]
 
 FUKUCHI_MASS_KG = 69.0
 FUKUCHI_SPEED_MS = 3.5
@@ -155,7 +165,9 @@ class StanceEnsemble:
     @property
     def sd_bw(self) -> np.ndarray:
         """SD over the stances (ddof = 1), shape (p,)."""
-        return self.curves_bw.std(axis=0, ddof=1) if self.n_steps > 1 else np.zeros_like(self.fraction)
+        return (
+            self.curves_bw.std(axis=0, ddof=1) if self.n_steps > 1 else np.zeros_like(self.fraction)
+        )
 
     @property
     def mean_duration_s(self) -> float:
@@ -277,8 +289,13 @@ def stance_ensemble(
     bw_n = check_positive("bw_n", bw_n, "N")
     if isinstance(n_points, bool) or not isinstance(n_points, int) or n_points < 2:
         raise ParameterError(f"n_points = {n_points!r}: must be an integer >= 2")
-    steps = detect_steps(trial.force_n, rate_hz=trial.rate_hz, threshold_n=threshold_n,
-                         min_stance_s=min_stance_s, max_gap_s=max_gap_s)
+    steps = detect_steps(
+        trial.force_n,
+        rate_hz=trial.rate_hz,
+        threshold_n=threshold_n,
+        min_stance_s=min_stance_s,
+        max_gap_s=max_gap_s,
+    )
     if len(steps) == 0:
         raise ParameterError(
             f"threshold_n = {threshold_n:g} N: no stance phase found in {trial.source}"
@@ -295,7 +312,11 @@ def stance_ensemble(
         durations.append(duration)
         peaks.append(step_peaks(np.arange(n) / trial.rate_hz, y))
     return StanceEnsemble(
-        steps=steps, fraction=fraction, curves_bw=np.array(curves),
-        durations_s=np.array(durations), bw_n=bw_n, peaks=tuple(peaks),
+        steps=steps,
+        fraction=fraction,
+        curves_bw=np.array(curves),
+        durations_s=np.array(durations),
+        bw_n=bw_n,
+        peaks=tuple(peaks),
         source=trial.source,
     )

@@ -24,8 +24,9 @@ so it is run once.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 from grf_mujoco.params import DEFAULT_PRESET, DEG, PAPER_KA, PAPER_KK, PAPER_SPEEDS_KMH, PRESETS
 from grf_mujoco.study import measured as meas
@@ -70,27 +71,59 @@ class Case:
 
     def ids(self) -> dict[str, Any]:
         """The identifying columns of the metrics table."""
-        return {"engine": self.engine, "model": self.model, "sole": self.sole,
-                "series": self.series, "ka": self.ka, "kk": self.kk,
-                "speed_kmh": self.speed_kmh, "omega0_deg_s": self.omega0_deg_s,
-                "t_max_s": self.spec.t_max}
+        return {
+            "engine": self.engine,
+            "model": self.model,
+            "sole": self.sole,
+            "series": self.series,
+            "ka": self.ka,
+            "kk": self.kk,
+            "speed_kmh": self.speed_kmh,
+            "omega0_deg_s": self.omega0_deg_s,
+            "t_max_s": self.spec.t_max,
+        }
 
 
-def make_case(engine: str, model: str, sole: str, series: str, *, preset: str,
-              t_max: float, dt: float | None, speed_kmh: float | None = None,
-              **over: float) -> Case:
+def make_case(
+    engine: str,
+    model: str,
+    sole: str,
+    series: str,
+    *,
+    preset: str,
+    t_max: float,
+    dt: float | None,
+    speed_kmh: float | None = None,
+    **over: float,
+) -> Case:
     """One curve; ``over``: ka and/or kk (N·m/rad/kg)."""
     defaults = PRESETS[preset]  # SI; only ka and kk come here, whose SI is the user unit
     # overrides equal to the preset are dropped, so the ka and kk series'
     # middle case and the table3 case are one run, not three
     kept = {k: float(v) for k, v in over.items() if not math.isclose(v, defaults[k])}
-    spec = CaseSpec(preset=preset, sole=sole, model=model, speed_kmh=speed_kmh,
-                    overrides=tuple(sorted(kept.items())), engine=engine, dt=dt, t_max=t_max)
+    spec = CaseSpec(
+        preset=preset,
+        sole=sole,
+        model=model,
+        speed_kmh=speed_kmh,
+        overrides=tuple(sorted(kept.items())),
+        engine=engine,
+        dt=dt,
+        t_max=t_max,
+    )
     validate_case(spec)
     p = spec.params()
-    return Case(engine, model, sole, series, spec, ka=p.ka, kk=p.kk,
-                speed_kmh=None if speed_kmh is None else float(speed_kmh),
-                omega0_deg_s=p.omega0_effective / DEG)
+    return Case(
+        engine,
+        model,
+        sole,
+        series,
+        spec,
+        ka=p.ka,
+        kk=p.kk,
+        speed_kmh=None if speed_kmh is None else float(speed_kmh),
+        omega0_deg_s=p.omega0_effective / DEG,
+    )
 
 
 def study_cases(
@@ -110,6 +143,7 @@ def study_cases(
     ``t_max``: one value for every run, or engine -> value (default
     :data:`REPRODUCE_T_MAX`).
     """
+
     def kw_for(engine: str) -> dict[str, Any]:
         return dict(preset=preset, t_max=engine_t_max(t_max, engine), dt=dt)
 
@@ -122,8 +156,10 @@ def study_cases(
             cases += [make_case(engine, "5dof", sole, "ka", ka=v, **kw) for v in ka_values]
             cases += [make_case(engine, "5dof", sole, "kk", kk=v, **kw) for v in kk_values]
             cases += [make_case(engine, "5dof", sole, "speed", speed_kmh=v, **kw) for v in speeds]
-            cases += [make_case(engine, "5dof", sole, "compare", speed_kmh=v, **kw)
-                      for v in compare_speeds]
+            cases += [
+                make_case(engine, "5dof", sole, "compare", speed_kmh=v, **kw)
+                for v in compare_speeds
+            ]
     return cases
 
 
@@ -136,8 +172,10 @@ def engine_t_max(t_max: float | Mapping[str, float] | None, engine: str) -> floa
     return t_max
 
 
-def pick(cases: Sequence[Case], outcomes: Sequence[CaseOutcome],
-         **want: Any) -> list[tuple[Case, CaseOutcome]]:
+def pick(
+    cases: Sequence[Case], outcomes: Sequence[CaseOutcome], **want: Any
+) -> list[tuple[Case, CaseOutcome]]:
     """The (case, outcome) pairs whose case attributes equal ``want``."""
-    return [(c, o) for c, o in zip(cases, outcomes)
-            if all(getattr(c, k) == v for k, v in want.items())]
+    return [
+        (c, o) for c, o in zip(cases, outcomes) if all(getattr(c, k) == v for k, v in want.items())
+    ]

@@ -12,7 +12,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 from grf_mujoco.io import tables
 from grf_mujoco.study import measured as meas
@@ -25,11 +26,36 @@ from grf_mujoco.study.paper_cases import (
     engine_t_max,
 )
 
-ID_COLUMNS = ("engine", "model", "sole", "series", "ka", "kk", "speed_kmh", "omega0_deg_s",
-              "t_max_s")
-MD_COLUMNS = ("engine", "model", "sole", "series", "ka", "kk", "speed_kmh", "omega0_deg_s",
-              "impact_peak_bw", "impact_peak_t_s", "trough_bw", "active_peak_bw",
-              "active_peak_t_s", "loading_rate_bw_s", "stance_end_t_s", "impulse_bw_s", "status")
+ID_COLUMNS = (
+    "engine",
+    "model",
+    "sole",
+    "series",
+    "ka",
+    "kk",
+    "speed_kmh",
+    "omega0_deg_s",
+    "t_max_s",
+)
+MD_COLUMNS = (
+    "engine",
+    "model",
+    "sole",
+    "series",
+    "ka",
+    "kk",
+    "speed_kmh",
+    "omega0_deg_s",
+    "impact_peak_bw",
+    "impact_peak_t_s",
+    "trough_bw",
+    "active_peak_bw",
+    "active_peak_t_s",
+    "loading_rate_bw_s",
+    "stance_end_t_s",
+    "impulse_bw_s",
+    "status",
+)
 
 
 def case_row(case: Case, outcome: CaseOutcome) -> dict[str, Any]:
@@ -45,28 +71,58 @@ def measured_rows(ensemble: meas.StanceEnsemble | None) -> list[dict[str, Any]]:
     rows = []
     blank = {m: None for m in METRIC_NAMES}
     if ensemble is not None:
-        med = {n: ensemble.metric_summary(n)[0] for n in
-               ("impact_peak_bw", "impact_peak_t_s", "active_peak_bw", "active_peak_t_s", "stance_s")}
-        rows.append({
-            "engine": "measured", "model": "Fukuchi et al. 2017 (RBDS008)", "sole": None,
-            "series": "measured", "ka": None, "kk": None, "speed_kmh": FUKUCHI_SPEED_KMH,
-            "omega0_deg_s": None, **blank,
-            "body_mass_kg": ensemble.bw_n / meas.G,
-            "impact_peak_bw": med["impact_peak_bw"], "impact_peak_t_s": med["impact_peak_t_s"],
-            "active_peak_bw": med["active_peak_bw"], "active_peak_t_s": med["active_peak_t_s"],
-            "stance_end_t_s": med["stance_s"],
-            "status": f"median of {ensemble.n_steps} stances", "error": None,
-        })
+        med = {
+            n: ensemble.metric_summary(n)[0]
+            for n in (
+                "impact_peak_bw",
+                "impact_peak_t_s",
+                "active_peak_bw",
+                "active_peak_t_s",
+                "stance_s",
+            )
+        }
+        rows.append(
+            {
+                "engine": "measured",
+                "model": "Fukuchi et al. 2017 (RBDS008)",
+                "sole": None,
+                "series": "measured",
+                "ka": None,
+                "kk": None,
+                "speed_kmh": FUKUCHI_SPEED_KMH,
+                "omega0_deg_s": None,
+                **blank,
+                "body_mass_kg": ensemble.bw_n / meas.G,
+                "impact_peak_bw": med["impact_peak_bw"],
+                "impact_peak_t_s": med["impact_peak_t_s"],
+                "active_peak_bw": med["active_peak_bw"],
+                "active_peak_t_s": med["active_peak_t_s"],
+                "stance_end_t_s": med["stance_s"],
+                "status": f"median of {ensemble.n_steps} stances",
+                "error": None,
+            }
+        )
     cl = meas.CAVANAGH_LAFORTUNE_1980
-    rows.append({
-        "engine": "measured", "model": "Cavanagh & Lafortune 1980", "sole": None,
-        "series": "measured", "ka": None, "kk": None, "speed_kmh": CL_SPEED_KMH,
-        "omega0_deg_s": None, **blank,
-        "impact_peak_bw": cl.impact_peak_bw.mean, "impact_peak_t_s": cl.impact_peak_t_ms.mean / 1e3,
-        "active_peak_bw": cl.active_peak_bw.mean, "active_peak_t_s": cl.active_peak_t_ms.mean / 1e3,
-        "stance_end_t_s": cl.contact_time_ms.mean / 1e3,
-        "status": "group mean, rearfoot strikers", "error": None,
-    })
+    rows.append(
+        {
+            "engine": "measured",
+            "model": "Cavanagh & Lafortune 1980",
+            "sole": None,
+            "series": "measured",
+            "ka": None,
+            "kk": None,
+            "speed_kmh": CL_SPEED_KMH,
+            "omega0_deg_s": None,
+            **blank,
+            "impact_peak_bw": cl.impact_peak_bw.mean,
+            "impact_peak_t_s": cl.impact_peak_t_ms.mean / 1e3,
+            "active_peak_bw": cl.active_peak_bw.mean,
+            "active_peak_t_s": cl.active_peak_t_ms.mean / 1e3,
+            "stance_end_t_s": cl.contact_time_ms.mean / 1e3,
+            "status": "group mean, rearfoot strikers",
+            "error": None,
+        }
+    )
     return rows
 
 
@@ -77,15 +133,19 @@ def metrics_csv(rows: Sequence[Mapping[str, Any]]) -> str:
 
 def metrics_markdown(rows: Sequence[Mapping[str, Any]]) -> str:
     """The main columns as a Markdown table ('–': undefined; times in s)."""
-    out = ["# Metrics of every curve", "",
-           "Columns as in `metrics.json` (model-spec.md); `–` = undefined (e.g. no active peak). "
-           "Series: `table3` = the touchdown of Andrade et al. 2015, Table 3 (θ0 = 15°, "
-           "ω0 = −150°/s; speed_kmh empty) at the preset's ka and kk; `ka`, `kk` = the stiffness "
-           "series at that touchdown; `speed` = the speed series (ω0 = −v0/R3); `4dof` = the "
-           "4-DOF model (no speed input); `compare` = the 5-DOF model at the measured speeds. "
-           "Measured rows: medians over the trial's stances (Fukuchi) or group means "
-           "(Cavanagh & Lafortune). All columns: `reproduce_metrics.csv`; every column is "
-           "described in docs/outputs.md.", ""]
+    out = [
+        "# Metrics of every curve",
+        "",
+        "Columns as in `metrics.json` (model-spec.md); `–` = undefined (e.g. no active peak). "
+        "Series: `table3` = the touchdown of Andrade et al. 2015, Table 3 (θ0 = 15°, "
+        "ω0 = −150°/s; speed_kmh empty) at the preset's ka and kk; `ka`, `kk` = the stiffness "
+        "series at that touchdown; `speed` = the speed series (ω0 = −v0/R3); `4dof` = the "
+        "4-DOF model (no speed input); `compare` = the 5-DOF model at the measured speeds. "
+        "Measured rows: medians over the trial's stances (Fukuchi) or group means "
+        "(Cavanagh & Lafortune). All columns: `reproduce_metrics.csv`; every column is "
+        "described in docs/outputs.md.",
+        "",
+    ]
     out += tables.markdown_table(MD_COLUMNS, rows)
     return "\n".join(out) + "\n"
 
@@ -97,30 +157,44 @@ def _f(v: float | None, ms: bool = False) -> str:
 
 
 def _fukuchi_line(ensemble: meas.StanceEnsemble) -> str:
-    s = {n: ensemble.metric_summary(n) for n in
-         ("impact_peak_bw", "impact_peak_t_s", "active_peak_bw", "active_peak_t_s", "stance_s")}
-    return (f"| measured, 3.5 m/s, Fukuchi et al. 2017, median ± SD ({ensemble.n_steps} stances; "
-            f"impact peak in {s['impact_peak_bw'][2]}) | {_f(s['impact_peak_bw'][0])} ± "
-            f"{_f(s['impact_peak_bw'][1])} | {_f(s['impact_peak_t_s'][0], True)} | "
-            f"{_f(s['active_peak_bw'][0])} ± {_f(s['active_peak_bw'][1])} | "
-            f"{_f(s['active_peak_t_s'][0], True)} | {_f(s['stance_s'][0], True)} ± "
-            f"{_f(s['stance_s'][1], True)} |")
+    s = {
+        n: ensemble.metric_summary(n)
+        for n in (
+            "impact_peak_bw",
+            "impact_peak_t_s",
+            "active_peak_bw",
+            "active_peak_t_s",
+            "stance_s",
+        )
+    }
+    return (
+        f"| measured, 3.5 m/s, Fukuchi et al. 2017, median ± SD ({ensemble.n_steps} stances; "
+        f"impact peak in {s['impact_peak_bw'][2]}) | {_f(s['impact_peak_bw'][0])} ± "
+        f"{_f(s['impact_peak_bw'][1])} | {_f(s['impact_peak_t_s'][0], True)} | "
+        f"{_f(s['active_peak_bw'][0])} ± {_f(s['active_peak_bw'][1])} | "
+        f"{_f(s['active_peak_t_s'][0], True)} | {_f(s['stance_s'][0], True)} ± "
+        f"{_f(s['stance_s'][1], True)} |"
+    )
 
 
 def _cavanagh_line() -> str:
     cl = meas.CAVANAGH_LAFORTUNE_1980
-    return (f"| measured, 4.5 m/s, Cavanagh & Lafortune 1980, mean ± SD | "
-            f"{cl.impact_peak_bw.mean:.2f} ± {cl.impact_peak_bw.sd:.2f} | "
-            f"{cl.impact_peak_t_ms.mean:.0f} | {cl.active_peak_bw.mean:.2f} ± "
-            f"{cl.active_peak_bw.sd:.2f} | {cl.active_peak_t_ms.mean:.0f} ± "
-            f"{cl.active_peak_t_ms.sd:.0f} | {cl.contact_time_ms.mean:.0f} ± "
-            f"{cl.contact_time_ms.sd:.0f} |")
+    return (
+        f"| measured, 4.5 m/s, Cavanagh & Lafortune 1980, mean ± SD | "
+        f"{cl.impact_peak_bw.mean:.2f} ± {cl.impact_peak_bw.sd:.2f} | "
+        f"{cl.impact_peak_t_ms.mean:.0f} | {cl.active_peak_bw.mean:.2f} ± "
+        f"{cl.active_peak_bw.sd:.2f} | {cl.active_peak_t_ms.mean:.0f} ± "
+        f"{cl.active_peak_t_ms.sd:.0f} | {cl.contact_time_ms.mean:.0f} ± "
+        f"{cl.contact_time_ms.sd:.0f} |"
+    )
 
 
 def _peaks_cells(r: Mapping[str, Any]) -> str:
-    return (f"{_f(r['impact_peak_bw'])} | {_f(r['impact_peak_t_s'], True)} | "
-            f"{_f(r['active_peak_bw'])} | {_f(r['active_peak_t_s'], True)} | "
-            f"{_f(r['stance_end_t_s'], True)} |")
+    return (
+        f"{_f(r['impact_peak_bw'])} | {_f(r['impact_peak_t_s'], True)} | "
+        f"{_f(r['active_peak_bw'])} | {_f(r['active_peak_t_s'], True)} | "
+        f"{_f(r['stance_end_t_s'], True)} |"
+    )
 
 
 _MEASURED_NOTE = (
@@ -136,35 +210,55 @@ _MEASURED_NOTE = (
 )
 
 
-def measured_comparison(rows: Sequence[Mapping[str, Any]], ensemble: meas.StanceEnsemble | None,
-                        engines: Sequence[str]) -> list[str]:
+def measured_comparison(
+    rows: Sequence[Mapping[str, Any]], ensemble: meas.StanceEnsemble | None, engines: Sequence[str]
+) -> list[str]:
     """Markdown: the models at the measured speeds next to the measured values."""
-    out = ["## Comparison with measured running (context; not one of the paper's claims)", "",
-           "| curve | impact peak (BW) | at (ms) | active peak (BW) | at (ms) | stance (ms) |",
-           "|---|---|---|---|---|---|"]
+    out = [
+        "## Comparison with measured running (context; not one of the paper's claims)",
+        "",
+        "| curve | impact peak (BW) | at (ms) | active peak (BW) | at (ms) | stance (ms) |",
+        "|---|---|---|---|---|---|",
+    ]
     if ensemble is not None:
         out.append(_fukuchi_line(ensemble))
     for speed in (FUKUCHI_SPEED_KMH, CL_SPEED_KMH):
         if speed == CL_SPEED_KMH:
             out.append(_cavanagh_line())
         for r in rows:
-            if r.get("series") == "compare" and r.get("engine") in engines and \
-                    r.get("speed_kmh") is not None and math.isclose(r["speed_kmh"], speed):
-                out.append(f"| 5-DOF, {speed:g} km/h, {r['sole']}, "
-                           f"{engine_label(r['engine'])} | " + _peaks_cells(r))
+            if (
+                r.get("series") == "compare"
+                and r.get("engine") in engines
+                and r.get("speed_kmh") is not None
+                and math.isclose(r["speed_kmh"], speed)
+            ):
+                out.append(
+                    f"| 5-DOF, {speed:g} km/h, {r['sole']}, "
+                    f"{engine_label(r['engine'])} | " + _peaks_cells(r)
+                )
     for r in rows:
         if r.get("model") == "4dof":
             out.append(f"| 4-DOF, {r['sole']} (no speed input) | " + _peaks_cells(r))
     return out + ["", _MEASURED_NOTE, ""]
 
 
-def preamble(*, preset: str, soles: Sequence[str], speeds: Sequence[float],
-             ka_values: Sequence[float], kk_values: Sequence[float],
-             t_max: float | Mapping[str, float] | None, dt: float | None,
-             engines: Sequence[str], notes: Sequence[str]) -> list[str]:
+def preamble(
+    *,
+    preset: str,
+    soles: Sequence[str],
+    speeds: Sequence[float],
+    ka_values: Sequence[float],
+    kk_values: Sequence[float],
+    t_max: float | Mapping[str, float] | None,
+    dt: float | None,
+    engines: Sequence[str],
+    notes: Sequence[str],
+) -> list[str]:
     """The claims report's opening lines: what was run, and why t_max differs per engine."""
     dt_text = "1e-4 s (default)" if dt is None else f"{dt:g} s"
-    t_text = ", ".join(f"{engine_t_max(t_max, e):g} s ({e})" for e in dict.fromkeys(["mujoco", *engines]))
+    t_text = ", ".join(
+        f"{engine_t_max(t_max, e):g} s ({e})" for e in dict.fromkeys(["mujoco", *engines])
+    )
     lines = [
         f"Model runs: preset `{preset}`, soles {', '.join(soles)}; 5-DOF ka series "
         f"{', '.join(f'{v:g}' for v in ka_values)} and kk series "
@@ -179,7 +273,8 @@ def preamble(*, preset: str, soles: Sequence[str], speeds: Sequence[float],
         "Engines: " + "; ".join(f"`{e}` = {engine_label(e)}" for e in engines) + ". "
         "The 4-DOF curve is the same for both (the printed equations reduce to it at θ = 0).",
         "",
-        "Figures: " + ", ".join(f"`reproduce_fig3_{e}.png`, `reproduce_fig4_{e}.png`" for e in engines)
+        "Figures: "
+        + ", ".join(f"`reproduce_fig3_{e}.png`, `reproduce_fig4_{e}.png`" for e in engines)
         + ", `reproduce_measured.png`.",
     ]
     lines += [""] + [f"Note: {n}" for n in notes] if notes else []

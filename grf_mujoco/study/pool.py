@@ -21,8 +21,9 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
-from typing import Any, Callable, Iterator, Sequence, TextIO, TypeVar
+from typing import Any, TextIO, TypeVar
 
 from tqdm import tqdm
 
@@ -32,7 +33,6 @@ from grf_mujoco.progress import progress_bar as shared_bar
 
 T = TypeVar("T")
 R = TypeVar("R")
-
 
 
 def check_workers(workers: Any, name: str = "workers") -> int | None:
@@ -78,8 +78,9 @@ def dask_executor(address: str, *, timeout_s: float = 10.0) -> Iterator[Executor
         client.close()
 
 
-def progress_bar(total: int, *, enabled: bool | None = None, stream: TextIO | None = None,
-                 label: str = "cases") -> tqdm:
+def progress_bar(
+    total: int, *, enabled: bool | None = None, stream: TextIO | None = None, label: str = "cases"
+) -> tqdm:
     """The cases' bar (:func:`grf_mujoco.progress.progress_bar`, after :data:`PROGRESS_DELAY_S`)."""
     return shared_bar(total, enabled=enabled, stream=stream, label=label, delay_s=PROGRESS_DELAY_S)
 
@@ -130,8 +131,9 @@ def map_cases(
                 pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _map_on(executor: Executor, fn: Callable[[T], R], items: list[T], bar: tqdm,
-            sizes: list[int]) -> list[R]:
+def _map_on(
+    executor: Executor, fn: Callable[[T], R], items: list[T], bar: tqdm, sizes: list[int]
+) -> list[R]:
     futures: dict[Future, int] = {executor.submit(fn, item): i for i, item in enumerate(items)}
     results: list[Any] = [None] * len(items)
     try:

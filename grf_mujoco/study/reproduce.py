@@ -26,10 +26,11 @@ replacing its own files there:
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 from matplotlib.figure import Figure
 
@@ -45,7 +46,8 @@ from grf_mujoco.sensitivity.report import index_columns, index_rows
 from grf_mujoco.study import claims as claims_mod
 from grf_mujoco.study import measured as meas
 from grf_mujoco.study import paper_report as report
-from grf_mujoco.study.cases import CaseOutcome, engines as available_engines
+from grf_mujoco.study.cases import CaseOutcome
+from grf_mujoco.study.cases import engines as available_engines
 from grf_mujoco.study.figures import figure3, figure4, figure_measured, save_png
 from grf_mujoco.study.paper_cases import (
     CL_SPEED_KMH,
@@ -86,8 +88,10 @@ def _choose_engines(engines: Sequence[str] | None, notes: list[str]) -> list[str
         chosen = [e for e in DEFAULT_ENGINES if e in have]
         missing = [e for e in DEFAULT_ENGINES if e not in have]
         if missing:
-            notes.append(f"engine(s) {', '.join(missing)} not available in this installation "
-                         f"(grf_mujoco.engine.stance.ENGINES = {', '.join(have)}); their figures are missing")
+            notes.append(
+                f"engine(s) {', '.join(missing)} not available in this installation "
+                f"(grf_mujoco.engine.stance.ENGINES = {', '.join(have)}); their figures are missing"
+            )
     else:
         chosen = list(dict.fromkeys(engines))
         for e in chosen:
@@ -97,19 +101,30 @@ def _choose_engines(engines: Sequence[str] | None, notes: list[str]) -> list[str
     return chosen
 
 
-def _figures(cases: list[Case], outcomes: list[CaseOutcome], *, engines: Sequence[str],
-             ensemble: meas.StanceEnsemble | None, soles: Sequence[str], preset: str,
-             t_max: float | Mapping[str, float] | None, measured: bool) -> dict[str, Figure]:
+def _figures(
+    cases: list[Case],
+    outcomes: list[CaseOutcome],
+    *,
+    engines: Sequence[str],
+    ensemble: meas.StanceEnsemble | None,
+    soles: Sequence[str],
+    preset: str,
+    t_max: float | Mapping[str, float] | None,
+    measured: bool,
+) -> dict[str, Figure]:
     figures: dict[str, Figure] = {}
     for e in engines:
         end = engine_t_max(t_max, e)
-        figures[f"reproduce_fig3_{e}.png"] = figure3(cases, outcomes, engine=e, ensemble=ensemble,
-                                                     soles=soles, preset=preset, t_max=end)
-        figures[f"reproduce_fig4_{e}.png"] = figure4(cases, outcomes, engine=e, soles=soles,
-                                                     preset=preset, t_max=end)
+        figures[f"reproduce_fig3_{e}.png"] = figure3(
+            cases, outcomes, engine=e, ensemble=ensemble, soles=soles, preset=preset, t_max=end
+        )
+        figures[f"reproduce_fig4_{e}.png"] = figure4(
+            cases, outcomes, engine=e, soles=soles, preset=preset, t_max=end
+        )
     if measured:
-        figures["reproduce_measured.png"] = figure_measured(cases, outcomes, engines=engines,
-                                                            ensemble=ensemble, soles=soles)
+        figures["reproduce_measured.png"] = figure_measured(
+            cases, outcomes, engines=engines, ensemble=ensemble, soles=soles
+        )
     return figures
 
 
@@ -122,29 +137,41 @@ def _check_grids(**grids: Any) -> dict[str, Any]:
     return grids
 
 
-def _files(rep: Reproduction, grids: Mapping[str, Any], engines: Sequence[str],
-           measured: bool) -> dict[str, Content]:
+def _files(
+    rep: Reproduction, grids: Mapping[str, Any], engines: Sequence[str], measured: bool
+) -> dict[str, Content]:
     """File name -> content of every output (figures saved when written)."""
-    files: dict[str, Content] = {name: (lambda p, fig=fig: save_png(fig, p))
-                                 for name, fig in rep.figures.items()}
+    files: dict[str, Content] = {
+        name: (lambda p, fig=fig: save_png(fig, p)) for name, fig in rep.figures.items()
+    }
     files["reproduce_metrics.csv"] = report.metrics_csv(rep.rows)
     files["reproduce_metrics.md"] = report.metrics_markdown(rep.rows)
     notes = {}
     if rep.sensitivity is not None:
-        files["reproduce_sensitivity.csv"] = tables.csv_text(index_columns("sobol"),
-                                                             index_rows(rep.sensitivity))
+        files["reproduce_sensitivity.csv"] = tables.csv_text(
+            index_columns("sobol"), index_rows(rep.sensitivity)
+        )
         fig = heatmap_figure(rep.sensitivity)
         files["reproduce_sensitivity.png"] = lambda p: save_png(fig, p)
         notes[5] = global_sa.claim5_lines(rep.sensitivity, files=SENSITIVITY_FILES)
     leg = make_params(grids["preset"], grids["soles"][0])  # R3 and g, for the speed trends
     files["reproduce_claims.md"] = claims_mod.claims_markdown(
-        rep.verdicts, engine_labels=ENGINE_LABELS, notes=notes,
+        rep.verdicts,
+        engine_labels=ENGINE_LABELS,
+        notes=notes,
         preamble=report.preamble(**grids, engines=engines, notes=rep.notes),
-        appendix=[*(report.measured_comparison(rep.rows, rep.ensemble, engines)
-                    if measured else ()),
-                  *claims_mod.trends_markdown(rep.rows, engines, r3=leg.R3, g=leg.g,
-                                              engine_labels=ENGINE_LABELS,
-                                              preset=grids["preset"])])
+        appendix=[
+            *(report.measured_comparison(rep.rows, rep.ensemble, engines) if measured else ()),
+            *claims_mod.trends_markdown(
+                rep.rows,
+                engines,
+                r3=leg.R3,
+                g=leg.g,
+                engine_labels=ENGINE_LABELS,
+                preset=grids["preset"],
+            ),
+        ],
+    )
     if rep.ensemble is not None:
         files["reproduce_fukuchi2017_mean_sd.csv"] = rep.ensemble.csv_text()
     return files
@@ -153,8 +180,9 @@ def _files(rep: Reproduction, grids: Mapping[str, Any], engines: Sequence[str],
 SENSITIVITY_FILES = ("reproduce_sensitivity.csv", "reproduce_sensitivity.png")
 
 
-def _global_check(n: int | None, notes: list[str], *,
-                  t_max: float | Mapping[str, float] | None, **kwargs: Any):
+def _global_check(
+    n: int | None, notes: list[str], *, t_max: float | Mapping[str, float] | None, **kwargs: Any
+):
     """The global sensitivity check of claim 5 (None when not asked for, or without SALib).
 
     Its t_max: the one given for mujoco, else SENSITIVITY_T_MAX (stances in
@@ -163,8 +191,10 @@ def _global_check(n: int | None, notes: list[str], *,
     if not n:
         return None
     if not global_sa.available():
-        notes.append("the global sensitivity check of claim 5 needs SALib "
-                     "(pip install grf_mujoco[sensitivity]); left out")
+        notes.append(
+            "the global sensitivity check of claim 5 needs SALib "
+            "(pip install grf_mujoco[sensitivity]); left out"
+        )
         return None
     end = SENSITIVITY_T_MAX if t_max is None else engine_t_max(t_max, "mujoco")
     return global_sa.paper_sensitivity(n=n, t_max=end, **kwargs)
@@ -223,45 +253,104 @@ def reproduce(
     start = time.perf_counter()
     notes: list[str] = []
     engines = _choose_engines(engines, notes)
-    grids = _check_grids(soles=soles, speeds=speeds, ka_values=ka_values, kk_values=kk_values,
-                         preset=preset, t_max=t_max, dt=dt)
-    rep = _run_study(engines, grids, notes, measured=measured, trial=trial, executor=executor,
-                     workers=workers, progress=progress, sensitivity_n=sensitivity_n)
-    rep.paths = write_files(Path(out), _files(rep, grids, engines, measured), overwrite=True,
-                            owned=SENSITIVITY_FILES) if write else []
+    grids = _check_grids(
+        soles=soles,
+        speeds=speeds,
+        ka_values=ka_values,
+        kk_values=kk_values,
+        preset=preset,
+        t_max=t_max,
+        dt=dt,
+    )
+    rep = _run_study(
+        engines,
+        grids,
+        notes,
+        measured=measured,
+        trial=trial,
+        executor=executor,
+        workers=workers,
+        progress=progress,
+        sensitivity_n=sensitivity_n,
+    )
+    rep.paths = (
+        write_files(
+            Path(out),
+            _files(rep, grids, engines, measured),
+            overwrite=True,
+            owned=SENSITIVITY_FILES,
+        )
+        if write
+        else []
+    )
     rep.seconds = time.perf_counter() - start
     return rep
 
 
-def _run_study(engines: list[str], grids: dict[str, Any], notes: list[str], *, measured: bool,
-               trial: meas.Trial | str | Path | None, executor: Executor | None,
-               workers: int | None, progress: bool | None,
-               sensitivity_n: int | None) -> Reproduction:
+def _run_study(
+    engines: list[str],
+    grids: dict[str, Any],
+    notes: list[str],
+    *,
+    measured: bool,
+    trial: meas.Trial | str | Path | None,
+    executor: Executor | None,
+    workers: int | None,
+    progress: bool | None,
+    sensitivity_n: int | None,
+) -> Reproduction:
     """The runs, rows, verdicts and figures of :func:`reproduce` (nothing written)."""
-    cases = study_cases(engines=engines, **grids,
-                        compare_speeds=(FUKUCHI_SPEED_KMH, CL_SPEED_KMH) if measured else ())
+    cases = study_cases(
+        engines=engines,
+        **grids,
+        compare_speeds=(FUKUCHI_SPEED_KMH, CL_SPEED_KMH) if measured else (),
+    )
     ensemble = _ensemble(measured, trial)
-    outcomes = run_cases([c.spec for c in cases], executor=executor, workers=workers,
-                         keep_curves=True, progress=progress)
+    outcomes = run_cases(
+        [c.spec for c in cases],
+        executor=executor,
+        workers=workers,
+        keep_curves=True,
+        progress=progress,
+    )
     rows = [report.case_row(c, o) for c, o in zip(cases, outcomes)]
-    sensitivity = _global_check(sensitivity_n, notes, preset=grids["preset"], dt=grids["dt"],
-                                executor=executor, sole=grids["soles"][0],
-                                t_max=grids["t_max"], progress=progress)
-    notes += [f"{c.engine} {c.model} {c.sole} {c.series} (ka {c.ka:g}, kk {c.kk:g}, "
-              f"speed {c.speed_kmh}): {o.error}" for c, o in zip(cases, outcomes) if not o.ok]
+    sensitivity = _global_check(
+        sensitivity_n,
+        notes,
+        preset=grids["preset"],
+        dt=grids["dt"],
+        executor=executor,
+        sole=grids["soles"][0],
+        t_max=grids["t_max"],
+        progress=progress,
+    )
+    notes += [
+        f"{c.engine} {c.model} {c.sole} {c.series} (ka {c.ka:g}, kk {c.kk:g}, "
+        f"speed {c.speed_kmh}): {o.error}"
+        for c, o in zip(cases, outcomes)
+        if not o.ok
+    ]
     all_rows = rows + (report.measured_rows(ensemble) if measured else [])
     verdicts = {e: claims_mod.evaluate_claims(rows, engine=e) for e in engines}
-    figures = _figures(cases, outcomes, engines=engines, ensemble=ensemble, measured=measured,
-                       soles=grids["soles"], preset=grids["preset"], t_max=grids["t_max"])
-    return Reproduction([], figures, all_rows, verdicts, cases, outcomes, ensemble, 0.0, notes,
-                        sensitivity)
+    figures = _figures(
+        cases,
+        outcomes,
+        engines=engines,
+        ensemble=ensemble,
+        measured=measured,
+        soles=grids["soles"],
+        preset=grids["preset"],
+        t_max=grids["t_max"],
+    )
+    return Reproduction(
+        [], figures, all_rows, verdicts, cases, outcomes, ensemble, 0.0, notes, sensitivity
+    )
 
 
 def reproduce_stage(out: Path) -> list[Path]:
     """The demo's stage: the full reproduction into ``out``, on a process pool."""
     rep = reproduce(out)
     for e, vs in rep.verdicts.items():
-        print(f"claims, {engine_label(e)}: "
-              + "; ".join(f"({v.number}) {v.verdict}" for v in vs))
+        print(f"claims, {engine_label(e)}: " + "; ".join(f"({v.number}) {v.verdict}" for v in vs))
     print(f"reproduction: {len(rep.cases)} curves in {rep.seconds:.1f} s")
     return rep.paths

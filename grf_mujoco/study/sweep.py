@@ -35,16 +35,18 @@ import json
 import math
 import sys
 import time
+from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Sequence, TextIO
+from typing import Any, TextIO
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io import tables
 from grf_mujoco.io.outputs import SIZE_NOTE_BYTES, Content, write_files
-from grf_mujoco.result import Status
 from grf_mujoco.model import DEFAULT_DT
+from grf_mujoco.result import Status
+from grf_mujoco.study.batched import batchable, chunks, run_chunk
 from grf_mujoco.study.cases import (
     CHOICE_NAMES,
     METRIC_NAMES,
@@ -55,7 +57,6 @@ from grf_mujoco.study.cases import (
     grid_unit,
     run_case,
 )
-from grf_mujoco.study.batched import batchable, chunks, run_chunk
 from grf_mujoco.study.pool import map_cases
 
 STATUS_COLUMNS = ("status", "error")
@@ -71,7 +72,9 @@ def n_cases(grid: Mapping[str, Sequence[Any]]) -> int:
     return math.prod(len(v) for v in grid.values())
 
 
-def output_bytes(grid: Mapping[str, Sequence[Any]], *, parquet: bool | None = None) -> dict[str, int]:
+def output_bytes(
+    grid: Mapping[str, Sequence[Any]], *, parquet: bool | None = None
+) -> dict[str, int]:
     """About how large each file of :meth:`SweepTable.write` will be, from the grid alone.
 
     Rows are sized from the grid's own cells (their CSV text) and
@@ -81,11 +84,19 @@ def output_bytes(grid: Mapping[str, Sequence[Any]], *, parquet: bool | None = No
     """
     n = n_cases(grid)
     grid_chars = sum(_mean_len(v) + 1 for v in grid.values())
-    csv_row = len(str(max(n - 1, 0))) + 1 + grid_chars + len(METRIC_NAMES) * (_NUMBER_CHARS + 1) \
-        + _STATUS_CHARS + 2
+    csv_row = (
+        len(str(max(n - 1, 0)))
+        + 1
+        + grid_chars
+        + len(METRIC_NAMES) * (_NUMBER_CHARS + 1)
+        + _STATUS_CHARS
+        + 2
+    )
     header = sum(len(c) + 1 for c in ["case", *grid, *METRIC_NAMES, *STATUS_COLUMNS])
-    sizes = {"sweep.csv": int(n * csv_row + header),
-             "sweep.json": int(1000 + sum(40 + len(v) * (_mean_len(v) + 9) for v in grid.values()))}
+    sizes = {
+        "sweep.csv": int(n * csv_row + header),
+        "sweep.json": int(1000 + sum(40 + len(v) * (_mean_len(v) + 9) for v in grid.values())),
+    }
     if tables.have_pyarrow() if parquet is None else parquet:
         numeric = 1 + len(METRIC_NAMES) + sum(k not in CHOICE_NAMES for k in grid)
         sizes["sweep.parquet"] = n * 8 * numeric + 20_000  # float64 cells; text dictionary-coded
@@ -93,8 +104,9 @@ def output_bytes(grid: Mapping[str, Sequence[Any]], *, parquet: bool | None = No
 
 
 def _mean_len(values: Sequence[Any]) -> float:
-    return sum(len(tables.csv_cell(float(v) if isinstance(v, int) else v)) for v in values) \
-        / max(len(values), 1)
+    return sum(len(tables.csv_cell(float(v) if isinstance(v, int) else v)) for v in values) / max(
+        len(values), 1
+    )
 
 
 def curve_bytes(cases: Sequence[CaseSpec]) -> int:
@@ -116,7 +128,9 @@ def size_note(grid: Mapping[str, Sequence[Any]]) -> str | None:
     if total <= SIZE_NOTE_BYTES:
         return None
     parts = ", ".join(f"{name} {human_bytes(size)}" for name, size in sizes.items())
-    return f"note: {n_cases(grid)} cases: the outputs will take about {human_bytes(total)} ({parts})"
+    return (
+        f"note: {n_cases(grid)} cases: the outputs will take about {human_bytes(total)} ({parts})"
+    )
 
 
 def run_cases(
@@ -147,23 +161,41 @@ def run_cases(
             raise ParameterError(f"cases: {spec!r} is not a CaseSpec")
     unique = list(dict.fromkeys(cases))
     if keep_curves and curve_bytes(unique) > SIZE_NOTE_BYTES:
-        print(f"note: keeping the curves of {len(unique)} cases takes up to "
-              f"{human_bytes(curve_bytes(unique))} of memory", file=stream or sys.stderr)
+        print(
+            f"note: keeping the curves of {len(unique)} cases takes up to "
+            f"{human_bytes(curve_bytes(unique))} of memory",
+            file=stream or sys.stderr,
+        )
     fast = chunks([spec for spec in unique if batchable(spec)])
     slow = [spec for spec in unique if not batchable(spec)]
     done: dict[CaseSpec, CaseOutcome] = {}
     if fast:
         # here, one chunk at a time on rollout threads (one per worker asked
         # for); on an executor, each chunk is one task on one of its workers
-        run = functools.partial(run_chunk, keep_curves=keep_curves,
-                                nthread=None if executor is not None else workers)
-        results = map_cases(run, fast, executor=executor, workers=1, progress=progress,
-                            stream=stream, label="sweep", sizes=[len(c) for c in fast])
+        run = functools.partial(
+            run_chunk, keep_curves=keep_curves, nthread=None if executor is not None else workers
+        )
+        results = map_cases(
+            run,
+            fast,
+            executor=executor,
+            workers=1,
+            progress=progress,
+            stream=stream,
+            label="sweep",
+            sizes=[len(c) for c in fast],
+        )
         for chunk, outcomes in zip(fast, results):
             done.update(zip(chunk, outcomes))
-    outcomes = map_cases(functools.partial(run_case, keep_curves=keep_curves), slow,
-                         executor=executor, workers=workers, progress=progress, stream=stream,
-                         label="sweep")
+    outcomes = map_cases(
+        functools.partial(run_case, keep_curves=keep_curves),
+        slow,
+        executor=executor,
+        workers=workers,
+        progress=progress,
+        stream=stream,
+        label="sweep",
+    )
     done.update(zip(slow, outcomes))
     return [done[spec] for spec in cases]
 
@@ -223,7 +255,7 @@ class SweepTable:
             "seconds": round(self.seconds, 3),
             "metrics": list(METRIC_NAMES),
             "notes": "grid values in the units of --set (speed in km/h); empty cells: "
-                     "the metric is undefined for that curve (null in metrics.json)",
+            "the metric is undefined for that curve (null in metrics.json)",
         }
 
     def write_parquet(self, path: Path) -> None:
@@ -271,6 +303,12 @@ def run_sweep(
     checked = check_grid(grid)
     cases = grid_cases(checked, base=base)
     start = time.perf_counter()
-    outcomes = run_cases(cases, executor=executor, workers=workers, keep_curves=keep_curves,
-                         progress=progress, stream=stream)
+    outcomes = run_cases(
+        cases,
+        executor=executor,
+        workers=workers,
+        keep_curves=keep_curves,
+        progress=progress,
+        stream=stream,
+    )
     return SweepTable(checked, base, tuple(outcomes), time.perf_counter() - start)

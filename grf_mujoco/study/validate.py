@@ -33,9 +33,9 @@ from __future__ import annotations
 import functools
 import time
 import warnings
+from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import numpy as np
 
@@ -127,15 +127,16 @@ class Report:
     def failures(self) -> list[Row]:
         """Default-setting and OpenSim rows beyond the tolerance, own-steps rows beyond their
         tol_bw, or any of them that failed to run."""
-        gated = [(r, self.tolerance_bw) for r in self.rows
-                 if r.is_default or r.integrator == OPENSIM_ROW]
+        gated = [
+            (r, self.tolerance_bw) for r in self.rows if r.is_default or r.integrator == OPENSIM_ROW
+        ]
         gated += [(r, r.tol_bw) for r in self.rows if r.integrator == ADAPTIVE_ROW]
-        return [r for r, gate in gated
-                if r.error or r.max_dgrf_bw is None or r.max_dgrf_bw > gate]
+        return [r for r, gate in gated if r.error or r.max_dgrf_bw is None or r.max_dgrf_bw > gate]
 
 
-def compare(engine: StanceResult, ref: StanceResult, *,
-            stance_only: bool = False) -> dict[str, float | None]:
+def compare(
+    engine: StanceResult, ref: StanceResult, *, stance_only: bool = False
+) -> dict[str, float | None]:
     """Differences (engine − reference) of one engine run, on the engine's grid.
 
     ``ref`` must be a reference result covering the engine's times (run it
@@ -147,19 +148,28 @@ def compare(engine: StanceResult, ref: StanceResult, *,
     """
     bw = engine.params.body_weight
     force, force_x = reference.grf_at(ref, engine.t)
-    keep = (engine.t <= engine.metrics.stance_end_t_s if stance_only
-            else np.ones(len(engine.t), dtype=bool))
+    keep = (
+        engine.t <= engine.metrics.stance_end_t_s
+        if stance_only
+        else np.ones(len(engine.t), dtype=bool)
+    )
     out: dict[str, float | None] = {
         "max_dgrf_bw": float(np.max(np.abs(engine.grf_n - force)[keep])) / bw,
         "max_dgrf_x_bw": None,
     }
     if engine.grf_x_n is not None and force_x is not None:
         out["max_dgrf_x_bw"] = float(np.max(np.abs(engine.grf_x_n - force_x)[keep])) / bw
-    m_ref = compute_metrics(engine.t, force / bw, body_mass_kg=engine.params.body_mass,
-                            liftoff_t_s=engine.metrics.liftoff_t_s)
+    m_ref = compute_metrics(
+        engine.t,
+        force / bw,
+        body_mass_kg=engine.params.body_mass,
+        liftoff_t_s=engine.metrics.liftoff_t_s,
+    )
     m_eng = engine.metrics
-    for name, value, when in (("impact", "impact_peak_bw", "impact_peak_t_s"),
-                              ("active", "active_peak_bw", "active_peak_t_s")):
+    for name, value, when in (
+        ("impact", "impact_peak_bw", "impact_peak_t_s"),
+        ("active", "active_peak_bw", "active_peak_t_s"),
+    ):
         a, b = getattr(m_eng, value), getattr(m_ref, value)
         ta, tb = getattr(m_eng, when), getattr(m_ref, when)
         both = a is not None and b is not None
@@ -168,20 +178,22 @@ def compare(engine: StanceResult, ref: StanceResult, *,
     return out
 
 
-def grid(presets: Sequence[str], kinds: Sequence[str], soles: Sequence[str],
-         speeds: Sequence[float]) -> list[Case]:
+def grid(
+    presets: Sequence[str], kinds: Sequence[str], soles: Sequence[str], speeds: Sequence[float]
+) -> list[Case]:
     """The cases; 4-DOF once per (preset, sole), as speed does not enter it."""
     cases = []
     for preset in presets:
         for kind in kinds:
             for sole in soles:
-                for speed in (speeds if kind == "5dof" else (None,)):
+                for speed in speeds if kind == "5dof" else (None,):
                     cases.append(Case(preset, kind, sole, speed))
     return cases
 
 
-def _filled(row: Row, ref: StanceResult, run: Callable[[], StanceResult], *,
-            stance_only: bool = False) -> StanceResult | None:
+def _filled(
+    row: Row, ref: StanceResult, run: Callable[[], StanceResult], *, stance_only: bool = False
+) -> StanceResult | None:
     """Fill ``row`` from ``run()`` (timed) against ``ref``; its result, or None (the row's error)."""
     try:
         start = time.perf_counter()
@@ -195,36 +207,47 @@ def _filled(row: Row, ref: StanceResult, run: Callable[[], StanceResult], *,
         return None
 
 
-def _engine_row(row: Row, case: Case, params: Params, ref: StanceResult, smooth, *,
-                t_max: float, ground: str) -> Row:
+def _engine_row(
+    row: Row, case: Case, params: Params, ref: StanceResult, smooth, *, t_max: float, ground: str
+) -> Row:
     """Fill ``row`` (its integrator and dt set) from one engine run against ``ref``."""
+
     def run() -> StanceResult:
         with warnings.catch_warnings():  # the coarse steps are the point: their error is the row's
             warnings.simplefilter("ignore", AccuracyWarning)
-            return simulate(params, model=case.kind, dt=row.dt_s, integrator=row.integrator,
-                            t_max=t_max, ground=ground)
+            return simulate(
+                params,
+                model=case.kind,
+                dt=row.dt_s,
+                integrator=row.integrator,
+                t_max=t_max,
+                ground=ground,
+            )
 
     if _filled(row, ref, run) is not None and smooth is not None:
         try:
             row.smooth_max_dgrf_bw = smooth_window_error(
-                params, case.kind, smooth, dt=row.dt_s, integrator=row.integrator, ground=ground)
+                params, case.kind, smooth, dt=row.dt_s, integrator=row.integrator, ground=ground
+            )
         except (ParameterError, SimulationError) as exc:
             row.error = " ".join(str(exc).split())
     return row
 
 
-def _adaptive_row(row: Row, case: Case, params: Params, ref: StanceResult, *,
-                  t_max: float) -> Row:
+def _adaptive_row(row: Row, case: Case, params: Params, ref: StanceResult, *, t_max: float) -> Row:
     """Fill ``row`` (its tol_bw set) from one run at the engine's own steps against ``ref``."""
-    result = _filled(row, ref, lambda: simulate(params, model=case.kind, tol_bw=row.tol_bw,
-                                                t_max=t_max, ground="plugin"), stance_only=True)
+    result = _filled(
+        row,
+        ref,
+        lambda: simulate(params, model=case.kind, tol_bw=row.tol_bw, t_max=t_max, ground="plugin"),
+        stance_only=True,
+    )
     if result is not None:
         row.estimate_bw = result.error_estimate_bw
     return row
 
 
-def _opensim_row(row: Row, case: Case, params: Params, ref: StanceResult, *,
-                 t_max: float) -> Row:
+def _opensim_row(row: Row, case: Case, params: Params, ref: StanceResult, *, t_max: float) -> Row:
     """Fill ``row`` from one OpenSim run of the case against ``ref``."""
     from grf_mujoco.opensim import simulate_opensim  # lazy: an optional extra
 
@@ -232,32 +255,79 @@ def _opensim_row(row: Row, case: Case, params: Params, ref: StanceResult, *,
     return row
 
 
-def run_case(case: Case, dts: Sequence[float], integrators: Sequence[str],
-             t_max: float, ground: str = "callback", opensim: bool = False,
-             tolerances: Sequence[float] = TOLERANCES) -> list[Row]:
+def run_case(
+    case: Case,
+    dts: Sequence[float],
+    integrators: Sequence[str],
+    t_max: float,
+    ground: str = "callback",
+    opensim: bool = False,
+    tolerances: Sequence[float] = TOLERANCES,
+) -> list[Row]:
     """Every (integrator, dt) of one case, and its own-steps runs at ``tolerances``, against
     one reference run (and OpenSim's, if asked)."""
     params = case.params()
     base = dict(preset=case.preset, kind=case.kind, sole=case.sole, speed=case.speed_label)
     start = time.perf_counter()
     try:
-        ref = reference.simulate_reference(params, model=case.kind, t_max=t_max,
-                                           stop_at_liftoff=False)
+        ref = reference.simulate_reference(
+            params, model=case.kind, t_max=t_max, stop_at_liftoff=False
+        )
         smooth = smooth_window_reference(params, case.kind, ref)
     except (ParameterError, SimulationError) as exc:
-        return [Row(**base, integrator=i, dt_s=d, error=f"reference: {exc}")
-                for i in integrators for d in dts] + [
-            Row(**base, integrator=ADAPTIVE_ROW, dt_s=None, tol_bw=tol,
-                error=f"reference: {exc}") for tol in tolerances] + (
-            [Row(**base, integrator=OPENSIM_ROW, dt_s=DEFAULT_SETTING[1],
-                 error=f"reference: {exc}")] if opensim else [])
+        return (
+            [
+                Row(**base, integrator=i, dt_s=d, error=f"reference: {exc}")
+                for i in integrators
+                for d in dts
+            ]
+            + [
+                Row(
+                    **base,
+                    integrator=ADAPTIVE_ROW,
+                    dt_s=None,
+                    tol_bw=tol,
+                    error=f"reference: {exc}",
+                )
+                for tol in tolerances
+            ]
+            + (
+                [
+                    Row(
+                        **base,
+                        integrator=OPENSIM_ROW,
+                        dt_s=DEFAULT_SETTING[1],
+                        error=f"reference: {exc}",
+                    )
+                ]
+                if opensim
+                else []
+            )
+        )
     ref_s = time.perf_counter() - start
-    rows = [_engine_row(Row(**base, integrator=integrator, dt_s=dt, reference_s=ref_s), case,
-                        params, ref, smooth, t_max=t_max, ground=ground)
-            for integrator in integrators for dt in dts]
-    rows += [_adaptive_row(Row(**base, integrator=ADAPTIVE_ROW, dt_s=None, tol_bw=tol,
-                               reference_s=ref_s), case, params, ref, t_max=t_max)
-             for tol in tolerances]
+    rows = [
+        _engine_row(
+            Row(**base, integrator=integrator, dt_s=dt, reference_s=ref_s),
+            case,
+            params,
+            ref,
+            smooth,
+            t_max=t_max,
+            ground=ground,
+        )
+        for integrator in integrators
+        for dt in dts
+    ]
+    rows += [
+        _adaptive_row(
+            Row(**base, integrator=ADAPTIVE_ROW, dt_s=None, tol_bw=tol, reference_s=ref_s),
+            case,
+            params,
+            ref,
+            t_max=t_max,
+        )
+        for tol in tolerances
+    ]
     if opensim:
         row = Row(**base, integrator=OPENSIM_ROW, dt_s=DEFAULT_SETTING[1], reference_s=ref_s)
         rows.append(_opensim_row(row, case, params, ref, t_max=t_max))
@@ -265,9 +335,13 @@ def run_case(case: Case, dts: Sequence[float], integrators: Sequence[str],
 
 
 def _check_grid(presets, kinds, soles, integrators, ground, dts) -> None:
-    for name, values, valid in (("preset", presets, PRESETS), ("model", kinds, mjcf.KINDS),
-                                ("sole", soles, SOLES), ("integrator", integrators, INTEGRATORS),
-                                ("ground", [ground], mjcf.GROUNDS)):
+    for name, values, valid in (
+        ("preset", presets, PRESETS),
+        ("model", kinds, mjcf.KINDS),
+        ("sole", soles, SOLES),
+        ("integrator", integrators, INTEGRATORS),
+        ("ground", [ground], mjcf.GROUNDS),
+    ):
         for v in values:
             check_choice(name, v, valid)
     for dt in dts:
@@ -319,14 +393,27 @@ def validate(
     # other integrators at 1e-4 s are cheap, so the grid stays a product.
     cases = grid(presets, kinds, soles, speeds)
     start = time.perf_counter()
-    work = functools.partial(run_case, dts=tuple(dts), integrators=tuple(integrators),
-                             t_max=t_max, ground=ground, opensim=bool(opensim),
-                             tolerances=tuple(tolerances))
-    chunks = map_cases(work, cases, executor=executor, workers=jobs, progress=progress,
-                       label="validate")
+    work = functools.partial(
+        run_case,
+        dts=tuple(dts),
+        integrators=tuple(integrators),
+        t_max=t_max,
+        ground=ground,
+        opensim=bool(opensim),
+        tolerances=tuple(tolerances),
+    )
+    chunks = map_cases(
+        work, cases, executor=executor, workers=jobs, progress=progress, label="validate"
+    )
     rows = [r for chunk in chunks for r in chunk]
-    report = Report(rows=rows, tolerance_bw=tolerance_bw, t_max=t_max, ground=ground,
-                    opensim=bool(opensim), wall_s=time.perf_counter() - start)
+    report = Report(
+        rows=rows,
+        tolerance_bw=tolerance_bw,
+        t_max=t_max,
+        ground=ground,
+        opensim=bool(opensim),
+        wall_s=time.perf_counter() - start,
+    )
     for which, attr in (("whole stance", "max_dgrf_bw"), ("smooth window", "smooth_max_dgrf_bw")):
         report.slopes[which] = {
             integ: observed_order(*worst_curve(rows, integ, attr)) for integ in integrators

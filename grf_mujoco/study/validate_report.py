@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import csv
 import io
+from collections.abc import Sequence
 from dataclasses import asdict
-from typing import Sequence
 
 from grf_mujoco import reference
 from grf_mujoco.opensim.engine import DEFAULT_ACCURACY, INTEGRATOR
@@ -32,30 +32,40 @@ def _step(r: Row) -> str:
 
 def case_table(rows: Sequence[Row]) -> str:
     """Fixed-width table, one line per row."""
-    head = (f"{'preset':<13}{'model':<6}{'sole':<5}{'km/h':>5} {'integ':<6}{'dt (s)':>8}"
-            f"{'max|dGRF|':>11}{'max|dGRFx|':>11}{'d impact':>10}{'d t imp':>9}"
-            f"{'d active':>10}{'d t act':>9}{'smooth':>10}{'estimate':>10}")
-    units = (f"{'':<13}{'':<6}{'':<5}{'':>5} {'':<6}{'':>8}{'(BW)':>11}{'(BW)':>11}"
-             f"{'(BW)':>10}{'(ms)':>9}{'(BW)':>10}{'(ms)':>9}{'(BW)':>10}{'(BW)':>10}")
+    head = (
+        f"{'preset':<13}{'model':<6}{'sole':<5}{'km/h':>5} {'integ':<6}{'dt (s)':>8}"
+        f"{'max|dGRF|':>11}{'max|dGRFx|':>11}{'d impact':>10}{'d t imp':>9}"
+        f"{'d active':>10}{'d t act':>9}{'smooth':>10}{'estimate':>10}"
+    )
+    units = (
+        f"{'':<13}{'':<6}{'':<5}{'':>5} {'':<6}{'':>8}{'(BW)':>11}{'(BW)':>11}"
+        f"{'(BW)':>10}{'(ms)':>9}{'(BW)':>10}{'(ms)':>9}{'(BW)':>10}{'(BW)':>10}"
+    )
     lines = [head, units]
     for r in rows:
         if r.error:
-            lines.append(f"{r.preset:<13}{r.kind:<6}{r.sole:<5}{r.speed:>5} {r.integrator:<6}"
-                         f"{_step(r)}  FAILED: {r.error[:90]}")
+            lines.append(
+                f"{r.preset:<13}{r.kind:<6}{r.sole:<5}{r.speed:>5} {r.integrator:<6}"
+                f"{_step(r)}  FAILED: {r.error[:90]}"
+            )
             continue
         lines.append(
             f"{r.preset:<13}{r.kind:<6}{r.sole:<5}{r.speed:>5} {r.integrator:<6}{_step(r)}"
             f"{fmt(r.max_dgrf_bw):>11}{fmt(r.max_dgrf_x_bw):>11}{fmt(r.d_impact_bw, '+.1e'):>10}"
             f"{fmt(r.d_impact_t_ms, '+.3f'):>9}{fmt(r.d_active_bw, '+.1e'):>10}"
             f"{fmt(r.d_active_t_ms, '+.3f'):>9}{fmt(r.smooth_max_dgrf_bw):>10}"
-            f"{fmt(r.estimate_bw, '.1e'):>10}")
+            f"{fmt(r.estimate_bw, '.1e'):>10}"
+        )
     return "\n".join(lines)
 
 
 def _mujoco_integrators(report: Report) -> list[str]:
     """The MuJoCo integrators of the rows, in order (OpenSim's rows have no convergence)."""
-    return list(dict.fromkeys(r.integrator for r in report.rows
-                              if r.integrator not in (OPENSIM_ROW, ADAPTIVE_ROW)))
+    return list(
+        dict.fromkeys(
+            r.integrator for r in report.rows if r.integrator not in (OPENSIM_ROW, ADAPTIVE_ROW)
+        )
+    )
 
 
 def convergence_table(report: Report) -> str:
@@ -81,30 +91,38 @@ def summary_text(report: Report) -> str:
     fails = report.failures()
     also = " and every OpenSim case" if opensim else ""
     own_note = ", and every run at the engine's own steps within its tol_bw" if own else ""
-    verdict = (f"PASS: every default-setting case (RK4, dt = {DEFAULT_SETTING[1]:g} s){also} is "
-               f"within {report.tolerance_bw:g} BW of the reference{own_note}" if not fails else
-               f"FAIL: {len(fails)} default-setting{' or OpenSim' if opensim else ''}"
-               f"{' or own-steps' if own else ''} case(s) beyond their gate or failed")
+    verdict = (
+        f"PASS: every default-setting case (RK4, dt = {DEFAULT_SETTING[1]:g} s){also} is "
+        f"within {report.tolerance_bw:g} BW of the reference{own_note}"
+        if not fails
+        else f"FAIL: {len(fails)} default-setting{' or OpenSim' if opensim else ''}"
+        f"{' or own-steps' if own else ''} case(s) beyond their gate or failed"
+    )
     sections = []
     if own:
-        sections.append("The engine's own steps (native plugin, RK4 at the steps it picks for "
-                        "tol_bw; differences over the stance, which tol_bw covers), per case:\n"
-                        + case_table(own))
+        sections.append(
+            "The engine's own steps (native plugin, RK4 at the steps it picks for "
+            "tol_bw; differences over the stance, which tol_bw covers), per case:\n"
+            + case_table(own)
+        )
     if opensim:
-        sections.append(f"OpenSim (Simbody, {INTEGRATOR}, accuracy {DEFAULT_ACCURACY:g}, samples "
-                        f"every {DEFAULT_SETTING[1]:g} s) vs reference, per case:\n"
-                        + case_table(opensim))
+        sections.append(
+            f"OpenSim (Simbody, {INTEGRATOR}, accuracy {DEFAULT_ACCURACY:g}, samples "
+            f"every {DEFAULT_SETTING[1]:g} s) vs reference, per case:\n" + case_table(opensim)
+        )
     elif not report.opensim:
         sections.append("OpenSim: not installed, not compared (pip install 'grf_mujoco[opensim]')")
-    return "\n\n".join([
-        f"Engine (MuJoCo, ground force by {report.ground}) vs reference (scipy "
-        f"{reference.METHOD}, rtol {reference.DEFAULT_RTOL:g}), t_max = {report.t_max:g} s; "
-        "differences are engine - reference, on the engine's samples.",
-        "Default setting, per case:\n" + case_table(default),
-        *sections,
-        "Convergence (largest difference over the cases):\n" + convergence_table(report),
-        verdict,
-    ])
+    return "\n\n".join(
+        [
+            f"Engine (MuJoCo, ground force by {report.ground}) vs reference (scipy "
+            f"{reference.METHOD}, rtol {reference.DEFAULT_RTOL:g}), t_max = {report.t_max:g} s; "
+            "differences are engine - reference, on the engine's samples.",
+            "Default setting, per case:\n" + case_table(default),
+            *sections,
+            "Convergence (largest difference over the cases):\n" + convergence_table(report),
+            verdict,
+        ]
+    )
 
 
 def cases_csv(rows: Sequence[Row]) -> str:
@@ -130,13 +148,18 @@ def convergence_figure(report: Report):
     integrators = _mujoco_integrators(report)
     colors = {name: f"C{i}" for i, name in enumerate(integrators)}
     cases = sorted({(r.preset, r.kind, r.sole, r.speed) for r in report.rows})
-    for ax, (which, attr) in zip(axes, (("whole stance", "max_dgrf_bw"),
-                                        ("smooth window", "smooth_max_dgrf_bw"))):
+    for ax, (which, attr) in zip(
+        axes, (("whole stance", "max_dgrf_bw"), ("smooth window", "smooth_max_dgrf_bw"))
+    ):
         for integ in integrators:
             for case in cases:
-                pts = sorted((r.dt_s, getattr(r, attr)) for r in report.rows
-                             if (r.preset, r.kind, r.sole, r.speed) == case
-                             and r.integrator == integ and getattr(r, attr) is not None)
+                pts = sorted(
+                    (r.dt_s, getattr(r, attr))
+                    for r in report.rows
+                    if (r.preset, r.kind, r.sole, r.speed) == case
+                    and r.integrator == integ
+                    and getattr(r, attr) is not None
+                )
                 if pts:
                     ax.loglog(*zip(*pts), color=colors[integ], lw=0.5, alpha=0.35)
             dts, worst = worst_curve(report.rows, integ, attr)
@@ -146,14 +169,26 @@ def convergence_figure(report: Report):
             slope = report.slopes.get(which, {}).get(integ)
             label = f"{integ}, worst case: slope {fmt(slope, '.2f')}"
             ax.loglog(*zip(*pts), "o-", color=colors[integ], lw=2, label=label)
-        ax.axhline(report.tolerance_bw, color="0.4", ls="--", lw=0.8,
-                   label=f"gate at the default setting ({report.tolerance_bw:g} BW)")
-        ax.axhline(SLOPE_FLOOR_BW, color="0.7", ls=":", lw=0.8,
-                   label=f"below: not fitted ({SLOPE_FLOOR_BW:g} BW)")
+        ax.axhline(
+            report.tolerance_bw,
+            color="0.4",
+            ls="--",
+            lw=0.8,
+            label=f"gate at the default setting ({report.tolerance_bw:g} BW)",
+        )
+        ax.axhline(
+            SLOPE_FLOOR_BW,
+            color="0.7",
+            ls=":",
+            lw=0.8,
+            label=f"below: not fitted ({SLOPE_FLOOR_BW:g} BW)",
+        )
         ax.xaxis.set_minor_formatter(NullFormatter())  # the minor labels overlap
         ax.set_xlabel("time step dt (s)")
-        ax.set_title(f"{which}" + (" (from 20 ms, 40 ms long)" if attr.startswith("smooth") else ""),
-                     fontsize=10)
+        ax.set_title(
+            f"{which}" + (" (from 20 ms, 40 ms long)" if attr.startswith("smooth") else ""),
+            fontsize=10,
+        )
         ax.grid(alpha=0.3, which="both")
         slopes = [ln for ln in ax.get_lines() if ln.get_label().startswith(tuple(integrators))]
         ax.legend(handles=slopes, fontsize=8, loc="lower right")
@@ -164,9 +199,12 @@ def convergence_figure(report: Report):
     return fig
 
 
-
-
 def summary_markdown(report: Report) -> str:
     """``validate_summary.md``: the summary, then every run."""
-    return ("# Engine vs reference\n\n```\n" + summary_text(report) + "\n```\n\nAll runs:\n\n```\n"
-            + case_table(report.rows) + "\n```\n")
+    return (
+        "# Engine vs reference\n\n```\n"
+        + summary_text(report)
+        + "\n```\n\nAll runs:\n\n```\n"
+        + case_table(report.rows)
+        + "\n```\n"
+    )

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Iterator, Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -65,7 +65,10 @@ def frame_view(plan: FramePlan, layout: Layout) -> View:
         xs += [ARROW_X + np.minimum(fx, 0.0) * ARROW_M_PER_BW - 0.03] if fx is not None else []
         ys += [np.array([0.6 * -up_y])]  # a strip of floor in front of the foot
         ys += [ARROW_Y * up_y + fz * ARROW_M_PER_BW * up_z]
-    xs_all, ys_all = np.concatenate([np.ravel(x) for x in xs]), np.concatenate([np.ravel(y) for y in ys])
+    xs_all, ys_all = (
+        np.concatenate([np.ravel(x) for x in xs]),
+        np.concatenate([np.ravel(y) for y in ys]),
+    )
     x_lo, x_hi = float(xs_all.min()), float(xs_all.max())
     y_lo, y_hi = float(ys_all.min()), float(ys_all.max())
     box = layout.scenes[0]
@@ -86,8 +89,9 @@ def make_scene(res: StanceResult, box: Box, inset: Box, view: View, shadows: boo
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # glfw reports its failure as warnings, then we raise
-            return StanceScene(res, size=(box.w, box.h), inset_size=inset.w, view=view,
-                               shadows=shadows)
+            return StanceScene(
+                res, size=(box.w, box.h), inset_size=inset.w, view=view, shadows=shadows
+            )
     except RenderError:
         raise
     except Exception as exc:  # noqa: BLE001 - any GL failure becomes one line
@@ -99,9 +103,12 @@ def frame_layout(plan: FramePlan, size: tuple[int, int]) -> tuple[Layout, list[s
     scenes (two runs) gets the rows its lines need."""
     n_runs = len(plan.results)
     layout = Layout.make(n_runs, size)
-    lines = legend_lines((layout.legend or layout.text).w, font(int(layout.font_px * 0.82)),
-                         two_columns=layout.legend is not None,
-                         horizontal=any(r.grf_x_bw is not None for r in plan.results))
+    lines = legend_lines(
+        (layout.legend or layout.text).w,
+        font(int(layout.font_px * 0.82)),
+        two_columns=layout.legend is not None,
+        horizontal=any(r.grf_x_bw is not None for r in plan.results),
+    )
     if layout.legend is not None:  # rows of 0.98 font px each, as _draw_legend spaces them
         layout = Layout.make(n_runs, size, legend_rows=max(4.2, 0.98 * (len(lines) - 1) + 1.1))
     return layout, lines
@@ -121,8 +128,14 @@ class FrameRenderer:
       RenderError: no off-screen OpenGL context can be created.
     """
 
-    def __init__(self, plan: FramePlan, *, size: tuple[int, int] = DEFAULT_SIZE["mp4"],
-                 shadows: bool = False, extras: Sequence[str] | None = None) -> None:
+    def __init__(
+        self,
+        plan: FramePlan,
+        *,
+        size: tuple[int, int] = DEFAULT_SIZE["mp4"],
+        shadows: bool = False,
+        extras: Sequence[str] | None = None,
+    ) -> None:
         self.plan = plan
         self.size = check_size(size)
         self.layout, self.legend = frame_layout(plan, self.size)
@@ -136,13 +149,19 @@ class FrameRenderer:
         except BaseException:
             self.close()
             raise
-        self.trace = TracePanel(plan.results, plan.labels, t_end=plan.t_end,
-                                size=(self.layout.trace.w, self.layout.trace.h))
+        self.trace = TracePanel(
+            plan.results,
+            plan.labels,
+            t_end=plan.t_end,
+            size=(self.layout.trace.w, self.layout.trace.h),
+        )
         self._buffers = [np.empty((b.h, b.w, 3), np.uint8) for b in self.layout.scenes]
         self._inset_buffers = [np.empty((b.h, b.w, 3), np.uint8) for b in self.layout.insets]
-        self.inset_zoom = (self.layout.insets[0].h / INSET_HEIGHT) / (self.layout.scenes[0].h / self.view.height)
+        self.inset_zoom = (self.layout.insets[0].h / INSET_HEIGHT) / (
+            self.layout.scenes[0].h / self.view.height
+        )
 
-    def __enter__(self) -> "FrameRenderer":
+    def __enter__(self) -> FrameRenderer:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -205,8 +224,9 @@ class FrameRenderer:
             if not np.isfinite(row):
                 continue  # this run has ended
             cx, cy = tb.x + col, tb.y + row
-            draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=hex_rgb(RUN_COLORS[i]),
-                         outline=(0, 0, 0))
+            draw.ellipse(
+                [cx - r, cy - r, cx + r, cy + r], fill=hex_rgb(RUN_COLORS[i]), outline=(0, 0, 0)
+            )
 
     def _draw_caption(self, draw: ImageDraw.ImageDraw, i: int, k: int) -> None:
         """Run i's title, details, mass labels and end notice in its scene box."""
@@ -214,28 +234,45 @@ class FrameRenderer:
         box, res = lay.scenes[i], plan.results[i]
         fp = lay.font_px
         title, details = caption_lines(res, self.extras[i])
-        draw.rectangle([box.x + 4, box.y + 6, box.x + 4 + fp // 2, box.y + 6 + int(fp * 1.3)],
-                       fill=hex_rgb(RUN_COLORS[i]))
-        draw.text((box.x + 8 + fp // 2 + 2, box.y + 5), title, fill=(20, 20, 20),
-                  font=font(int(fp * 1.15), bold=True))
+        draw.rectangle(
+            [box.x + 4, box.y + 6, box.x + 4 + fp // 2, box.y + 6 + int(fp * 1.3)],
+            fill=hex_rgb(RUN_COLORS[i]),
+        )
+        draw.text(
+            (box.x + 8 + fp // 2 + 2, box.y + 5),
+            title,
+            fill=(20, 20, 20),
+            font=font(int(fp * 1.15), bold=True),
+        )
         y = box.y + 6 + int(fp * 1.5)
         for line in wrap(details, font(int(fp * 0.9)), box.w - 12)[:2]:
             draw.text((box.x + 6, y), line, fill=(60, 60, 60), font=font(int(fp * 0.9)))
             y += int(fp * 1.05)
         # mass labels on the drawn masses (white, outlined: legible on any colour)
-        pts = drawn_points(res, plan.q[i][k:k + 1])
+        pts = drawn_points(res, plan.q[i][k : k + 1])
         label_font = font(int(fp * 0.8), bold=True)
         for name, text in (("m4", "m4"), ("m3", "m3"), ("m2", "m2"), ("foot", "m1")):
             x, z = pts[name][0]
             if name == "foot":
                 x, z = x + 0.7 * FOOT_X[1], z + 0.025  # on the toe: the hinge is at x = 0
             col, row = self.view.project(np.array([x, 0.0, z]), box.w, box.h)
-            draw.text((box.x + col, box.y + row), text, fill=(255, 255, 255), font=label_font,
-                      anchor="mm", stroke_width=max(1, fp // 10), stroke_fill=(40, 40, 40))
+            draw.text(
+                (box.x + col, box.y + row),
+                text,
+                fill=(255, 255, 255),
+                font=label_font,
+                anchor="mm",
+                stroke_width=max(1, fp // 10),
+                stroke_fill=(40, 40, 40),
+            )
         if plan.ended[i, k]:
-            draw.text((box.x + 6, box.y + lay.caption_h + fp // 2), f"run ended at {res.t[-1] * 1e3:.0f} ms "
-                      f"({'liftoff' if res.liftoff else 't_max'}): last state held",
-                      fill=(170, 0, 0), font=font(int(fp * 0.85)))
+            draw.text(
+                (box.x + 6, box.y + lay.caption_h + fp // 2),
+                f"run ended at {res.t[-1] * 1e3:.0f} ms "
+                f"({'liftoff' if res.liftoff else 't_max'}): last state held",
+                fill=(170, 0, 0),
+                font=font(int(fp * 0.85)),
+            )
 
     def _draw_inset_text(self, draw: ImageDraw.ImageDraw, i: int, k: int) -> None:
         """Run i's close-up: border, zoom, depth; and where it looks in the main view."""
@@ -245,14 +282,27 @@ class FrameRenderer:
         small = font(int(lay.font_px * 0.85))
         draw.rectangle([ib.x, ib.y, ib.x + ib.w - 1, ib.y + ib.h - 1], outline=color, width=2)
         x1_mm = float(self.plan.q[i][k, 0]) * 1e3
-        draw.text((ib.x + 4, ib.y + 3), f"contact ×{self.inset_zoom:.0f}", fill=(20, 20, 20),
-                  font=small)
-        draw.text((ib.x + 4, ib.y + ib.h - 4), f"x1 = {x1_mm:+.1f} mm", fill=(20, 20, 20),
-                  font=small, anchor="ld")
+        draw.text(
+            (ib.x + 4, ib.y + 3), f"contact ×{self.inset_zoom:.0f}", fill=(20, 20, 20), font=small
+        )
+        draw.text(
+            (ib.x + 4, ib.y + ib.h - 4),
+            f"x1 = {x1_mm:+.1f} mm",
+            fill=(20, 20, 20),
+            font=small,
+            anchor="ld",
+        )
         half = INSET_HEIGHT / 2.0
-        corners = self.view.project(np.array([
-            [INSET_CENTER[0] - half, 0.0, INSET_CENTER[1] + half],
-            [INSET_CENTER[0] + half, 0.0, INSET_CENTER[1] - half]]), box.w, box.h)
+        corners = self.view.project(
+            np.array(
+                [
+                    [INSET_CENTER[0] - half, 0.0, INSET_CENTER[1] + half],
+                    [INSET_CENTER[0] + half, 0.0, INSET_CENTER[1] - half],
+                ]
+            ),
+            box.w,
+            box.h,
+        )
         (c0, r0), (c1, r1) = corners
         draw.rectangle([box.x + c0, box.y + r0, box.x + c1, box.y + r1], outline=color, width=1)
 
@@ -261,22 +311,37 @@ class FrameRenderer:
         lay, plan = self.layout, self.plan
         tb, fp = lay.text, lay.font_px
         y = tb.y
-        draw.text((tb.x, y), f"t = {plan.t[k] * 1e3:.1f} ms", fill=(10, 10, 10),
-                  font=font(int(fp * 1.4), bold=True))
-        draw.text((tb.x + tb.w, y + int(fp * 0.3)), f"slow motion ×{plan.slowmo:g}",
-                  fill=(60, 60, 60), font=font(fp), anchor="ra")
+        draw.text(
+            (tb.x, y),
+            f"t = {plan.t[k] * 1e3:.1f} ms",
+            fill=(10, 10, 10),
+            font=font(int(fp * 1.4), bold=True),
+        )
+        draw.text(
+            (tb.x + tb.w, y + int(fp * 0.3)),
+            f"slow motion ×{plan.slowmo:g}",
+            fill=(60, 60, 60),
+            font=font(fp),
+            anchor="ra",
+        )
         y += int(fp * 1.9)
         for i in range(len(plan.results)):
             fz = plan.grf_bw[i, k]
             fx = plan.grf_x_bw[i]
-            value = f"{plan.labels[i]}: Fz {fz:.2f} BW" + ("" if fx is None else f", Fx {fx[k]:+.2f} BW")
+            value = f"{plan.labels[i]}: Fz {fz:.2f} BW" + (
+                "" if fx is None else f", Fx {fx[k]:+.2f} BW"
+            )
             if plan.ended[i, k]:
                 value = f"{plan.labels[i]}: ended at {plan.results[i].t[-1] * 1e3:.0f} ms"
             draw.text((tb.x, y), value, fill=hex_rgb(RUN_COLORS[i]), font=font(fp, bold=True))
             y += int(fp * 1.2)
             if len(plan.results) > 1:  # the trace has no room to label both runs' peaks
-                draw.text((tb.x + fp, y), peaks_text(plan.results[i]), fill=hex_rgb(RUN_COLORS[i]),
-                          font=font(int(fp * 0.85)))
+                draw.text(
+                    (tb.x + fp, y),
+                    peaks_text(plan.results[i]),
+                    fill=hex_rgb(RUN_COLORS[i]),
+                    font=font(int(fp * 0.85)),
+                )
                 y += int(fp * 1.15)
         self._draw_legend(draw, y + int(fp * 0.2))
 

@@ -9,8 +9,8 @@ file; the all-or-nothing placing of a video's files is
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import Iterable, Iterator
 
 import numpy as np
 
@@ -21,8 +21,10 @@ FORMATS = ("mp4", "gif")
 MP4_CRF = 20  # visually lossless for flat-shaded graphics and text
 # one palette for the whole clip, ordered dithering and only the changed
 # rectangle per frame: flat graphics then compress to a few hundred kB
-GIF_FILTER = ("split[s0][s1];[s0]palettegen=max_colors=128:stats_mode=full[p];"
-              "[s1][p]paletteuse=dither=bayer:bayer_scale=3:diff_mode=rectangle")
+GIF_FILTER = (
+    "split[s0][s1];[s0]palettegen=max_colors=128:stats_mode=full[p];"
+    "[s1][p]paletteuse=dither=bayer:bayer_scale=3:diff_mode=rectangle"
+)
 
 
 def video_format(path: Path) -> str:
@@ -44,8 +46,14 @@ def _writer(path: Path, *, size: tuple[int, int], fps: float):
         raise RenderError(f"no ffmpeg: imageio-ffmpeg has no binary here ({exc})") from None
     w, h = size
     if video_format(path) == "mp4":
-        return mediapy.VideoWriter(path, shape=(h, w), fps=fps, codec="h264", crf=MP4_CRF,
-                                   ffmpeg_args=["-movflags", "+faststart"])
+        return mediapy.VideoWriter(
+            path,
+            shape=(h, w),
+            fps=fps,
+            codec="h264",
+            crf=MP4_CRF,
+            ffmpeg_args=["-movflags", "+faststart"],
+        )
     writer = mediapy.VideoWriter(path, shape=(h, w), fps=fps, codec="gif")
     # mediapy's GIF filter (one default palette, error diffusion) makes files
     # several times larger: replace its ffmpeg_args attribute, which it documents
@@ -87,7 +95,9 @@ def _ffmpeg_error(path: Path, exc: BaseException) -> RenderError:
     return RenderError(f"out = {Path(path).name!r}: ffmpeg failed: {first}")
 
 
-def _until_failure(frames: Iterable[np.ndarray], failed: list[BaseException]) -> Iterator[np.ndarray]:
+def _until_failure(
+    frames: Iterable[np.ndarray], failed: list[BaseException]
+) -> Iterator[np.ndarray]:
     """The frames, until making one raises: that error goes into ``failed``
     and the iteration ends, so the writer closes before it is re-raised."""
     it = iter(frames)

@@ -10,8 +10,8 @@ liftoff), the one that ended keeps its last state and has no GRF.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -138,10 +138,15 @@ def plan_frames(
         t=t,
         q=tuple(interpolate(t, r.t, np.asarray(r.q, float)) for r in results),
         grf_bw=np.stack([sampled(i, r.grf_bw) for i, r in enumerate(results)]),
-        grf_x_bw=tuple(None if r.grf_x_bw is None else sampled(i, r.grf_x_bw)
-                       for i, r in enumerate(results)),
+        grf_x_bw=tuple(
+            None if r.grf_x_bw is None else sampled(i, r.grf_x_bw) for i, r in enumerate(results)
+        ),
         ended=ended,
-        results=results, labels=labels, fps=fps, slowmo=slowmo, t_end=float(t_end),
+        results=results,
+        labels=labels,
+        fps=fps,
+        slowmo=slowmo,
+        t_end=float(t_end),
     )
 
 

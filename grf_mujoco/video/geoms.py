@@ -20,14 +20,26 @@ BACKDROP_RGBA = np.array([0.97, 0.975, 0.985, 1.0], np.float32)
 def backdrop(scn: mujoco.MjvScene, look: np.ndarray) -> None:
     """A flat light wall behind the scene, centred on ``look`` (x, y, z): MuJoCo
     clears to black, and a skybox costs more than the whole scene with software OpenGL."""
-    back = add_geom(scn, mujoco.mjtGeom.mjGEOM_BOX, np.array([50.0, 0.01, 50.0]),
-                    np.array([look[0], 1.5, look[2]]), EYE, BACKDROP_RGBA)
+    back = add_geom(
+        scn,
+        mujoco.mjtGeom.mjGEOM_BOX,
+        np.array([50.0, 0.01, 50.0]),
+        np.array([look[0], 1.5, look[2]]),
+        EYE,
+        BACKDROP_RGBA,
+    )
     back.emission = 1.0
     back.castshadow = 0
 
 
-def add_geom(scn: mujoco.MjvScene, gtype: int, size: np.ndarray, pos: np.ndarray,
-             mat: np.ndarray, rgba: np.ndarray) -> mujoco.MjvGeom:
+def add_geom(
+    scn: mujoco.MjvScene,
+    gtype: int,
+    size: np.ndarray,
+    pos: np.ndarray,
+    mat: np.ndarray,
+    rgba: np.ndarray,
+) -> mujoco.MjvGeom:
     """Append one geom to the scene (MuJoCo's own geoms come first)."""
     if scn.ngeom >= scn.maxgeom:
         raise RuntimeError(f"scene full: {scn.maxgeom} geoms")
@@ -37,15 +49,17 @@ def add_geom(scn: mujoco.MjvScene, gtype: int, size: np.ndarray, pos: np.ndarray
     return g
 
 
-def connector(scn: mujoco.MjvScene, gtype: int, width: float, a: np.ndarray, b: np.ndarray,
-              rgba: np.ndarray) -> None:
+def connector(
+    scn: mujoco.MjvScene, gtype: int, width: float, a: np.ndarray, b: np.ndarray, rgba: np.ndarray
+) -> None:
     """A geom of type ``gtype`` and ``width`` (m) from point a to point b."""
     g = add_geom(scn, gtype, ZERO3, ZERO3, EYE, rgba)
     mujoco.mjv_connector(g, gtype, width, a, b)
 
 
-def arrow(scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, rgba: np.ndarray,
-          width: float = 0.016) -> None:
+def arrow(
+    scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, rgba: np.ndarray, width: float = 0.016
+) -> None:
     """An arrow from a to its tip b, drawn as long as b - a."""
     g = add_geom(scn, mujoco.mjtGeom.mjGEOM_ARROW, ZERO3, ZERO3, EYE, rgba)
     mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_ARROW, width, a, b)
@@ -54,8 +68,9 @@ def arrow(scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, rgba: np.ndarray,
     g.size[2] *= 2.0
 
 
-def spring(scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, *, coils: int = 7,
-           amplitude: float = 0.016) -> None:
+def spring(
+    scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, *, coils: int = 7, amplitude: float = 0.016
+) -> None:
     """A zigzag coil from a to b: the coil count is fixed, so its pitch shows the strain."""
     axis = b - a
     length = float(np.linalg.norm(axis))
@@ -68,7 +83,11 @@ def spring(scn: mujoco.MjvScene, a: np.ndarray, b: np.ndarray, *, coils: int = 7
     n = 2 * coils
     for i in range(n):
         f = (i + 0.5) / n
-        pts.append(a + (lead + f * (length - 2 * lead)) * u + (amplitude if i % 2 == 0 else -amplitude) * side)
+        pts.append(
+            a
+            + (lead + f * (length - 2 * lead)) * u
+            + (amplitude if i % 2 == 0 else -amplitude) * side
+        )
     pts += [b - lead * u, b]
     for p, q in zip(pts[:-1], pts[1:]):
         connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0045, p, q, SPRING_RGBA)

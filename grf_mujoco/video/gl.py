@@ -31,7 +31,10 @@ def gl_backend() -> str:
     """The OpenGL backend MuJoCo chose when it was imported ('' means its default, GLFW)."""
     try:
         from mujoco.rendering.classic import gl_context
-        return str(getattr(gl_context, "_MUJOCO_GL", os.environ.get("MUJOCO_GL", ""))).lower().strip()
+
+        return (
+            str(getattr(gl_context, "_MUJOCO_GL", os.environ.get("MUJOCO_GL", ""))).lower().strip()
+        )
     except Exception:  # noqa: BLE001 - no classic renderer at all
         return os.environ.get("MUJOCO_GL", "").lower().strip()
 
@@ -54,7 +57,9 @@ def check_gl() -> None:
         raise RenderError(f"MUJOCO_GL = {backend}: rendering is disabled; {_FIX}")
     if not hasattr(mujoco, "Renderer"):
         raise RenderError("this MuJoCo build has no renderer (mujoco.Renderer missing)")
-    if backend in _NO_DISPLAY_BACKENDS and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+    if backend in _NO_DISPLAY_BACKENDS and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    ):
         raise RenderError(
             f"MUJOCO_GL = {backend or 'glfw'} needs a display and DISPLAY is not set; "
             f"{_FIX} for off-screen rendering"

@@ -6,8 +6,8 @@ the drawing conventions.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 from PIL import ImageFont
 
@@ -21,8 +21,10 @@ DEFAULT_SIZE = {"mp4": (960, 540), "gif": (640, 360)}
 MIN_SIZE = (320, 180)  # px: below this the captions no longer fit
 MAX_SIZE = (3840, 2160)
 MODEL_TITLES = {"4dof": "4-DOF  (Nigg & Liu 1999)", "5dof": "5-DOF  (Andrade et al. 2015)"}
-PRESET_TITLES = {"andrade2015": "values of Andrade et al. 2015",
-                 "liu_nigg2000": "values of Liu & Nigg 2000"}
+PRESET_TITLES = {
+    "andrade2015": "values of Andrade et al. 2015",
+    "liu_nigg2000": "values of Liu & Nigg 2000",
+}
 
 
 # ---- frame size -------------------------------------------------------------------
@@ -93,10 +95,15 @@ def peaks_text(result: StanceResult) -> str:
     """'impact 2.16 BW at 12 ms, active 2.50 BW at 82 ms' (or 'none')."""
     m = result.metrics
     parts = []
-    for name, value, t in (("impact", m.impact_peak_bw, m.impact_peak_t_s),
-                           ("active", m.active_peak_bw, m.active_peak_t_s)):
-        parts.append(f"{name} none" if value is None or t is None
-                     else f"{name} {value:.2f} BW at {t * 1e3:.0f} ms")
+    for name, value, t in (
+        ("impact", m.impact_peak_bw, m.impact_peak_t_s),
+        ("active", m.active_peak_bw, m.active_peak_t_s),
+    ):
+        parts.append(
+            f"{name} none"
+            if value is None or t is None
+            else f"{name} {value:.2f} BW at {t * 1e3:.0f} ms"
+        )
     return ", ".join(parts)
 
 
@@ -123,8 +130,9 @@ def legend_items(*, horizontal: bool) -> list[str]:
     return items
 
 
-def legend_lines(width: int, fnt: ImageFont.FreeTypeFont, *, two_columns: bool = False,
-                 horizontal: bool = True) -> list[str]:
+def legend_lines(
+    width: int, fnt: ImageFont.FreeTypeFont, *, two_columns: bool = False, horizontal: bool = True
+) -> list[str]:
     """The drawing conventions (:func:`legend_items`), wrapped to ``width`` px."""
     items = legend_items(horizontal=horizontal)
     if two_columns:  # a wide, short box: run the items together
@@ -168,7 +176,7 @@ class Layout:
     font_px: int
 
     @classmethod
-    def make(cls, n_runs: int, size: tuple[int, int], *, legend_rows: float = 4.2) -> "Layout":
+    def make(cls, n_runs: int, size: tuple[int, int], *, legend_rows: float = 4.2) -> Layout:
         """The layout of ``n_runs`` runs on a frame of ``size`` (width, height) px;
         ``legend_rows``: text rows of the legend box under two runs' scenes."""
         w, h = size
@@ -190,8 +198,9 @@ class Layout:
             text = Box(col_x + pad, text_y, col_w - 2 * pad, h - text_y - pad)
             legend_h = int(font_px * legend_rows)
             legend = Box(pad, h - legend_h - pad, col_x - 2 * pad, legend_h)
-        insets = tuple(Box(col_x + pad + i * (side + pad), trace_h + pad, side, side)
-                       for i in range(n_runs))
+        insets = tuple(
+            Box(col_x + pad + i * (side + pad), trace_h + pad, side, side) for i in range(n_runs)
+        )
         return cls(
             size=(w, h),
             scenes=tuple(Box(i * scene_w, 0, scene_w, h) for i in range(n_runs)),

@@ -39,10 +39,10 @@ default on Linux without a display) or ``osmesa``.  Without one,
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
-from typing import Sequence
 
 from grf_mujoco.engine.stance import simulate
 from grf_mujoco.io.outputs import check_out_dir, write_files
@@ -106,16 +106,24 @@ def render_video(
       RenderError: no off-screen OpenGL, or encoding failed.
     """
     out = Path(out)
-    files = [(out, fps, size)] + ([(out.with_suffix(".gif"), gif_fps, gif_size)]
-                                  if gif and video_format(out) == "mp4" else [])
+    files = [(out, fps, size)] + (
+        [(out.with_suffix(".gif"), gif_fps, gif_size)] if gif and video_format(out) == "mp4" else []
+    )
     specs = _plan_files(results, files, slowmo=slowmo, t_end=t_end, labels=labels)
     check_out_dir(out.parent, [p.name for p, _, _ in specs], overwrite=overwrite)
     counts: dict[str, int] = {}
     t0 = time.perf_counter()
     check_gl()  # before the output folder is touched
-    write_files(out.parent, {p.name: partial(_write_video, plan=plan, size=sz, shadows=shadows,
-                                             extras=extras, counts=counts)
-                             for p, plan, sz in specs}, overwrite=overwrite)
+    write_files(
+        out.parent,
+        {
+            p.name: partial(
+                _write_video, plan=plan, size=sz, shadows=shadows, extras=extras, counts=counts
+            )
+            for p, plan, sz in specs
+        },
+        overwrite=overwrite,
+    )
     return VideoInfo(
         paths=tuple(p for p, _, _ in specs),
         n_frames=tuple(counts[p.name] for p, _, _ in specs),
@@ -125,26 +133,38 @@ def render_video(
     )
 
 
-def _write_video(path: Path, *, plan: FramePlan, size: tuple[int, int], shadows: bool,
-                 extras: Sequence[str] | None, counts: dict[str, int]) -> None:
+def _write_video(
+    path: Path,
+    *,
+    plan: FramePlan,
+    size: tuple[int, int],
+    shadows: bool,
+    extras: Sequence[str] | None,
+    counts: dict[str, int],
+) -> None:
     """Render and encode one file at ``path`` (a staging path); its frame count goes
     into ``counts`` under the file's name."""
     with FrameRenderer(plan, size=size, shadows=shadows, extras=extras) as fr:
         counts[path.name] = encode(path, fr.frames(), size=size, fps=plan.fps)
 
 
-def _plan_files(results: StanceResult | Sequence[StanceResult],
-                files: Sequence[tuple[Path, float | None, tuple[int, int] | None]], *,
-                slowmo: float, t_end: float | None,
-                labels: Sequence[str] | None) -> list[tuple[Path, FramePlan, tuple[int, int]]]:
+def _plan_files(
+    results: StanceResult | Sequence[StanceResult],
+    files: Sequence[tuple[Path, float | None, tuple[int, int] | None]],
+    *,
+    slowmo: float,
+    t_end: float | None,
+    labels: Sequence[str] | None,
+) -> list[tuple[Path, FramePlan, tuple[int, int]]]:
     """(path, plan, size) of each (path, fps, size) to write; None: the format's default."""
     specs = []
     for path, fps, size in files:
         kind = video_format(path)
         fps = DEFAULT_FPS[kind] if fps is None else fps
         size = check_size(DEFAULT_SIZE[kind] if size is None else size)
-        specs.append((path, plan_frames(results, fps=fps, slowmo=slowmo, t_end=t_end,
-                                        labels=labels), size))
+        specs.append(
+            (path, plan_frames(results, fps=fps, slowmo=slowmo, t_end=t_end, labels=labels), size)
+        )
     return specs
 
 
@@ -153,14 +173,25 @@ def _plan_files(results: StanceResult | Sequence[StanceResult],
 DEMO_VIDEO = "demo_stance.mp4"  # and demo_stance.gif, for the README
 
 
-def demo_stage(out: Path, *, size: tuple[int, int] = DEFAULT_SIZE["mp4"],
-               gif_size: tuple[int, int] = DEFAULT_SIZE["gif"],
-               slowmo: float = DEFAULT_SLOWMO) -> list[Path]:
+def demo_stage(
+    out: Path,
+    *,
+    size: tuple[int, int] = DEFAULT_SIZE["mp4"],
+    gif_size: tuple[int, int] = DEFAULT_SIZE["gif"],
+    slowmo: float = DEFAULT_SLOWMO,
+) -> list[Path]:
     """``grf-mujoco demo``'s video: 4-DOF vs 5-DOF, default preset, soft sole,
     side by side, as MP4 and as GIF (a few hundred kB)."""
     runs = [simulate(make_params(), model=kind) for kind in ("4dof", "5dof")]
-    info = render_video(runs, Path(out) / DEMO_VIDEO, slowmo=slowmo, size=size, gif=True,
-                        gif_size=gif_size, overwrite=True)
+    info = render_video(
+        runs,
+        Path(out) / DEMO_VIDEO,
+        slowmo=slowmo,
+        size=size,
+        gif=True,
+        gif_size=gif_size,
+        overwrite=True,
+    )
     for path, n in zip(info.paths, info.n_frames):
         print(f"wrote {path} ({n} frames, {path.stat().st_size / 1024:.0f} kB)")
     return list(info.paths)

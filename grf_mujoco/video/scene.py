@@ -151,34 +151,62 @@ class StanceScene:
       shadows: MuJoCo shadows and reflections (slow with software GL).
     """
 
-    def __init__(self, result: StanceResult, *, size: tuple[int, int], inset_size: int,
-                 view: View, shadows: bool, samples: int = 0, slices: int = 16) -> None:
+    def __init__(
+        self,
+        result: StanceResult,
+        *,
+        size: tuple[int, int],
+        inset_size: int,
+        view: View,
+        shadows: bool,
+        samples: int = 0,
+        slices: int = 16,
+    ) -> None:
         self.result = result
         self.view = view
         self.size = size
         self.inset_size = inset_size
-        self.model = _render_model(result, max(size[0], inset_size), max(size[1], inset_size),
-                                   samples=samples, slices=slices)
+        self.model = _render_model(
+            result,
+            max(size[0], inset_size),
+            max(size[1], inset_size),
+            samples=samples,
+            slices=slices,
+        )
         self.data = mujoco.MjData(self.model)
         m = self.model
         gid = lambda name: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, name)  # noqa: E731
         bid = lambda name: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)  # noqa: E731
         self._geom_m2, self._geom_m4 = gid("shank_wobble_geom"), gid("upper_wobble_geom")
         self._geom_leg, self._geom_ground = gid("leg_geom"), gid("ground")
-        self._body = {k: bid(v) for k, v in (("foot", "foot"), ("m2", "shank_wobble"),
-                                              ("m3", "upper_rigid"), ("m4", "upper_wobble"))}
+        self._body = {
+            k: bid(v)
+            for k, v in (
+                ("foot", "foot"),
+                ("m2", "shank_wobble"),
+                ("m3", "upper_rigid"),
+                ("m4", "upper_wobble"),
+            )
+        }
         self._body_leg = bid("leg")  # -1 in the 4-DOF model
-        self._radius = {k: float(m.geom_size[g][0]) for k, g in
-                        (("m2", self._geom_m2), ("m3", gid("upper_rigid_geom")),
-                         ("m4", self._geom_m4))}
+        self._radius = {
+            k: float(m.geom_size[g][0])
+            for k, g in (
+                ("m2", self._geom_m2),
+                ("m3", gid("upper_rigid_geom")),
+                ("m4", self._geom_m4),
+            )
+        }
         self._option = mujoco.MjvOption()
         self._option.sitegroup[:] = 0  # sites sit inside the spheres; they only add specks
         self._renderers: list[mujoco.Renderer] = []
         self.renderer = self._new_renderer(size[1], size[0], shadows)
         self.inset = self._new_renderer(inset_size, inset_size, shadows)
         # every spring is at its rest length at touchdown (model-spec: t = 0)
-        self._rest = {name: float(np.linalg.norm(b - a))
-                      for name, (a, b) in self.elements(np.asarray(result.q[0], float)).items()}
+        self._rest = {
+            name: float(np.linalg.norm(b - a))
+            for name, (a, b) in self.elements(np.asarray(result.q[0], float)).items()
+        }
 
     def _new_renderer(self, height: int, width: int, shadows: bool) -> mujoco.Renderer:
         r = mujoco.Renderer(self.model, height, width)
@@ -239,8 +267,9 @@ class StanceScene:
         }
 
     # ---- drawing ---------------------------------------------------------------
-    def render_main(self, q: np.ndarray, grf_bw: float, grf_x_bw: float | None,
-                    out: np.ndarray) -> None:
+    def render_main(
+        self, q: np.ndarray, grf_bw: float, grf_x_bw: float | None, out: np.ndarray
+    ) -> None:
         """Render the main view of state q into ``out``, shape (height, width, 3)."""
         el = self.elements(q)
         r = self.renderer
@@ -274,14 +303,29 @@ class StanceScene:
         scn = r.scene
         for i in range(scn.ngeom):
             g = scn.geoms[i]
-            if g.objtype == mujoco.mjtObj.mjOBJ_GEOM and g.objid in (self._geom_ground, self._geom_leg):
+            if g.objtype == mujoco.mjtObj.mjOBJ_GEOM and g.objid in (
+                self._geom_ground,
+                self._geom_leg,
+            ):
                 g.rgba[3] = 0.0  # edge-on plane and leg: replaced by the soil block
         backdrop(scn, view.lookat())
         # the ground as a translucent block, so the sunken part of the sole shows
-        add_geom(scn, mujoco.mjtGeom.mjGEOM_BOX, np.array([0.6, 0.3, 0.1]),
-                 np.array([0.0, 0.0, -0.1]), EYE, SOIL_RGBA)
-        connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0006, np.array([-0.6, -0.31, 0.0]),
-                  np.array([0.6, -0.31, 0.0]), SURFACE_RGBA)
+        add_geom(
+            scn,
+            mujoco.mjtGeom.mjGEOM_BOX,
+            np.array([0.6, 0.3, 0.1]),
+            np.array([0.0, 0.0, -0.1]),
+            EYE,
+            SOIL_RGBA,
+        )
+        connector(
+            scn,
+            mujoco.mjtGeom.mjGEOM_CAPSULE,
+            0.0006,
+            np.array([-0.6, -0.31, 0.0]),
+            np.array([0.6, -0.31, 0.0]),
+            SURFACE_RGBA,
+        )
         self._set_frustum(scn, view.height)
         r.render(out=out)
 
@@ -305,9 +349,13 @@ class StanceScene:
             cam.frustum_bottom = -height / 2.0
             cam.frustum_top = height / 2.0
 
-    def _retouch_model_geoms(self, scn: mujoco.MjvScene,
-                             el: dict[str, tuple[np.ndarray, np.ndarray]], *,
-                             leg_alpha: float) -> None:
+    def _retouch_model_geoms(
+        self,
+        scn: mujoco.MjvScene,
+        el: dict[str, tuple[np.ndarray, np.ndarray]],
+        *,
+        leg_alpha: float,
+    ) -> None:
         """Move m2's and m4's spheres to their drawn places; fade (or hide) the leg."""
         for i in range(scn.ngeom):
             g = scn.geoms[i]
@@ -322,8 +370,14 @@ class StanceScene:
 
     def _hinge(self, scn: mujoco.MjvScene, p1: np.ndarray) -> None:
         # the pin in front of the foot block, so the block does not hide it
-        add_geom(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([0.026, 0.04, 0.0]),
-                 _xyz(p1, -0.09), _Z_TO_Y, HINGE_RGBA)
+        add_geom(
+            scn,
+            mujoco.mjtGeom.mjGEOM_CYLINDER,
+            np.array([0.026, 0.04, 0.0]),
+            _xyz(p1, -0.09),
+            _Z_TO_Y,
+            HINGE_RGBA,
+        )
         theta = float(self.data.qpos[1])
         # the torsional spring: an arc from its rest angle (leg vertical) to the leg
         radius = 0.17
@@ -331,10 +385,22 @@ class StanceScene:
         phis = np.linspace(0.0, theta, n_seg + 1)
         pts = [p1 + radius * np.array([-math.sin(f), math.cos(f)]) for f in phis]
         for a, b in zip(pts[:-1], pts[1:]):
-            connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.007, _xyz(a, -0.1), _xyz(b, -0.1),
-                      TORSION_RGBA)
-        connector(scn, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.0025, _xyz(p1, -0.1),
-                  _xyz(p1 + np.array([0.0, radius + 0.05]), -0.1), TORSION_RGBA)
+            connector(
+                scn,
+                mujoco.mjtGeom.mjGEOM_CAPSULE,
+                0.007,
+                _xyz(a, -0.1),
+                _xyz(b, -0.1),
+                TORSION_RGBA,
+            )
+        connector(
+            scn,
+            mujoco.mjtGeom.mjGEOM_CAPSULE,
+            0.0025,
+            _xyz(p1, -0.1),
+            _xyz(p1 + np.array([0.0, radius + 0.05]), -0.1),
+            TORSION_RGBA,
+        )
 
     def _arrows(self, scn: mujoco.MjvScene, p1: np.ndarray, fz: float, fx: float | None) -> None:
         # the foot is a point mass: where along it the arrows start is a drawing choice
@@ -347,8 +413,9 @@ class StanceScene:
             arrow(scn, lifted, lifted + np.array([fx * ARROW_M_PER_BW, 0.0, 0.0]), FX_RGBA)
 
 
-def _render_model(result: StanceResult, width: int, height: int, *, samples: int = 0,
-                  slices: int = 16) -> mujoco.MjModel:
+def _render_model(
+    result: StanceResult, width: int, height: int, *, samples: int = 0, slices: int = 16
+) -> mujoco.MjModel:
     """The run's own MJCF, with an off-screen buffer large enough for the panels.
 
     Software OpenGL (Mesa llvmpipe) pays per pixel and per triangle: no

@@ -8,10 +8,10 @@ few lines instead of a matplotlib draw.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Sequence
 
 import matplotlib
 import numpy as np
@@ -24,15 +24,16 @@ from grf_mujoco.result import StanceResult
 RUN_COLORS = ("#1f77b4", "#d95f02")  # run A, run B (also their captions and insets)
 CURSOR_RGB = (40, 40, 40)
 #: what the 5-DOF model's horizontal GRF is, in a line (the video's legend says why)
-HORIZONTAL_CAVEAT = ("horizontal GRF (5-DOF mechanism; not measured running's "
-                     "braking-then-propulsive pattern)")
+HORIZONTAL_CAVEAT = (
+    "horizontal GRF (5-DOF mechanism; not measured running's braking-then-propulsive pattern)"
+)
 #: the trace's legend entry of the dashed curves, short: the video's legend has the caveat
 HORIZONTAL_LABEL = "horizontal GRF\n(5-DOF mechanism)"
 
 
 def hex_rgb(color: str) -> tuple[int, int, int]:
     color = color.lstrip("#")
-    return tuple(int(color[i:i + 2], 16) for i in (0, 2, 4))  # type: ignore[return-value]
+    return tuple(int(color[i : i + 2], 16) for i in (0, 2, 4))  # type: ignore[return-value]
 
 
 @lru_cache(maxsize=32)
@@ -78,8 +79,14 @@ class TracePanel:
       size: (width, height) in px.
     """
 
-    def __init__(self, results: Sequence[StanceResult], labels: Sequence[str], *,
-                 t_end: float, size: tuple[int, int]) -> None:
+    def __init__(
+        self,
+        results: Sequence[StanceResult],
+        labels: Sequence[str],
+        *,
+        t_end: float,
+        size: tuple[int, int],
+    ) -> None:
         width, height = size
         dpi = 100.0
         fs = max(6.0, height / 30.0)  # points
@@ -129,19 +136,35 @@ class TracePanel:
         self._n_vertical = len(results)
 
     @staticmethod
-    def _mark_peaks(ax, res: StanceResult, color: str, fs: float, t_end: float, *,
-                    annotate: bool) -> None:
+    def _mark_peaks(
+        ax, res: StanceResult, color: str, fs: float, t_end: float, *, annotate: bool
+    ) -> None:
         m = res.metrics
-        for name, value, t, marker in (("impact", m.impact_peak_bw, m.impact_peak_t_s, "v"),
-                                       ("active", m.active_peak_bw, m.active_peak_t_s, "D")):
+        for name, value, t, marker in (
+            ("impact", m.impact_peak_bw, m.impact_peak_t_s, "v"),
+            ("active", m.active_peak_bw, m.active_peak_t_s, "D"),
+        ):
             if value is None or t is None or t > t_end:
                 continue
-            ax.plot(t * 1e3, value, marker, color=color, ms=fs * (0.7 if marker == "v" else 0.55),
-                    mec="k", mew=0.6)
+            ax.plot(
+                t * 1e3,
+                value,
+                marker,
+                color=color,
+                ms=fs * (0.7 if marker == "v" else 0.55),
+                mec="k",
+                mew=0.6,
+            )
             if annotate:
-                ax.annotate(f"{name} {value:.2f}", (t * 1e3, value), xytext=(0, fs * 0.6),
-                            textcoords="offset points", ha="center", fontsize=fs * 0.8,
-                            color=color)
+                ax.annotate(
+                    f"{name} {value:.2f}",
+                    (t * 1e3, value),
+                    xytext=(0, fs * 0.6),
+                    textcoords="offset points",
+                    ha="center",
+                    fontsize=fs * 0.8,
+                    color=color,
+                )
 
     def to_px(self, t: float | np.ndarray, value: float | np.ndarray) -> np.ndarray:
         """(column, row) px in the panel of data (t in s, value in BW), shape (..., 2)."""

@@ -10,10 +10,25 @@ was checked against the paper, and the shipped trial's numbers.
 
 from __future__ import annotations
 
-from grf_mujoco.waveform.fit import (DT_BOUNDS_S, DV_BOUNDS_MS, RISING_EDGE_FRACTION, TwoMassFit,
-                                     fit_impact)
+from grf_mujoco.waveform.fit import (
+    DT_BOUNDS_S,
+    DV_BOUNDS_MS,
+    RISING_EDGE_FRACTION,
+    TwoMassFit,
+    fit_impact,
+)
 from grf_mujoco.waveform.scores import r2, rmse
 from grf_mujoco.waveform.two_mass import M1_SHARE, TwoMass, bell
 
-__all__ = ["DT_BOUNDS_S", "DV_BOUNDS_MS", "M1_SHARE", "RISING_EDGE_FRACTION", "TwoMass", "TwoMassFit",
-           "bell", "fit_impact", "r2", "rmse"]
+__all__ = [
+    "DT_BOUNDS_S",
+    "DV_BOUNDS_MS",
+    "M1_SHARE",
+    "RISING_EDGE_FRACTION",
+    "TwoMass",
+    "TwoMassFit",
+    "bell",
+    "fit_impact",
+    "r2",
+    "rmse",
+]

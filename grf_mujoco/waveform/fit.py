@@ -65,8 +65,14 @@ class TwoMassFit:
         return replace(self.model, contact_s=contact_s, aerial_s=aerial_s)
 
 
-def fit_impact(t_s: np.ndarray, measured_bw: np.ndarray, *, contact_s: float, aerial_s: float,
-               m1_share: float = M1_SHARE) -> TwoMassFit:
+def fit_impact(
+    t_s: np.ndarray,
+    measured_bw: np.ndarray,
+    *,
+    contact_s: float,
+    aerial_s: float,
+    m1_share: float = M1_SHARE,
+) -> TwoMassFit:
     """Fit Δt1 and Δv1 to a measured stance's rising edge (module text: window, bounds, start).
 
     Args:
@@ -91,18 +97,26 @@ def fit_impact(t_s: np.ndarray, measured_bw: np.ndarray, *, contact_s: float, ae
     start = min(starts, key=lambda p: float(np.sum(residual(p) ** 2)))
     sol = least_squares(residual, start, bounds=(lower, upper), method="trf", x_scale=[0.01, 1.0])
     best = model(sol.x)
-    return TwoMassFit(model=best, window_s=(0.0, float(t[-1])), rmse_bw=rmse(y, best.bw(t)), n_samples=int(t.size))
+    return TwoMassFit(
+        model=best, window_s=(0.0, float(t[-1])), rmse_bw=rmse(y, best.bw(t)), n_samples=int(t.size)
+    )
 
 
-def _window(t_s: np.ndarray, measured_bw: np.ndarray, *, contact_s: float) -> tuple[np.ndarray, np.ndarray]:
+def _window(
+    t_s: np.ndarray, measured_bw: np.ndarray, *, contact_s: float
+) -> tuple[np.ndarray, np.ndarray]:
     """The rising edge's samples, t in [0, RISING_EDGE_FRACTION·t_c]: shapes (w,), (w,)."""
     contact_s = check_positive("contact_s", contact_s, "s")
     t = np.asarray(t_s, dtype=float)
     y = np.asarray(measured_bw, dtype=float)
     if t.ndim != 1 or t.shape != y.shape:
-        raise ParameterError(f"t_s, measured_bw: shapes {t.shape}, {y.shape}; expected equal shapes (p,)")
+        raise ParameterError(
+            f"t_s, measured_bw: shapes {t.shape}, {y.shape}; expected equal shapes (p,)"
+        )
     keep = (t >= 0.0) & (t <= RISING_EDGE_FRACTION * contact_s)
     if np.count_nonzero(keep) < 4:
-        raise ParameterError(f"t_s: {np.count_nonzero(keep)} samples in the rising edge [0, "
-                             f"{RISING_EDGE_FRACTION * contact_s:g}] s; at least 4 needed to fit 2 parameters")
+        raise ParameterError(
+            f"t_s: {np.count_nonzero(keep)} samples in the rising edge [0, "
+            f"{RISING_EDGE_FRACTION * contact_s:g}] s; at least 4 needed to fit 2 parameters"
+        )
     return t[keep], y[keep]

@@ -28,7 +28,9 @@ def r2(measured: np.ndarray, model: np.ndarray) -> float:
     y, f = _pair(measured, model, "measured, model")
     ss_tot = float(np.sum((y - y.mean()) ** 2))
     if ss_tot == 0.0:
-        raise ParameterError(f"measured: constant ({y.flat[0]:g}); R² needs a varying measured curve")
+        raise ParameterError(
+            f"measured: constant ({y.flat[0]:g}); R² needs a varying measured curve"
+        )
     return 1.0 - float(np.sum((y - f) ** 2)) / ss_tot
 
 
@@ -36,5 +38,7 @@ def _pair(a: np.ndarray, b: np.ndarray, names: str) -> tuple[np.ndarray, np.ndar
     x = np.asarray(a, dtype=float)
     y = np.asarray(b, dtype=float)
     if x.shape != y.shape or x.size == 0:
-        raise ParameterError(f"{names}: shapes {x.shape}, {y.shape}; expected equal, non-empty shapes")
+        raise ParameterError(
+            f"{names}: shapes {x.shape}, {y.shape}; expected equal, non-empty shapes"
+        )
     return x, y

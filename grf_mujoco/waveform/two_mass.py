@@ -58,7 +58,9 @@ def bell(t_s: np.ndarray, *, amplitude: float, center_s: float, half_width_s: fl
     t = np.asarray(t_s, dtype=float)
     phase = (t - center_s) / half_width_s
     inside = np.abs(phase) <= 1.0
-    return np.where(inside, amplitude * 0.5 * (1.0 + np.cos(np.pi * np.clip(phase, -1.0, 1.0))), 0.0)
+    return np.where(
+        inside, amplitude * 0.5 * (1.0 + np.cos(np.pi * np.clip(phase, -1.0, 1.0))), 0.0
+    )
 
 
 @dataclass(frozen=True)
@@ -94,11 +96,15 @@ class TwoMass:
         # Impulse 1 spans [0, 2·Δt1]; past t_c it would push on a foot in the
         # air and the step's impulse would no longer be mb·g·(t_c + t_a).
         if not self.impact_dt_s < 0.5 * self.contact_s:
-            raise ParameterError(f"impact_dt_s = {self.impact_dt_s:g} s: must be < contact_s/2 = "
-                                 f"{0.5 * self.contact_s:g} s (impulse 1 lasts 2·Δt1 within the contact)")
+            raise ParameterError(
+                f"impact_dt_s = {self.impact_dt_s:g} s: must be < contact_s/2 = "
+                f"{0.5 * self.contact_s:g} s (impulse 1 lasts 2·Δt1 within the contact)"
+            )
         if not self.j2_bw_s > 0.0:
-            raise ParameterError(f"impact_dv_ms = {self.impact_dv_ms:g} m/s: impulse 1 ({self.j1_bw_s:g} BW·s) "
-                                 f"must be < the step's impulse t_c + t_a = {self.impulse_bw_s():g} BW·s")
+            raise ParameterError(
+                f"impact_dv_ms = {self.impact_dv_ms:g} m/s: impulse 1 ({self.j1_bw_s:g} BW·s) "
+                f"must be < the step's impulse t_c + t_a = {self.impulse_bw_s():g} BW·s"
+            )
 
     def impulse_bw_s(self) -> float:
         """The step's total vertical impulse, J_total / (mb·g) = t_c + t_a (BW·s)."""
@@ -126,7 +132,9 @@ class TwoMass:
 
     def components_bw(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Impulse 1's and impulse 2's curves (BW) at times from touchdown ``t_s`` (s), each of its shape."""
-        f1 = bell(t_s, amplitude=self.a1_bw, center_s=self.impact_dt_s, half_width_s=self.impact_dt_s)
+        f1 = bell(
+            t_s, amplitude=self.a1_bw, center_s=self.impact_dt_s, half_width_s=self.impact_dt_s
+        )
         half = 0.5 * self.contact_s
         f2 = bell(t_s, amplitude=self.a2_bw, center_s=half, half_width_s=half)
         return f1, f2

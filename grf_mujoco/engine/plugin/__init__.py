@@ -87,6 +87,8 @@ def not_registered_hint(mujoco_error: str) -> str | None:
     if f"plugin {PLUGIN_NAME} not found" not in mujoco_error:
         return None
     why = f" (it could not be: {_state['error']})" if _state["error"] else ""
-    return (f"the file declares the native ground-force plugin {PLUGIN_NAME}, not registered "
-            f"with MuJoCo{why}: call grf_mujoco.plugin.load() (import grf_mujoco does) "
-            "before loading it")
+    return (
+        f"the file declares the native ground-force plugin {PLUGIN_NAME}, not registered "
+        f"with MuJoCo{why}: call grf_mujoco.plugin.load() (import grf_mujoco does) "
+        "before loading it"
+    )

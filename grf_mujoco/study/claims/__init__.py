@@ -29,7 +29,7 @@ says what an absent peak means in its docstring and in the report.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from grf_mujoco.study.claims.comparisons import (
     claim_5dof_vs_4dof,
@@ -37,7 +37,11 @@ from grf_mujoco.study.claims.comparisons import (
     claim_stiffness_little,
 )
 from grf_mujoco.study.claims.report import claims_markdown
-from grf_mujoco.study.claims.speed import claim_active_falls, claim_impact_rises, claim_stance_shortens
+from grf_mujoco.study.claims.speed import (
+    claim_active_falls,
+    claim_impact_rises,
+    claim_stance_shortens,
+)
 from grf_mujoco.study.claims.trends import speed_trends, trends_markdown
 from grf_mujoco.study.claims.verdicts import (
     CLAIMS,
@@ -53,15 +57,36 @@ from grf_mujoco.study.claims.verdicts import (
 )
 
 __all__ = [
-    "CLAIMS", "CLAIM_TESTS", "FAILS", "HOLDS", "LITTLE_BW", "SOLE_DIFFERENCE_BW",
-    "SOLE_TOLERANCE_BW", "UNTESTABLE", "ClaimVerdict", "claim_5dof_vs_4dof", "claim_active_falls",
-    "claim_impact_rises", "claim_sole_difference", "claim_stance_shortens",
-    "claim_stiffness_little", "claims_markdown", "combine", "evaluate_claims", "speed_trends",
+    "CLAIMS",
+    "CLAIM_TESTS",
+    "FAILS",
+    "HOLDS",
+    "LITTLE_BW",
+    "SOLE_DIFFERENCE_BW",
+    "SOLE_TOLERANCE_BW",
+    "UNTESTABLE",
+    "ClaimVerdict",
+    "claim_5dof_vs_4dof",
+    "claim_active_falls",
+    "claim_impact_rises",
+    "claim_sole_difference",
+    "claim_stance_shortens",
+    "claim_stiffness_little",
+    "claims_markdown",
+    "combine",
+    "evaluate_claims",
+    "speed_trends",
     "trends_markdown",
 ]
 
-CLAIM_TESTS = (claim_impact_rises, claim_active_falls, claim_stance_shortens,
-               claim_sole_difference, claim_stiffness_little, claim_5dof_vs_4dof)
+CLAIM_TESTS = (
+    claim_impact_rises,
+    claim_active_falls,
+    claim_stance_shortens,
+    claim_sole_difference,
+    claim_stiffness_little,
+    claim_5dof_vs_4dof,
+)
 
 
 def evaluate_claims(rows: Sequence[PeakRow], *, engine: str = "mujoco") -> list[ClaimVerdict]:

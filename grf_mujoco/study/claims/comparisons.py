@@ -8,7 +8,7 @@
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from grf_mujoco.study.claims.verdicts import (
     CLAIMS,
@@ -51,23 +51,35 @@ def claim_sole_difference(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
     paper states the claim for the 5-DOF curves).
     """
     lo, hi = SOLE_DIFFERENCE_BW - SOLE_TOLERANCE_BW, SOLE_DIFFERENCE_BW + SOLE_TOLERANCE_BW
-    crit = (f"for every 5-DOF case run on both soles, impact_peak_bw(hard) − impact_peak_bw(soft) "
-            f"lies in [{lo:g}, {hi:g}] BW (0.5 BW ± {SOLE_TOLERANCE_BW:g} BW: 'about 0.5' read as "
-            "0.5 to the nearest half BW)")
-    soft = {_case_key(r): r for r in select(rows, engine=engine, model="5dof", sole="soft")
-            if r.get("series") in ("ka", "kk", "speed")}
-    hard = {_case_key(r): r for r in select(rows, engine=engine, model="5dof", sole="hard")
-            if r.get("series") in ("ka", "kk", "speed")}
-    lines = ["| case | soft impact (BW) | hard impact (BW) | hard − soft (BW) | within |",
-             "|---|---|---|---|---|"]
+    crit = (
+        f"for every 5-DOF case run on both soles, impact_peak_bw(hard) − impact_peak_bw(soft) "
+        f"lies in [{lo:g}, {hi:g}] BW (0.5 BW ± {SOLE_TOLERANCE_BW:g} BW: 'about 0.5' read as "
+        "0.5 to the nearest half BW)"
+    )
+    soft = {
+        _case_key(r): r
+        for r in select(rows, engine=engine, model="5dof", sole="soft")
+        if r.get("series") in ("ka", "kk", "speed")
+    }
+    hard = {
+        _case_key(r): r
+        for r in select(rows, engine=engine, model="5dof", sole="hard")
+        if r.get("series") in ("ka", "kk", "speed")
+    }
+    lines = [
+        "| case | soft impact (BW) | hard impact (BW) | hard − soft (BW) | within |",
+        "|---|---|---|---|---|",
+    ]
     reasons, diffs, bad = [], [], []
     for key in [k for k in soft if k in hard]:
         s, h = num(soft[key]["impact_peak_bw"]), num(hard[key]["impact_peak_bw"])
         name = _case_name(soft[key])
         if s is None or h is None:
             lines.append(f"| {name} | {fmt(s)} | {fmt(h)} | – | not comparable |")
-            reasons.append(f"{name}: no impact peak on the {'soft' if s is None else 'hard'} sole "
-                           "(pair left out)")
+            reasons.append(
+                f"{name}: no impact peak on the {'soft' if s is None else 'hard'} sole "
+                "(pair left out)"
+            )
             continue
         d = h - s
         ok = lo <= d <= hi
@@ -90,8 +102,10 @@ def claim_sole_difference(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
         verdict = HOLDS
     if diffs:
         srt = sorted(diffs)
-        reasons.append(f"hard − soft over {len(diffs)} pairs: min {srt[0]:+.3f}, "
-                       f"median {srt[len(srt) // 2]:+.3f}, max {srt[-1]:+.3f} BW")
+        reasons.append(
+            f"hard − soft over {len(diffs)} pairs: min {srt[0]:+.3f}, "
+            f"median {srt[len(srt) // 2]:+.3f}, max {srt[-1]:+.3f} BW"
+        )
     return ClaimVerdict(4, CLAIMS[4], crit, verdict, lines, reasons)
 
 
@@ -104,19 +118,25 @@ def claim_stiffness_little(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict
     not a little change); a peak absent for all values is not tested.  The
     speed series' change is shown for scale.
     """
-    crit = (f"for each sole and each of the ka and kk series, max − min of impact_peak_bw and of "
-            f"active_peak_bw is ≤ {LITTLE_BW:g} BW ('little'; {LITTLE_BW:g} BW is a quarter of the "
-            "between-runner SD of measured peaks)")
-    lines = ["| sole | varied | values | impact peak change (BW) | active peak change (BW) | little |",
-             "|---|---|---|---|---|---|"]
+    crit = (
+        f"for each sole and each of the ka and kk series, max − min of impact_peak_bw and of "
+        f"active_peak_bw is ≤ {LITTLE_BW:g} BW ('little'; {LITTLE_BW:g} BW is a quarter of the "
+        "between-runner SD of measured peaks)"
+    )
+    lines = [
+        "| sole | varied | values | impact peak change (BW) | active peak change (BW) | little |",
+        "|---|---|---|---|---|---|",
+    ]
     per, reasons = {}, []
     changes: list[tuple[float, str]] = []  # (change, what) over the tested ranges
     for sole in soles_of(rows, engine):
         sole_verdicts = []
         for var in ("ka", "kk", "speed"):
             col = "speed_kmh" if var == "speed" else var
-            series = sorted(select(rows, engine=engine, model="5dof", sole=sole, series=var),
-                            key=lambda r: num(r[col]))
+            series = sorted(
+                select(rows, engine=engine, model="5dof", sole=sole, series=var),
+                key=lambda r: num(r[col]),
+            )
             if not series:
                 continue
             line, verdict = _range_line(series, sole, var, reasons, changes)
@@ -126,13 +146,16 @@ def claim_stiffness_little(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict
         per[sole] = combine(sole_verdicts)
     if changes:
         largest = max(changes, key=lambda c: c[0])  # the first of equal ones
-        reasons.append(f"largest change over a tested range: {largest[0]:.3f} BW ({largest[1]}; "
-                       f"threshold {LITTLE_BW:g} BW)")
+        reasons.append(
+            f"largest change over a tested range: {largest[0]:.3f} BW ({largest[1]}; "
+            f"threshold {LITTLE_BW:g} BW)"
+        )
     return ClaimVerdict(5, CLAIMS[5], crit, combine(per.values()), lines, reasons, per)
 
 
-def _peak_change(series: Sequence[PeakRow], metric: str, sole: str, var: str,
-                 reasons: list[str]) -> tuple[str, str | None, float | None]:
+def _peak_change(
+    series: Sequence[PeakRow], metric: str, sole: str, var: str, reasons: list[str]
+) -> tuple[str, str | None, float | None]:
     """(table cell, verdict or None when untested, change in BW or None) of one peak."""
     col = "speed_kmh" if var == "speed" else var
     tested = var != "speed"  # the speed series is shown for scale only
@@ -155,8 +178,13 @@ def _peak_change(series: Sequence[PeakRow], metric: str, sole: str, var: str,
     return f"{change:.3f}", HOLDS if ok else FAILS, change
 
 
-def _range_line(series: Sequence[PeakRow], sole: str, var: str, reasons: list[str],
-                changes: list[tuple[float, str]]) -> tuple[str, str | None]:
+def _range_line(
+    series: Sequence[PeakRow],
+    sole: str,
+    var: str,
+    reasons: list[str],
+    changes: list[tuple[float, str]],
+) -> tuple[str, str | None]:
     """The table line of one sole's series, and its verdict (None for the speed series)."""
     cells, verdicts = [], []
     for metric in ("impact_peak_bw", "active_peak_bw"):
@@ -169,8 +197,9 @@ def _range_line(series: Sequence[PeakRow], sole: str, var: str, reasons: list[st
     col = "speed_kmh" if var == "speed" else var
     values = ", ".join(fmt(r[col], 2) for r in series)
     if var == "speed":
-        return (f"| {sole} | speed (scale, not tested) | {values} km/h | "
-                f"{cells[0]} | {cells[1]} | – |"), None
+        return (
+            f"| {sole} | speed (scale, not tested) | {values} km/h | {cells[0]} | {cells[1]} | – |"
+        ), None
     if len(series) < 2:
         v = UNTESTABLE
         reasons.append(f"{sole}, {var}: fewer than two values")
@@ -189,16 +218,24 @@ def claim_5dof_vs_4dof(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
     the active part (the peak vanished: smaller); a 4-DOF curve without the
     peak makes that part not testable.
     """
-    crit = ("for each sole, every 5-DOF curve (ka, kk and speed series) has impact_peak_bw "
-            "greater than, and active_peak_bw smaller than, the 4-DOF curve of the same sole; "
-            "an absent 5-DOF active peak counts as smaller")
-    lines = ["| sole | 4-DOF impact / active (BW) | 5-DOF impact bigger | 5-DOF active smaller | "
-             "5-DOF impact range (BW) | 5-DOF active range (BW) |", "|---|---|---|---|---|---|"]
+    crit = (
+        "for each sole, every 5-DOF curve (ka, kk and speed series) has impact_peak_bw "
+        "greater than, and active_peak_bw smaller than, the 4-DOF curve of the same sole; "
+        "an absent 5-DOF active peak counts as smaller"
+    )
+    lines = [
+        "| sole | 4-DOF impact / active (BW) | 5-DOF impact bigger | 5-DOF active smaller | "
+        "5-DOF impact range (BW) | 5-DOF active range (BW) |",
+        "|---|---|---|---|---|---|",
+    ]
     per, reasons = {}, []
     for sole in soles_of(rows, engine):
         four = four_dof(rows, engine, sole)
-        five = [r for r in select(rows, engine=engine, model="5dof", sole=sole)
-                if r.get("series") in ("ka", "kk", "speed")]
+        five = [
+            r
+            for r in select(rows, engine=engine, model="5dof", sole=sole)
+            if r.get("series") in ("ka", "kk", "speed")
+        ]
         if four is None or not five:
             per[sole] = UNTESTABLE
             reasons.append(f"{sole}: no 4-DOF curve" if four is None else f"{sole}: no 5-DOF curve")
@@ -208,8 +245,9 @@ def claim_5dof_vs_4dof(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
     return ClaimVerdict(6, CLAIMS[6], crit, combine(per.values()), lines, reasons, per)
 
 
-def _vs_4dof_sole(sole: str, four: PeakRow, five: Sequence[PeakRow],
-                  reasons: list[str]) -> tuple[str, str]:
+def _vs_4dof_sole(
+    sole: str, four: PeakRow, five: Sequence[PeakRow], reasons: list[str]
+) -> tuple[str, str]:
     """Claim 6 on one sole: (verdict, table line); appends the reasons."""
     i4, a4 = num(four["impact_peak_bw"]), num(four["active_peak_bw"])
     imp_fail, act_fail = [], []
@@ -223,7 +261,9 @@ def _vs_4dof_sole(sole: str, four: PeakRow, five: Sequence[PeakRow],
     imp_ok, act_ok = n - len(imp_fail), n - len(act_fail)
     if i4 is None or a4 is None:
         verdict = UNTESTABLE
-        reasons.append(f"{sole}: the 4-DOF curve has no {'impact' if i4 is None else 'active'} peak")
+        reasons.append(
+            f"{sole}: the 4-DOF curve has no {'impact' if i4 is None else 'active'} peak"
+        )
     else:
         verdict = HOLDS if not imp_fail and not act_fail else FAILS
         if imp_fail:
@@ -232,13 +272,17 @@ def _vs_4dof_sole(sole: str, four: PeakRow, five: Sequence[PeakRow],
             reasons.append(f"{sole}: active not smaller than {a4:.3f}: {', '.join(act_fail)}")
     absent = [r for r in five if num(r["active_peak_bw"]) is None]
     if absent:
-        reasons.append(f"{sole}: 5-DOF active peak absent (counted as smaller) at "
-                       + ", ".join(_case_name(r) for r in absent))
+        reasons.append(
+            f"{sole}: 5-DOF active peak absent (counted as smaller) at "
+            + ", ".join(_case_name(r) for r in absent)
+        )
     imps = [v for v in (num(r["impact_peak_bw"]) for r in five) if v is not None]
     acts = [v for v in (num(r["active_peak_bw"]) for r in five) if v is not None]
 
     def rng(xs: list[float]) -> str:
         return f"{min(xs):.3f}..{max(xs):.3f}" if xs else "none"
 
-    return verdict, (f"| {sole} | {fmt(i4)} / {fmt(a4)} | {imp_ok}/{n} | {act_ok}/{n} | "
-                     f"{rng(imps)} | {rng(acts)} |")
+    return verdict, (
+        f"| {sole} | {fmt(i4)} / {fmt(a4)} | {imp_ok}/{n} | {act_ok}/{n} | "
+        f"{rng(imps)} | {rng(acts)} |"
+    )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 from grf_mujoco.study.claims.verdicts import CLAIMS, ClaimVerdict
 
@@ -25,11 +25,15 @@ def claims_markdown(
     engines = list(verdicts)
     out = ["# The claims of Andrade et al. 2015, tested", ""]
     out += list(preamble)
-    out += ["", "Verdicts: **holds**, **does not hold**, or **not testable** (the numbers the "
-            "test needs are missing). Every number below comes from the metrics table "
-            "(`reproduce_metrics.csv`); metrics are defined in model-spec.md.", "",
-            "| # | claim | " + " | ".join(labels.get(e, e) for e in engines) + " |",
-            "|---|---|" + "---|" * len(engines)]
+    out += [
+        "",
+        "Verdicts: **holds**, **does not hold**, or **not testable** (the numbers the "
+        "test needs are missing). Every number below comes from the metrics table "
+        "(`reproduce_metrics.csv`); metrics are defined in model-spec.md.",
+        "",
+        "| # | claim | " + " | ".join(labels.get(e, e) for e in engines) + " |",
+        "|---|---|" + "---|" * len(engines),
+    ]
     for i, claim in CLAIMS.items():
         cells = []
         for e in engines:

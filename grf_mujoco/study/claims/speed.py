@@ -7,7 +7,7 @@
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from grf_mujoco.study.claims.verdicts import (
     CLAIMS,
@@ -52,8 +52,15 @@ def claim_impact_rises(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
         else:
             per_sole[sole] = FAILS
             reasons.append(f"{sole}: not increasing ({steps_text(series, values)})")
-    return ClaimVerdict(1, CLAIMS[1], crit, combine(per_sole.values()),
-                        series_table(table, "impact_peak_bw", "impact peak (BW)"), reasons, per_sole)
+    return ClaimVerdict(
+        1,
+        CLAIMS[1],
+        crit,
+        combine(per_sole.values()),
+        series_table(table, "impact_peak_bw", "impact peak (BW)"),
+        reasons,
+        per_sole,
+    )
 
 
 def claim_active_falls(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
@@ -66,8 +73,10 @@ def claim_active_falls(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
     does not hold.  Absent at every speed, or fewer than two speeds: not
     testable.
     """
-    crit = ("active_peak_bw of the 5-DOF speed series strictly decreases with speed, for each "
-            "sole; an absent active peak counts as fallen if it stays absent at all higher speeds")
+    crit = (
+        "active_peak_bw of the 5-DOF speed series strictly decreases with speed, for each "
+        "sole; an absent active peak counts as fallen if it stays absent at all higher speeds"
+    )
     per_sole, reasons, table = {}, [], {}
     for sole in soles_of(rows, engine):
         series = speed_series(rows, engine, sole)
@@ -82,21 +91,33 @@ def claim_active_falls(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
         elif first_gap is not None and any(v is not None for v in values[first_gap:]):
             back = next(r for r, v in zip(series[first_gap:], values[first_gap:]) if v is not None)
             per_sole[sole] = FAILS
-            why = (f"the active peak vanishes at {fmt(series[first_gap]['speed_kmh'], 1)} km/h "
-                   f"and is back at {fmt(back['speed_kmh'], 1)} km/h")
+            why = (
+                f"the active peak vanishes at {fmt(series[first_gap]['speed_kmh'], 1)} km/h "
+                f"and is back at {fmt(back['speed_kmh'], 1)} km/h"
+            )
         elif strictly(present, rising=False):
             per_sole[sole] = HOLDS
-            why = (None if first_gap is None else
-                   f"the active peak is absent from {fmt(series[first_gap]['speed_kmh'], 1)} km/h "
-                   "up (counted as fallen)")
+            why = (
+                None
+                if first_gap is None
+                else f"the active peak is absent from {fmt(series[first_gap]['speed_kmh'], 1)} km/h "
+                "up (counted as fallen)"
+            )
         else:
             kept = [(r, v) for r, v in zip(series, values) if v is not None]
             per_sole[sole] = FAILS
             why = f"not decreasing ({steps_text([r for r, _ in kept], [v for _, v in kept])})"
         if why:
             reasons.append(f"{sole}: {why}")
-    return ClaimVerdict(2, CLAIMS[2], crit, combine(per_sole.values()),
-                        series_table(table, "active_peak_bw", "active peak (BW)"), reasons, per_sole)
+    return ClaimVerdict(
+        2,
+        CLAIMS[2],
+        crit,
+        combine(per_sole.values()),
+        series_table(table, "active_peak_bw", "active peak (BW)"),
+        reasons,
+        per_sole,
+    )
 
 
 def cut_off(r: PeakRow) -> bool:
@@ -105,8 +126,12 @@ def cut_off(r: PeakRow) -> bool:
     Needs the row's ``t_max_s``; without it a stance end is taken as exact.
     """
     t_max, end = num(r.get("t_max_s")), num(r.get("stance_end_t_s"))
-    return (t_max is not None and end is not None and num(r.get("liftoff_t_s")) is None
-            and end >= t_max - 1e-9)
+    return (
+        t_max is not None
+        and end is not None
+        and num(r.get("liftoff_t_s")) is None
+        and end >= t_max - 1e-9
+    )
 
 
 def claim_stance_shortens(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
@@ -119,9 +144,11 @@ def claim_stance_shortens(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
     undefined stance end (only possible in a hand-made table) makes that sole
     not testable.
     """
-    crit = ("stance_end_t_s (liftoff, else the GRF minimum ending the stance wave; model-spec.md) "
-            "of the 5-DOF speed series strictly decreases with speed, for each sole; a stance cut "
-            "off at t_max counts as ≥ t_max")
+    crit = (
+        "stance_end_t_s (liftoff, else the GRF minimum ending the stance wave; model-spec.md) "
+        "of the 5-DOF speed series strictly decreases with speed, for each sole; a stance cut "
+        "off at t_max counts as ≥ t_max"
+    )
     per_sole, reasons, table = {}, [], {}
     for sole in soles_of(rows, engine):
         series = speed_series(rows, engine, sole)
@@ -129,8 +156,10 @@ def claim_stance_shortens(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
         values = [num(r["stance_end_t_s"]) for r in series]
         if len(series) < 2 or None in values:
             per_sole[sole] = UNTESTABLE
-            reasons.append(f"{sole}: " + ("fewer than two speeds" if len(series) < 2
-                                          else "a stance end is undefined"))
+            reasons.append(
+                f"{sole}: "
+                + ("fewer than two speeds" if len(series) < 2 else "a stance end is undefined")
+            )
             continue
         cut = [cut_off(r) for r in series]
         steps = []
@@ -147,14 +176,23 @@ def claim_stance_shortens(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
                 steps.append(HOLDS if b < a else FAILS)
         per_sole[sole] = combine(steps)
         if any(cut):
-            reasons.append(f"{sole}: stance cut off by t_max (≥ {ms_text(series[0].get('t_max_s'))} ms) "
-                           "at " + ", ".join(f"{fmt(r['speed_kmh'], 1)} km/h"
-                                             for r, c in zip(series, cut) if c))
+            reasons.append(
+                f"{sole}: stance cut off by t_max (≥ {ms_text(series[0].get('t_max_s'))} ms) "
+                "at "
+                + ", ".join(f"{fmt(r['speed_kmh'], 1)} km/h" for r, c in zip(series, cut) if c)
+            )
         if per_sole[sole] == FAILS:
             reasons.append(f"{sole}: not decreasing ({steps_text(series, values, ms=True)})")
         elif per_sole[sole] == UNTESTABLE:
-            reasons.append(f"{sole}: consecutive cut-off stances cannot be ordered; run with a "
-                           "longer t_max")
-    return ClaimVerdict(3, CLAIMS[3], crit, combine(per_sole.values()),
-                        series_table(table, "stance_end_t_s", "stance end (ms)", ms=True),
-                        reasons, per_sole)
+            reasons.append(
+                f"{sole}: consecutive cut-off stances cannot be ordered; run with a longer t_max"
+            )
+    return ClaimVerdict(
+        3,
+        CLAIMS[3],
+        crit,
+        combine(per_sole.values()),
+        series_table(table, "stance_end_t_s", "stance end (ms)", ms=True),
+        reasons,
+        per_sole,
+    )

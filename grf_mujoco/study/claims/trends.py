@@ -25,8 +25,8 @@ Every model number comes from the rows; nothing here simulates.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 from grf_mujoco.study.claims.speed import cut_off
 from grf_mujoco.study.claims.verdicts import PeakRow, num, select, soles_of, speed_series
@@ -65,23 +65,38 @@ class Landmark:
 
 LANDMARKS = (
     Landmark("impact_peak_bw", "impact peak", "BW", +1, "rises (Munro et al. 1987)"),
-    Landmark("loading_rate_bw_s", "loading rate", "BW/s", +1,
-             "rises (Munro et al. 1987); 8–30 BW/s (Keller et al. 1996)", digits=1),
-    Landmark("active_peak_bw", "active peak", "BW", +1,
-             "rises (Munro et al. 1987; Keller et al. 1996: about linearly, to about 2.5 BW at "
-             "6 m/s, then levels off)"),
-    Landmark("stance_end_t_s", "stance", "ms", -1, "shortens (Munro et al. 1987)",
-             scale=1e3, digits=1),
+    Landmark(
+        "loading_rate_bw_s",
+        "loading rate",
+        "BW/s",
+        +1,
+        "rises (Munro et al. 1987); 8–30 BW/s (Keller et al. 1996)",
+        digits=1,
+    ),
+    Landmark(
+        "active_peak_bw",
+        "active peak",
+        "BW",
+        +1,
+        "rises (Munro et al. 1987; Keller et al. 1996: about linearly, to about 2.5 BW at "
+        "6 m/s, then levels off)",
+    ),
+    Landmark(
+        "stance_end_t_s", "stance", "ms", -1, "shortens (Munro et al. 1987)", scale=1e3, digits=1
+    ),
 )
 BY_METRIC = {lm.metric: lm for lm in LANDMARKS}
 
-RULE = ("the sign of the model's change from the lowest to the highest speed of the series "
-        "against the measured sign: the same sign → **" + MEASURED_WAY + "**, the opposite "
-        "sign or no change → **" + AGAINST + "**; a landmark absent at the lowest speed, fewer "
-        "than two speeds, or a stance cut off by t_max at both ends → **" + NOT_COMPARABLE
-        + "**. A peak present at the lowest speed and absent at the highest counts as fallen "
-        "(as in claim 2), unless that run stops at t_max inside the stance (cannot be "
-        "compared); a stance cut off by t_max counts as ≥ t_max (as in claim 3)")
+RULE = (
+    "the sign of the model's change from the lowest to the highest speed of the series "
+    "against the measured sign: the same sign → **" + MEASURED_WAY + "**, the opposite "
+    "sign or no change → **" + AGAINST + "**; a landmark absent at the lowest speed, fewer "
+    "than two speeds, or a stance cut off by t_max at both ends → **"
+    + NOT_COMPARABLE
+    + "**. A peak present at the lowest speed and absent at the highest counts as fallen "
+    "(as in claim 2), unless that run stops at t_max inside the stance (cannot be "
+    "compared); a stance cut off by t_max counts as ≥ t_max (as in claim 3)"
+)
 
 
 @dataclass(frozen=True)
@@ -120,8 +135,9 @@ def _verdict(sign: int | None, measured: int) -> str:
     return MEASURED_WAY if sign == measured else AGAINST
 
 
-def _stance_sign(series: Sequence[PeakRow],
-                 values: Sequence[float | None]) -> tuple[int | None, str]:
+def _stance_sign(
+    series: Sequence[PeakRow], values: Sequence[float | None]
+) -> tuple[int | None, str]:
     """The stance's change lowest -> highest speed, its sign; cut-off stances read as ≥ t_max."""
     a, b = values[0], values[-1]
     if a is None or b is None:
@@ -146,17 +162,33 @@ def trend(rows: Sequence[PeakRow], engine: str, sole: str, landmark: Landmark) -
     values = tuple(num(r.get(landmark.metric)) for r in series)
     kw = dict(engine=engine, sole=sole, landmark=landmark, speeds_kmh=speeds, values=values)
     if len(series) < 2:
-        return Trend(**kw, change_per_ms=None, vanishes_kmh=None, sign=None,
-                     verdict=NOT_COMPARABLE, note="fewer than two speeds")
+        return Trend(
+            **kw,
+            change_per_ms=None,
+            vanishes_kmh=None,
+            sign=None,
+            verdict=NOT_COMPARABLE,
+            note="fewer than two speeds",
+        )
     if values[0] is None:
-        return Trend(**kw, change_per_ms=None, vanishes_kmh=None, sign=None,
-                     verdict=NOT_COMPARABLE,
-                     note=f"no {landmark.label} at the lowest speed ({speeds[0]:g} km/h)")
+        return Trend(
+            **kw,
+            change_per_ms=None,
+            vanishes_kmh=None,
+            sign=None,
+            verdict=NOT_COMPARABLE,
+            note=f"no {landmark.label} at the lowest speed ({speeds[0]:g} km/h)",
+        )
     if values[-1] is None and cut_off(series[-1]):
-        return Trend(**kw, change_per_ms=None, vanishes_kmh=None, sign=None,
-                     verdict=NOT_COMPARABLE,
-                     note=f"no {landmark.label} at {speeds[-1]:g} km/h, whose run stops at t_max "
-                          "inside the stance")
+        return Trend(
+            **kw,
+            change_per_ms=None,
+            vanishes_kmh=None,
+            sign=None,
+            verdict=NOT_COMPARABLE,
+            note=f"no {landmark.label} at {speeds[-1]:g} km/h, whose run stops at t_max "
+            "inside the stance",
+        )
     present = [(v, x) for v, x in zip(speeds, values) if x is not None]
     vanishes = None
     if values[-1] is None:
@@ -173,14 +205,23 @@ def trend(rows: Sequence[PeakRow], engine: str, sole: str, landmark: Landmark) -
     if len(present) >= 2 and not cut:
         (v0, x0), (v1, x1) = present[0], present[-1]
         change = (x1 - x0) / ((v1 - v0) * KMH)
-    return Trend(**kw, change_per_ms=change, vanishes_kmh=vanishes, sign=sign,
-                 verdict=_verdict(sign, landmark.measured_sign), note=note)
+    return Trend(
+        **kw,
+        change_per_ms=change,
+        vanishes_kmh=vanishes,
+        sign=sign,
+        verdict=_verdict(sign, landmark.measured_sign),
+        note=note,
+    )
 
 
 def speed_trends(rows: Sequence[PeakRow], engine: str) -> dict[str, list[Trend]]:
     """sole -> the trend of each of :data:`LANDMARKS` over that sole's speed series."""
-    return {sole: [trend(rows, engine, sole, lm) for lm in LANDMARKS]
-            for sole in soles_of(rows, engine) if speed_series(rows, engine, sole)}
+    return {
+        sole: [trend(rows, engine, sole, lm) for lm in LANDMARKS]
+        for sole in soles_of(rows, engine)
+        if speed_series(rows, engine, sole)
+    }
 
 
 @dataclass(frozen=True)
@@ -205,8 +246,9 @@ def at_speed(series: Sequence[PeakRow], metric: str, speed_kmh: float) -> AtSpee
     exact = [r for v, r in pts if abs(v - speed_kmh) < 1e-9]
     if exact:
         x = num(exact[0].get(metric))
-        return AtSpeed(x, f"the run at {speed_kmh:g} km/h" if x is not None
-                       else f"none at {speed_kmh:g} km/h")
+        return AtSpeed(
+            x, f"the run at {speed_kmh:g} km/h" if x is not None else f"none at {speed_kmh:g} km/h"
+        )
     lo = [(v, r) for v, r in pts if v < speed_kmh]
     hi = [(v, r) for v, r in pts if v > speed_kmh]
     if not lo or not hi:
@@ -263,8 +305,11 @@ def _change_text(t: Trend) -> str:
     parts = []
     if t.change_per_ms is not None:
         present = [v for v, x in zip(t.speeds_kmh, t.values) if x is not None]
-        span = ("" if t.vanishes_kmh is None else
-                f" ({present[0] * KMH:.2f}–{present[-1] * KMH:.2f} m/s)")
+        span = (
+            ""
+            if t.vanishes_kmh is None
+            else f" ({present[0] * KMH:.2f}–{present[-1] * KMH:.2f} m/s)"
+        )
         parts.append(f"{t.change_per_ms * lm.scale:+.{lm.digits}f} {lm.unit} per m/s{span}")
     if t.vanishes_kmh is not None:
         parts.append(f"vanishes at {t.vanishes_kmh * KMH:.2f} m/s ({t.vanishes_kmh:g} km/h)")
@@ -277,19 +322,25 @@ def _values_text(t: Trend) -> str:
     lm = t.landmark
     if not t.values:
         return "–"
-    return (f"{lm.show(t.values[0])} at {t.speeds_kmh[0] * KMH:.2f} m/s → "
-            f"{lm.show(t.values[-1])} at {t.speeds_kmh[-1] * KMH:.2f} m/s")
+    return (
+        f"{lm.show(t.values[0])} at {t.speeds_kmh[0] * KMH:.2f} m/s → "
+        f"{lm.show(t.values[-1])} at {t.speeds_kmh[-1] * KMH:.2f} m/s"
+    )
 
 
 def _trend_table(trends: Mapping[str, Sequence[Trend]]) -> list[str]:
-    lines = ["| sole | landmark | measured | model, lowest → highest speed | model's change "
-             "| verdict |", "|---|---|---|---|---|---|"]
+    lines = [
+        "| sole | landmark | measured | model, lowest → highest speed | model's change | verdict |",
+        "|---|---|---|---|---|---|",
+    ]
     for sole, ts in trends.items():
         for t in ts:
             note = f" ({t.note})" if t.note else ""
-            lines.append(f"| {sole} | {t.landmark.label} ({t.landmark.unit}) | "
-                         f"{t.landmark.measured} | {_values_text(t)} | {_change_text(t)} | "
-                         f"**{t.verdict}**{note} |")
+            lines.append(
+                f"| {sole} | {t.landmark.label} ({t.landmark.unit}) | "
+                f"{t.landmark.measured} | {_values_text(t)} | {_change_text(t)} | "
+                f"**{t.verdict}**{note} |"
+            )
     return lines
 
 
@@ -297,41 +348,51 @@ def _loading_rate_line(rows: Sequence[PeakRow], engine: str, soles: Sequence[str
     lo, hi = KELLER_LOADING_RATE_BW_S
     parts = []
     for sole in soles:
-        xs = [x for x in (num(r.get("loading_rate_bw_s")) for r in speed_series(rows, engine, sole))
-              if x is not None]
+        xs = [
+            x
+            for x in (num(r.get("loading_rate_bw_s")) for r in speed_series(rows, engine, sole))
+            if x is not None
+        ]
         if not xs:
             parts.append(f"{sole}: none")
             continue
-        where = ("within" if lo <= min(xs) and max(xs) <= hi else "outside")
-        parts.append(f"{sole}: {min(xs):.1f}–{max(xs):.1f} BW/s, {where} {lo:g}–{hi:g} BW/s"
-                     + (f" ({min(xs) / hi:.1f}–{max(xs) / hi:.1f} times its top)"
-                        if min(xs) > hi else ""))
-    return [f"Loading rate over the series (`loading_rate_bw_s`: the mean slope over 20–80 % of "
-            f"the rise to the impact peak, model-spec.md) against Keller et al. (1996)'s "
-            f"{lo:g}–{hi:g} BW/s: " + "; ".join(parts) + ". The project's notes do not restate "
-            "Keller's definition of the loading rate: a comparison of magnitude only."]
+        where = "within" if lo <= min(xs) and max(xs) <= hi else "outside"
+        parts.append(
+            f"{sole}: {min(xs):.1f}–{max(xs):.1f} BW/s, {where} {lo:g}–{hi:g} BW/s"
+            + (f" ({min(xs) / hi:.1f}–{max(xs) / hi:.1f} times its top)" if min(xs) > hi else "")
+        )
+    return [
+        f"Loading rate over the series (`loading_rate_bw_s`: the mean slope over 20–80 % of "
+        f"the rise to the impact peak, model-spec.md) against Keller et al. (1996)'s "
+        f"{lo:g}–{hi:g} BW/s: " + "; ".join(parts) + ". The project's notes do not restate "
+        "Keller's definition of the loading rate: a comparison of magnitude only."
+    ]
 
 
 def _cl_table(rows: Sequence[PeakRow], engine: str, soles: Sequence[str]) -> list[str]:
     speed = round(CL.speed_kmh, 6)
-    lines = [f"| sole | landmark | measured, mean ± SD | model at {speed:g} km/h | read as "
-             f"| direct run at {speed:g} km/h (`compare` row, context) | within mean ± SD "
-             "| (model − mean) / SD |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        f"| sole | landmark | measured, mean ± SD | model at {speed:g} km/h | read as "
+        f"| direct run at {speed:g} km/h (`compare` row, context) | within mean ± SD "
+        "| (model − mean) / SD |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for sole in soles:
         series = speed_series(rows, engine, sole)
-        direct = [r for r in select(rows, engine=engine, model="5dof", sole=sole,
-                                    series="compare")
-                  if num(r.get("speed_kmh")) is not None
-                  and abs(num(r["speed_kmh"]) - speed) < 1e-6]
+        direct = [
+            r
+            for r in select(rows, engine=engine, model="5dof", sole=sole, series="compare")
+            if num(r.get("speed_kmh")) is not None and abs(num(r["speed_kmh"]) - speed) < 1e-6
+        ]
         for metric, label, ref, scale, digits in CL_LANDMARKS:
             got = at_speed(series, metric, speed)
             d = num(direct[0].get(metric)) if direct else None
             d_text = "–" if not direct else ("none" if d is None else f"{d * scale:.{digits}f}")
             ref_text = f"{ref.mean:g}" + ("" if ref.sd is None else f" ± {ref.sd:g}")
             if got.value is None:
-                lines.append(f"| {sole} | {label} | {ref_text} | none | {got.how} | {d_text} "
-                             "| – | – |")
+                lines.append(
+                    f"| {sole} | {label} | {ref_text} | none | {got.how} | {d_text} | – | – |"
+                )
                 continue
             x = got.value * scale
             if ref.sd is None:
@@ -339,13 +400,21 @@ def _cl_table(rows: Sequence[PeakRow], engine: str, soles: Sequence[str]) -> lis
             else:
                 within = "yes" if abs(x - ref.mean) <= ref.sd else "no"
                 z = f"{(x - ref.mean) / ref.sd:+.1f}"
-            lines.append(f"| {sole} | {label} | {ref_text} | {x:.{digits}f} | {got.how} | {d_text} "
-                         f"| {within} | {z} |")
+            lines.append(
+                f"| {sole} | {label} | {ref_text} | {x:.{digits}f} | {got.how} | {d_text} "
+                f"| {within} | {z} |"
+            )
     return lines
 
 
-def _why(rows: Sequence[PeakRow], engine: str, trends: Mapping[str, Sequence[Trend]],
-         r3: float, g: float, preset: str | None) -> list[str]:
+def _why(
+    rows: Sequence[PeakRow],
+    engine: str,
+    trends: Mapping[str, Sequence[Trend]],
+    r3: float,
+    g: float,
+    preset: str | None,
+) -> list[str]:
     soles = list(trends)
     if not soles:
         return []
@@ -353,8 +422,9 @@ def _why(rows: Sequence[PeakRow], engine: str, trends: Mapping[str, Sequence[Tre
     cs = centripetal(series, r3, g)
     v_g = math.sqrt(g * r3)
     above = [c for c in cs if c.accel_ms2 > g]
-    omegas = ", ".join(f"{c.omega0_deg_s:.1f}" if c.omega0_deg_s is not None else "none"
-                       for c in cs)
+    omegas = ", ".join(
+        f"{c.omega0_deg_s:.1f}" if c.omega0_deg_s is not None else "none" for c in cs
+    )
     accels = ", ".join(f"{c.accel_ms2:.2f}" for c in cs)
     ratios = ", ".join(f"{c.in_g:.2f}" for c in cs)
     speeds = ", ".join(f"{c.speed_kmh:g}" for c in cs)
@@ -366,63 +436,87 @@ def _why(rows: Sequence[PeakRow], engine: str, trends: Mapping[str, Sequence[Tre
         if t.vanishes_kmh is not None:
             act.append(f"{sole}: {first}, absent from {t.vanishes_kmh:g} km/h up")
         else:
-            act.append(f"{sole}: {first} → {t.landmark.show(t.values[-1])} BW at "
-                       f"{t.speeds_kmh[-1]:g} km/h")
-    signs = [next(t for t in trends[s] if t.landmark.metric == "active_peak_bw").sign
-             for s in soles]
-    above_text = (f"from {above[0].speed_kmh:g} km/h up" if above else "at no speed of the series")
-    text = (f"Why: in the 5-DOF model the running speed enters only through the leg's angular "
-            f"velocity at touchdown, ω0 = −v0/R3 (R3 = {r3:g} m{preset_text}; ω0 = {omegas} °/s "
-            f"at {speeds} km/h). The hip (m3) then swings about the ankle hinge on a circle of "
-            f"radius R3, and its centripetal acceleration v0²/R3 = {accels} m/s² ({ratios} g) exceeds "
-            f"g = {g:g} m/s² above √(g·R3) = {v_g:.2f} m/s ({v_g / KMH:.1f} km/h), i.e. "
-            f"{above_text}: gravity alone no longer holds the body on that circle, and the leg "
-            f"unloads")
+            act.append(
+                f"{sole}: {first} → {t.landmark.show(t.values[-1])} BW at {t.speeds_kmh[-1]:g} km/h"
+            )
+    signs = [
+        next(t for t in trends[s] if t.landmark.metric == "active_peak_bw").sign for s in soles
+    ]
+    above_text = f"from {above[0].speed_kmh:g} km/h up" if above else "at no speed of the series"
+    text = (
+        f"Why: in the 5-DOF model the running speed enters only through the leg's angular "
+        f"velocity at touchdown, ω0 = −v0/R3 (R3 = {r3:g} m{preset_text}; ω0 = {omegas} °/s "
+        f"at {speeds} km/h). The hip (m3) then swings about the ankle hinge on a circle of "
+        f"radius R3, and its centripetal acceleration v0²/R3 = {accels} m/s² ({ratios} g) exceeds "
+        f"g = {g:g} m/s² above √(g·R3) = {v_g:.2f} m/s ({v_g / KMH:.1f} km/h), i.e. "
+        f"{above_text}: gravity alone no longer holds the body on that circle, and the leg "
+        f"unloads"
+    )
     if all(x == -1 for x in signs):
-        text += (f", so the active peak falls with speed ({'; '.join(act)}) while measured "
-                 f"active peaks rise (Munro et al. 1987; Keller et al. 1996, to about 2.5 BW "
-                 f"at 6 m/s).")
+        text += (
+            f", so the active peak falls with speed ({'; '.join(act)}) while measured "
+            f"active peaks rise (Munro et al. 1987; Keller et al. 1996, to about 2.5 BW "
+            f"at 6 m/s)."
+        )
     elif any(x is not None and x >= 0 for x in signs):
-        text += (f"; yet in these rows the active peak does not fall at every sole "
-                 f"({'; '.join(act)}).")
+        text += (
+            f"; yet in these rows the active peak does not fall at every sole ({'; '.join(act)})."
+        )
     else:
-        text += (f"; these rows cannot tell whether the active peak falls ({'; '.join(act)}; "
-                 "see the table).")
-    text += (" In real running the touchdown velocities and the leg stiffness also change with "
-             "speed. The package's fit has a flight touchdown law (`grf_mujoco.fit.touchdown`, "
-             "`touchdown=\"flight\"`, the fit's default; docs/fitting.md) in which each "
-             "trial's touchdown velocities follow its "
-             "measured aerial time: that is the documented option for a speed-dependent "
-             "touchdown (no fit is run here).")
+        text += (
+            f"; these rows cannot tell whether the active peak falls ({'; '.join(act)}; "
+            "see the table)."
+        )
+    text += (
+        " In real running the touchdown velocities and the leg stiffness also change with "
+        "speed. The package's fit has a flight touchdown law (`grf_mujoco.fit.touchdown`, "
+        '`touchdown="flight"`, the fit\'s default; docs/fitting.md) in which each '
+        "trial's touchdown velocities follow its "
+        "measured aerial time: that is the documented option for a speed-dependent "
+        "touchdown (no fit is run here)."
+    )
     return [text]
 
 
-def trends_markdown(rows: Sequence[PeakRow], engines: Sequence[str], *, r3: float,
-                    g: float = G, engine_labels: Mapping[str, str] | None = None,
-                    preset: str | None = None, why_engine: str = "mujoco") -> list[str]:
+def trends_markdown(
+    rows: Sequence[PeakRow],
+    engines: Sequence[str],
+    *,
+    r3: float,
+    g: float = G,
+    engine_labels: Mapping[str, str] | None = None,
+    preset: str | None = None,
+    why_engine: str = "mujoco",
+) -> list[str]:
     """The section of ``reproduce_claims.md``: the speed trends against measured running.
 
     ``r3``, ``g``: the preset's R3 (m) and g (m/s²), for v0²/R3; the "why" paragraph is
     written for ``why_engine`` (the consistent mechanics), when it is among ``engines``.
     """
     labels = dict(engine_labels or {})
-    out = ["", "## The model's speed trends against measured running (context; not one of the "
-           "paper's claims)", "",
-           "Measured (docs/references.md):", "",
-           f"- {KELLER}: the active (thrust) peak rises about linearly with speed, to about "
-           "2.5 BW at 6 m/s, then levels off; loading rate 8–30 BW/s.",
-           f"- {MUNRO}: over 2.5–5.5 m/s, impact peak, loading rate and the thrust maximum "
-           "(active peak) all increase with speed, and stance time decreases (p < 0.001).",
-           f"- {CAVANAGH}: at {CL.speed_ms:g} m/s, rearfoot strikers: impact peak "
-           f"{CL.impact_peak_bw.mean:g} ± {CL.impact_peak_bw.sd:g} BW at "
-           f"{CL.impact_peak_t_ms.mean:g} ms; active peak {CL.active_peak_bw.mean:g} ± "
-           f"{CL.active_peak_bw.sd:g} BW; contact {CL.contact_time_ms.mean:g} ± "
-           f"{CL.contact_time_ms.sd:g} ms.", "",
-           f"Verdict per landmark: {RULE}. The model's change is (value at the highest speed "
-           "where the landmark is present − value at the lowest) / (their speed difference), "
-           "from the 5-DOF speed series (`speed` rows of `reproduce_metrics.csv`); the measured "
-           "trends hold over 2.5–5.5 m/s (Munro) and up to 6 m/s (Keller), the verdicts compare "
-           "signs only."]
+    out = [
+        "",
+        "## The model's speed trends against measured running (context; not one of the "
+        "paper's claims)",
+        "",
+        "Measured (docs/references.md):",
+        "",
+        f"- {KELLER}: the active (thrust) peak rises about linearly with speed, to about "
+        "2.5 BW at 6 m/s, then levels off; loading rate 8–30 BW/s.",
+        f"- {MUNRO}: over 2.5–5.5 m/s, impact peak, loading rate and the thrust maximum "
+        "(active peak) all increase with speed, and stance time decreases (p < 0.001).",
+        f"- {CAVANAGH}: at {CL.speed_ms:g} m/s, rearfoot strikers: impact peak "
+        f"{CL.impact_peak_bw.mean:g} ± {CL.impact_peak_bw.sd:g} BW at "
+        f"{CL.impact_peak_t_ms.mean:g} ms; active peak {CL.active_peak_bw.mean:g} ± "
+        f"{CL.active_peak_bw.sd:g} BW; contact {CL.contact_time_ms.mean:g} ± "
+        f"{CL.contact_time_ms.sd:g} ms.",
+        "",
+        f"Verdict per landmark: {RULE}. The model's change is (value at the highest speed "
+        "where the landmark is present − value at the lowest) / (their speed difference), "
+        "from the 5-DOF speed series (`speed` rows of `reproduce_metrics.csv`); the measured "
+        "trends hold over 2.5–5.5 m/s (Munro) and up to 6 m/s (Keller), the verdicts compare "
+        "signs only.",
+    ]
     for e in engines:
         trends = speed_trends(rows, e)
         out += ["", f"### {labels.get(e, e)}", ""]
@@ -432,10 +526,13 @@ def trends_markdown(rows: Sequence[PeakRow], engines: Sequence[str], *, r3: floa
         soles = list(trends)
         out += _trend_table(trends) + [""]
         out += _loading_rate_line(rows, e, soles) + [""]
-        out += [f"At {CL.speed_ms:g} m/s ({round(CL.speed_kmh, 6):g} km/h) against {CAVANAGH}, "
-                "rearfoot strikers; the model's value read from the speed series (linear "
-                "between the neighbouring speeds where the series lacks 16.2 km/h; not "
-                "interpolated where a neighbour lacks the landmark):", ""]
+        out += [
+            f"At {CL.speed_ms:g} m/s ({round(CL.speed_kmh, 6):g} km/h) against {CAVANAGH}, "
+            "rearfoot strikers; the model's value read from the speed series (linear "
+            "between the neighbouring speeds where the series lacks 16.2 km/h; not "
+            "interpolated where a neighbour lacks the landmark):",
+            "",
+        ]
         out += _cl_table(rows, e, soles)
         if e == why_engine:
             out += [""] + _why(rows, e, trends, r3, g, preset)

@@ -11,8 +11,9 @@ where a metric is undefined.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 HOLDS = "holds"
 FAILS = "does not hold"
@@ -124,8 +125,11 @@ def four_dof(rows: Sequence[PeakRow], engine: str, sole: str) -> PeakRow | None:
 
 def soles_of(rows: Sequence[PeakRow], engine: str) -> list[str]:
     """The soles of an engine's 5-DOF rows, in table order."""
-    return list(dict.fromkeys(r["sole"] for r in rows if r.get("engine") == engine
-                              and r.get("model") == "5dof"))
+    return list(
+        dict.fromkeys(
+            r["sole"] for r in rows if r.get("engine") == engine and r.get("model") == "5dof"
+        )
+    )
 
 
 def strictly(values: Sequence[float], rising: bool) -> bool:
@@ -135,22 +139,26 @@ def strictly(values: Sequence[float], rising: bool) -> bool:
 
 
 def steps_text(series: Sequence[PeakRow], values: Sequence[float], *, ms: bool = False) -> str:
-    """"8 km/h: 2.100, 12 km/h: ..." for a reason line (``ms``: values are times in s)."""
+    """ "8 km/h: 2.100, 12 km/h: ..." for a reason line (``ms``: values are times in s)."""
+
     def show(v):
         return f"{v * 1e3:.1f} ms" if ms else f"{v:.3f}"
 
     return ", ".join(f"{fmt(r['speed_kmh'], 1)} km/h: {show(v)}" for r, v in zip(series, values))
 
 
-def series_table(table: Mapping[str, Sequence[PeakRow]], metric: str, title: str,
-                 *, ms: bool = False) -> list[str]:
+def series_table(
+    table: Mapping[str, Sequence[PeakRow]], metric: str, title: str, *, ms: bool = False
+) -> list[str]:
     """Markdown lines: one row per speed, one column per sole (``table``: sole -> rows)."""
     soles = list(table)
     if not soles:
         return []
     speeds = sorted({num(r["speed_kmh"]) for s in soles for r in table[s]})
-    lines = ["| speed (km/h) | " + " | ".join(f"{s}: {title}" for s in soles) + " |",
-             "|---|" + "---|" * len(soles)]
+    lines = [
+        "| speed (km/h) | " + " | ".join(f"{s}: {title}" for s in soles) + " |",
+        "|---|" + "---|" * len(soles),
+    ]
     for v in speeds:
         cells = []
         for s in soles:
