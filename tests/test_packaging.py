@@ -15,6 +15,7 @@ from importlib.metadata import version
 from pathlib import Path
 
 from grf_mujoco.model import KINDS, MODEL_FILES
+from grf_mujoco.version import __version__
 
 REPO = Path(__file__).resolve().parents[1]
 SOURCES = ("setup.py", "pyproject.toml", "MANIFEST.in", "README.md", "models", "grf_mujoco")
@@ -73,6 +74,8 @@ def test_a_wheel_installs_the_models_and_plugin_and_loads_them_elsewhere(tmp_pat
         env=env,
     )
     (wheel,) = dist.glob("grf_mujoco-*.whl")
+    # the version is read from grf_mujoco/version.py, its one source
+    assert wheel.name.startswith(f"grf_mujoco-{__version__}-")
     _run(
         [
             sys.executable,
@@ -99,6 +102,7 @@ def test_a_wheel_installs_the_models_and_plugin_and_loads_them_elsewhere(tmp_pat
         assert Path(path).read_text() == (REPO / "models" / MODEL_FILES[kind]).read_text()
     assert got["plugin_models"] == 1
     assert (site / "grf_mujoco" / "models" / "README.md").is_file()
+    assert (site / "grf_mujoco" / "py.typed").is_file()  # PEP 561: type checkers read the hints
     static = REPO / "grf_mujoco" / "explore" / "static"  # the explorer's page
     assert {p.name for p in (site / "grf_mujoco" / "explore" / "static").iterdir()} == {
         p.name for p in static.iterdir()

@@ -15,10 +15,10 @@ import importlib
 import sys
 from typing import NoReturn
 
-from grf_mujoco import __version__
 from grf_mujoco.cli.options import add_simulate_options, params_from_args, simulate_kwargs  # noqa: F401
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.io.outputs import OutputError
+from grf_mujoco.version import __version__
 
 #: modules adding subcommands (each defines ``add_parser(subparsers)``)
 SUBCOMMANDS: list[str] = [

@@ -15,6 +15,7 @@ The package is callable: ``grf_mujoco.fit(data, mass_kg=...)`` is
 would hide the package: ``import grf_mujoco.fit.report as r`` would fail.)
 """
 
+import inspect
 import sys
 import types
 
@@ -31,6 +32,8 @@ class CallableModule(types.ModuleType):
 
 
 sys.modules[__name__].__class__ = CallableModule
+# help() and inspect.signature of the package show fit's own parameters, not (*args, **kwargs)
+__signature__ = inspect.signature(fit)
 
 __all__ = [
     "BOUNDS",

@@ -36,7 +36,7 @@ def run_record(
     result: StanceResult, *, t_max: float, stop_at_liftoff: bool = True
 ) -> dict[str, Any]:
     """The record of a run: parameters (SI and user units), what differs from the preset, settings."""
-    from grf_mujoco import __version__
+    from grf_mujoco.version import __version__
 
     p = result.params
     settings = {

@@ -36,11 +36,11 @@ import math
 import re
 from pathlib import Path
 
-from grf_mujoco import __version__
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.model import JOINTS, check_kind
 from grf_mujoco.model.build import TITLES
 from grf_mujoco.params import Params, touchdown_positions, touchdown_velocities
+from grf_mujoco.version import __version__
 
 EPS_MASS = 1e-6  # kg: the leg's mass at the hinge (see the module docstring)
 FOOT = "foot"

@@ -10,6 +10,7 @@ The package is callable: ``grf_mujoco.predict(fit_dir, speed_kmh=...)`` is
 :func:`grf_mujoco.predict.core.predict`.
 """
 
+import inspect
 import sys
 import types
 
@@ -24,5 +25,7 @@ class CallableModule(types.ModuleType):
 
 
 sys.modules[__name__].__class__ = CallableModule
+# help() and inspect.signature of the package show predict's own parameters, not (*args, **kwargs)
+__signature__ = inspect.signature(predict)
 
 __all__ = ["BASELINES", "CallableModule", "FitRecord", "Prediction", "load_fit", "predict"]

@@ -241,7 +241,7 @@ class SweepTable:
 
     def metadata(self) -> dict[str, Any]:
         """The contents of ``sweep.json`` (docs/outputs.md describes each key)."""
-        from grf_mujoco import __version__
+        from grf_mujoco.version import __version__
 
         counts = {s.value: sum(o.status is s for o in self.outcomes) for s in Status}
         return {
