@@ -34,8 +34,6 @@ def check_number(name: str, value: Any, unit: str = "", *, upper: float | None =
     return float(value)
 
 
-check_positive = check_number  # the common case reads better under this name
-
 #: the shortest run (s): the adaptive step schedule cannot land whole steps on a span of
 #: 1e-12 s (it divided by zero; measured: every path runs from 1e-9 s up); a span this short
 #: holds nothing of a stance.  A t_max below a uniform dt still runs to the first step

@@ -8,7 +8,7 @@ replacing its own files there:
   ``demo_metrics.md`` (their metrics), one ``demo_<model>_<sole>.csv`` curve
   per case;
 * the reproduction of Andrade et al. 2015
-  (:func:`grf_mujoco.study.reproduce.reproduce_stage`, ``reproduce_*``);
+  (:func:`grf_mujoco.reproduction.reproduce_stage`, ``reproduce_*``);
 * the stance video (:func:`grf_mujoco.video.render.demo_stage`, ``demo_stance.*``).
 
 ``docs/outputs.md`` describes every file.
@@ -24,8 +24,8 @@ from grf_mujoco.engine.stance import simulate
 from grf_mujoco.io import tables
 from grf_mujoco.io.outputs import write_files
 from grf_mujoco.params import make_params
-from grf_mujoco.plots import grf_figure
-from grf_mujoco.study.reproduce import reproduce_stage
+from grf_mujoco.plots import grf_figure, save_png
+from grf_mujoco.reproduction import reproduce_stage
 from grf_mujoco.video.render import demo_stage as render_stage
 
 DEFAULT_OUT = Path("renders")
@@ -47,7 +47,7 @@ def core_stage(out: Path) -> list[Path]:
         rows.append({"model": kind, "sole": sole, **res.metrics_dict()})
         files[f"demo_{kind}_{sole}.csv"] = res.csv_text()
     fig = grf_figure(results, title="andrade2015 preset: 4-DOF vs 5-DOF, soft vs hard sole")
-    files["demo_grf.png"] = lambda p: fig.savefig(p, dpi=130)
+    files["demo_grf.png"] = lambda p: save_png(fig, p)
     files["demo_metrics.csv"], files["demo_metrics.md"] = metrics_table(rows)
     for res in results:
         print(res.summary())

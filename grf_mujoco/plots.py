@@ -1,11 +1,13 @@
-"""GRF plots (matplotlib, object API, no global state: safe in worker processes)."""
+"""GRF plots (matplotlib, object API, no global state: safe in worker processes), and the
+one way every figure of the package is saved (:func:`save_png`, at :data:`DPI`).
+"""
 
 from __future__ import annotations
 
+import io
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
 from matplotlib.figure import Figure
 
 from grf_mujoco.metrics import FRICTION_MIN_LOAD_BW
@@ -39,7 +41,7 @@ def _changes(result: StanceResult) -> str:
     parts = []
     for name, value in result.params.changed().items():
         if value is None:
-            continue  # omega0 set by the speed (shown as the speed), or v0 absent (an MJCF's omega0)
+            continue  # omega0 set by the speed (shown as the speed), or an MJCF's absent v0
         if name == "v0":
             parts.append(f"{value * 3.6:g} km/h")
         else:
@@ -97,19 +99,16 @@ def grf_figure(
     """Vertical GRF (BW) vs time (ms) of one or more results, peaks marked.
 
     With ``horizontal`` (default: when any result is 5-DOF) a second panel
-    shows the horizontal GRF.  The curves plotted are ``result.grf_bw``;
-    ``fig.grf_curves`` keeps (label, t, grf_bw) for each, for checks.
+    shows the horizontal GRF.  The curves plotted are ``result.grf_bw``.
     """
     labels = list(labels) if labels is not None else [label_of(r) for r in results]
     if horizontal is None:
         horizontal = any(r.grf_x_bw is not None for r in results)
     fig = Figure(figsize=(7.5, 6.5 if horizontal else 4.5), layout="constrained")
     axes = fig.subplots(2 if horizontal else 1, 1, sharex=True, squeeze=False)[:, 0]
-    fig.grf_curves = []
     for i, (res, label) in enumerate(zip(results, labels)):
         color = f"C{i % 10}"
         axes[0].plot(res.t * 1e3, res.grf_bw, color=color, label=label)
-        fig.grf_curves.append((label, res.t, res.grf_bw))
         _mark_peaks(axes[0], res, color)
         if horizontal and res.grf_x_bw is not None:
             axes[1].plot(res.t * 1e3, res.grf_x_bw, color=color, label=label)
@@ -128,10 +127,19 @@ def grf_figure(
     return fig
 
 
-def save_figure(fig: Figure, path: Path, dpi: int = 130) -> None:
-    fig.savefig(path, dpi=dpi)
+DPI = 100  # every saved figure: read on screen; 100 dpi keeps each committed PNG small
 
 
-def figure_curves(fig: Figure) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """The (label, t, grf_bw) of each curve drawn by :func:`grf_figure`."""
-    return list(fig.grf_curves)
+def save_png(fig: Figure, path: Path, *, dpi: int = DPI) -> None:
+    """Save ``fig`` to ``path`` as a 256-colour palette PNG.
+
+    A third of the size of matplotlib's RGBA output with no visible loss on
+    line plots; the renders are committed, so size matters.
+    """
+    from PIL import Image  # a dependency of matplotlib
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    buf.seek(0)
+    with Image.open(buf) as im:
+        im.convert("RGB").quantize(colors=256).save(path, format="PNG", optimize=True)

@@ -13,9 +13,9 @@ from grf_mujoco.cli import main
 from grf_mujoco.engine.stance import simulate
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import make_params
+from grf_mujoco.reproduction import reproduce, reproduce_stage
 from grf_mujoco.study.claims import evaluate_claims
 from grf_mujoco.study.measured import stance_ensemble
-from grf_mujoco.study.reproduce import reproduce, reproduce_stage
 
 T_MAX = 0.1  # s: past every impact peak; the figures need curves, not whole stances
 SPEEDS = (8.0, 24.0)

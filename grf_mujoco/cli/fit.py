@@ -45,7 +45,7 @@ def _column(text: str | None) -> str | int | None:
 
 
 def _cmd_fit(args: argparse.Namespace) -> int:
-    from grf_mujoco.checks import check_positive
+    from grf_mujoco.checks import check_number
     from grf_mujoco.fit import DEFAULT_MAX_NFEV, fit
     from grf_mujoco.fit.priors import DEFAULT_PRIOR_BW
     from grf_mujoco.fit.report import (
@@ -58,8 +58,9 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     )
     from grf_mujoco.forceplate import Detection
     from grf_mujoco.io.outputs import check_out_dir, write_files
+    from grf_mujoco.plots import save_png
 
-    check_positive("--mass", args.mass, "kg")
+    check_number("--mass", args.mass, "kg")
     free = None if args.free is None else [n.strip() for n in args.free.split(",") if n.strip()]
     bounds = parse_bounds([b for group in args.bounds for b in group])
     overrides = parse_assignments(args.set)
@@ -101,7 +102,7 @@ def _cmd_fit(args: argparse.Namespace) -> int:
             "fit.json": fit_json(fr),
             "fit.csv": fit_csv(fr),
             "params.json": params_json(fr, path_hint=str(Path(args.out) / "params.json")),
-            "fit.png": lambda path: fig.savefig(path, dpi=130),
+            "fit.png": lambda path: save_png(fig, path),
             "fit.md": fit_markdown(fr),
         },
         overwrite=args.overwrite,

@@ -9,9 +9,9 @@ from pathlib import Path
 from grf_mujoco.cli.pool_options import add_pool_options, executor_from_args
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import DEFAULT_PRESET, PAPER_KA, PAPER_KK, PAPER_SPEEDS_KMH
+from grf_mujoco.reproduction import DEFAULT_OUT, reproduce
 from grf_mujoco.sensitivity.paper import DEFAULT_PAPER_N
 from grf_mujoco.study.paper_cases import SOLES, engine_label
-from grf_mujoco.study.reproduce import DEFAULT_OUT, reproduce
 
 
 def _floats(text: str, name: str) -> tuple[float, ...]:

@@ -18,6 +18,7 @@ from grf_mujoco.engine.stance import DEFAULT_T_MAX, INTEGRATORS
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io.outputs import check_out_dir, write_files
 from grf_mujoco.params import PAPER_SPEEDS_KMH, PRESETS, SOLES
+from grf_mujoco.plots import save_png
 from grf_mujoco.study.validate import (
     DEFAULT_DTS,
     DEFAULT_INTEGRATORS,
@@ -153,7 +154,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         {
             "validate_cases.csv": cases_csv(report.rows),
             "validate_summary.md": summary_markdown(report),
-            "validate_convergence.png": lambda path: fig.savefig(path, dpi=130),
+            "validate_convergence.png": lambda path: save_png(fig, path),
         },
         overwrite=args.overwrite,
     )

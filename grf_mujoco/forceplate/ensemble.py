@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grf_mujoco.checks import check_flag, check_positive
+from grf_mujoco.checks import check_flag, check_number
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate.filtering import DEFAULT_CUTOFF_HZ, check_cutoff, lowpass
 from grf_mujoco.forceplate.peaks import StepPeaks, step_peaks
@@ -127,7 +127,8 @@ class StanceSet:
 
 
 def _cut(rec: Recording, steps: Steps, bw_n: float, landmark_n: np.ndarray):
-    """Per stance: (times from touchdown (s), force (BW), landmark force (BW), duration (s), peaks)."""
+    """Per stance: (times from touchdown (s), force (BW), landmark force (BW), duration (s),
+    peaks)."""
     y = rec.force_n
     out = []
     for (s, e), td, lo_s in zip(steps.bounds, steps.touchdown_s, steps.liftoff_s):
@@ -184,7 +185,7 @@ def stance_set(
       ParameterError: a mass <= 0, no recordings, a bad cut-off, filter_target
         without a cut-off, or no stance found in one of them.
     """
-    mass_kg = check_positive("mass", mass_kg, "kg")
+    mass_kg = check_number("mass", mass_kg, "kg")
     det = Detection() if detection is None else detection
     recordings = list(recordings)
     if not recordings:

@@ -22,7 +22,7 @@ import math
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
-from grf_mujoco.checks import check_positive, fmt
+from grf_mujoco.checks import check_number, fmt
 from grf_mujoco.errors import ParameterError
 
 DEFAULT_CUTOFF_HZ = 50.0
@@ -30,8 +30,8 @@ ORDER = 2  # per pass; forward-backward doubles it
 
 
 def check_cutoff(cutoff_hz: float, *, rate_hz: float) -> float:
-    """``cutoff_hz`` as float if 0 < cutoff < rate/2 (the Nyquist frequency), else ParameterError."""
-    rate_hz = check_positive("rate", rate_hz, "Hz")
+    """``cutoff_hz`` as float if 0 < cutoff < rate/2 (the Nyquist frequency), else an error."""
+    rate_hz = check_number("rate", rate_hz, "Hz")
     nyquist = rate_hz / 2.0
     ok = (
         not isinstance(cutoff_hz, bool)

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from grf_mujoco.checks import check_choice, check_positive, fmt
+from grf_mujoco.checks import check_choice, check_number, fmt
 from grf_mujoco.errors import ParameterError
 
 #: m/s², the presets' g: BW = m·g, as the models define it
@@ -129,7 +129,7 @@ def _newtons_per_unit(unit: str, mass_kg: float | None) -> float:
         return UNITS[unit]
     if mass_kg is None:
         raise ParameterError("unit = 'BW': the force is in body weights; give the mass (kg)")
-    return check_positive("mass", mass_kg, "kg") * G
+    return check_number("mass", mass_kg, "kg") * G
 
 
 def _fukuchi_speed(name: str) -> float | None:
@@ -211,7 +211,7 @@ def _rate(
     header: list[str], data: np.ndarray, rate_hz: float | None, name: str, *, fukuchi: bool
 ) -> float:
     if rate_hz is not None:
-        return check_positive("rate", rate_hz, "Hz")
+        return check_number("rate", rate_hz, "Hz")
     times = [header.index(h) for h in TIME_COLUMNS if h in header]
     # Fukuchi's Time column counts samples (300 Hz); a time column in seconds wins over the name
     if fukuchi and (not times or np.allclose(np.diff(data[:, times[0]]), 1.0)):

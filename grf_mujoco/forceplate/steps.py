@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from grf_mujoco.checks import check_positive
+from grf_mujoco.checks import check_number
 from grf_mujoco.errors import ParameterError
 
 DEFAULT_ON_N = 50.0
@@ -55,8 +55,8 @@ class Detection:
     duration_tolerance: float = DEFAULT_DURATION_TOLERANCE
 
     def __post_init__(self) -> None:
-        check_positive("on_n", self.on_n, "N")
-        check_positive("off_n", self.off_n, "N")
+        check_number("on_n", self.on_n, "N")
+        check_number("off_n", self.off_n, "N")
         if self.off_n > self.on_n:
             raise ParameterError(
                 f"off_n = {self.off_n:g} N: must be <= on_n = {self.on_n:g} N "
@@ -66,14 +66,14 @@ class Detection:
             isinstance(self.max_gap_s, (int, float)) and 0 <= self.max_gap_s < math.inf
         ):
             raise ParameterError(f"max_gap_s = {self.max_gap_s!r} s: must be >= 0")
-        check_positive("min_stance_s", self.min_stance_s, "s")
-        check_positive("max_stance_s", self.max_stance_s, "s")
+        check_number("min_stance_s", self.min_stance_s, "s")
+        check_number("max_stance_s", self.max_stance_s, "s")
         if self.max_stance_s <= self.min_stance_s:
             raise ParameterError(
                 f"max_stance_s = {self.max_stance_s:g} s: must exceed "
                 f"min_stance_s = {self.min_stance_s:g} s"
             )
-        check_positive("duration_tolerance", self.duration_tolerance)
+        check_number("duration_tolerance", self.duration_tolerance)
 
 
 @dataclass(frozen=True)
@@ -144,7 +144,7 @@ def detect_steps(
       detection: the levels and limits (default :class:`Detection`).
     """
     det = Detection() if detection is None else detection
-    rate_hz = check_positive("rate", rate_hz, "Hz")
+    rate_hz = check_number("rate", rate_hz, "Hz")
     y = np.asarray(force_n, dtype=float)
     if y.ndim != 1:
         raise ParameterError(f"force_n: shape {y.shape}; expected one dimension (n,)")

@@ -4,7 +4,9 @@ A small Sobol' analysis of the 5-DOF model (MuJoCo, the consistent
 mechanics) over the paper's factors at their tested ranges: running speed
 8-24 km/h, the sole's stiffness a, ka and kk (:data:`PAPER_PARAMS`);
 first-order and total indices only (N·(d+2) runs: 384 at the default N =
-64), so that ``reproduce`` stays affordable.
+64), so that ``reproduce`` stays affordable.  :class:`GlobalCheck` is the
+reproduction's section that runs it (:class:`grf_mujoco.study.reproduce.Section`):
+the sensitivity stage reaches the study, never the other way.
 """
 
 from __future__ import annotations
@@ -12,17 +14,25 @@ from __future__ import annotations
 import importlib.util
 from collections.abc import Sequence
 from concurrent.futures import Executor
+from dataclasses import dataclass
 
+from grf_mujoco.io import tables
 from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE
+from grf_mujoco.plots import save_png
 from grf_mujoco.sensitivity.analysis import DEFAULT_SEED
 from grf_mujoco.sensitivity.answer import MATTERS, NEGLIGIBLE, STIFFNESS, influences
 from grf_mujoco.sensitivity.evaluate import METRICS, SENSITIVITY_T_MAX, ModelSetup
+from grf_mujoco.sensitivity.heatmap import heatmap_figure
 from grf_mujoco.sensitivity.pipeline import SensitivityResult, model_evaluator, run_sensitivity
+from grf_mujoco.sensitivity.report import index_columns, index_rows
 from grf_mujoco.sensitivity.space import SPEED, model_space
+from grf_mujoco.study.paper_cases import engine_t_max
+from grf_mujoco.study.reproduce import SectionOutput, SectionSetup
 
 PAPER_PARAMS = (SPEED, "a", "ka", "kk")
 PEAKS = ("impact_peak_bw", "active_peak_bw")  # what claim 5 is about
 DEFAULT_PAPER_N = 64
+SENSITIVITY_FILES = ("reproduce_sensitivity.csv", "reproduce_sensitivity.png")
 
 
 def available() -> bool:
@@ -46,6 +56,46 @@ def paper_sensitivity(
     space = model_space(PAPER_PARAMS, model="5dof", preset=preset, sole=sole)
     evaluate = model_evaluator(setup, space=space, executor=executor, progress=progress)
     return run_sensitivity(space, evaluate, n=n, seed=seed, second_order=False, setup=setup)
+
+
+@dataclass(frozen=True)
+class GlobalCheck:
+    """The global check of claim 5 as a section of the reproduction.
+
+    ``n``: Sobol' base points (N·6 runs of the 5-DOF model, the study's first
+    sole; t_max: the study's for mujoco, else
+    :data:`~grf_mujoco.sensitivity.evaluate.SENSITIVITY_T_MAX`, since stances in
+    its ranges outlast the curves' 0.4 s); 0 or None leaves it out.
+    """
+
+    n: int | None = DEFAULT_PAPER_N
+    files: tuple[str, ...] = SENSITIVITY_FILES
+
+    def __call__(self, setup: SectionSetup, notes: list[str]) -> SectionOutput | None:
+        if not self.n:
+            return None
+        if not available():
+            notes.append(
+                "the global sensitivity check of claim 5 needs SALib "
+                "(pip install grf_mujoco[sensitivity]); left out"
+            )
+            return None
+        end = SENSITIVITY_T_MAX if setup.t_max is None else engine_t_max(setup.t_max, "mujoco")
+        result = paper_sensitivity(
+            n=self.n,
+            t_max=end,
+            preset=setup.preset,
+            sole=setup.sole,
+            dt=setup.dt,
+            executor=setup.executor,
+            progress=setup.progress,
+        )
+        fig = heatmap_figure(result)
+        files = {
+            self.files[0]: tables.csv_text(index_columns("sobol"), index_rows(result)),
+            self.files[1]: lambda p: save_png(fig, p),
+        }
+        return SectionOutput(files, {5: claim5_lines(result, files=self.files)}, result)
 
 
 def claim5_lines(result: SensitivityResult, *, files: Sequence[str] = ()) -> list[str]:

@@ -28,12 +28,12 @@ import numpy as np
 
 from grf_mujoco.io import tables
 from grf_mujoco.io.outputs import Content, write_files
+from grf_mujoco.plots import save_png
 from grf_mujoco.sensitivity.analysis import MORRIS_COLUMNS, SOBOL_COLUMNS, finite_or_none
 from grf_mujoco.sensitivity.answer import answer_lines
 from grf_mujoco.sensitivity.evaluate import METRICS
 from grf_mujoco.sensitivity.heatmap import heatmap_figure
 from grf_mujoco.sensitivity.pipeline import SensitivityResult
-from grf_mujoco.study.figures import save_png
 
 FILES = (
     "indices.csv",

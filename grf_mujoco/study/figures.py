@@ -19,11 +19,9 @@ Every figure keeps the data it drew in ``fig.panels`` (panel name -> list of
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -41,8 +39,6 @@ from grf_mujoco.study.paper_cases import (
     engine_label,
     pick,
 )
-
-DPI = 100  # the figures are read on screen; 100 dpi keeps each PNG small
 
 
 @dataclass(frozen=True, eq=False)
@@ -229,7 +225,7 @@ def figure3(
                     else f"{series} = {getattr(c, series):g}"
                 )
                 draw.curve(ax, name, f"5-DOF, {value}", "5dof", o, color=color)
-            for c, o in four:
+            for _c, o in four:
                 draw.curve(ax, name, "4-DOF", "4dof", o, color="black", ls=":", lw=1.6)
             if series == "speed" and ensemble is not None:
                 draw.fukuchi(ax, name, ensemble)
@@ -272,10 +268,10 @@ def figure4(
         return pick(cases, outcomes, engine=eng, model="5dof", sole=sole, series="table3")
 
     for ax, sole in zip(axes, soles):
-        for c, o in baseline(engine, sole):
+        for _c, o in baseline(engine, sole):
             draw.curve(ax, sole, f"5-DOF ({engine_label(engine)})", "5dof", o, color="C0")
         if engine != "mujoco":
-            for c, o in baseline("mujoco", sole):
+            for _c, o in baseline("mujoco", sole):
                 draw.curve(
                     ax,
                     sole,
@@ -286,7 +282,7 @@ def figure4(
                     ls="-.",
                     lw=1.2,
                 )
-        for c, o in pick(cases, outcomes, model="4dof", sole=sole):
+        for _c, o in pick(cases, outcomes, model="4dof", sole=sole):
             draw.curve(ax, sole, "4-DOF (Nigg & Liu)", "4dof", o, color="black", ls=":", lw=1.6)
         _style(
             ax,
@@ -338,7 +334,7 @@ def figure_measured(
                             color=color,
                             ls=ls,
                         )
-            for c, o in pick(cases, outcomes, model="4dof", sole=sole):
+            for _c, o in pick(cases, outcomes, model="4dof", sole=sole):
                 draw.curve(ax, name, "4-DOF", "4dof", o, color="black", ls=":", lw=1.6)
             if row == 0 and ensemble is not None:
                 draw.fukuchi(ax, name, ensemble)
@@ -361,18 +357,3 @@ def figure_measured(
     if ensemble is not None:
         fig.supxlabel(_MEASURED_CAPTION.format(n=ensemble.n_steps), fontsize=7.5)
     return fig
-
-
-def save_png(fig: Figure, path: Path, *, dpi: int = DPI) -> None:
-    """Save as a 256-colour palette PNG.
-
-    A third of the size of matplotlib's RGBA output with no visible loss on
-    line plots; the renders are committed, so size matters.
-    """
-    from PIL import Image  # a dependency of matplotlib
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    buf.seek(0)
-    with Image.open(buf) as im:
-        im.convert("RGB").quantize(colors=256).save(path, format="PNG", optimize=True)

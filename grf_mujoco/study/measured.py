@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from grf_mujoco.checks import check_positive
+from grf_mujoco.checks import check_number
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate import shipped_trial
 from grf_mujoco.forceplate.ensemble import G
@@ -216,9 +216,9 @@ def detect_steps(
     Returns:
       (start, stop) sample indices (stop exclusive), int array of shape (k, 2).
     """
-    rate_hz = check_positive("rate_hz", rate_hz, "Hz")
-    threshold_n = check_positive("threshold_n", threshold_n, "N")
-    min_stance_s = check_positive("min_stance_s", min_stance_s, "s")
+    rate_hz = check_number("rate_hz", rate_hz, "Hz")
+    threshold_n = check_number("threshold_n", threshold_n, "N")
+    min_stance_s = check_number("min_stance_s", min_stance_s, "s")
     if isinstance(max_gap_s, bool) or not (isinstance(max_gap_s, (int, float)) and max_gap_s >= 0):
         raise ParameterError(f"max_gap_s = {max_gap_s!r} s: must be >= 0")
     y = np.asarray(force_n, dtype=float)
@@ -259,9 +259,9 @@ def load_trial(
     (default: the one the reader picks).  ``rate_hz`` and ``mass_kg``
     describe the record (defaults: the shipped trial's).
     """
-    rate_hz = check_positive("rate_hz", rate_hz, "Hz")
+    rate_hz = check_number("rate_hz", rate_hz, "Hz")
     if mass_kg is not None:
-        mass_kg = check_positive("mass_kg", mass_kg, "kg")
+        mass_kg = check_number("mass_kg", mass_kg, "kg")
     rec = read_recording(shipped_trial() if path is None else path, column=column, rate_hz=rate_hz)
     source = FUKUCHI_CITATION if path is None else rec.source
     return Trial(force_n=rec.force_n, rate_hz=rate_hz, mass_kg=mass_kg, source=source)
@@ -286,7 +286,7 @@ def stance_ensemble(
         if trial.mass_kg is None:
             raise ParameterError("bw_n = None N: the trial has no subject mass; give bw_n")
         bw_n = trial.mass_kg * G
-    bw_n = check_positive("bw_n", bw_n, "N")
+    bw_n = check_number("bw_n", bw_n, "N")
     if isinstance(n_points, bool) or not isinstance(n_points, int) or n_points < 2:
         raise ParameterError(f"n_points = {n_points!r}: must be an integer >= 2")
     steps = detect_steps(

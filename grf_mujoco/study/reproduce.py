@@ -15,10 +15,11 @@ replacing its own files there:
 * ``reproduce_claims.md``: the six claims tested, then the speed trends against measured
   running (:mod:`grf_mujoco.study.claims.trends`);
 * ``reproduce_fukuchi2017_mean_sd.csv``: the measured mean ± SD curve;
-* ``reproduce_sensitivity.csv`` / ``.png``: the global answer beside the
-  one-at-a-time series, a small Sobol' analysis over speed, sole stiffness
-  a, ka and kk (:mod:`grf_mujoco.sensitivity.paper`), cited for claim 5
-  (needs SALib, the ``sensitivity`` extra; left out with a note without it).
+* the files of a :class:`Section` computed by a stage above the study, when
+  one is given: :func:`grf_mujoco.reproduction.reproduce` passes the global
+  sensitivity check of claim 5 (:class:`grf_mujoco.sensitivity.paper.GlobalCheck`,
+  ``reproduce_sensitivity.csv`` / ``.png``), so that the study never imports
+  the sensitivity stage, which imports the study's pool.
 
 ``docs/outputs.md`` describes every column of these files.
 """
@@ -30,25 +31,21 @@ from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from matplotlib.figure import Figure
 
 from grf_mujoco.checks import check_choice
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.io import tables
 from grf_mujoco.io.outputs import Content, write_files
 from grf_mujoco.params import DEFAULT_PRESET, PAPER_KA, PAPER_KK, PAPER_SPEEDS_KMH, make_params
-from grf_mujoco.sensitivity import paper as global_sa
-from grf_mujoco.sensitivity.evaluate import SENSITIVITY_T_MAX
-from grf_mujoco.sensitivity.heatmap import heatmap_figure
-from grf_mujoco.sensitivity.report import index_columns, index_rows
+from grf_mujoco.plots import save_png
 from grf_mujoco.study import claims as claims_mod
 from grf_mujoco.study import measured as meas
 from grf_mujoco.study import paper_report as report
 from grf_mujoco.study.cases import CaseOutcome
 from grf_mujoco.study.cases import engines as available_engines
-from grf_mujoco.study.figures import figure3, figure4, figure_measured, save_png
+from grf_mujoco.study.figures import figure3, figure4, figure_measured
 from grf_mujoco.study.paper_cases import (
     CL_SPEED_KMH,
     DEFAULT_ENGINES,
@@ -56,7 +53,6 @@ from grf_mujoco.study.paper_cases import (
     FUKUCHI_SPEED_KMH,
     SOLES,
     Case,
-    engine_label,
     engine_t_max,
     study_cases,
 )
@@ -78,7 +74,41 @@ class Reproduction:
     ensemble: meas.StanceEnsemble | None
     seconds: float = 0.0
     notes: list[str] = field(default_factory=list)
-    sensitivity: Any = None  # the global check's SensitivityResult, when run
+    sensitivity: Any = None  # the section's result (the global check's SensitivityResult), when run
+
+
+@dataclass(frozen=True)
+class SectionSetup:
+    """What the study gives a :class:`Section`: its preset, first sole, dt (s), t_max, pool."""
+
+    preset: str
+    sole: str
+    dt: float | None
+    t_max: float | Mapping[str, float] | None
+    executor: Executor | None
+    progress: bool | None
+
+
+@dataclass(frozen=True)
+class SectionOutput:
+    """A section's files (name -> content), its notes per claim number, and its result."""
+
+    files: dict[str, Content]
+    claim_notes: dict[int, list[str]]
+    result: Any
+
+
+class Section(Protocol):
+    """A part of the reproduction computed by a stage above the study.
+
+    ``files``: the names it may write; they are this command's own (replaced,
+    or removed when the section writes none this time).  Called once, after
+    the curves; it returns None (with a line in ``notes``) when it is left out.
+    """
+
+    files: tuple[str, ...]
+
+    def __call__(self, setup: SectionSetup, notes: list[str]) -> SectionOutput | None: ...
 
 
 def _choose_engines(engines: Sequence[str] | None, notes: list[str]) -> list[str]:
@@ -138,7 +168,11 @@ def _check_grids(**grids: Any) -> dict[str, Any]:
 
 
 def _files(
-    rep: Reproduction, grids: Mapping[str, Any], engines: Sequence[str], measured: bool
+    rep: Reproduction,
+    grids: Mapping[str, Any],
+    engines: Sequence[str],
+    measured: bool,
+    section: SectionOutput | None,
 ) -> dict[str, Content]:
     """File name -> content of every output (figures saved when written)."""
     files: dict[str, Content] = {
@@ -146,14 +180,10 @@ def _files(
     }
     files["reproduce_metrics.csv"] = report.metrics_csv(rep.rows)
     files["reproduce_metrics.md"] = report.metrics_markdown(rep.rows)
-    notes = {}
-    if rep.sensitivity is not None:
-        files["reproduce_sensitivity.csv"] = tables.csv_text(
-            index_columns("sobol"), index_rows(rep.sensitivity)
-        )
-        fig = heatmap_figure(rep.sensitivity)
-        files["reproduce_sensitivity.png"] = lambda p: save_png(fig, p)
-        notes[5] = global_sa.claim5_lines(rep.sensitivity, files=SENSITIVITY_FILES)
+    notes: dict[int, list[str]] = {}
+    if section is not None:
+        files.update(section.files)
+        notes.update(section.claim_notes)
     leg = make_params(grids["preset"], grids["soles"][0])  # R3 and g, for the speed trends
     files["reproduce_claims.md"] = claims_mod.claims_markdown(
         rep.verdicts,
@@ -175,29 +205,6 @@ def _files(
     if rep.ensemble is not None:
         files["reproduce_fukuchi2017_mean_sd.csv"] = rep.ensemble.csv_text()
     return files
-
-
-SENSITIVITY_FILES = ("reproduce_sensitivity.csv", "reproduce_sensitivity.png")
-
-
-def _global_check(
-    n: int | None, notes: list[str], *, t_max: float | Mapping[str, float] | None, **kwargs: Any
-):
-    """The global sensitivity check of claim 5 (None when not asked for, or without SALib).
-
-    Its t_max: the one given for mujoco, else SENSITIVITY_T_MAX (stances in
-    its ranges outlast the curves' 0.4 s).
-    """
-    if not n:
-        return None
-    if not global_sa.available():
-        notes.append(
-            "the global sensitivity check of claim 5 needs SALib "
-            "(pip install grf_mujoco[sensitivity]); left out"
-        )
-        return None
-    end = SENSITIVITY_T_MAX if t_max is None else engine_t_max(t_max, "mujoco")
-    return global_sa.paper_sensitivity(n=n, t_max=end, **kwargs)
 
 
 def _ensemble(measured: bool, trial: meas.Trial | str | Path | None) -> meas.StanceEnsemble | None:
@@ -225,7 +232,7 @@ def reproduce(
     workers: int | None = None,
     progress: bool | None = None,
     write: bool = True,
-    sensitivity_n: int | None = global_sa.DEFAULT_PAPER_N,
+    section: Section | None = None,
 ) -> Reproduction:
     """Run the study and write its figures, tables and claims report to ``out``.
 
@@ -245,10 +252,7 @@ def reproduce(
         Fukuchi et al. 2017 trial).
       executor, workers, progress: as for :func:`grf_mujoco.study.pool.map_cases`.
       write: False builds everything but writes nothing (``paths`` empty).
-      sensitivity_n: Sobol' base points of the global check of claim 5
-        (N·6 runs of the 5-DOF model, first sole; t_max: ``t_max``'s for mujoco,
-        else :data:`~grf_mujoco.sensitivity.evaluate.SENSITIVITY_T_MAX`); 0 or None
-        leaves it out.
+      section: a part computed by a stage above the study (:class:`Section`), or None.
     """
     start = time.perf_counter()
     notes: list[str] = []
@@ -262,7 +266,7 @@ def reproduce(
         t_max=t_max,
         dt=dt,
     )
-    rep = _run_study(
+    rep, extra = _run_study(
         engines,
         grids,
         notes,
@@ -271,14 +275,14 @@ def reproduce(
         executor=executor,
         workers=workers,
         progress=progress,
-        sensitivity_n=sensitivity_n,
+        section=section,
     )
     rep.paths = (
         write_files(
             Path(out),
-            _files(rep, grids, engines, measured),
+            _files(rep, grids, engines, measured, extra),
             overwrite=True,
-            owned=SENSITIVITY_FILES,
+            owned=() if section is None else section.files,
         )
         if write
         else []
@@ -297,9 +301,9 @@ def _run_study(
     executor: Executor | None,
     workers: int | None,
     progress: bool | None,
-    sensitivity_n: int | None,
-) -> Reproduction:
-    """The runs, rows, verdicts and figures of :func:`reproduce` (nothing written)."""
+    section: Section | None,
+) -> tuple[Reproduction, SectionOutput | None]:
+    """The runs, rows, verdicts and figures of :func:`reproduce`, and the section's output."""
     cases = study_cases(
         engines=engines,
         **grids,
@@ -314,16 +318,10 @@ def _run_study(
         progress=progress,
     )
     rows = [report.case_row(c, o) for c, o in zip(cases, outcomes)]
-    sensitivity = _global_check(
-        sensitivity_n,
-        notes,
-        preset=grids["preset"],
-        dt=grids["dt"],
-        executor=executor,
-        sole=grids["soles"][0],
-        t_max=grids["t_max"],
-        progress=progress,
+    setup = SectionSetup(
+        grids["preset"], grids["soles"][0], grids["dt"], grids["t_max"], executor, progress
     )
+    extra = None if section is None else section(setup, notes)
     notes += [
         f"{c.engine} {c.model} {c.sole} {c.series} (ka {c.ka:g}, kk {c.kk:g}, "
         f"speed {c.speed_kmh}): {o.error}"
@@ -342,15 +340,8 @@ def _run_study(
         preset=grids["preset"],
         t_max=grids["t_max"],
     )
-    return Reproduction(
-        [], figures, all_rows, verdicts, cases, outcomes, ensemble, 0.0, notes, sensitivity
+    result = None if extra is None else extra.result
+    rep = Reproduction(
+        [], figures, all_rows, verdicts, cases, outcomes, ensemble, 0.0, notes, result
     )
-
-
-def reproduce_stage(out: Path) -> list[Path]:
-    """The demo's stage: the full reproduction into ``out``, on a process pool."""
-    rep = reproduce(out)
-    for e, vs in rep.verdicts.items():
-        print(f"claims, {engine_label(e)}: " + "; ".join(f"({v.number}) {v.verdict}" for v in vs))
-    print(f"reproduction: {len(rep.cases)} curves in {rep.seconds:.1f} s")
-    return rep.paths
+    return rep, extra

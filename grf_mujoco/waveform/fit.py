@@ -27,7 +27,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import least_squares
 
-from grf_mujoco.checks import check_positive
+from grf_mujoco.checks import check_number
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.waveform.scores import rmse
 from grf_mujoco.waveform.two_mass import M1_SHARE, TwoMass
@@ -82,7 +82,7 @@ def fit_impact(
       m1_share: m1 / mb.
     """
     t, y = _window(t_s, measured_bw, contact_s=contact_s)
-    check_positive("aerial_s", aerial_s, "s")
+    check_number("aerial_s", aerial_s, "s")
     hi_dt = min(DT_BOUNDS_S[1], DT_MARGIN * 0.5 * contact_s)
     lower = np.array([DT_BOUNDS_S[0], DV_BOUNDS_MS[0]])
     upper = np.array([hi_dt, DV_BOUNDS_MS[1]])
@@ -106,7 +106,7 @@ def _window(
     t_s: np.ndarray, measured_bw: np.ndarray, *, contact_s: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """The rising edge's samples, t in [0, RISING_EDGE_FRACTION·t_c]: shapes (w,), (w,)."""
-    contact_s = check_positive("contact_s", contact_s, "s")
+    contact_s = check_number("contact_s", contact_s, "s")
     t = np.asarray(t_s, dtype=float)
     y = np.asarray(measured_bw, dtype=float)
     if t.ndim != 1 or t.shape != y.shape:

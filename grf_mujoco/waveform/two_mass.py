@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grf_mujoco.checks import check_positive
+from grf_mujoco.checks import check_number
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate.readers import G
 
@@ -87,12 +87,12 @@ class TwoMass:
     g: float = G
 
     def __post_init__(self) -> None:
-        check_positive("contact_s", self.contact_s, "s")
-        check_positive("aerial_s", self.aerial_s, "s")
-        check_positive("impact_dt_s", self.impact_dt_s, "s")
-        check_positive("impact_dv_ms", self.impact_dv_ms, "m/s")
-        check_positive("m1_share", self.m1_share, upper=1.0)
-        check_positive("g", self.g, "m/s²")
+        check_number("contact_s", self.contact_s, "s")
+        check_number("aerial_s", self.aerial_s, "s")
+        check_number("impact_dt_s", self.impact_dt_s, "s")
+        check_number("impact_dv_ms", self.impact_dv_ms, "m/s")
+        check_number("m1_share", self.m1_share, upper=1.0)
+        check_number("g", self.g, "m/s²")
         # Impulse 1 spans [0, 2·Δt1]; past t_c it would push on a foot in the
         # air and the step's impulse would no longer be mb·g·(t_c + t_a).
         if not self.impact_dt_s < 0.5 * self.contact_s:
