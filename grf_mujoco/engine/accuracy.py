@@ -22,11 +22,10 @@ import numpy as np
 from grf_mujoco.checks import check_choice, check_number
 from grf_mujoco.engine.fast import Curve, Image, Outcome, Template, run_cases
 from grf_mujoco.engine.loop import PreparedModel, run_stance
-from grf_mujoco.engine.numerics import INTEGRATORS
+from grf_mujoco.engine.numerics import DEFAULT_DT, DEFAULT_INTEGRATOR, INTEGRATORS
 from grf_mujoco.engine.schedule import MAX_STEPS, Schedule, adaptive_schedule
 from grf_mujoco.engine.timestep import fastest_rates, not_linearisable
 from grf_mujoco.errors import AccuracyWarning, SimulationError
-from grf_mujoco.model import DEFAULT_DT, DEFAULT_INTEGRATOR
 from grf_mujoco.params import Params
 from grf_mujoco.result import StanceResult
 

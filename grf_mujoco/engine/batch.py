@@ -21,9 +21,10 @@ from grf_mujoco.checks import check_choice, check_t_max
 from grf_mujoco.engine.accuracy import Numerics, estimate_loop, run_adaptive, run_fixed
 from grf_mujoco.engine.fast import template_for
 from grf_mujoco.engine.loop import n_steps_of, prepare_model, run_stance
+from grf_mujoco.engine.numerics import DEFAULT_DT
 from grf_mujoco.engine.stop import STOPS
 from grf_mujoco.errors import ParameterError, SimulationError
-from grf_mujoco.model import DEFAULT_DT, KINDS
+from grf_mujoco.model import KINDS
 from grf_mujoco.params import DEFAULT_T_MAX, Params, check_plausible
 from grf_mujoco.result import StanceResult
 

@@ -14,11 +14,13 @@ also when an exception escapes.
 
 MuJoCo 4.0.1 cannot compile a model while any Python ``mjcb_passive`` is
 installed (the compiler calls it for a model that has no Python wrapper yet:
-"engine error: Python exception raised").  So a context holds a
-process-wide re-entrant lock, and :func:`compiling` takes the same lock and
-lifts the callback for the compile: threads that simulate concurrently run
-one after the other, each with its own force, and never break each other's
-compiles.  (Processes, which the sweeps use, are unaffected.)
+"engine error: Python exception raised").  So a context holds the
+process-wide engine lock (:func:`grf_mujoco.mjstate.exclusive`), and
+:func:`~grf_mujoco.mjstate.compiling` takes the same lock and lifts the
+callback for the compile: threads that simulate concurrently run one after
+the other, each with its own force, and never break each other's compiles.
+(Processes, which the sweeps use, are unaffected.)  ``compiling`` and
+``exclusive`` are re-exported here for the callers that step.
 """
 
 from __future__ import annotations
@@ -31,11 +33,13 @@ import mujoco
 
 from grf_mujoco.errors import SimulationError
 from grf_mujoco.ground import cole_force
+from grf_mujoco.mjstate import compiling, exclusive
+
+__all__ = ["compiling", "exclusive", "ground_force", "installed_models"]
 
 ForceFn = Callable[[mujoco.MjModel, mujoco.MjData], None]
 
 _lock = threading.Lock()  # guards the registry
-_run_lock = threading.RLock()  # one thread at a time steps with a Python callback
 _registry: dict[int, ForceFn] = {}
 _previous: list = [None]  # the callback that was installed before ours
 
@@ -83,7 +87,7 @@ def ground_force(
         )
 
     key = model._address
-    with _run_lock:
+    with exclusive():
         with _lock:
             if key in _registry:
                 raise SimulationError("this MjModel already has a ground force installed")
@@ -92,59 +96,13 @@ def ground_force(
                 mujoco.set_mjcb_passive(_dispatch)
             _registry[key] = force
         try:
-            with _quiet_log():
-                yield
+            yield
         finally:
             with _lock:
                 del _registry[key]
                 if not _registry:
                     mujoco.set_mjcb_passive(_previous[0])
                     _previous[0] = None
-
-
-@contextlib.contextmanager
-def compiling() -> Iterator[None]:
-    """Hold while compiling a model: no Python passive callback is installed then."""
-    with _run_lock:
-        current = mujoco.get_mjcb_passive()
-        if current is not None:
-            mujoco.set_mjcb_passive(None)
-        try:
-            yield
-        finally:
-            if current is not None:
-                mujoco.set_mjcb_passive(current)
-
-
-@contextlib.contextmanager
-def _quiet_log() -> Iterator[None]:
-    """MuJoCo's own warning log off while we step (call with _run_lock held).
-
-    MuJoCo writes every warning to the console and to MUJOCO_LOG.TXT in the
-    working directory; our runs turn each warning into a SimulationError with
-    MuJoCo's text (:func:`grf_mujoco.engine.stance.warning_names`) instead.
-    """
-    config = mujoco.MjLogConfig.get()
-    before = (config.logto_file, config.logto_console)
-    config.logto_file = config.logto_console = False
-    config.set()
-    try:
-        yield
-    finally:
-        config.logto_file, config.logto_console = before
-        config.set()
-
-
-@contextlib.contextmanager
-def exclusive() -> Iterator[None]:
-    """Hold while stepping without our callback (native plugin, rollout threads).
-
-    Installing or removing a Python ``mjcb_passive`` while another thread is
-    inside ``mj_step`` races in MuJoCo 4.0.1's trampoline ("py_mjcb_passive is
-    null"), so every stepping in this package holds the same lock.
-    """
-    with _run_lock, _quiet_log():
-        yield
 
 
 def installed_models() -> int:

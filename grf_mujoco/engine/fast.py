@@ -37,15 +37,14 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from grf_mujoco.engine.callback import compiling, exclusive
-from grf_mujoco.engine.numerics import integrator_name
+from grf_mujoco.engine.numerics import DEFAULT_DT, integrator_name
 from grf_mujoco.engine.schedule import Schedule, check_steps
 from grf_mujoco.engine.stop import End, Progress, StanceWatch, chunk_events
 from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.limits import check_foot_entered_ground, check_state
-from grf_mujoco.model import DEFAULT_DT
+from grf_mujoco.mjstate import compiling, exclusive
 from grf_mujoco.model.build import (
     FOOT_FORCE_SENSOR,
     inertials,

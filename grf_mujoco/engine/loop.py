@@ -25,11 +25,12 @@ import numpy as np
 
 from grf_mujoco import model as mjcf
 from grf_mujoco.checks import check_choice, check_number
-from grf_mujoco.engine.callback import compiling, exclusive, ground_force
+from grf_mujoco.engine.callback import ground_force
 from grf_mujoco.engine.numerics import INTEGRATORS, integrator_name, liftoff_time
 from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.limits import check_foot_entered_ground, check_state, simulation_failure
+from grf_mujoco.mjstate import compiling, exclusive
 from grf_mujoco.params import (
     DEFAULT_T_MAX,
     Params,
@@ -128,21 +129,30 @@ def prepare_model(
 def _compiled(
     compile_model: Callable[[], mujoco.MjModel], params: Params | None, kind: str | None
 ) -> mujoco.MjModel:
-    """compile_model()'s model; MuJoCo's warnings while compiling (Python UserWarnings) raise."""
-    with compiling(), warnings.catch_warnings(record=True) as caught:
+    """compile_model()'s model; MuJoCo's warnings while compiling raise.
+
+    They come as Python UserWarnings (the compiler's) and as ``mju_warning``
+    texts (the XML parser's, e.g. "XML contains a 'NaN'"), which
+    :func:`~grf_mujoco.mjstate.compiling` collects instead of printing them
+    and writing MUJOCO_LOG.TXT.  A warned MJCF is a bad file (ParameterError);
+    built parameters that warn fail as a run (SimulationError).
+    """
+    with compiling() as logged, warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         m = compile_model()
     texts = [
         " ".join(str(w.message).split()) for w in caught if issubclass(w.category, UserWarning)
     ]
+    texts += [text for text in dict.fromkeys(logged) if text not in texts]
     for w in caught:
         if not issubclass(w.category, UserWarning):
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     if not texts:
         return m
     if params is None:  # an MJCF: its touchdown state is not known before it compiles
-        raise SimulationError(
-            f"MuJoCo warned while compiling the model: {'; '.join(texts)}", time=0.0
+        raise ParameterError(
+            f"model: MuJoCo warned while compiling the MJCF: {'; '.join(texts)}; "
+            "check the file's values"
         )
     raise simulation_failure(
         touchdown_positions(params, kind),

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import mujoco
 
-from grf_mujoco import model as mjcf
+from grf_mujoco.mjstate import DEFAULT_DT, DEFAULT_INTEGRATOR, INTEGRATORS
 
-INTEGRATORS = mjcf.INTEGRATORS  # MuJoCo's integrators by name (defined with the MJCF)
+__all__ = ["DEFAULT_DT", "DEFAULT_INTEGRATOR", "INTEGRATORS", "integrator_name", "liftoff_time"]
 
 
 def integrator_name(m: mujoco.MjModel) -> str:

@@ -27,21 +27,13 @@ from typing import NamedTuple
 
 import mujoco
 
+from grf_mujoco import mjstate as plugin
 from grf_mujoco.checks import check_choice
-from grf_mujoco.engine import plugin
+from grf_mujoco.mjstate import DEFAULT_DT, DEFAULT_INTEGRATOR, INTEGRATORS, compiling
 from grf_mujoco.params import Params, touchdown_positions, touchdown_velocities
 
 KINDS = ("4dof", "5dof")
 GROUNDS = ("callback", "plugin")
-DEFAULT_DT = 1e-4  # s; with RK4 the GRF is within 1e-5 BW of the reference integrator
-DEFAULT_INTEGRATOR = "RK4"
-#: MJCF integrator names and MuJoCo's enum
-INTEGRATORS = {
-    "Euler": mujoco.mjtIntegrator.mjINT_EULER,
-    "RK4": mujoco.mjtIntegrator.mjINT_RK4,
-    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
-    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
-}
 
 #: joint names, in qpos order, per model kind (the runner's contract)
 JOINTS = {"4dof": ("x1", "r2", "r3", "r4"), "5dof": ("x1", "theta", "r2", "r3", "r4")}
@@ -174,8 +166,6 @@ def _spec(
 
 def build_model(params: Params, kind: str = "5dof", **kwargs) -> mujoco.MjModel:
     """Compile :func:`build_spec` into an ``MjModel`` (thread-safe, see callback.compiling)."""
-    from grf_mujoco.engine.callback import compiling
-
     spec = build_spec(params, kind, **kwargs)
     with compiling():
         return spec.compile()

@@ -21,8 +21,9 @@ import functools
 import mujoco
 import numpy as np
 
-from grf_mujoco.engine import plugin
+from grf_mujoco import mjstate as plugin
 from grf_mujoco.errors import ParameterError
+from grf_mujoco.mjstate import compiling
 from grf_mujoco.model.build import COLE_NAMES, FOOT_BODY, JOINTS
 from grf_mujoco.params import Params, touchdown_positions
 
@@ -253,8 +254,6 @@ def _check_tendon(m: mujoco.MjModel) -> None:
 @functools.cache
 def _cole_slot() -> int:
     """The plugin slot MuJoCo gave grf_mujoco.cole in this process (from a probe model)."""
-    from grf_mujoco.engine.callback import compiling
-
     plugin.load()
     spec = mujoco.MjSpec()
     spec.activate_plugin(plugin.PLUGIN_NAME)

@@ -16,9 +16,10 @@ from typing import Any
 
 import mujoco
 
+from grf_mujoco import mjstate as plugin
 from grf_mujoco.checks import read_regular_file
-from grf_mujoco.engine import plugin
 from grf_mujoco.errors import ParameterError
+from grf_mujoco.mjstate import compiling
 from grf_mujoco.model.build import COLE_NAMES, FOOT_BODY, JOINTS, check_kind
 from grf_mujoco.model.contract import check_mechanism, check_options
 from grf_mujoco.params import Params, make_params
@@ -183,8 +184,6 @@ def load_model(path: str | Path) -> mujoco.MjModel:
     MuJoCo's error for a file whose plugin is not registered gets our line
     saying what to call (:func:`grf_mujoco.engine.plugin.not_registered_hint`).
     """
-    from grf_mujoco.engine.callback import compiling
-
     path = Path(path)
     if not path.exists():
         raise ParameterError(f"model = {str(path)!r}: no such file (or use 4dof / 5dof)")
