@@ -120,9 +120,9 @@ def _write_forever(target: Path) -> None:
 def test_a_kill_at_any_instant_leaves_the_old_set_or_the_new(tmp_path, swapped):
     target = tmp_path / "o"
     write_files(target, _set(0, MANY))
-    (target / "notes.txt").write_text("mine")
-    if not swapped:
-        (target / "keep").mkdir()  # a folder in it: the files are moved in one by one
+    mine = {} if swapped else {"notes.txt": "mine"}
+    if not swapped:  # a file of the user's in it: the files are moved in one by one
+        (target / "notes.txt").write_text("mine")
     rng = random.Random(15)
     stale = written = 0
     for _ in range(20):
@@ -133,12 +133,14 @@ def test_a_kill_at_any_instant_leaves_the_old_set_or_the_new(tmp_path, swapped):
         child.join()
         files = _contents(target)
         if swapped:  # at the instant of the kill, already: one set, complete
-            assert len(set(files[n] for n in MANY)) == 1 and files["notes.txt"] == "mine"
+            assert len(set(files[n] for n in MANY)) == 1 and files.keys() == set(MANY)
         written = max(written, int(files[MANY[0]]))
         stale += len(staging.clean_stale(target))
         files = _contents(target)  # after the next run's cleanup: one set, also when moved
-        assert len(set(files[n] for n in MANY)) == 1 and files["notes.txt"] == "mine"
-        assert sorted(files) == sorted([*MANY, "notes.txt"]) and _hidden(tmp_path, target) == []
+        assert len(set(files[n] for n in MANY)) == 1 and files.get("notes.txt") == mine.get(
+            "notes.txt"
+        )
+        assert sorted(files) == sorted([*MANY, *mine]) and _hidden(tmp_path, target) == []
     # the kills hit runs mid-way (measured: about a third leave a staging folder; most of
     # the others land in the old set's removal, whose last rmdir completes before the death)
     assert written > 0 and stale >= 1
@@ -347,7 +349,9 @@ def test_the_probe_is_where_the_staging_folder_will_go(tmp_path, monkeypatch):
     monkeypatch.setattr(staging, "probe_dir", only_beside)
     check_out_dir(out, ["a.csv"], overwrite=False)  # swapped: written beside it
     assert probed == [tmp_path]
-    (out / "sub").mkdir()  # now its files are moved in from inside it, which is not writable
+    (out / "notes.txt").write_text(
+        "mine"
+    )  # now its files are moved in from inside it, which is not writable
     with pytest.raises(
         ParameterError, match=rf"cannot write in {str(out)!r} \(Permission denied\)"
     ):

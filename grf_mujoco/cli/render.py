@@ -9,6 +9,7 @@ from pathlib import Path
 
 from grf_mujoco.checks import check_number
 from grf_mujoco.cli.options import add_simulate_options, simulate_kwargs
+from grf_mujoco.cli.outdir import replaces_outputs
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.model import KINDS
 from grf_mujoco.params import PARAMETERS, PRESETS, SOLES, make_params, parse_assignment
@@ -111,7 +112,8 @@ def _cmd_render(args: argparse.Namespace) -> int:
     out = Path(args.out)
     fmt, size = _check_options(args)
     names = [out.name] + ([out.with_suffix(".gif").name] if args.gif and fmt == "mp4" else [])
-    check_out_dir(out.parent, names, overwrite=args.overwrite)
+    overwrite = replaces_outputs(args)  # the default file: the package's own, replaced
+    check_out_dir(out.parent, names, overwrite=overwrite)
     jobs = [simulate_kwargs(args)]
     extras = None
     if args.compare is not None:
@@ -130,7 +132,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         t_end=args.t_end,
         gif=args.gif,
         shadows=args.shadows,
-        overwrite=args.overwrite,
+        overwrite=overwrite,
         extras=extras,
     )
     for path, n, sz, f in zip(info.paths, info.n_frames, info.size, info.fps):
@@ -207,4 +209,4 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="the video, .mp4 or .gif (default grf_output/stance.mp4)",
     )
     p.add_argument("--overwrite", action="store_true", help="replace an existing file")
-    p.set_defaults(func=_cmd_render)
+    p.set_defaults(func=_cmd_render, parser=p)

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from grf_mujoco.cli.options import add_simulate_options, simulate_kwargs
+from grf_mujoco.cli.outdir import replaces_outputs
 from grf_mujoco.engine.stance import ENGINES, MAX_STEPS
 from grf_mujoco.errors import ParameterError
 
@@ -78,7 +79,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from grf_mujoco.io.run_record import record_json, run_record
     from grf_mujoco.plots import grf_figure
 
-    check_out_dir(args.out, OUTPUTS, overwrite=args.overwrite)  # refuse before working
+    overwrite = replaces_outputs(args)  # the default folder: the package's own, replaced
+    check_out_dir(args.out, OUTPUTS, overwrite=overwrite)  # refuse before working
     kwargs = _kwargs(args)
     note = size_note(kwargs)
     if note:
@@ -96,7 +98,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             "params.json": record_json(record, path_hint=str(Path(args.out) / "params.json")),
             "grf.png": lambda path: fig.savefig(path, dpi=130),
         },
-        overwrite=args.overwrite,
+        overwrite=overwrite,
     )
     print(result.summary())
     print(f"wrote {', '.join(str(Path(args.out) / n) for n in OUTPUTS)}")

@@ -6,19 +6,20 @@ beside the target (``.<name>.grf-staging-<host>-<pid>-<rand>``) and the
 folder is swapped in as a whole:
 
 * no target yet: the staging folder is renamed into place;
-* a target holding only files (ours, plus at most :data:`MAX_LINKED` others
-  the user keeps there): the other files are hard-linked into the staging
-  folder (same inode, so nothing of theirs changes), then the two folders are
-  exchanged in one ``renameat2(RENAME_EXCHANGE)`` (Linux); where that call is
-  missing, two renames, and a run killed between them leaves the old folder
-  as ``.<name>.grf-old-...``, put back by the next run.
+* a target holding nothing but this package's own earlier outputs (the
+  ``owned`` names), that no process has as its working directory: the two
+  folders are exchanged in one ``renameat2(RENAME_EXCHANGE)`` (Linux); where
+  that call is missing, two renames, and a run killed between them leaves
+  the old folder as ``.<name>.grf-old-...``, put back by the next run.
 
-A target that cannot be swapped -- it holds sub-folders, is or holds the
-working directory, is a mount point, its parent is not writable, or hard
-links fail there -- gets its files moved in one by one after all are
-written, from a staging folder inside it (``.grf-staging-...``), with a
-commit mark written first: a run killed while moving is completed by the
-next write into that folder (roll forward), never left half done.
+Any other target -- it holds anything else (a note, another program's file,
+a folder), is or holds a working directory (ours, or another process's, as
+``/proc`` shows), is a mount point, its parent is not writable -- is never
+swapped: a process working in it keeps its folder and its files.  Its files
+are moved in one by one (each ``rename`` atomic) after all are written, from
+a staging folder inside it (``.grf-staging-...``), with a commit mark written
+first: a run killed while moving is completed by the next write into that
+folder (roll forward), never left half done.
 
 Commits hold an exclusive ``flock`` on the target's parent folder, so the
 check for existing outputs and the commit are one step for every writer of
@@ -47,8 +48,6 @@ try:
 except ImportError:  # pragma: no cover - not on POSIX: no locking, renames only
     fcntl = None  # type: ignore[assignment]
 
-#: above this many files of the user's in a target, it is not swapped (linking them all takes long)
-MAX_LINKED = 1000
 COMMIT_MARK = ".grf-commit"
 _HOST = hashlib.sha1(socket.gethostname().encode()).hexdigest()[:8]
 _NAME = re.compile(
@@ -82,24 +81,39 @@ def probe_dir(folder: Path) -> None:
 
 
 def swap_blocker(target: Path, owned: Collection[str]) -> str | None:
-    """Why ``target`` cannot be swapped as a whole, or None when it can."""
+    """Why ``target`` cannot be swapped as a whole, or None when it can.
+
+    Only a folder of this package's own outputs (``owned`` names, and its
+    staging or probe entries) is swapped: anything else in it is the user's.
+    """
     if not os.path.lexists(target):
         return None
     if os.path.ismount(target):
         return "it is a mount point"
-    with contextlib.suppress(OSError):  # no working directory (deleted): none to hold
-        cwd = Path.cwd().resolve()
-        if cwd == target or target in cwd.parents:
-            return "it holds the working directory"
-    others = 0
     with os.scandir(target) as entries:
         for entry in entries:
-            if entry.name in owned:
-                continue
-            if entry.is_dir(follow_symlinks=False):
-                return "it holds folders"
-            others += 1
-    return f"it holds over {MAX_LINKED} other files" if others > MAX_LINKED else None
+            if entry.name not in owned and not _NAME.match(entry.name):
+                return f"it holds {entry.name!r}, not an output of this package"
+    if _is_working_dir(Path(os.path.realpath(target))):
+        return "it is or holds a process's working directory"
+    return None
+
+
+def _is_working_dir(target: Path) -> bool:
+    """Whether this process's, or any other's we may see (Linux ``/proc``), cwd is in ``target``."""
+    cwds = []
+    with contextlib.suppress(OSError):  # no working directory (deleted): none to hold
+        cwds.append(os.getcwd())
+    with contextlib.suppress(OSError):
+        for pid in os.listdir("/proc"):
+            if pid.isdigit():
+                with contextlib.suppress(OSError):  # gone, or another user's
+                    cwds.append(os.readlink(f"/proc/{pid}/cwd"))
+    for cwd in cwds:
+        path = Path(cwd)
+        if path == target or target in path.parents:
+            return True
+    return False
 
 
 def make_staging(target: Path, owned: Collection[str]) -> Path:
@@ -119,7 +133,7 @@ def make_staging(target: Path, owned: Collection[str]) -> Path:
 
 @contextlib.contextmanager
 def locked(*folders: Path) -> Iterator[None]:
-    """Hold an exclusive flock on the first of ``folders`` that opens (released at exit or death)."""
+    """Hold an exclusive flock on the first of ``folders`` that opens (released at exit, death)."""
     fd = None
     for folder in folders:
         with contextlib.suppress(OSError):

@@ -1,0 +1,29 @@
+"""Whether a command may replace what its output folder holds.
+
+An explicit ``--out DIR`` is the user's folder: its existing outputs are
+replaced only with ``--overwrite``.  A command's *default* folder (simulate's
+``./grf_output``, render's ``grf_output/stance.mp4``) is the package's own
+scratch: a second plain run replaces the first run's files there, as the demo
+does in ``renders/`` (``docs/outputs.md``, "Output folders").  Files there that
+are not this package's outputs are kept in either case.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def replaces_outputs(args: argparse.Namespace, *, option: str = "out") -> bool:
+    """``--overwrite``, or the folder is the command's default (``option`` not given).
+
+    argparse stores the parser's default object itself when an option is not
+    given, and a new one when it is typed, so ``--out grf_output`` typed out
+    is an explicit folder, refused without ``--overwrite`` as any other.
+    """
+    if getattr(args, "overwrite", False):
+        return True
+    parser = getattr(args, "parser", None)
+    if parser is None:
+        return False
+    default = parser.get_default(option)
+    return default is not None and getattr(args, option) is default
