@@ -120,7 +120,10 @@ def _sd(values: np.ndarray) -> float | None:
 
 
 def rerun_command(fr: FitResult, trial: int = 0) -> str:
-    """The ``grf-mujoco simulate`` line that reruns a trial's fitted stance (what differs from the preset)."""
+    """The ``grf-mujoco simulate`` line that reruns a trial's fitted stance (what differs).
+
+    Only the parameters that differ from the preset are named.
+    """
     tf = fr.trials[trial]
     p = tf.params
     sets = " ".join(f"--set {n}={v!r}" for n, v in p.changed().items() if v is not None)
@@ -245,7 +248,7 @@ def params_json(fr: FitResult, *, path_hint: str) -> str:
 
 
 def fit_csv(fr: FitResult) -> str:
-    """t_s, measured mean and SD, fit and preset on the measured times (BW), exact floats."""
+    """t_s, measured mean and SD, fit and preset on the measured times (BW), 10 digits."""
     columns = ("t_s", "measured_mean_bw", "measured_sd_bw", "fit_bw", "preset_bw")
     data = (fr.target.t_s, fr.stances.mean_bw, fr.stances.sd_bw, fr.curve_bw, fr.start_curve_bw)
     rows = [dict(zip(columns, map(float, row))) for row in zip(*data)]

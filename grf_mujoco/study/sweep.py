@@ -63,7 +63,7 @@ STATUS_COLUMNS = ("status", "error")
 #: the files :meth:`SweepTable.write` writes (the Parquet file only with pyarrow)
 SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.parquet")
 #: a sweep that would write (or keep in memory) more than this gets a note first, bytes
-_NUMBER_CHARS = 20  # a metric's CSV cell: a double's shortest repr, e.g. -0.012345678901234567
+_NUMBER_CHARS = 13  # a metric's CSV cell, 10 significant digits: e.g. -0.01234567891
 _STATUS_CHARS = len("liftoff")
 
 
@@ -78,7 +78,7 @@ def output_bytes(
     """About how large each file of :meth:`SweepTable.write` will be, from the grid alone.
 
     Rows are sized from the grid's own cells (their CSV text) and
-    :data:`METRIC_NAMES` full-precision numbers each: a row of good cases,
+    :data:`METRIC_NAMES` numbers each (10 significant digits): a row of good cases,
     the common one (failed rows are a little smaller).  ``parquet``: whether
     sweep.parquet is written (default: when pyarrow is installed).
     """
@@ -224,20 +224,28 @@ class SweepTable:
     def n_failed(self) -> int:
         return sum(not o.ok for o in self.outcomes)
 
+    def column_values(self) -> dict[str, list[Any]]:
+        """:attr:`columns` -> one value per case (None where undefined), in one pass per column.
+
+        A sweep's tables are written from these (10,000 cases: no dict per row).
+        """
+        outcomes = self.outcomes
+        cols: dict[str, list[Any]] = {"case": list(range(len(outcomes)))}
+        cols.update({name: [o.spec.value(name) for o in outcomes] for name in self.grid})
+        metrics = [o.metrics or {} for o in outcomes]
+        cols.update({name: [m.get(name) for m in metrics] for name in METRIC_NAMES})
+        cols["status"] = [o.status for o in outcomes]
+        cols["error"] = [o.error for o in outcomes]
+        return cols
+
     def rows(self) -> list[dict[str, Any]]:
         """One dict per case with :attr:`columns` as keys (None where undefined)."""
-        rows = []
-        for i, o in enumerate(self.outcomes):
-            row: dict[str, Any] = {"case": i}
-            row.update({name: o.spec.value(name) for name in self.grid})
-            row.update({name: (o.metrics or {}).get(name) for name in METRIC_NAMES})
-            row.update(status=o.status, error=o.error)
-            rows.append(row)
-        return rows
+        cols = self.column_values()
+        return [dict(zip(cols, row)) for row in zip(*cols.values())]
 
     def csv_text(self) -> str:
-        """The table as CSV: floats round-trip exactly, undefined values empty."""
-        return tables.csv_text(self.columns, self.rows())
+        """The table as CSV: floats to 10 significant digits, undefined values empty."""
+        return tables.csv_columns(self.column_values())
 
     def metadata(self) -> dict[str, Any]:
         """The contents of ``sweep.json`` (docs/outputs.md describes each key)."""
@@ -262,7 +270,7 @@ class SweepTable:
         """The table as Parquet: text columns as strings, ``case`` as int64, the rest float64."""
         kinds = {c: "string" for c in (*CHOICE_NAMES, *STATUS_COLUMNS)}
         kinds["case"] = "int"
-        tables.write_parquet(path, self.columns, self.rows(), kinds=kinds)
+        tables.write_parquet_columns(path, self.column_values(), kinds=kinds)
 
     def files(self) -> dict[str, Content]:
         """File name -> content for :func:`~grf_mujoco.io.outputs.write_files`."""
