@@ -9,36 +9,12 @@ stances) or :mod:`.reference` (scipy) → :mod:`.result` and :mod:`.metrics`
 top.  This module re-exports the public API.
 """
 
-import os as _os
-import sys as _sys
+# MuJoCo fixes its OpenGL backend when it is first imported: grf_mujoco.glsetup
+# imports it first, choosing EGL on a headless Linux machine and surviving a
+# MUJOCO_GL it cannot honour (GL_IMPORT_ERROR says why).
+from grf_mujoco.glsetup import GL_IMPORT_ERROR as GL_IMPORT_ERROR
 
-# MuJoCo picks its OpenGL backend once, when it is first imported (below, via
-# stance), and its default (GLFW) cannot render without a display: on a
-# headless Linux machine EGL is the backend that can.  An explicit MUJOCO_GL
-# always wins.
-if _sys.platform.startswith("linux") and not (
-    _os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")
-):
-    _os.environ.setdefault("MUJOCO_GL", "egl")
-
-# A MUJOCO_GL this machine cannot honour (a typo, osmesa without libOSMesa)
-# makes `import mujoco` itself raise, which would break every command, not
-# only rendering.  Import mujoco without a GL backend then; the renderer
-# reports the reason in one line (grf_mujoco.video.check_gl).
-GL_IMPORT_ERROR: str | None = None
-try:
-    import mujoco as _mujoco  # noqa: F401
-except Exception as _exc:  # noqa: BLE001 - whatever the GL backend raised
-    _gl = _os.environ.pop("MUJOCO_GL", None)
-    if _gl is None:
-        raise
-    GL_IMPORT_ERROR = (
-        f"MUJOCO_GL = {_gl}: mujoco cannot use it ({str(_exc).strip().splitlines()[-1]})"
-    )
-    for _name in [n for n in _sys.modules if n == "mujoco" or n.startswith("mujoco.")]:
-        del _sys.modules[_name]
-    import mujoco as _mujoco  # noqa: F401
-
+# isort: split
 # The native ground-force plugin registers with MuJoCo on import, so that plain
 # mujoco.MjModel.from_xml_path loads models/*_plugin.xml; grf_mujoco.plugin.load()
 # is the explicit call.  One that cannot load fails where it is used (PLUGIN_ERROR).

@@ -1,7 +1,9 @@
-"""examples/tutorial.ipynb runs clean top to bottom, and what it prints is what the library gives."""
+"""examples/tutorial.ipynb runs clean top to bottom in a plain kernel, and what it prints
+is what the library gives."""
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -13,7 +15,7 @@ nbclient = pytest.importorskip("nbclient")
 
 from grf_mujoco import make_params, simulate, simulate_many  # noqa: E402
 from grf_mujoco.params import PAPER_SPEEDS_KMH  # noqa: E402
-from grf_mujoco.reference import grf_at
+from grf_mujoco.reference import grf_at  # noqa: E402
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "examples" / "tutorial.ipynb"
 
@@ -34,14 +36,39 @@ def test_the_notebook_is_kept_without_outputs():
             assert cell.outputs == [] and cell.execution_count is None  # outputs come from the run
 
 
+# appended to the run (not to the file): the GL backend mujoco chose at its import in the
+# kernel, and the one the videos rendered with
+GL_PROBE = (
+    "from grf_mujoco.video.gl import gl_backend, mujoco_gl\n"
+    "print(f'mujoco_gl={mujoco_gl()!r} rendered_with={gl_backend()!r}')"
+)
+
+
+def plain_kernel_env() -> dict[str, str]:
+    """A plain Jupyter kernel's environment on a headless machine: no MUJOCO_GL (which
+    this process may have set) and no display, so the notebook's `import mujoco` before
+    `import grf_mujoco` leaves mujoco on its default, GLFW."""
+    drop = ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY", "WAYLAND_DISPLAY")
+    return {k: v for k, v in os.environ.items() if k not in drop}
+
+
 @pytest.fixture(scope="module")
 def executed(tmp_path_factory):
     nb = nbformat.read(NOTEBOOK, as_version=4)
+    nb.cells.append(nbformat.v4.new_code_cell(GL_PROBE))
     where = tmp_path_factory.mktemp("tutorial")
     nbclient.NotebookClient(
         nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(where)}}
-    ).execute()
+    ).execute(env=plain_kernel_env())
     return nb, where
+
+
+def test_the_kernel_imported_mujoco_first_without_a_backend_and_still_rendered(executed):
+    nb, _ = executed
+    probe = text_of(nb.cells[-1]).strip()
+    assert re.fullmatch(r"mujoco_gl='' rendered_with='(egl|osmesa)'", probe), probe
+    first = next(c for c in nb.cells if c.cell_type == "code").source
+    assert first.index("import mujoco") < first.index("import grf_mujoco")
 
 
 def test_every_cell_runs_clean(executed):

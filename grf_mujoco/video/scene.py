@@ -29,6 +29,7 @@ from grf_mujoco.model import mass_radius as _model_radius
 from grf_mujoco.model import mjcf_string
 from grf_mujoco.result import StanceResult
 from grf_mujoco.video.geoms import EYE, add_geom, arrow, backdrop, connector, damper, spring
+from grf_mujoco.video.gl import OffscreenRenderer
 
 M2_SIDE = 0.14  # m: m2 drawn this far beside the leg axis (toward the front)
 M4_ABOVE = 0.38  # m: m4 drawn this far beyond the hip along the leg
@@ -199,7 +200,7 @@ class StanceScene:
         }
         self._option = mujoco.MjvOption()
         self._option.sitegroup[:] = 0  # sites sit inside the spheres; they only add specks
-        self._renderers: list[mujoco.Renderer] = []
+        self._renderers: list[OffscreenRenderer] = []
         self.renderer = self._new_renderer(size[1], size[0], shadows)
         self.inset = self._new_renderer(inset_size, inset_size, shadows)
         # every spring is at its rest length at touchdown (model-spec: t = 0)
@@ -208,8 +209,8 @@ class StanceScene:
             for name, (a, b) in self.elements(np.asarray(result.q[0], float)).items()
         }
 
-    def _new_renderer(self, height: int, width: int, shadows: bool) -> mujoco.Renderer:
-        r = mujoco.Renderer(self.model, height, width)
+    def _new_renderer(self, height: int, width: int, shadows: bool) -> OffscreenRenderer:
+        r = OffscreenRenderer(self.model, height, width)
         self._renderers.append(r)
         for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION):
             r.scene.flags[flag] = bool(shadows)
