@@ -23,6 +23,7 @@ from grf_mujoco.version import __version__
 #: modules adding subcommands (each defines ``add_parser(subparsers)``)
 SUBCOMMANDS: list[str] = [
     "grf_mujoco.cli.simulate",
+    "grf_mujoco.cli.params",
     "grf_mujoco.cli.demo",
     "grf_mujoco.cli.validate",
     "grf_mujoco.cli.sweep",

@@ -57,10 +57,10 @@ def add_simulate_options(
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="override a parameter (repeatable); names: "
-        + " ".join(PARAMETERS)
-        + " (theta0 in deg, omega0 in deg/s, v0 in m/s, ka/kk in N*m/rad/kg, rest SI; "
-        "theta0, omega0, v0: 5-DOF only)",
+        help="override a parameter (repeatable): `grf-mujoco params` lists what each "
+        "name is, with its unit, plausible range and default (also docs/parameters.md); "
+        "names: " + " ".join(PARAMETERS) + " (theta0 in deg, omega0 in deg/s, v0 in m/s, "
+        "ka/kk in N*m/rad/kg, the rest SI; theta0, omega0, v0: 5-DOF only)",
     )
     if tol is not None:
         p.add_argument(

@@ -49,6 +49,26 @@ def _kwargs(args: argparse.Namespace) -> dict:
     return dict(params=params, **settings)
 
 
+def check_inputs(kwargs: dict) -> None:
+    """The checks simulate() runs on its settings and parameters, before any folder is touched.
+
+    Raises:
+      ParameterError: the first bad value, named with its unit (as simulate() would).
+    """
+    from grf_mujoco.checks import check_t_max
+    from grf_mujoco.engine.accuracy import Numerics
+    from grf_mujoco.params import check_plausible
+
+    if kwargs.get("engine", "mujoco") == "mujoco":
+        check_t_max(kwargs.get("t_max"), kwargs.get("dt"))
+        Numerics.of(
+            kwargs.get("dt"), kwargs.get("integrator"), kwargs.get("clamp"), kwargs.get("tol_bw")
+        )
+    params = kwargs.get("params")
+    if params is not None and not kwargs.get("allow_unphysical", False):
+        check_plausible(params)
+
+
 def size_note(kwargs: dict) -> str | None:
     """A one-line note when grf.csv could exceed SIZE_NOTE_BYTES (a long t_max, a small dt)."""
     from grf_mujoco.io.outputs import SIZE_NOTE_BYTES
@@ -77,11 +97,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from grf_mujoco.engine.stance import simulate
     from grf_mujoco.io.outputs import check_out_dir, write_files
     from grf_mujoco.io.run_record import record_json, run_record
-    from grf_mujoco.plots import grf_figure
+    from grf_mujoco.plots import grf_figure, save_png
 
+    kwargs = _kwargs(args)
+    check_inputs(kwargs)  # a wrong input is the error to report, not the folder it would fill
     overwrite = replaces_outputs(args)  # the default folder: the package's own, replaced
     check_out_dir(args.out, OUTPUTS, overwrite=overwrite)  # refuse before working
-    kwargs = _kwargs(args)
     note = size_note(kwargs)
     if note:
         print(note, file=sys.stderr)
@@ -96,7 +117,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             "grf.csv": result.csv_text(),
             "metrics.json": result.metrics_json(),
             "params.json": record_json(record, path_hint=str(Path(args.out) / "params.json")),
-            "grf.png": lambda path: fig.savefig(path, dpi=130),
+            "grf.png": lambda path: save_png(fig, path),
         },
         overwrite=overwrite,
     )
@@ -121,8 +142,8 @@ def add_parser(sub) -> None:
         type=Path,
         default=None,
         metavar="FILE",
-        help="rerun the run a params.json (written by simulate --out) records, "
-        "exactly: its parameters and settings",
+        help="rerun, exactly, the run a params.json records (the file simulate --out "
+        "writes): its parameters and settings, so no other run option may be given",
     )
     p.add_argument(
         "--out",

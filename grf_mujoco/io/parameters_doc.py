@@ -1,6 +1,7 @@
-"""docs/parameters.md, generated from :data:`grf_mujoco.params.PARAMETERS` (a test keeps it current).
+"""docs/parameters.md and ``grf-mujoco params``, generated from
+:data:`grf_mujoco.params.PARAMETERS` (a test keeps the file current).
 
-Regenerate: ``python -c "from grf_mujoco.io.parameters_doc import parameters_markdown as m; print(m(), end='')" > docs/parameters.md``
+Regenerate: ``grf-mujoco params --markdown > docs/parameters.md``
 """
 
 from __future__ import annotations
@@ -16,17 +17,33 @@ from grf_mujoco.params import (
 )
 
 
-def parameters_markdown() -> str:
-    """The Markdown table of every parameter: unit, rule, plausible range, the presets' values."""
-    rules = {
+def rule_text(rule: str) -> str:
+    """A parameter rule (``ParamInfo.rule``) as written in the tables: "> 0", "in (0, 5]", ..."""
+    return {
         "positive": "> 0",
         "nonnegative": ">= 0",
         "any": "any",
         "downward": "< 0",
         "exponent": f"in (0, {MAX_EXPONENT:g}]",
         "angle": f"within +-{MAX_THETA0 / DEG:g}",
-    }
+    }[rule]
+
+
+def parameter_rows() -> list[tuple[str, ...]]:
+    """Every parameter of :data:`PARAMETERS` as text cells: name, unit, rule, plausible
+    range, each preset's soft-sole default ('' where the speed sets it), description."""
     defaults = {name: make_params(name).user_values() for name in PRESETS}
+    rows = []
+    for name, info in PARAMETERS.items():
+        lo, hi = info.plausible
+        cells = ["" if defaults[k][name] is None else f"{defaults[k][name]:g}" for k in PRESETS]
+        rows.append((name, info.unit, rule_text(info.rule), f"{lo:g}..{hi:g}", *cells))
+        rows[-1] += (info.description,)
+    return rows
+
+
+def parameters_markdown() -> str:
+    """The Markdown table of every parameter: unit, rule, plausible range, the presets' values."""
     lines = [
         "# Parameters",
         "",
@@ -41,12 +58,6 @@ def parameters_markdown() -> str:
         "| name | unit | rule | plausible | " + " | ".join(PRESETS) + " | what |",
         "|---|---|---|---|" + "---|" * len(PRESETS) + "---|",
     ]
-    for name, info in PARAMETERS.items():
-        lo, hi = info.plausible
-        cells = ["" if defaults[k][name] is None else f"{defaults[k][name]:g}" for k in PRESETS]
-        lines.append(
-            f"| `{name}` | {info.unit} | {rules[info.rule]} | {lo:g}..{hi:g} | "
-            + " | ".join(cells)
-            + f" | {info.description} |"
-        )
+    for name, unit, rule, plausible, *rest in parameter_rows():
+        lines.append(f"| `{name}` | {unit} | {rule} | {plausible} | " + " | ".join(rest) + " |")
     return "\n".join(lines) + "\n"
