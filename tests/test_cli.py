@@ -176,10 +176,10 @@ def test_params_with_other_run_options_is_refused(tmp_path, capsys):
 @pytest.mark.parametrize(
     "extra, named",
     [
-        (["--speed", "12"], "--speed = 12 km/h"),
-        (["--set", "omega0=-200"], "--set omega0=-200"),
-        (["--set", "theta0=10"], "--set theta0=10"),
-        (["--set", "v0=3"], "--set v0=3"),
+        (["--speed", "12"], "speed = 12 km/h"),
+        (["--set", "omega0=-200"], "omega0 = -200 deg/s"),
+        (["--set", "theta0=10"], "theta0 = 10 deg"),
+        (["--set", "v0=3"], "v0 = 3 m/s"),
     ],
 )
 def test_leg_rotation_inputs_on_the_4dof_model_are_refused(tmp_path, capsys, extra, named):

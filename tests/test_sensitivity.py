@@ -1,4 +1,5 @@
-"""Global sensitivity (grf_mujoco.sensitivity): known indices, the model's zeros, seeds, convergence, missing values."""
+"""Global sensitivity (grf_mujoco.sensitivity): known indices, the model's zeros, seeds,
+convergence, missing values."""
 
 from __future__ import annotations
 
@@ -27,7 +28,8 @@ A, B = 7.0, 0.1  # the Ishigami function's usual constants
 
 
 def ishigami_indices() -> tuple[list[float], list[float], float]:
-    """(S1, ST, S13) of the Ishigami function on [-pi, pi]^3, analytically (Sobol' & Levitan 1999)."""
+    """(S1, ST, S13) of the Ishigami function on [-pi, pi]^3, analytically (Sobol' & Levitan
+    1999)."""
     v = A**2 / 8 + B * PI**4 / 5 + B**2 * PI**8 / 18 + 0.5
     v1 = 0.5 * (1 + B * PI**4 / 5) ** 2
     v2 = A**2 / 8
@@ -171,9 +173,16 @@ def model_run(
     )
 
 
-def test_a_parameter_that_does_not_enter_the_4dof_model_gets_zero():
-    # ka acts only through the 5-DOF hinge: each of its cross-samples repeats its base run
-    res = model_run(["k1", "ka"], model="4dof", n=16, second_order=True)
+def test_a_parameter_that_does_not_enter_the_model_gets_zero():
+    # ka acts only through the 5-DOF hinge: the 4-DOF space refuses it (tests/
+    # test_params_unused.py); evaluated on the 4-DOF model anyway, each of its
+    # cross-samples repeats its base run, and the estimator must say so
+    with pytest.raises(ParameterError, match="the 4-DOF model has no ankle spring"):
+        model_space(["k1", "ka"], model="4dof", preset="andrade2015", sole="soft")
+    setup = ModelSetup(model="4dof", t_max=0.05)
+    space = model_space(["k1", "ka"], model="5dof", preset="andrade2015", sole="soft")
+    evaluate = model_evaluator(setup, space=space)
+    res = run_sensitivity(space, evaluate, n=16, seed=1, second_order=True, setup=setup)
     for name in IMPACT:
         m = res.metric(name)
         assert m.estimated

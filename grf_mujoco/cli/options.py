@@ -17,7 +17,6 @@ from grf_mujoco.params import (
     PRESETS,
     make_params,
     parse_assignments,
-    refuse_leg_rotation,
 )
 
 _DEFAULT = make_params()
@@ -125,15 +124,9 @@ def params_from_args(args: argparse.Namespace):
             )
         return None
     overrides = parse_assignments(args.set)
-    if args.model == "4dof":
-        refuse_leg_rotation(
-            args.speed,
-            overrides,
-            speed_as=lambda v: f"--speed = {v:g} km/h",
-            value_as=lambda n, v: f"--set {n}={v:g}",
-            instead="use --model 5dof, or drop it",
-        )
-    return make_params(args.preset, args.sole, speed_kmh=args.speed, overrides=overrides)
+    return make_params(
+        args.preset, args.sole, speed_kmh=args.speed, overrides=overrides, model=args.model
+    )
 
 
 def _is_builtin(model: str) -> bool:

@@ -29,8 +29,8 @@ from grf_mujoco.params import (
     DEFAULT_SOLE,
     DEFAULT_T_MAX,
     DEG,
+    FIVE_DOF_ONLY,
     KMH,
-    LEG_ROTATION_INPUTS,
     MAX_EXPONENT,
     MAX_THETA0,
     PAPER_KA,
@@ -81,7 +81,7 @@ def schema() -> dict[str, Any]:
             "description": info.description,
             "plausible": list(info.plausible),
             "group": _group(name),
-            "five_dof_only": name in LEG_ROTATION_INPUTS or "(5-DOF)" in info.description,
+            "five_dof_only": name in FIVE_DOF_ONLY,
         }
         for name, info in PARAMETERS.items()
     ]

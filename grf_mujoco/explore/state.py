@@ -30,7 +30,6 @@ from grf_mujoco.params import (
     Params,
     make_params,
     parse_number,
-    refuse_leg_rotation,
 )
 from grf_mujoco.result import StanceResult
 
@@ -77,17 +76,9 @@ def parse_state(raw: Mapping[str, str]) -> RunRequest:
     kind = check_choice("model", state.get("model", DEFAULT_MODEL), KINDS)
     overrides = {n: parse_number(n, state[n], PARAMETERS[n].unit) for n in PARAMETERS if n in state}
     speed = _number(state, "speed", "km/h")
-    if kind == "4dof":
-        refuse_leg_rotation(
-            speed,
-            overrides,
-            speed_as=lambda v: f"speed = {v:g} km/h",
-            value_as=lambda n, v: f"{n} = {v:g} {PARAMETERS[n].unit}",
-            instead="use the 5-DOF model, or clear it",
-        )
     preset = state.get("preset", DEFAULT_PRESET)
     sole = state.get("sole", DEFAULT_SOLE)
-    params = make_params(preset, sole, speed_kmh=speed, overrides=overrides)
+    params = make_params(preset, sole, speed_kmh=speed, overrides=overrides, model=kind)
     body_mass = _number(state, "body_mass", "kg")
     if body_mass is not None:
         params = _with_body_mass(params, body_mass, preset, sole, speed, overrides)

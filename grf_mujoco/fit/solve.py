@@ -58,13 +58,8 @@ def start_params(
     overrides: Mapping[str, float] | None,
 ) -> Params:
     """The preset with ``overrides``; the masses not overridden scaled to make up ``mass_kg``."""
-    if model == "4dof" and speed_kmh is not None:
-        raise ParameterError(
-            f"speed = {speed_kmh:g} km/h: the 4-DOF model has no leg rotation, so "
-            "it would be ignored; use model 5dof, or drop it"
-        )
     overrides = dict(overrides or {})
-    base = make_params(preset, sole, speed_kmh=speed_kmh, overrides=overrides)
+    base = make_params(preset, sole, speed_kmh=speed_kmh, overrides=overrides, model=model)
     given = [m for m in MASSES if m in overrides]
     rest = mass_kg - sum(overrides[m] for m in given)
     scaled = [m for m in MASSES if m not in given]

@@ -31,7 +31,7 @@ import numpy as np
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.fit.touchdown import LAW_PARAMETERS, LAW_VELOCITIES, law_velocities
-from grf_mujoco.params import LEG_ROTATION_INPUTS, PARAMETERS, Params, make_params
+from grf_mujoco.params import PARAMETERS, Params, check_used, make_params
 
 MASSES = ("m1", "m2", "m3", "m4")
 DEFAULT_FREE = ("k2", "k3", "a", "c", "kappa_body", "kappa_foot")
@@ -286,12 +286,4 @@ def _check_free(names: tuple[str, ...], model: str, touchdown: str) -> None:
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
         raise ParameterError(f"free {twice[0]}: given twice")
-    if model == "4dof":
-        ignored = [
-            n for n in names if n in LEG_ROTATION_INPUTS + ("I_shank", "R2", "R3", "R4", "ka", "kk")
-        ]
-        if ignored:
-            raise ParameterError(
-                f"free {ignored[0]}: the 4-DOF model has no leg rotation, so it "
-                "cannot fit it; use model 5dof or drop it"
-            )
+    check_used(model, dict.fromkeys(names, "fitted (free)"))

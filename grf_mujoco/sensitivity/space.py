@@ -29,19 +29,19 @@ import numpy as np
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.params import (
     KMH,
-    LEG_ROTATION_INPUTS,
     PAPER_KA,
     PAPER_KK,
     PAPER_SPEEDS_KMH,
     PARAMETERS,
     SOLES,
+    SPEED,
     Params,
     check_plausible,
+    check_used,
     make_params,
     parse_number,
 )
 
-SPEED = "speed"  # km/h: the running speed through make_params(speed_kmh=...)
 SPEED_UNIT = "km/h"
 #: the default range of a parameter without a tested one: the preset's value ± this share
 SPREAD = 0.30
@@ -176,13 +176,8 @@ def _check_base(
     clash = [n for n in names if n in given or (n == SPEED and "v0" in fixed)]
     if clash:
         raise ParameterError(f"--params {clash[0]}: also fixed by --set or --speed; give it once")
-    if model == "4dof":
-        rotation = [n for n in names if n == SPEED or n in LEG_ROTATION_INPUTS]
-        if rotation:
-            raise ParameterError(
-                f"--params {rotation[0]}: the 4-DOF model has no leg rotation, "
-                "so it would be ignored; use --model 5dof, or drop it"
-            )
+    check_used(model, {**({SPEED: speed_kmh} if speed_kmh is not None else {}), **fixed})
+    check_used(model, dict.fromkeys(names, "varied (--params)"))
 
 
 def _check_bounds(

@@ -109,7 +109,11 @@ class CaseSpec:
                 "(an MJCF file fixes its own parameters)"
             )
         return make_params(
-            self.preset, self.sole, speed_kmh=self.speed_kmh, overrides=dict(self.overrides)
+            self.preset,
+            self.sole,
+            speed_kmh=self.speed_kmh,
+            overrides=dict(self.overrides),
+            model=self.model,
         )
 
     def with_value(self, name: str, value: Any) -> CaseSpec:
