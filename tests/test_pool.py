@@ -10,7 +10,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from grf_mujoco.errors import ParameterError
+from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.study import pool, validate
 from grf_mujoco.study.pool import check_workers, dask_executor, map_cases
 
@@ -74,8 +74,8 @@ def test_bad_worker_counts_refused(bad):
     assert check_workers(None) is None and check_workers(3) == 3
 
 
-def test_unreachable_scheduler_is_a_parameter_error():
-    with pytest.raises(ParameterError, match=r"scheduler = 'tcp://127.0.0.1:9': cannot connect"):
+def test_unreachable_scheduler_is_a_failure_in_one_line():
+    with pytest.raises(SimulationError, match=r"scheduler = 'tcp://127.0.0.1:9': cannot connect"):
         with dask_executor("tcp://127.0.0.1:9", timeout_s=0.5):
             pass
 
