@@ -82,7 +82,7 @@ def opensim_module():
 def cole_expression(params: Params, *, clamp: bool = True) -> str:
     """The Cole law of :func:`grf_mujoco.ground.cole_force` in OpenSim's expression syntax.
 
-    q is x1 (m), qdot ẋ1 (m/s).  s(−ẋ1) = sign(−ẋ1)·|ẋ1|^e is written with
+    q is x1 (m), qdot ẋ1 (m/s).  s(−ẋ1) = sign(−ẋ1)·abs(ẋ1)^e is written with
     ``step`` (the parser has no ``sign``); every number keeps all its digits.
     """
     Ac, a, b, c, d, e = (repr(float(v)) for v in params.cole)

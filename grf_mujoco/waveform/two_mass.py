@@ -47,7 +47,7 @@ M1_SHARE = 0.08
 
 
 def bell(t_s: np.ndarray, *, amplitude: float, center_s: float, half_width_s: float) -> np.ndarray:
-    """The raised cosine A·½[1 + cos(π(t − B)/C)] on |t − B| <= C, zero outside.
+    """The raised cosine A·½[1 + cos(π(t − B)/C)] on abs(t − B) <= C, zero outside.
 
     Args:
       t_s: times (s), any shape.
