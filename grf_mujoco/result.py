@@ -20,7 +20,8 @@ from grf_mujoco.params import Params
 
 
 class Status(enum.StrEnum):
-    """How a stance ended; results, sweep tables and JSON carry its value (its name in lower case)."""
+    """How a stance ended; results, sweep tables and JSON carry its value (its name in lower
+    case)."""
 
     LIFTOFF = "liftoff"  # the foot left the ground
     T_MAX = "t_max"  # the run reached t_max without liftoff
@@ -67,7 +68,8 @@ class StanceResult:
       grf_x_n, grf_x_bw: horizontal GRF on the foot (+x forward), shape (n,),
         5-DOF only (None for 4-DOF).
       metrics: :class:`~grf_mujoco.metrics.Metrics` of the curve.
-      status: :class:`Status` (liftoff, t_max or stance_end); ``message`` says it in words.
+      status: :class:`Status` (liftoff, t_max or stance_end); :attr:`message` says it in
+        words.
       params, kind, engine, integrator, dt, clamp: how it was made.
       ground: how MuJoCo applied the Cole force ("callback" or "plugin");
         None for the reference engines, which evaluate it themselves.
@@ -90,7 +92,6 @@ class StanceResult:
     grf_x_bw: np.ndarray | None
     metrics: Metrics
     status: Status
-    message: str
     params: Params
     kind: str
     engine: str
@@ -103,12 +104,28 @@ class StanceResult:
     tol_bw: float | None = None
 
     @property
+    def message(self) -> str:
+        """The status in words, and, where the error estimate exceeds the tolerance (a run at
+        the caller's dt or integrator), by how much and what to do."""
+        text = self.status.message
+        estimate, tol = self.error_estimate_bw, self.tol_bw
+        if estimate is None or tol is None or not estimate > tol:
+            return text
+        at = "the engine's steps" if self.dt is None else f"dt = {self.dt:g} s"
+        return (
+            f"{text}; its GRF error estimate {estimate:.2g} BW exceeds the tolerance "
+            f"{tol:.2g} BW at {at} ({self.integrator}): use a smaller dt, or leave dt and the "
+            "integrator to the engine"
+        )
+
+    @property
     def liftoff(self) -> bool:
         return self.status is Status.LIFTOFF
 
     @property
     def success(self) -> bool:
-        """True when the stance ran to its end (liftoff, t_max, stance_end), as scipy's ``success``."""
+        """True when the stance ran to its end (liftoff, t_max, stance_end), as scipy's
+        ``success``."""
         return self.status in (Status.LIFTOFF, Status.T_MAX, Status.STANCE_END)
 
     def coord(self, name: str) -> np.ndarray:
@@ -194,6 +211,7 @@ class StanceResult:
     def summary(self) -> str:
         """A short human summary of the stance; "none" for every metric that is undefined."""
         m, p = self.metrics, self.params
+        end_ms = None if m.stance_end_t_s is None else m.stance_end_t_s * 1e3
         speed = "" if p.v0 is None else f", {p.v0 * 3.6:g} km/h"
         dt = (
             f", {len(self.t) - 1} adaptive steps"
@@ -211,7 +229,7 @@ class StanceResult:
             f"  active peak  {_at(m.active_peak_bw, m.active_peak_t_s)}",
             f"  loading rate {_num(m.loading_rate_bw_s, '.1f', ' BW/s')}"
             f" (max {_num(m.max_loading_rate_bw_s, '.1f', ' BW/s')})",
-            f"  stance end   {_num(None if m.stance_end_t_s is None else m.stance_end_t_s * 1e3, '.1f', ' ms')}"
+            f"  stance end   {_num(end_ms, '.1f', ' ms')}"
             + ("" if m.liftoff_t_s is None else " (liftoff)")
             + f", impulse {_num(m.impulse_bw_s, '.4f', ' BW*s')}",
         ]
@@ -255,11 +273,14 @@ def assemble_result(
     grf_x_n: np.ndarray | None = None,
     ground: str | None = None,
     reference: ReferenceInfo | None = None,
+    status: Status | None = None,
 ) -> StanceResult:
     """Build the :class:`StanceResult` of a run (shared by every engine).
 
     q, qd: (n, nq) in the coordinates of ``JOINTS[kind]``; t: (n,);
     grf_x_n: (n,) or None.  The vertical GRF is the Cole law of the states.
+    status: how the run ended, where not by liftoff or t_max (``stance_end``);
+    None: LIFTOFF with a liftoff time, else T_MAX.
     """
     grf_n = cole_force(q[:, 0], qd[:, 0], *params.cole, clamp=clamp)
     bw = params.body_weight
@@ -268,7 +289,8 @@ def assemble_result(
     for name, arr in (("grf", grf_n), ("horizontal grf", grf_x_n)):
         if arr is not None and not np.all(np.isfinite(arr)):
             raise SimulationError(f"the {name} is not finite; the run cannot be trusted")
-    status = Status.LIFTOFF if liftoff_t is not None else Status.T_MAX
+    if status is None:
+        status = Status.LIFTOFF if liftoff_t is not None else Status.T_MAX
     metrics = compute_metrics(
         t, grf_bw, body_mass_kg=params.body_mass, liftoff_t_s=liftoff_t, grf_x_bw=grf_x_bw
     )
@@ -283,7 +305,6 @@ def assemble_result(
         grf_x_bw=grf_x_bw,
         metrics=metrics,
         status=status,
-        message=status.message,
         params=params,
         kind=kind,
         engine=engine,

@@ -257,7 +257,8 @@ def test_a_run_that_ends_before_the_stance_does_gives_no_estimate():
 def test_the_coarsest_run_cut_short_gives_the_estimate_of_a_full_one(kind):
     """The estimate's coarsest run stops once it is twice as far off as the pair finer than it;
     the estimate equals the one from that run carried on to the stance's end."""
-    from grf_mujoco.engine.fast import run_cases, template_for
+    from grf_mujoco.engine.fast import template_for
+    from grf_mujoco.engine.flight import Case, Job, run_cases
 
     template = template_for(kind, "RK4", True)
     params = [make_params(), make_params(sole="hard", speed_kmh=20.0), make_params(b=1.2, d=0.6)]
@@ -268,11 +269,11 @@ def test_the_coarsest_run_cut_short_gives_the_estimate_of_a_full_one(kind):
         levels.append(round(math.log2(s.first_s / r.t[1])))  # the halvings it took
         for _ in range(levels[-1]):
             s = s.halved()
-        end = {0: r.metrics.stance_end_t_s}
+        end = r.metrics.stance_end_t_s
         coarse, coarser = (
-            run_cases(template, [(0, p, x)], t_max=T_MAX, stop="t_max", curves_only=True, ends=end)[
-                0
-            ]
+            run_cases(
+                template, [Job(Case(0, p), x, end)], t_max=T_MAX, stop="t_max", curves_only=True
+            )[0]
             for x in (s.doubled(), s.doubled().doubled())
         )
         assert r.error_estimate_bw == observed_estimate(r, coarse, coarser)

@@ -31,7 +31,8 @@ import pytest
 
 from grf_mujoco import simulate
 from grf_mujoco.engine.batch import simulate_many
-from grf_mujoco.engine.fast import Template, run_cases, writable
+from grf_mujoco.engine.fast import Template, writable
+from grf_mujoco.engine.flight import Case, Job, run_cases
 from grf_mujoco.engine.schedule import Schedule
 from grf_mujoco.engine.stop import STOP_MARGIN_BW, Progress, certain_stance_end, chunk_events
 from grf_mujoco.errors import ParameterError, SimulationError
@@ -179,15 +180,15 @@ def test_results_do_not_depend_on_the_chunks_threads_or_slots(kind, monkeypatch)
     for stop in ("liftoff", "stance"):
         base = run_cases(
             template,
-            [(i, p, Schedule.uniform(1e-4)) for i, p in cases],
+            [Job(Case(i, p), Schedule.uniform(1e-4)) for i, p in cases],
             t_max=0.3,
             stop=stop,
             nthread=2,
         )
-        monkeypatch.setattr("grf_mujoco.engine.fast.SLOTS_PER_LANE", 1)  # slots reused
+        monkeypatch.setattr("grf_mujoco.engine.flight.SLOTS_PER_LANE", 1)  # slots reused
         chunked = Schedule(1e-4, 1e-4, 1.0, 7)
         other = run_cases(
-            template, [(i, p, chunked) for i, p in cases], t_max=0.3, stop=stop, nthread=1
+            template, [Job(Case(i, p), chunked) for i, p in cases], t_max=0.3, stop=stop, nthread=1
         )
         monkeypatch.undo()
         assert sorted(base) == sorted(other) == [i for i, _ in cases]
@@ -331,7 +332,5 @@ def test_bad_stop_arguments_are_named():
         ParameterError, match="stop = 'sometimes': unknown; valid: liftoff, t_max, stance"
     ):
         simulate_many([make_params()], stop="sometimes")
-    with pytest.raises(ParameterError, match="stop = 'stance' contradicts stop_at_liftoff = False"):
-        simulate_many([make_params()], stop="stance", stop_at_liftoff=False)
     with pytest.raises(ParameterError, match="dt = -1"):
         simulate_many([make_params()], dt=-1.0, errors="return")

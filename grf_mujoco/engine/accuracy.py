@@ -20,10 +20,12 @@ from typing import NamedTuple
 import numpy as np
 
 from grf_mujoco.checks import check_choice, check_number
-from grf_mujoco.engine.fast import Curve, Image, Outcome, Template, run_cases
+from grf_mujoco.engine.fast import Curve, Template
+from grf_mujoco.engine.flight import Case, Enough, Job, Outcome, run_cases
 from grf_mujoco.engine.loop import PreparedModel, run_stance
 from grf_mujoco.engine.numerics import DEFAULT_DT, DEFAULT_INTEGRATOR, INTEGRATORS
-from grf_mujoco.engine.schedule import MAX_STEPS, Schedule, adaptive_schedule
+from grf_mujoco.engine.schedule import MAX_SCHEDULE_STEPS, Schedule, adaptive_schedule
+from grf_mujoco.engine.stop import Stop
 from grf_mujoco.engine.timestep import fastest_rates, not_linearisable
 from grf_mujoco.errors import AccuracyWarning, SimulationError
 from grf_mujoco.params import Params
@@ -49,7 +51,8 @@ class Numerics(NamedTuple):
     def of(
         cls, dt: float | None, integrator: str | None, clamp: bool | None, tol_bw: float | None
     ) -> Numerics:
-        """Checked numerics; an explicit integrator other than RK4 without dt steps at DEFAULT_DT."""
+        """Checked numerics; an explicit integrator other than RK4 without dt steps at
+        DEFAULT_DT."""
         tol = DEFAULT_TOL_BW if tol_bw is None else check_number("tol_bw", tol_bw, "BW")
         if integrator is not None:
             check_choice("integrator", integrator, INTEGRATORS)
@@ -109,7 +112,7 @@ def run_adaptive(
     *,
     tol_bw: float,
     t_max: float,
-    stop: str,
+    stop: Stop,
     nthread: int | None = None,
 ) -> dict[int, Outcome]:
     """Each case at steps of its own, refined until its GRF error estimate meets tol_bw.
@@ -121,9 +124,9 @@ def run_adaptive(
     estimate.  A case whose estimate exceeds tol_bw runs again on its
     schedule halved, the runs before serving as the coarser ones where they
     reach its stance's end, while that can succeed within MAX_REFINEMENTS
-    halvings and MAX_STEPS steps (judged from how fast its estimate falls);
+    halvings and MAX_SCHEDULE_STEPS steps (judged from how fast its estimate falls);
     else it fails with a SimulationError saying so.  Outcomes as
-    :func:`~grf_mujoco.engine.fast.run_cases`.
+    :func:`~grf_mujoco.engine.flight.run_cases`.
     """
     outcomes: dict[int, Outcome] = {}
     params = dict(cases)
@@ -138,12 +141,13 @@ def run_adaptive(
         i: adaptive_schedule(p, tol_bw, t_max, rate=rate)
         for (i, p), rate in zip(params.items(), rates[np.isfinite(rates)])
     }
-    run = functools.partial(_run, template, t_max=t_max, nthread=nthread, images={})
+    run = functools.partial(_run, template, t_max=t_max, nthread=nthread)
+    batch = {i: Case(i, p) for i, p in params.items()}  # what a case's runs share
     checks: dict[int, tuple[Outcome, Outcome]] = {}  # each case's coarse and coarser run
     refinement = _Refinement(tol_bw, t_max)
     for level in range(MAX_REFINEMENTS + 1):
-        main = run(params, schedules, stop=stop)
-        checks = _check_runs(run, params, schedules, main, checks)
+        main = run([Job(batch[i], schedules[i]) for i in params], stop=stop)
+        checks = _check_runs(run, batch, schedules, main, checks)
         again = {}
         for i, outcome in main.items():
             verdict = refinement.judge(
@@ -163,7 +167,7 @@ def run_adaptive(
 
 def _check_runs(
     run,
-    params: dict[int, Params],
+    batch: dict[int, Case],
     schedules: dict[int, Schedule],
     main: dict[int, Outcome],
     before: dict[int, tuple[Outcome, Outcome]],
@@ -179,16 +183,14 @@ def _check_runs(
     """
     ends = {i: r.metrics.stance_end_t_s for i, r in main.items() if isinstance(r, StanceResult)}
     out = {i: before.get(i, (None, None)) for i in ends}
-    missing = {i: params[i] for i in ends if not _covers(out[i][0], main[i], ends[i])}
+    missing = [i for i in ends if not _covers(out[i][0], main[i], ends[i])]
     fresh = run(
-        missing,
-        {i: schedules[i].doubled() for i in missing},
-        stop="t_max",
+        [Job(batch[i], schedules[i].doubled(), ends[i]) for i in missing],
+        stop=Stop.T_MAX,
         curves_only=True,
-        ends=ends,
     )
     out.update({i: (curve, out[i][1]) for i, curve in fresh.items()})
-    enough = {}
+    enough: dict[int, Enough] = {}
     for i in ends:
         coarse = out[i][0]
         near = (
@@ -197,14 +199,11 @@ def _check_runs(
             else math.inf
         )
         if 0.0 < near < math.inf and not _covers(out[i][1], coarse, ends[i]):  # else not needed
-            enough[i] = (coarse.grf_bw[::2][: _compared(coarse, ends[i])], 2.0 * near)
+            enough[i] = Enough(coarse.grf_bw[::2][: _compared(coarse, ends[i])], 2.0 * near)
     fresh = run(
-        {i: params[i] for i in enough},
-        {i: schedules[i].doubled().doubled() for i in enough},
-        stop="t_max",
+        [Job(batch[i], schedules[i].doubled().doubled(), ends[i], e) for i, e in enough.items()],
+        stop=Stop.T_MAX,
         curves_only=True,
-        ends=ends,
-        enough=enough,
     )
     out.update({i: (out[i][0], curve) for i, curve in fresh.items()})
     return out
@@ -269,7 +268,7 @@ class _Refinement:
         if (
             level == MAX_REFINEMENTS
             or (math.isfinite(before) and level + needed > MAX_REFINEMENTS)
-            or finer.steps_to(self.t_max) > MAX_STEPS
+            or finer.steps_to(self.t_max) > MAX_SCHEDULE_STEPS
         ):
             return _not_met(outcome, estimate, self.tol_bw, level)
         return finer
@@ -282,7 +281,7 @@ def run_fixed(
     dt: float,
     tol_bw: float,
     t_max: float,
-    stop: str,
+    stop: Stop,
     nthread: int | None = None,
 ) -> dict[int, Outcome]:
     """Each case at the caller's uniform dt, with the estimate of its error from a run at dt/2.
@@ -291,17 +290,15 @@ def run_fixed(
     (order >= 1).  A result whose estimate exceeds tol_bw is returned (the
     caller chose the numerics) with an AccuracyWarning and its message saying so.
     """
-    params = dict(cases)
-    run = functools.partial(_run, template, t_max=t_max, nthread=nthread, images={})
-    runs = run(params, {i: Schedule.uniform(dt) for i in params}, stop=stop)
+    run = functools.partial(_run, template, t_max=t_max, nthread=nthread)
+    batch = {i: Case(i, p) for i, p in cases}
+    runs = run([Job(case, Schedule.uniform(dt)) for case in batch.values()], stop=stop)
     ends = {i: r.metrics.stance_end_t_s for i, r in runs.items() if isinstance(r, StanceResult)}
     # to the end of each stance, on through any liftoff of its own (see _check_runs)
     finer = run(
-        {i: params[i] for i in ends},
-        {i: Schedule.uniform(dt / 2) for i in ends},
-        stop="t_max",
+        [Job(batch[i], Schedule.uniform(dt / 2), end) for i, end in ends.items()],
+        stop=Stop.T_MAX,
         curves_only=True,
-        ends=ends,
     )
     outcomes: dict[int, Outcome] = {}
     for i, outcome in runs.items():
@@ -318,16 +315,12 @@ def run_fixed(
 
 
 def _flag_fixed(result: StanceResult) -> StanceResult:
-    """A warning and a message when a run at the caller's numerics misses its tolerance."""
+    """A warning when a run at the caller's numerics misses its tolerance (its message says so,
+    :attr:`~grf_mujoco.result.StanceResult.message`)."""
     if result.error_estimate_bw <= result.tol_bw:
         return result
-    note = (
-        f"; its GRF error estimate {result.error_estimate_bw:.2g} BW exceeds the tolerance "
-        f"{result.tol_bw:.2g} BW at dt = {result.dt:g} s ({result.integrator}): use a smaller "
-        "dt, or leave dt and the integrator to the engine"
-    )
-    warnings.warn(f"{result.message}{note}", AccuracyWarning, stacklevel=4)
-    return dataclasses.replace(result, message=result.message + note)
+    warnings.warn(result.message, AccuracyWarning, stacklevel=4)
+    return result
 
 
 def _not_met(
@@ -338,9 +331,9 @@ def _not_met(
         f"the GRF error estimate {estimate:.2g} BW exceeds tol_bw = {tol_bw:g} BW after "
         f"{halvings} halvings of the steps ({len(steps)} steps, smallest {steps.min():.2g} s), "
         "and halving them further cannot meet it within "
-        f"{MAX_REFINEMENTS} halvings or {MAX_STEPS} steps: the equations are too stiff or "
-        "singular here (a Cole exponent far from the presets?); give a larger tol_bw, or an "
-        "explicit dt to run it with its estimate reported",
+        f"{MAX_REFINEMENTS} halvings or {MAX_SCHEDULE_STEPS} steps: the equations are too "
+        "stiff or singular here (a Cole exponent far from the presets?); give a larger "
+        "tol_bw, or an explicit dt to run it with its estimate reported",
         time=0.0,
         state=np.concatenate([result.q[0], result.qd[0]]),
     )
@@ -348,30 +341,17 @@ def _not_met(
 
 def _run(
     template: Template,
-    params: dict[int, Params],
-    schedules: dict[int, Schedule],
+    jobs: list[Job],
     *,
     t_max: float,
-    stop: str,
+    stop: Stop,
     nthread: int | None,
     curves_only: bool = False,
-    images: dict[int, Image] | None = None,
-    ends: dict[int, float] | None = None,
-    enough: dict | None = None,
 ) -> dict[int, Outcome]:
-    cases = [(i, params[i], schedules[i]) for i in params]
-    if not cases:
+    if not jobs:
         return {}
     return run_cases(
-        template,
-        cases,
-        t_max=t_max,
-        stop=stop,
-        nthread=nthread,
-        curves_only=curves_only,
-        images=images,
-        ends=ends,
-        enough=enough,
+        template, jobs, t_max=t_max, stop=stop, nthread=nthread, curves_only=curves_only
     )
 
 

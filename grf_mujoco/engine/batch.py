@@ -15,20 +15,29 @@ reports its own time, state and MuJoCo's warning text, in its place.
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Sequence
 
 from grf_mujoco.checks import check_choice, check_t_max
 from grf_mujoco.engine.accuracy import Numerics, estimate_loop, run_adaptive, run_fixed
 from grf_mujoco.engine.fast import template_for
+from grf_mujoco.engine.flight import RunAlone
 from grf_mujoco.engine.loop import n_steps_of, prepare_model, run_stance
 from grf_mujoco.engine.numerics import DEFAULT_DT
-from grf_mujoco.engine.stop import STOPS
+from grf_mujoco.engine.stop import STOPS, Stop
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.model import KINDS
 from grf_mujoco.params import DEFAULT_T_MAX, Params, check_plausible
 from grf_mujoco.result import StanceResult
 
 Outcomes = dict[int, StanceResult | ParameterError | SimulationError]
+
+
+class Errors(enum.StrEnum):
+    """What ``simulate_many`` does with a failed case (the value is the name users pass)."""
+
+    RAISE = "raise"  # raise the first failure
+    RETURN = "return"  # return it in the case's place
 
 
 def simulate_many(
@@ -39,11 +48,10 @@ def simulate_many(
     t_max: float = DEFAULT_T_MAX,
     integrator: str | None = None,
     clamp: bool | None = None,
-    stop_at_liftoff: bool = True,
     nthread: int | None = None,
-    errors: str = "raise",
+    errors: Errors | str = Errors.RAISE,
     allow_unphysical: bool = False,
-    stop: str | None = None,
+    stop: Stop | str = Stop.LIFTOFF,
     tol_bw: float | None = None,
 ) -> list[StanceResult | ParameterError | SimulationError]:
     """Simulate one stance per parameter set, in parallel.
@@ -52,17 +60,17 @@ def simulate_many(
       params: the parameter sets, length nbatch.
       model: ``"4dof"`` or ``"5dof"`` (one kind per batch: rollout needs
         models of one size).
-      dt, t_max, integrator, clamp, stop_at_liftoff, tol_bw: as in
+      dt, t_max, integrator, clamp, tol_bw: as in
         :func:`~grf_mujoco.engine.stance.simulate`, shared by every case
         (each case gets steps of its own for tol_bw).
       nthread: threads, each rolling out a lane of the cases (default: one per CPU).
       allow_unphysical: as :func:`~grf_mujoco.engine.stance.simulate`.
-      errors: ``"raise"`` the first failure, or ``"return"`` it in its place
-        in the list: a case's ParameterError (parameters MuJoCo cannot take)
-        or SimulationError (the run failed), at any position.
-      stop: when a case's run ends (replaces ``stop_at_liftoff`` when given):
-        ``"liftoff"`` (else at t_max; ``stop_at_liftoff=True``), ``"t_max"``
-        (``stop_at_liftoff=False``), or ``"stance"``: at liftoff or once the
+      errors: :class:`Errors`: ``"raise"`` the first failure, or ``"return"``
+        it in its place in the list: a case's ParameterError (parameters
+        MuJoCo cannot take) or SimulationError (the run failed), at any position.
+      stop: when a case's run ends (:class:`~grf_mujoco.engine.stop.Stop`):
+        ``"liftoff"`` (else at t_max; ``simulate(stop_at_liftoff=True)``),
+        ``"t_max"`` (``stop_at_liftoff=False``), or ``"stance"``: at liftoff or once the
         stance's end is certain (status ``stance_end``), whichever is first
         (:mod:`grf_mujoco.engine.stop`).  Its arrays are a prefix of the
         ``"liftoff"`` run's, its metrics that run's, but for a foot that lifts
@@ -79,9 +87,9 @@ def simulate_many(
     Returns:
       A list of length nbatch of results (or errors, with ``errors="return"``).
     """
-    check_choice("errors", errors, ("raise", "return"))
+    errors = Errors(check_choice("errors", errors, tuple(Errors)))
     _check_shared(model, nthread)
-    stop = _stop_of(stop, stop_at_liftoff)
+    stop = Stop(check_choice("stop", stop, STOPS))
     numerics = Numerics.of(dt, integrator, clamp, tol_bw)
     t_max = check_t_max(t_max, dt)
     params = list(params)
@@ -100,7 +108,7 @@ def run_batch(
     numerics: Numerics,
     *,
     t_max: float,
-    stop: str,
+    stop: Stop,
     nthread: int | None = None,
 ) -> Outcomes:
     """Each case's result or error by index, on the fast path (checked cases of one kind)."""
@@ -116,13 +124,13 @@ def run_batch(
     )
     params = dict(cases)
     for i, outcome in outcomes.items():
-        if outcome is None:  # MuJoCo warned, or cannot hold it written: the case reports itself
+        if isinstance(outcome, RunAlone):  # the case reports itself in simulate()'s words
             outcomes[i] = _alone(params[i], kind, numerics, t_max, stop)
     return outcomes
 
 
 def _accepted(
-    params: list, out: list, allow_unphysical: bool, errors: str
+    params: list, out: list, allow_unphysical: bool, errors: Errors
 ) -> list[tuple[int, Params]]:
     """The (index, params) that may run; each implausible case's error in its place in ``out``.
 
@@ -151,24 +159,15 @@ def _check_shared(model: str, nthread: int | None) -> None:
         raise ParameterError(f"nthread = {nthread!r}: must be a whole number >= 1 (or None)")
 
 
-def _stop_of(stop: str | None, stop_at_liftoff: bool) -> str:
-    if stop is None:
-        return "liftoff" if stop_at_liftoff else "t_max"
-    check_choice("stop", stop, STOPS)
-    if not stop_at_liftoff and stop != "t_max":
-        raise ParameterError(f"stop = {stop!r} contradicts stop_at_liftoff = False: give one")
-    return stop
-
-
-def _fail(exc: Exception, errors: str) -> Exception:
-    if errors == "raise":
+def _fail(exc: Exception, errors: Errors) -> Exception:
+    if errors == Errors.RAISE:
         raise exc
     return exc
 
 
-def _alone(p: Params, kind: str, numerics: Numerics, t_max: float, stop: str):
+def _alone(p: Params, kind: str, numerics: Numerics, t_max: float, stop: Stop):
     """One case through the stepping loop with the plugin (at DEFAULT_DT when the engine picks)."""
-    stop_at_liftoff = stop != "t_max"
+    stop_at_liftoff = stop != Stop.T_MAX
     try:
         prep = prepare_model(
             p,

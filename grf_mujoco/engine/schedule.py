@@ -43,7 +43,10 @@ LARGEST_LAMBDA_DT = 1.28
 #: speed x ka x sole grid (a coarser start refines more cases, each at twice
 #: the cost; the estimate's honesty is tested over the whole box)
 REFERENCE_TOL_BW = 1e-3
-MAX_STEPS = 50_000  # steps of one run on a schedule: ~0.3 s of one core
+#: steps of one run on a schedule the engine picked (~0.3 s of one core): a case that needs
+#: more has a contact too stiff for a runner, refused before running.  Not loop.MAX_STEPS,
+#: which bounds a run at the caller's own uniform dt (its memory, not its plausibility)
+MAX_SCHEDULE_STEPS = 50_000
 
 
 @dataclasses.dataclass(frozen=True)
@@ -98,7 +101,8 @@ class Schedule:
         )
 
     def steps_to(self, t_end: float) -> int:
-        """How many steps reach t_end (s) from touchdown (whole chunks of growth, then single steps)."""
+        """How many steps reach t_end (s) from touchdown (whole chunks of growth, then single
+        steps)."""
         if self.is_uniform:
             return int(math.ceil(t_end / self.first_s - 1e-9))
         n, t, k = 0, 0.0, 0
@@ -181,14 +185,14 @@ def landing_on(schedule: Schedule, t_end: float) -> Schedule:
 
 
 def check_steps(schedule: Schedule, t_max: float, params: Params, kind: str) -> int:
-    """The steps of a run to t_max; refused, before running, over MAX_STEPS."""
+    """The steps of a run to t_max; refused, before running, over MAX_SCHEDULE_STEPS."""
     n = schedule.steps_within(t_max)
-    if n > MAX_STEPS:
+    if n > MAX_SCHEDULE_STEPS:
         raise SimulationError(
             f"this case needs {n:.3g} steps (largest {schedule.largest_s:.2g} s, which its "
-            f"contact's stiffness bounds) to reach t_max = {t_max:g} s, over the {MAX_STEPS} a "
-            "run may take: the sole is too stiff for a runner (check Ac, a, b), or give a "
-            "shorter t_max",
+            f"contact's stiffness bounds) to reach t_max = {t_max:g} s, over the "
+            f"{MAX_SCHEDULE_STEPS} a run may take: the sole is too stiff for a runner "
+            "(check Ac, a, b), or give a shorter t_max",
             time=0.0,
             state=np.concatenate(
                 [touchdown_positions(params, kind), touchdown_velocities(params, kind)]

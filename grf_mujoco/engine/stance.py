@@ -13,6 +13,8 @@ The engines "reference" and "printed" are the scipy integrator
 
 from __future__ import annotations
 
+import importlib
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +40,7 @@ from grf_mujoco.engine.loop import (
     step_states,
     warning_names,
 )
+from grf_mujoco.engine.stop import Stop
 from grf_mujoco.params import DEFAULT_T_MAX, Params, check_plausible, make_params
 from grf_mujoco.result import StanceResult
 
@@ -53,6 +56,7 @@ __all__ = [
     "liftoff_time",
     "n_steps_of",
     "prepare_model",
+    "register_engine",
     "result_of",
     "run_from_state",
     "run_stance",
@@ -60,6 +64,33 @@ __all__ = [
     "step_states",
     "warning_names",
 ]
+
+
+#: the engines other than MuJoCo: name -> "module:function", a ``simulate_engine(engine,
+#: params, *, model, dt, t_max, integrator, clamp, ground, stop_at_liftoff,
+#: allow_unphysical)`` imported on first use.  By name, not by import: the engine stays
+#: below them (they import the model and results, never the engine), and scipy's ODE
+#: solvers or OpenSim load only when asked for
+OTHER_ENGINES: dict[str, str] = {
+    "reference": "grf_mujoco.reference:simulate_engine",
+    "printed": "grf_mujoco.reference:simulate_engine",
+    "opensim": "grf_mujoco.opensim.engine:simulate_engine",
+}
+if ENGINES != ("mujoco", *OTHER_ENGINES):  # pragma: no cover - the two lists are one list
+    raise AssertionError("loop.ENGINES and stance.OTHER_ENGINES disagree")
+
+
+def register_engine(name: str, target: str) -> None:
+    """Add (or replace) an engine ``name`` run by ``target``, "module:function"."""
+    module, _, function = target.partition(":")
+    if not (name and module and function) or name == "mujoco":
+        raise ValueError(f"engine {name!r} -> {target!r}: give a name and 'module:function'")
+    OTHER_ENGINES[name] = target
+
+
+def _engine_function(engine: str) -> Callable[..., StanceResult]:
+    module, _, function = OTHER_ENGINES[engine].partition(":")
+    return getattr(importlib.import_module(module), function)
 
 
 def _check_run_types(
@@ -128,7 +159,7 @@ def simulate(
     TypeError (a wrong type, named) or SimulationError (a failed run: time,
     state and a suggestion).
     """
-    check_choice("engine", engine, ENGINES)
+    check_choice("engine", engine, ("mujoco", *OTHER_ENGINES))
     _check_run_types(
         params,
         model,
@@ -174,10 +205,7 @@ def simulate(
 
 
 def _other_engine(engine: str, params: Params | None, model, run: dict) -> StanceResult:
-    from grf_mujoco import opensim, reference  # lazy: scipy's ODE solvers load only when used
-
-    other = opensim.engine if engine == "opensim" else reference
-    return other.simulate_engine(engine, params, model=model, **run)
+    return _engine_function(engine)(engine, params, model=model, **run)
 
 
 def _fast(
@@ -197,7 +225,7 @@ def _fast(
         kind,
         numerics,
         t_max=t_max,
-        stop="liftoff" if stop_at_liftoff else "t_max",
+        stop=Stop.LIFTOFF if stop_at_liftoff else Stop.T_MAX,
         nthread=1,
     )[0]
     if not isinstance(outcome, StanceResult):

@@ -22,6 +22,7 @@ whatever the chunk size.
 
 from __future__ import annotations
 
+import enum
 from typing import NamedTuple
 
 import numpy as np
@@ -38,7 +39,16 @@ from grf_mujoco.metrics import (
 )
 from grf_mujoco.params import Params
 
-STOPS = ("liftoff", "t_max", "stance")
+
+class Stop(enum.StrEnum):
+    """When a case's run ends (``simulate_many(stop=...)``; the value is the name users pass)."""
+
+    LIFTOFF = "liftoff"  # at liftoff, else at t_max
+    T_MAX = "t_max"  # at t_max, through any liftoff
+    STANCE = "stance"  # at liftoff or once the stance's end is certain, whichever is first
+
+
+STOPS = tuple(stop.value for stop in Stop)
 #: the rise above the deep minimum that makes the stance's end certain: any
 #: margin >= PROMINENCE_BW is exact; twice it leaves room for round-off
 STOP_MARGIN_BW = 2.0 * PROMINENCE_BW
@@ -52,10 +62,21 @@ def _grown(rows: np.ndarray, need: int) -> np.ndarray:
     return out
 
 
+class How(enum.StrEnum):
+    """How a run rolled out in chunks ended (:class:`End`)."""
+
+    LIFTOFF = "liftoff"  # the foot left the ground
+    T_MAX = "t_max"  # its last step (t_max, or a check run's own end)
+    STANCE_END = "stance_end"  # the stance's end became certain (Stop.STANCE)
+    UNPHYSICAL = "unphysical"  # a state check_state rejects
+    WARNED = "warned"  # MuJoCo warned (and reset the data)
+    ENOUGH = "enough"  # a check run differs enough from its target (flight.Enough)
+
+
 class End(NamedTuple):
     """How and where (sample index from touchdown) a case ended."""
 
-    how: str  # "liftoff", "t_max", "stance_end", "unphysical", "warned" or "enough" (run_cases)
+    how: How
     sample: int
     liftoff_t: float | None = None
 
@@ -91,7 +112,7 @@ class Progress:
     Args:
       state0: the touchdown state (mjSTATE_FULLPHYSICS: time, qpos, qvel), (nstate,).
       t_max: the end of a run without liftoff (s).
-      stop: one of :data:`STOPS`.
+      stop: when the run ends (:class:`Stop`).
       schedule: the steps the case runs with.
       n_steps: the steps to t_max (``schedule.steps_within(t_max)``, if the caller has it).
     """
@@ -103,12 +124,12 @@ class Progress:
         state0: np.ndarray,
         *,
         t_max: float,
-        stop: str,
+        stop: Stop,
         schedule: Schedule,
         clamp: bool,
         n_steps: int | None = None,
     ) -> None:
-        self.params, self.kind, self.stop = params, kind, stop
+        self.params, self.kind, self.stop = params, kind, Stop(stop)
         self.schedule, self.clamp = schedule, clamp
         self.n_steps = schedule.steps_within(t_max) if n_steps is None else n_steps
         self.k = 0  # the chunks recorded
@@ -124,7 +145,8 @@ class Progress:
         return self._states[: end + 1]
 
     def sensors(self, end: int) -> np.ndarray:
-        """The recorded sensor rows of samples 0..end (fewer if not yet computed), (≤ end + 1, nsensordata)."""
+        """The recorded sensor rows of samples 0..end (fewer if not yet computed),
+        (≤ end + 1, nsensordata)."""
         return self._sensors[: min(end + 1, self.n)]
 
     def append(self, states: np.ndarray, sensors: np.ndarray | None) -> None:
@@ -142,7 +164,8 @@ class Progress:
         self.n, self.k = n + k, self.k + 1
 
     def times(self, states: np.ndarray) -> np.ndarray:
-        """The sample times of states 0..n (s), (n + 1,): dt × i for a uniform step, as simulate()."""
+        """The sample times of states 0..n (s), (n + 1,): dt × i for a uniform step, as
+        simulate()."""
         if self.schedule.is_uniform:
             return self.schedule.first_s * np.arange(len(states))
         return states[:, 0] - states[0, 0]
@@ -183,7 +206,7 @@ class Progress:
             prev = states[liftoff - 1] if liftoff else before
             ends.append(
                 End(
-                    "liftoff",
+                    How.LIFTOFF,
                     i,
                     self.liftoff_time(
                         i, prev[0] - t0, states[liftoff, 0] - t0, prev[1], states[liftoff, 1]
@@ -191,18 +214,18 @@ class Progress:
                 )
             )
         if self.n >= self.n_steps:
-            ends.append(End("t_max", self.n_steps))
+            ends.append(End(How.T_MAX, self.n_steps))
         if maybe_stance_end:
             q = self.states(self.n)  # the exact test, on the curve the result will hold
             certain = certain_stance_end(self.times(q), self._grf_bw(q))
             if certain is not None:
-                ends.append(End("stance_end", certain))
+                ends.append(End(How.STANCE_END, certain))
         end = min(ends, key=lambda e: e.sample) if ends else None
         last = end.sample if end is not None else self.n
         if stall < k and s + stall <= last:  # the sample before the stall may be reset already
-            return End("warned", s + stall)
+            return End(How.WARNED, s + stall)
         if s + 1 + bad <= last:
-            return End("unphysical", s + 1 + bad)
+            return End(How.UNPHYSICAL, s + 1 + bad)
         return end
 
     def _grf_bw(self, states: np.ndarray) -> np.ndarray:
@@ -235,7 +258,8 @@ class StanceWatch:
         self.peak[j], self.lowest[j], self.triggered[j] = 0.0, np.inf, False
 
     def update(self, slots: np.ndarray, states: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """Add a chunk, states (na, k, nstate) at times t (na, k) from touchdown; which may be done."""
+        """Add a chunk, states (na, k, nstate) at times t (na, k) from touchdown; which may be
+        done."""
         nq = (states.shape[2] - 1) // 2
         coeffs = [c[:, None] for c in self.coeffs[slots].T]
         y = cole_force(states[:, :, 1], states[:, :, 1 + nq], *coeffs, clamp=self.clamp)
