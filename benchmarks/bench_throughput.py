@@ -1,6 +1,7 @@
-"""Stances per second, every way this package runs a stance, each with its measured error, in one run.
+"""Stances per second, every way this package runs a stance, each with its error, in one run.
 
     python benchmarks/bench_throughput.py [--sizes 100 1000 10000] [--out benchmarks/results.md]
+    python benchmarks/bench_throughput.py --quick   # the ratios only, small sizes (~2 min)
 
 For each model (5-DOF, 4-DOF), on the same sample of parameter sets (the
 presets and soles at 5-30 km/h, each parameter jittered by up to 10 %):
@@ -17,10 +18,10 @@ presets and soles at 5-30 km/h, each parameter jittered by up to 10 %):
 * the floor: MuJoCo's ``rollout`` of as many steps per stance as the 1e-3
   path rolled out (its run, the two coarser ones of the estimate, the
   refinements: counted), nothing else, on 1 thread and on all cores;
-* end to end: ``grf-mujoco sweep --tol 1e-3`` of 10,000 5-DOF cases, a
-  6-parameter Sobol' study at N = 1024 with second order (14,336 stances), and
-  the ``reproduce`` model grid (the MuJoCo cases; the printed equations and
-  the measured data aside).
+* the ratios of issue 24 (:mod:`throughput_ratios`): a raw fixed-step
+  rollout of the shipped plugin model, and every path (simulate_many, the
+  floor, the sweep, sensitivity, reproduce and fit commands end to end, the
+  reference) as a multiple of it and of the floor, in the same run.
 
 Prints a table and writes it to ``--out`` (Markdown, with the machine).
 Rates are wall clock; the machine may be shared, so compare rows of one run
@@ -33,15 +34,13 @@ import argparse
 import copy
 import os
 import platform
-import subprocess
-import sys
-import tempfile
 import time
 from pathlib import Path
 
 import mujoco
 import numpy as np
 from mujoco import rollout
+from throughput_ratios import ratios
 
 from grf_mujoco import make_params, simulate
 from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW, STUDY_TOL_BW
@@ -87,7 +86,7 @@ def true_error(results, references) -> float:
 
 
 class Bench:
-    """The rows of one model: (path, threads and batch, stances/s, CPU ms/stance, error, estimate)."""
+    """A model's rows: (path, threads and batch, stances/s, CPU ms/stance, error, estimate)."""
 
     def __init__(self, kind: str, cores: int) -> None:
         self.kind, self.cores, self.rows = kind, cores, []
@@ -213,70 +212,6 @@ def floor(kind: str, steps: int, threads: int) -> tuple[float, float]:
     return n / wall, 1e3 * cpu / n
 
 
-def end_to_end(cores: int) -> list[str]:
-    """The sweep command on 10,000 5-DOF cases, and the reproduce model grid."""
-    lines = []
-    speeds = ",".join(f"{v:.4g}" for v in np.linspace(6.0, 24.0, 100))
-    kas = ",".join(f"{v:.4g}" for v in np.linspace(3.0, 30.0, 50))
-    with tempfile.TemporaryDirectory() as tmp:
-        cmd = [
-            sys.executable,
-            "-m",
-            "grf_mujoco.cli",
-            "sweep",
-            "--model",
-            "5dof",
-            "--tol",
-            str(STUDY_TOL_BW),
-            "--grid",
-            f"speed={speeds}",
-            "--grid",
-            f"ka={kas}",
-            "--grid",
-            "sole=soft,hard",
-            "--out",
-            str(Path(tmp) / "sweep"),
-        ]
-        wall, _, proc = timed(lambda: subprocess.run(cmd, capture_output=True, text=True))
-        said = proc.stdout.strip().splitlines()[-1] if proc.returncode == 0 else proc.stderr
-        lines.append(
-            f"* `grf-mujoco sweep --tol 1e-3`, 10,000 5-DOF cases (100 speeds x 50 ka "
-            f"x 2 soles), {cores} cores: {wall:.1f} s end to end, the interpreter's "
-            f'start and the files included; it said: "{said}".'
-        )
-    from grf_mujoco.study.paper_cases import study_cases
-    from grf_mujoco.study.sweep import run_cases
-
-    with tempfile.TemporaryDirectory() as tmp:
-        cmd = [
-            sys.executable,
-            "-m",
-            "grf_mujoco.cli",
-            "sensitivity",
-            "--params",
-            "speed,a,ka,kk,b,c",
-            "--n",
-            "1024",
-            "--no-progress",
-            "--out",
-            str(Path(tmp) / "s"),
-        ]
-        wall, _, proc = timed(lambda: subprocess.run(cmd, capture_output=True, text=True))
-        said = proc.stdout.strip().splitlines()[-1] if proc.returncode == 0 else proc.stderr
-        lines.append(
-            f"* `grf-mujoco sensitivity --params speed,a,ka,kk,b,c --n 1024` (Saltelli "
-            f"with second order, tol 1e-3), {cores} cores: {wall:.1f} s end to end; it "
-            f'said: "{said}".'
-        )
-    specs = [c.spec for c in study_cases(engines=("mujoco",))]
-    wall, cpu, _ = timed(lambda: run_cases(specs, workers=cores, keep_curves=True))
-    lines.append(
-        f"* `reproduce`'s MuJoCo model grid ({len(specs)} runs, curves kept, default "
-        f"tolerance): {wall:.2f} s wall, {cpu:.2f} s CPU."
-    )
-    return lines
-
-
 def table(results: dict[str, list[tuple]]) -> str:
     lines = [
         "| model | path | threads, batch | stances/s | CPU ms/stance | max GRF error (BW) "
@@ -307,38 +242,46 @@ def cpu_name() -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10000])
+    ap.add_argument("--quick", action="store_true", help="the ratios only, at small sizes")
+    ap.add_argument("--ratios-only", action="store_true", help="the ratios only, full sizes")
     ap.add_argument("--out", type=Path, default=Path(__file__).with_name("results.md"))
     args = ap.parse_args()
     cores = os.cpu_count() or 1
     load = os.getloadavg()[0]
     t0 = time.perf_counter()
-    results = {kind: bench_kind(kind, args.sizes, cores) for kind in ("5dof", "4dof")}
-    text = table(results)
-    print(text)
-    tail = "\n".join(end_to_end(cores))
-    print(tail)
+    text = ""
+    if not (args.quick or args.ratios_only):
+        results = {kind: bench_kind(kind, args.sizes, cores) for kind in ("5dof", "4dof")}
+        text = table(results)
+        print(text)
+    ratio_text, _ = ratios(cores, quick=args.quick)
     machine = (
         f"{cpu_name()}, {cores} cores, {platform.python_implementation()} "
         f"{platform.python_version()}, MuJoCo {mujoco.__version__}; load average "
         f"{load:.1f} at the start, {os.getloadavg()[0]:.1f} at the end; "
         f"{time.perf_counter() - t0:.0f} s in all"
     )
-    command = f"python benchmarks/bench_throughput.py --sizes {' '.join(map(str, args.sizes))}"
-    body = (
-        f"# Throughput\n\n`{command}`\n\nMachine: {machine}.  t_max = {T_MAX} s, clamped; "
-        "batches stop each case at its stance's end; the sample: presets x soles at 5-30 "
-        "km/h, jittered by up to 10 %.  stances/s is wall clock of one run; CPU ms/stance "
-        "is the process's CPU time (all threads) per stance.  The errors are against the "
-        f"reference integrator on {N_CHECKED} other cases of the same kind, over each "
-        "stance; the estimate is the largest the results reported.  The floor is MuJoCo's "
-        "rollout of as many RK4 steps per stance as the 1e-3 path rolled out (its run, the "
-        "two coarser runs of the estimate and the refinements, counted), nothing else.\n\n"
-        f"{text}\n\n{tail}\n"
-    )
-    tmp = args.out.with_suffix(".tmp")
-    tmp.write_text(body)
-    tmp.replace(args.out)
-    print(f"wrote {args.out}")
+    flags = f"--sizes {' '.join(map(str, args.sizes))}"
+    flags = "--quick" if args.quick else "--ratios-only" if args.ratios_only else flags
+    body = f"`python benchmarks/bench_throughput.py {flags}`\n\nMachine: {machine}.\n\n"
+    if text:
+        body += (
+            f"t_max = {T_MAX} s, clamped; batches stop each case at its stance's end; the "
+            "sample: presets x soles at 5-30 km/h, jittered by up to 10 %.  stances/s is wall "
+            "clock of one run; CPU ms/stance is the process's CPU time (all threads) per "
+            f"stance.  The errors are against the reference integrator on {N_CHECKED} other "
+            "cases of the same kind, over each stance; the estimate is the largest the "
+            "results reported.  The floor is MuJoCo's rollout of as many RK4 steps per stance "
+            "as the 1e-3 path rolled out (its run, the two coarser runs of the estimate and "
+            f"the refinements, counted), nothing else.\n\n{text}\n\n"
+        )
+    body += f"### Ratios, 5-DOF, {cores} cores\n\n{ratio_text}\n"
+    print(f"\n{body}")
+    if not (args.quick or args.ratios_only):
+        tmp = args.out.with_suffix(".tmp")
+        tmp.write_text(f"# Throughput\n\n{body}")
+        tmp.replace(args.out)
+        print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":

@@ -10,11 +10,11 @@ Two readings of the spec are fixed here (see models/README.md):
   local minimum at or after 80 ms that falls below half of the highest GRF
   before it, else the lowest GRF after the active peak (after the trough,
   else the impact peak; t_max when the GRF still falls there); the trough
-  and the active peak are searched before it.  A trough between impact and active peaks is far shallower (measured:
-  ~1.6 BW between 2.2 and 2.8 BW peaks; these models: 68-98 % of the impact
-  peak).  Read literally ("the first local maximum after the trough"), a
-  curve whose active peak has vanished (the 5-DOF model from 16 km/h) would
-  take the passive body's sinking back onto the ground, after the stance, as
+  and the active peak are searched before it.  A trough between impact and
+  active peaks is far shallower (measured: ~1.6 BW between 2.2 and 2.8 BW
+  peaks; these models: 68-98 % of the impact peak).  Read literally ("the first
+  local maximum after the trough"), a curve whose active peak has vanished (the 5-DOF model from 16
+  km/h) would take the passive body's sinking back onto the ground, after the stance, as
   its active peak, and the metrics would depend on t_max.
 """
 
@@ -62,7 +62,11 @@ class Metrics:
     required_friction: float | None = None
 
     def to_dict(self) -> dict[str, float | None]:
-        return dataclasses.asdict(self)
+        # every field is a number or None: no deep copy (asdict's), which a sweep paid per case
+        return {name: getattr(self, name) for name in _METRIC_FIELDS}
+
+
+_METRIC_FIELDS = tuple(f.name for f in dataclasses.fields(Metrics))
 
 
 def _interp_crossing(t: np.ndarray, y: np.ndarray, level: float) -> float:
@@ -75,7 +79,7 @@ def _interp_crossing(t: np.ndarray, y: np.ndarray, level: float) -> float:
 
 
 def _vertex(t: np.ndarray, y: np.ndarray, i: int) -> tuple[float, float]:
-    """(value, time) of the extremum at sample i: the vertex of the parabola through i − 1, i, i + 1.
+    """(value, time) of the extremum at sample i: the parabola's vertex through i − 1, i, i + 1.
 
     A sample misses a smooth extremum by up to half the local spacing, its
     value by the curvature times that squared; on the engine's steps (0.1-3
