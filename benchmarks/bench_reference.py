@@ -30,7 +30,8 @@ def _best(fn, repeat: int = 3):
 def main() -> None:
     params = make_params(speed_kmh=16)
     print(
-        f"{'model':6} {'engine s':>9} {'reference s':>12} {'ref nfev':>9} {'ratio':>7} {'max|dGRF| BW':>13}"
+        f"{'model':6} {'engine s':>9} {'reference s':>12} {'ref nfev':>9} {'ratio':>7} "
+        f"{'max|dGRF| BW':>13}"
     )
     for kind in ("4dof", "5dof"):
         t_eng, eng = _best(lambda: simulate(params, model=kind, stop_at_liftoff=False))

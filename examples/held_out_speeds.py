@@ -1,4 +1,4 @@
-"""Predict each held-out speed from the other two, on synthetic records of one runner at three speeds.
+"""Predict each held-out speed from the other two (synthetic records of one runner at three speeds).
 
 The records are the model's own (``grf_mujoco.fit.synthetic.speed_set``:
 tests/test_predict.py's runner, near the default fit of the shipped trial,

@@ -1,4 +1,4 @@
-"""The shipped trial's "prediction where it applies": fit the first half of its stances, predict the second.
+"""The shipped trial's "prediction where it applies": fit the first half of it, predict the second.
 
 Only one speed ships, so no speed is held out; the second half of the same
 trial (the same runner, speed and shoe, 15 s later) is what a prediction
@@ -53,11 +53,14 @@ def main() -> None:
                 else name
             )
             print(f"| {label} | {s['rmse_bw']:.3f} | {s['r2']:.3f} |", flush=True)
+    gap = first.mean_bw[: len(second.t_s)] - second.mean_bw[: len(first.t_s)]
+    halves_rmse = np.sqrt(np.mean(gap**2))
     print(
         f"\n{first.n_steps} + {second.n_steps} stances; stance "
         f"{first.timing.mean_contact_s * 1e3:.1f} / {second.timing.mean_contact_s * 1e3:.1f} ms, "
-        f"aerial {first.timing.mean_aerial_s * 1e3:.1f} / {second.timing.mean_aerial_s * 1e3:.1f} ms; "
-        f"RMSE between the halves' means {np.sqrt(np.mean((first.mean_bw[: len(second.t_s)] - second.mean_bw[: len(first.t_s)]) ** 2)):.3f} BW"
+        f"aerial {first.timing.mean_aerial_s * 1e3:.1f} / "
+        f"{second.timing.mean_aerial_s * 1e3:.1f} ms; "
+        f"RMSE between the halves' means {halves_rmse:.3f} BW"
     )
 
 

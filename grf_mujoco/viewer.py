@@ -280,7 +280,7 @@ def view_prepared(
     max_steps: int | None = None,
     stop_at_liftoff: bool = True,
 ) -> ViewSummary:
-    """The viewer on a prepared model until its window closes (or ``max_steps``; see :func:`view`)."""
+    """The viewer on a prepared model until its window closes (or ``max_steps``: :func:`view`)."""
     check_number("slowdown", slowdown, "x", upper=MAX_SLOWDOWN)
     check_t_max(t_max, prep.dt)
     if max_steps is not None and (

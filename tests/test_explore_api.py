@@ -1,5 +1,5 @@
 """The explorer's server: its answers equal simulate()'s, bad input gets the CLI's one line,
-the files equal `simulate --out`'s, and two sessions hammering it at once each get their own runs."""
+the files equal `simulate --out`'s, and two sessions hammering it at once each get their runs."""
 
 from __future__ import annotations
 
@@ -51,7 +51,7 @@ def metrics_of(result) -> dict:
 
 
 def assert_is_simulate(run: dict, ref) -> None:
-    """The page's run is simulate()'s up to the stance's end, bit for bit, with simulate()'s metrics."""
+    """The page's run is simulate()'s up to the stance's end, bit for bit, with its metrics."""
     n = len(run["t_s"])
     assert run["t_s"] == ref.t[:n].tolist()
     assert run["grf_bw"] == ref.grf_bw[:n].tolist()
@@ -289,7 +289,7 @@ def test_files_are_what_simulate_out_writes(server, tmp_path, capsys):
 
 
 def test_two_sessions_at_once_each_get_their_own_runs(server):
-    """~100 rapid changes from two keep-alive connections (two tabs) at once, bad ones among them."""
+    """~100 rapid changes from two keep-alive connections (two tabs) at once, some of them bad."""
     speeds = [8 + 0.5 * i for i in range(25)]
     kas = [5 + 0.75 * i for i in range(25)]
     clean = {

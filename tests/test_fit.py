@@ -518,7 +518,7 @@ def test_failed_starts_are_replaced_counted_and_never_converged():
 
 
 def test_the_flight_law_needs_flights(tmp_path, capsys, truth):
-    """A record of one stance (overground: no flight measured) under the flight law: one line, exit 2."""
+    """One stance (overground, no flight measured) under the flight law: one line, exit 2."""
     r = simulate(truth, t_max=0.4, ground="plugin")
     t = np.arange(int(0.6 * RATE)) / RATE
     fz = np.where(

@@ -63,7 +63,7 @@ class Case:
 
 
 def _draw(rng: np.random.Generator, name: str) -> float:
-    """One value of ``name`` within its plausible range (ends excluded only where its rule is strict)."""
+    """A value of ``name`` in its plausible range (ends excluded only where its rule is strict)."""
     info = PARAMETERS[name]
     lo, hi = info.plausible
     strict = info.rule in ("positive", "downward")  # 0 is refused there

@@ -59,7 +59,7 @@ def test_write_models_writes_the_checked_in_files(tmp_path):
 
 @pytest.mark.parametrize("ground, kind", GROUNDS_KINDS)
 def test_checked_in_files_compile_to_the_builders_model(ground, kind):
-    """The file keeps every digit: loading it gives the model build_model compiles, byte for byte."""
+    """The file keeps every digit: loading it gives the model build_model compiles, byte-exact."""
     from_file = mujoco.MjModel.from_xml_path(str(mjcf.model_path(kind, ground=ground)))
     assert _mjb(from_file) == _mjb(mjcf.build_model(make_params(), kind, ground=ground))
 

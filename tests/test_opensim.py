@@ -33,7 +33,8 @@ from grf_mujoco.opensim.build import opensim_module
 from grf_mujoco.opensim.engine import opensim_ground_force
 from grf_mujoco.params import PARAMETERS, make_params
 
-opensim_module()  # OpenSim as the package sets it up: quiet, no opensim.log in the working directory
+# OpenSim as the package sets it up: quiet, no opensim.log in the working directory
+opensim_module()
 
 T_MAX = 0.25  # s: the impact, the active peak and the stance end of the presets
 #: an off-default set: another preset, sole, lever arms, inertia, springs, touchdown state

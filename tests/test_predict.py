@@ -1,4 +1,4 @@
-"""Joint multi-speed fits, parameter recovery, and predictions at a held-out speed against baselines.
+"""Joint multi-speed fits, parameter recovery, predictions at a held-out speed against baselines.
 
 The records are synthetic (:mod:`grf_mujoco.fit.synthetic`): one runner's
 known parameters at three speeds, each speed's touchdown state from its
@@ -269,7 +269,7 @@ def test_predict_baselines_built_independently(held_out):
 
 
 def test_held_out_speed_beats_the_baselines_in_the_models_own_world(held_out):
-    """Records the model generated: the joint fit predicts the unseen speed better than any baseline.
+    """Records the model made: the joint fit predicts the unseen speed better than any baseline.
 
     (A consistency check of fit + law + predict; real runners are docs/fitting.md's question.)
     """

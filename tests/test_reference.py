@@ -42,7 +42,8 @@ def test_generated_module_is_what_the_derivation_produces():
 
     current = Path(eom.__file__).read_text()
     assert derive_eom.generate_source() == current, (
-        "grf_mujoco/reference/_eom_generated.py is stale: run python -m grf_mujoco.reference.derive_eom"
+        "grf_mujoco/reference/_eom_generated.py is stale: "
+        "run python -m grf_mujoco.reference.derive_eom"
     )
 
 
@@ -195,7 +196,7 @@ CASES = [
 
 @pytest.mark.parametrize("preset,kind,sole,speed", CASES)
 def test_engine_defaults_match_reference_within_their_estimate(preset, kind, sole, speed):
-    """The default: steps the engine picks for DEFAULT_TOL_BW; the true error within its estimate."""
+    """The default: the engine's steps for DEFAULT_TOL_BW; the true error within its estimate."""
     p = make_params(preset, sole, speed_kmh=speed)
     eng = simulate(p, model=kind, t_max=T_MAX)
     ref = simulate(p, model=kind, t_max=T_MAX, engine="reference", stop_at_liftoff=False)

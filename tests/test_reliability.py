@@ -280,7 +280,10 @@ def test_an_unusable_mujoco_gl_breaks_only_rendering(tmp_path):
 
 
 def test_plugin_and_callback_runs_in_threads_do_not_disturb_each_other():
-    """Installing the Python callback while a plugin run steps raced in MuJoCo ('py_mjcb_passive is null')."""
+    """Installing the Python callback while a plugin run steps raced in MuJoCo.
+
+    (MuJoCo's 'py_mjcb_passive is null'.)
+    """
     soft, hard = make_params(sole="soft"), make_params(sole="hard")
     ref = {
         "plugin": simulate(soft, t_max=0.1, ground="plugin"),

@@ -382,7 +382,8 @@ CASES = [
         "5dof",
         "callback",
         _attr('<joint name="r2"', 'axis="1 0 0"'),
-        "MJCF: joint 'r2' axis is (1, 0, 0) in the world at qpos0; expected (0, 0, 1), along the leg",
+        "MJCF: joint 'r2' axis is (1, 0, 0) in the world at qpos0; "
+        "expected (0, 0, 1), along the leg",
     ),
     (
         "the leg tilted",

@@ -102,7 +102,8 @@ def local_maxima(y: np.ndarray) -> np.ndarray:
 
 def test_impact_bump_with_a_large_impulse_1():
     m = TwoMass(TC, TA, DT, 3.0)
-    # hand: at 1.5·Δt1, F1' = −0.975494·π/0.06 = −51.076, F2' = 2.725881·(π/0.25)·sin(0.64π) = +30.994
+    # hand: at 1.5·Δt1, F1' = −0.975494·π/0.06 = −51.076,
+    # F2' = 2.725881·(π/0.25)·sin(0.64π) = +30.994
     assert slope(m, 1.5 * DT) == pytest.approx(-20.0824273, rel=1e-6)
     t = fine(TC, 25_001)
     y = m.bw(t)

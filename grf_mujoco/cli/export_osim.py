@@ -1,4 +1,4 @@
-"""``grf-mujoco export-osim``: the model as an OpenSim ``.osim``, and optionally its GRF as ``.mot``.
+"""``grf-mujoco export-osim``: the model as an OpenSim ``.osim``, optionally its GRF as ``.mot``.
 
 The model takes simulate's parameter options (``--model`` 4dof/5dof or an
 MJCF, ``--preset``, ``--sole``, ``--speed``, ``--set``, ``--no-clamp``);

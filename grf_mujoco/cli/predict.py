@@ -1,4 +1,4 @@
-"""``grf-mujoco predict``: a fitted runner at another speed or sole; predict.json, predict.csv, ..."""
+"""``grf-mujoco predict``: a fitted runner at another speed or sole; predict.json, .csv, ..."""
 
 from __future__ import annotations
 

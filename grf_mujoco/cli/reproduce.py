@@ -50,7 +50,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     for n in rep.notes:
         print(f"note: {n}")
     print(
-        f"{len(rep.cases)} curves in {rep.seconds:.1f} s; wrote {len(rep.paths)} files to {args.out}/"
+        f"{len(rep.cases)} curves in {rep.seconds:.1f} s; "
+        f"wrote {len(rep.paths)} files to {args.out}/"
     )
     return 0
 

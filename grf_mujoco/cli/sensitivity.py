@@ -1,4 +1,7 @@
-"""``grf-mujoco sensitivity``: Sobol' (or Morris) indices of the GRF metrics; indices.csv, heat map, summary."""
+"""``grf-mujoco sensitivity``: Sobol' (or Morris) indices of the GRF metrics.
+
+Writes indices.csv, a heat map and a summary.
+"""
 
 from __future__ import annotations
 

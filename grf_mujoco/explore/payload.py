@@ -174,7 +174,7 @@ def run_files(result: StanceResult, request: RunRequest) -> dict[str, str]:
 
 @lru_cache(maxsize=1)
 def references() -> dict[str, Any]:
-    """The measured references: Cavanagh & Lafortune (1980) landmarks, Fukuchi et al. (2017) mean ± SD."""
+    """The measured references: Cavanagh & Lafortune (1980), Fukuchi et al. (2017) mean ± SD."""
     from grf_mujoco.study.measured import CAVANAGH_LAFORTUNE_1980 as cl
     from grf_mujoco.study.measured import stance_ensemble
 

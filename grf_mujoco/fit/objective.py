@@ -70,7 +70,7 @@ def make_target(stances: StanceSet, *, impact_weight: float = DEFAULT_IMPACT_WEI
 
 
 def touchdown_time(result: StanceResult, level_bw: float) -> float | None:
-    """The model's first rise through ``level_bw`` (s, interpolated), None if it never gets there."""
+    """The model's first rise through ``level_bw`` (s, interpolated); None if it never does."""
     y, t = result.grf_bw, result.t
     above = np.flatnonzero(y >= level_bw)
     if above.size == 0:
@@ -171,7 +171,7 @@ class Evaluator:
     def __call__(
         self, zs: Sequence[np.ndarray]
     ) -> tuple[np.ndarray, list[tuple[StanceResult | None, ...]]]:
-        """Residual rows, shape (len(zs), P), and each point's results, one a trial (None: failed)."""
+        """Residual rows, shape (len(zs), P), and each point's results per trial (None: failed)."""
         params: list[list[Params | None]] = []
         for z in zs:
             row = []
@@ -195,7 +195,7 @@ class Evaluator:
     def run_params(
         self, params: Sequence[Sequence[Params | None]]
     ) -> tuple[np.ndarray, list[tuple[StanceResult | None, ...]]]:
-        """The data rows (no priors) of complete parameter sets, one a trial each (None: invalid)."""
+        """The data rows (no priors) of complete parameter sets, one per trial (None: invalid)."""
         flat = [p for row in params for p in row]
         valid = [p for p in flat if p is not None]
         failures: list[str] = []

@@ -94,7 +94,7 @@ def default_bounds(name: str, mass_kg: float) -> tuple[float, float]:
 
 
 def check_bound(name: str, lo: float, hi: float, *, allow_unphysical: bool = False) -> None:
-    """Refuse, in one line, a bound the parameter cannot take (or, by default, an implausible one)."""
+    """Refuse in one line a bound the parameter cannot take (or, by default, an implausible one)."""
     if name in LAW_PARAMETERS:
         if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
             raise ParameterError(f"bounds {name} = {lo:g}:{hi:g}: needs finite 0 < low < high")
@@ -118,7 +118,7 @@ def check_bound(name: str, lo: float, hi: float, *, allow_unphysical: bool = Fal
 
 @dataclass(frozen=True)
 class TrialStart:
-    """One trial's start: its complete parameter set (its speed) and its measured aerial time (s)."""
+    """One trial's start: its complete parameter set (its speed), its measured aerial time (s)."""
 
     start: Params
     aerial_s: float | None = None

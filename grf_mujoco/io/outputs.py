@@ -22,7 +22,6 @@ import os
 import shutil
 from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
-from typing import Union
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io import staging
@@ -30,7 +29,7 @@ from grf_mujoco.io import staging
 #: a run whose files could exceed this many bytes says so before it starts
 SIZE_NOTE_BYTES = 100e6
 #: file name -> its content, or a function that writes the file at a path
-Content = Union[str, bytes, Callable[[Path], None]]
+Content = str | bytes | Callable[[Path], None]
 
 _MB = 1e6
 

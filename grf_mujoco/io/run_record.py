@@ -35,7 +35,7 @@ SETTINGS = (
 def run_record(
     result: StanceResult, *, t_max: float, stop_at_liftoff: bool = True
 ) -> dict[str, Any]:
-    """The record of a run: parameters (SI and user units), what differs from the preset, settings."""
+    """A run's record: parameters (SI and user units), what differs from the preset, settings."""
     from grf_mujoco.version import __version__
 
     p = result.params

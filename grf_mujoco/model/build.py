@@ -320,7 +320,7 @@ def joint_springs(p: Params, kind: str) -> dict[str, tuple[float, float]]:
 
 
 def numerics(p: Params, clamp: bool) -> dict[str, float]:
-    """The ``<custom>`` numerics: the Cole coefficients and clamp (the plugin reads them), ka, kk."""
+    """The ``<custom>`` numerics: Cole coefficients and clamp (the plugin reads them), ka, kk."""
     out = {f"cole_{name}": float(v) for name, v in zip(COLE_NAMES, p.cole)}
     out.update(cole_clamp=1.0 if clamp else 0.0, ka=p.ka, kk=p.kk)
     return out

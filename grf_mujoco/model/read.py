@@ -160,7 +160,7 @@ def _chain(model: mujoco.MjModel) -> dict[str, float]:
 
 
 def _touchdown(v: dict, kind: str, qpos, qvel) -> dict[str, float]:
-    """Invert :func:`~grf_mujoco.params.touchdown_velocities`: vertical mass velocities from qvel."""
+    """Invert :func:`~grf_mujoco.params.touchdown_velocities`: the mass velocities from qvel."""
     if kind == "4dof":
         x1d, r2d, r3d, r4d = (float(x) for x in qvel)
         return dict(v1=x1d, v2=x1d + r2d, v3=x1d + r3d, v4=x1d + r3d + r4d, theta0=0.0, omega0=0.0)

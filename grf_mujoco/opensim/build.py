@@ -91,7 +91,7 @@ def cole_expression(params: Params, *, clamp: bool = True) -> str:
 
 
 def cole_pattern() -> re.Pattern:
-    """:func:`cole_expression`'s text as a pattern; groups: Ac..e clamped (6), then Ac..e raw (6)."""
+    """:func:`cole_expression`'s text as a pattern; groups: Ac..e clamped (6), Ac..e raw (6)."""
     n = _NUMBER
     raw = (
         rf"{n}\*\({n}\*max\(-q,0\)\^{n}\+{n}\*max\(-q,0\)\^{n}\*"
@@ -214,13 +214,13 @@ def _forces(osim, m, p: Params, kind: str, leg, clamp: bool) -> None:
 
 
 def write_osim(params: Params, kind: str, path: str | Path, *, clamp: bool = True) -> None:
-    """Write the ``.osim`` of :func:`build_osim` to ``path`` (callers stage it: :mod:`grf_mujoco.io`)."""
+    """Write :func:`build_osim`'s ``.osim`` to ``path`` (callers stage it: :mod:`grf_mujoco.io`)."""
     if not build_osim(params, kind, clamp=clamp).printToXML(str(path)):
         raise OSError(f"OpenSim could not write {str(path)!r}")
 
 
 def load_osim(path: str | Path):
-    """An ``.osim`` file as an ``opensim.Model``; a one-line ParameterError if OpenSim cannot read it."""
+    """An ``.osim`` file as an ``opensim.Model``; a ParameterError if OpenSim cannot read it."""
     osim = opensim_module()
     if not Path(path).is_file():
         raise ParameterError(f"model = {str(path)!r}: no such .osim file")

@@ -79,7 +79,7 @@ def mot_text(result: StanceResult, *, name: str = "grf.mot") -> str:
 
 
 def state_columns(coords) -> list[str]:
-    """The states file's columns: time, each coordinate's value, its speed, the k3 bushing's state."""
+    """The states file's columns: time, each coordinate's value and speed, the k3 bushing state."""
     paths = [f"/jointset/{joint_name(c)}/{c}" for c in coords]
     return [
         "time",
@@ -100,7 +100,7 @@ def states_text(result: StanceResult, *, name: str = "states.sto") -> str:
 
 
 def write_mot(result: StanceResult, path: str | Path, *, overwrite: bool = False) -> Path:
-    """Write :func:`mot_text` to ``path`` (``.mot`` or ``.sto``) through the staged writer; returns it."""
+    """Write :func:`mot_text` to ``path`` (``.mot``/``.sto``) by the staged writer; returns it."""
     path = Path(path)
     write_files(path.parent, {path.name: mot_text(result, name=path.name)}, overwrite=overwrite)
     return path

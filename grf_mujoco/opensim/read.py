@@ -1,4 +1,4 @@
-"""Parameters read back from an OpenSim model built like :func:`~grf_mujoco.opensim.build.build_osim`.
+"""Parameters read back from an OpenSim model built as :func:`~.build.build_osim`.
 
 Every value the mechanism holds is read from its component (masses, the
 leg's inertia, the lever arms from the joints' frames, the springs, the k3
@@ -134,7 +134,7 @@ def _cole(m) -> tuple[dict[str, float], bool]:
 
 
 def _touchdown(m, kind: str, mech: dict[str, float]) -> dict[str, float]:
-    """v1..v4 (and θ0, ω0) from the default coordinate values and speeds (inverse of touchdown_velocities)."""
+    """v1..v4 (and θ0, ω0) from the coordinates' default values and speeds (touchdown inverted)."""
     coords = m.getCoordinateSet()
     u = {n: coords.get(n).getDefaultSpeedValue() for n in JOINTS[kind]}
     v1 = u["x1"]

@@ -357,7 +357,7 @@ def simulate_engine(
     stop_at_liftoff: bool = True,
     allow_unphysical: bool = False,
 ) -> StanceResult:
-    """:func:`grf_mujoco.engine.stance.simulate`'s arguments, for ``engine`` "reference" or "printed".
+    """:func:`~grf_mujoco.engine.stance.simulate`'s arguments, for ``engine`` "reference"/"printed".
 
     ``integrator`` names a MuJoCo integrator and must be None (or "DOP853"):
     the reference picks its own steps and ``dt`` only spaces the samples.

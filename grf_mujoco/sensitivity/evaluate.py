@@ -1,4 +1,4 @@
-"""The GRF model as a function of the sampled inputs: samples -> metric matrix, through the batch path.
+"""The GRF model as a function of the sampled inputs: samples -> metric matrix, through batches.
 
 :class:`ModelSetup` is the base case (preset, sole, ``--set`` values, speed)
 and the run settings every sample shares; :func:`evaluate_model` turns a

@@ -1,4 +1,4 @@
-"""Studies: many stances run and tabulated (sweeps), the paper's study reproduced, the engine validated.
+"""Studies: many stances run and tabulated (sweeps), the paper's study reproduced, validation.
 
 The entry points most scripts need are re-exported here; the modules:
 

@@ -194,7 +194,7 @@ def grid(
 def _filled(
     row: Row, ref: StanceResult, run: Callable[[], StanceResult], *, stance_only: bool = False
 ) -> StanceResult | None:
-    """Fill ``row`` from ``run()`` (timed) against ``ref``; its result, or None (the row's error)."""
+    """Fill ``row`` from ``run()`` (timed) against ``ref``; its result, or None (error in row)."""
     try:
         start = time.perf_counter()
         result = run()

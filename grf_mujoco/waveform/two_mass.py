@@ -131,7 +131,7 @@ class TwoMass:
         return self.j2_bw_s / (0.5 * self.contact_s)
 
     def components_bw(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Impulse 1's and impulse 2's curves (BW) at times from touchdown ``t_s`` (s), each of its shape."""
+        """Impulse 1's and 2's curves (BW) at times ``t_s`` (s) from touchdown, shaped as t_s."""
         f1 = bell(
             t_s, amplitude=self.a1_bw, center_s=self.impact_dt_s, half_width_s=self.impact_dt_s
         )
@@ -140,6 +140,6 @@ class TwoMass:
         return f1, f2
 
     def bw(self, t_s: np.ndarray) -> np.ndarray:
-        """The waveform F1 + F2 (BW) at times from touchdown ``t_s`` (s), of its shape; zero outside [0, t_c]."""
+        """The waveform F1 + F2 (BW) at times ``t_s`` (s) from touchdown; zero outside [0, t_c]."""
         f1, f2 = self.components_bw(t_s)
         return f1 + f2

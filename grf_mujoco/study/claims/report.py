@@ -1,4 +1,4 @@
-"""The claims report (``reproduce_claims.md``): a summary table, then each claim with its numbers."""
+"""The claims report (``reproduce_claims.md``): a summary table, each claim with its numbers."""
 
 from __future__ import annotations
 

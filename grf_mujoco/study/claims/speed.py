@@ -100,7 +100,8 @@ def claim_active_falls(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
             why = (
                 None
                 if first_gap is None
-                else f"the active peak is absent from {fmt(series[first_gap]['speed_kmh'], 1)} km/h "
+                else "the active peak is absent from "
+                f"{fmt(series[first_gap]['speed_kmh'], 1)} km/h "
                 "up (counted as fallen)"
             )
         else:
