@@ -27,19 +27,17 @@ from collections.abc import Callable
 from importlib import resources
 
 from starlette.applications import Starlette
-from starlette.middleware import Middleware
-from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.requests import Request
 from starlette.responses import JSONResponse, Response
 from starlette.routing import Route
 
 from grf_mujoco.errors import ParameterError, SimulationError
+from grf_mujoco.explore.hosts import host_rule
 from grf_mujoco.explore.payload import FILES, references, run_files, run_payload, schema
 from grf_mujoco.explore.state import parse_state, run
 
 MAX_QUERY_BYTES = 4096  # a state is ~40 entries of a few characters
 MAX_CONCURRENT_RUNS = 4  # more requests wait: the work in flight stays bounded
-LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "[::1]", "::1")
 CSP = (
     "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
     "img-src 'self' data: blob:; connect-src 'self'; object-src 'none'; base-uri 'none'; "
@@ -176,9 +174,29 @@ def _headers(app):
     return wrapped
 
 
-def create_app(*, allowed_hosts: list[str] | None = None) -> Callable:
-    """The ASGI app.  ``allowed_hosts``: the Host headers answered (default: loopback names only,
-    which keeps another web site from reaching a local explorer through DNS rebinding)."""
+def _host_checked(app, allowed: Callable[[str], bool]):
+    """Answer only requests whose Host header names this explorer's address (hosts.py)."""
+
+    async def wrapped(scope, receive, send):
+        if scope["type"] in ("http", "websocket"):
+            headers = dict(scope.get("headers") or [])
+            host = headers.get(b"host", b"").decode("latin-1")
+            if not allowed(host):
+                response = _error(400, f"Host = {host[:80]!r}: not this explorer's address")
+                await response(scope, receive, send)
+                return
+        await app(scope, receive, send)
+
+    return wrapped
+
+
+def create_app(*, bind: str = "127.0.0.1", allowed_hosts: list[str] | None = None) -> Callable:
+    """The ASGI app for an explorer bound to ``bind``.
+
+    It answers only the Host headers that name that address (:mod:`.hosts`:
+    which keeps another web site from reaching it through DNS rebinding);
+    ``allowed_hosts``: just these names instead.
+    """
     routes = [
         Route("/", page),
         Route("/{name:str}", page_or_404),
@@ -187,11 +205,8 @@ def create_app(*, allowed_hosts: list[str] | None = None) -> Callable:
         Route("/api/run", _guarded(api_run)),
         Route("/api/file/{name:str}", _guarded(api_file)),
     ]
-    hosts = list(allowed_hosts) if allowed_hosts else list(LOOPBACK_HOSTS)
-    app = Starlette(
-        routes=routes, middleware=[Middleware(TrustedHostMiddleware, allowed_hosts=hosts)]
-    )
-    return _headers(app)
+    allowed = host_rule(bind, exact=allowed_hosts)
+    return _headers(_host_checked(Starlette(routes=routes), allowed))
 
 
 def page_or_404(request: Request) -> Response:

@@ -1,4 +1,4 @@
-"""Serving the explorer with uvicorn: in the foreground (the command) or in a thread (tests, notebooks)."""
+"""Serving the explorer with uvicorn: in the foreground (the command) or a thread (tests)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import uvicorn
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.explore import DEFAULT_HOST, DEFAULT_PORT
-from grf_mujoco.explore.app import LOOPBACK_HOSTS, create_app
+from grf_mujoco.explore.app import create_app
 
 START_TIMEOUT_S = 20.0
 
@@ -57,15 +57,14 @@ def _url(host: str, sock: socket.socket) -> str:
 
 
 def _server(host: str) -> uvicorn.Server:
-    allowed = None if host in LOOPBACK_HOSTS else ["*"]  # a public bind is the user's choice
     config = uvicorn.Config(
-        create_app(allowed_hosts=allowed), log_level="warning", access_log=False, lifespan="off"
+        create_app(bind=host), log_level="warning", access_log=False, lifespan="off"
     )
     return uvicorn.Server(config)
 
 
 def serve(*, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, open_browser: bool = True) -> None:
-    """Serve until interrupted; prints the address (and opens it in a browser unless told not to)."""
+    """Serve until interrupted; prints the address (and opens a browser unless told not to)."""
     sock = bind(host, port)
     url = _url(host, sock)
     server = _server(host)

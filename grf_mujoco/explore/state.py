@@ -20,12 +20,15 @@ from dataclasses import dataclass
 
 from grf_mujoco.checks import check_choice, check_t_max, fmt
 from grf_mujoco.engine.batch import simulate_many
+from grf_mujoco.engine.schedule import MAX_SCHEDULE_STEPS
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.model import DEFAULT_DT, KINDS
 from grf_mujoco.params import (
+    BODY_MASS_KG,
     DEFAULT_PRESET,
     DEFAULT_SOLE,
     DEFAULT_T_MAX,
+    KMH,
     PARAMETERS,
     Params,
     make_params,
@@ -35,7 +38,8 @@ from grf_mujoco.result import StanceResult
 
 MAX_T_MAX_S = 1.0  # s: a stance lasts ~0.2-0.3 s; longer runs are for `grf-mujoco simulate`
 MIN_DT_S = 1e-6  # s: a hundred times finer than the default step (MAX_RUN_STEPS bounds the work)
-MAX_RUN_STEPS = 100_000  # t_max / dt: ~0.1 s of work on the fast path
+#: t_max / dt: the fast path's own bound on a run (~0.3 s of one core)
+MAX_RUN_STEPS = MAX_SCHEDULE_STEPS
 MAX_VALUE_CHARS = 40  # one number as typed
 MASSES = ("m1", "m2", "m3", "m4")
 #: the settings a state may hold besides the parameters
@@ -43,6 +47,7 @@ SETTINGS = ("model", "preset", "sole", "speed", "body_mass", "dt", "t_max", "unp
 STATE_KEYS = SETTINGS + tuple(PARAMETERS)
 FLAGS = {"": False, "0": False, "false": False, "1": True, "true": True}
 DEFAULT_MODEL = "5dof"
+RUN_ANYWAY = '(tick "run values outside a running human\'s bounds" to run it anyway)'
 
 
 @dataclass(frozen=True)
@@ -76,19 +81,43 @@ def parse_state(raw: Mapping[str, str]) -> RunRequest:
     kind = check_choice("model", state.get("model", DEFAULT_MODEL), KINDS)
     overrides = {n: parse_number(n, state[n], PARAMETERS[n].unit) for n in PARAMETERS if n in state}
     speed = _number(state, "speed", "km/h")
+    flag = state.get("unphysical", "").lower()
+    if flag not in FLAGS:
+        raise ParameterError(f"unphysical = {state['unphysical']!r}: must be 1 or 0")
     preset = state.get("preset", DEFAULT_PRESET)
     sole = state.get("sole", DEFAULT_SOLE)
     params = make_params(preset, sole, speed_kmh=speed, overrides=overrides, model=kind)
     body_mass = _number(state, "body_mass", "kg")
     if body_mass is not None:
         params = _with_body_mass(params, body_mass, preset, sole, speed, overrides)
+    if not FLAGS[flag]:
+        _check_plausible_as_typed(state, speed, body_mass)
     dt, t_max = _work(state)
-    flag = state.get("unphysical", "").lower()
-    if flag not in FLAGS:
-        raise ParameterError(f"unphysical = {state['unphysical']!r}: must be 1 or 0")
     return RunRequest(
         params=params, kind=kind, dt=dt, t_max=t_max, allow_unphysical=FLAGS[flag], state=state
     )
+
+
+def _check_plausible_as_typed(
+    state: Mapping[str, str], speed: float | None, body_mass: float | None
+) -> None:
+    """The plausibility of the speed and body mass, in the units the page sent them in.
+
+    The run checks the same bounds on what they become (v0 in m/s, m1..m4),
+    whose names and units the page never showed.
+    """
+    lo, hi = PARAMETERS["v0"].plausible
+    if speed is not None and not lo / KMH <= speed <= hi / KMH:
+        raise ParameterError(
+            f"speed = {state['speed']} km/h: outside the plausible range "
+            f"{lo / KMH:g}..{hi / KMH:g} km/h {RUN_ANYWAY}"
+        )
+    lo, hi = BODY_MASS_KG
+    if body_mass is not None and not lo <= body_mass <= hi:
+        raise ParameterError(
+            f"body_mass = {state['body_mass']} kg: outside the plausible range "
+            f"{lo:g}..{hi:g} kg {RUN_ANYWAY}"
+        )
 
 
 def _number(state: Mapping[str, str], key: str, unit: str) -> float | None:
@@ -128,7 +157,7 @@ def _work(state: Mapping[str, str]) -> tuple[float | None, float]:
             f"{MAX_T_MAX_S:g} s (grf-mujoco simulate runs longer ones)"
         )
     steps = t_max / (DEFAULT_DT if dt is None else dt)
-    if steps > MAX_RUN_STEPS:
+    if steps > MAX_RUN_STEPS * (1 + 1e-12):  # 0.1 / 1e-6 is 100000.00000000001: at the limit
         raise ParameterError(
             f"t_max = {t_max:g} s with dt = {dt:g} s: {steps:.3g} steps, over "
             f"the explorer's {MAX_RUN_STEPS} per run; a larger dt or a shorter "

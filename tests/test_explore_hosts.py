@@ -1,0 +1,89 @@
+"""The explorer answers only Host headers naming the address it is bound to (every bind
+address), a value at the edge of its limits runs, and its refusals name what the page sent."""
+
+from __future__ import annotations
+
+import socket
+
+import numpy as np
+import pytest
+
+pytest.importorskip("starlette")
+
+from asgi_client import asgi_get, asgi_json  # noqa: E402
+
+from grf_mujoco import make_params, simulate_many  # noqa: E402
+from grf_mujoco.explore.app import create_app  # noqa: E402
+from grf_mujoco.explore.hosts import host_name, host_rule  # noqa: E402
+from grf_mujoco.explore.state import MAX_RUN_STEPS  # noqa: E402
+
+ATTACKER = ["evil.example", "evil.example:8765", "127.0.0.1.evil.example", "localhost.evil", ""]
+
+
+@pytest.mark.parametrize(
+    "bind, good, bad",
+    [
+        ("127.0.0.1", ["127.0.0.1:8765", "localhost:8765", "LOCALHOST", "[::1]:8765"], []),
+        ("127.0.0.2", ["127.0.0.2:8765", "localhost", "127.0.0.2"], []),
+        ("localhost", ["localhost:1", "127.0.0.1"], []),
+        ("::1", ["[::1]:8765", "localhost"], ["::1:8765"]),
+        ("192.0.2.7", ["192.0.2.7:8765"], ["localhost", "127.0.0.1", "192.0.2.8"]),
+        ("0.0.0.0", ["192.0.2.7:80", "localhost", f"{socket.gethostname()}:8765"], []),
+    ],
+)
+def test_only_the_bound_address_names_are_answered(bind, good, bad):
+    allowed = host_rule(bind)
+    for host in good:
+        assert allowed(host), (bind, host)
+    for host in [*ATTACKER, *bad]:
+        assert not allowed(host), (bind, host)
+
+
+@pytest.mark.parametrize("bind", ["127.0.0.1", "127.0.0.2", "0.0.0.0", "192.0.2.7"])
+def test_a_foreign_host_gets_400_for_every_bind_address(bind):
+    app = create_app(bind=bind)
+    for path in ("/", "/api/schema", "/api/run", "/plotly.min.js"):
+        status, body = asgi_get(app, path, host="evil.example")
+        assert status == 400 and b"not this explorer's address" in body, (bind, path)
+    status, _ = asgi_get(app, "/api/schema", host=None)  # no Host at all (HTTP/1.0)
+    assert status == 400
+    own = "127.0.0.2:8765" if bind == "127.0.0.2" else "192.0.2.7:8765"
+    if bind in ("0.0.0.0", "192.0.2.7", "127.0.0.2"):
+        assert asgi_get(app, "/api/schema", host=own)[0] == 200
+
+
+def test_host_header_parsing():
+    assert host_name("Example.COM:80") == "example.com"
+    assert host_name("[::1]:8765") == "::1" and host_name("[::1]") == "::1"
+    assert host_name("[::1]x") is None and host_name("a:b") is None and host_name("") is None
+
+
+def test_steps_exactly_at_the_limit_run_and_one_over_is_refused():
+    app = create_app()
+    dt = 0.1 / MAX_RUN_STEPS  # 2e-6 s: t_max / dt is the limit, up to rounding
+    status, body = asgi_json(
+        app, "/api/run", f"dt={dt:g}&t_max=0.1&model=4dof&preset=liu_nigg2000&sole=soft"
+    )
+    assert status == 200, body
+    (ref,) = simulate_many(
+        [make_params("liu_nigg2000", "soft")], model="4dof", dt=dt, t_max=0.1, stop="stance"
+    )
+    assert np.array_equal(np.asarray(body["t_s"]), ref.t)  # the library's own run, bit for bit
+    assert np.array_equal(np.asarray(body["grf_bw"]), ref.grf_bw)
+    status, body = asgi_json(app, "/api/run", "dt=1e-6&t_max=0.1")
+    assert status == 400 and f"over the explorer's {MAX_RUN_STEPS} per run" in body["error"]
+
+
+@pytest.mark.parametrize(
+    "query, message",
+    [
+        ("speed=99", "speed = 99 km/h: outside the plausible range 0..45 km/h"),
+        ("speed=1e3", "speed = 1e3 km/h: outside the plausible range 0..45 km/h"),
+        ("body_mass=300", "body_mass = 300 kg: outside the plausible range 20..250 kg"),
+        ("body_mass=1e-300", "body_mass = 1e-300 kg: outside the plausible range 20..250 kg"),
+    ],
+)
+def test_refusals_name_the_value_in_the_unit_the_page_sent(query, message):
+    status, body = asgi_json(create_app(), "/api/run", query)
+    assert status == 400 and body["error"].startswith(message)
+    assert "v0" not in body["error"] and "m/s" not in body["error"]
