@@ -1,4 +1,5 @@
-"""Force-plate input: readers, stance detection with hysteresis, stances on an absolute time base."""
+"""Force-plate input: readers, stance detection with hysteresis, stances on an absolute
+time base."""
 
 from __future__ import annotations
 
@@ -17,8 +18,7 @@ from grf_mujoco.forceplate import (
     shipped_trial,
     stance_set,
 )
-from grf_mujoco.study.measured import G, load_trial
-from grf_mujoco.study.measured import detect_steps as measured_detect_steps
+from grf_mujoco.params import G
 
 RATE = 1000.0
 MASS = 70.0
@@ -87,8 +87,9 @@ def test_hysteresis_dropouts_and_noise_around_the_levels():
     steps = detect_steps(y, rate_hz=RATE)
     assert len(steps) == 5
     assert steps.rejected == {"too short": 4}
-    # one threshold (the old detector) at the lower level would see the noise as steps too
-    assert len(measured_detect_steps(y, rate_hz=RATE, threshold_n=20.0, min_stance_s=0.0005)) > 5
+    # one threshold at the lower level would see the noise as steps too
+    single = Detection(on_n=20.0, off_n=20.0, min_stance_s=0.0005, duration_tolerance=1e9)
+    assert len(detect_steps(y, rate_hz=RATE, detection=single)) > 5
 
 
 def test_double_counted_and_split_steps_are_rejected():
@@ -131,7 +132,8 @@ def test_stances_on_an_absolute_time_base():
     np.testing.assert_allclose(s.mean_bw[: len(t)], truth, atol=2e-3)
     assert np.all(s.curves_bw[0][s.t_s > 0.23] == 0.0)  # the shortest stance: zero after its end
     table = np.loadtxt(s.csv_text().splitlines(), delimiter=",", skiprows=1)
-    np.testing.assert_array_equal(table, np.column_stack([s.t_s, s.mean_bw, s.sd_bw]))
+    # written to tables.CSV_DIGITS = 10 significant digits
+    np.testing.assert_allclose(table, np.column_stack([s.t_s, s.mean_bw, s.sd_bw]), rtol=5e-10)
     sd = np.std(
         [1500.0 / BW * np.sin(np.pi * np.clip(t + li, 0, d) / d) for d, li in zip(durations, lag)],
         axis=0,
@@ -163,9 +165,10 @@ def shipped():
 
 def test_shipped_trial_needs_only_the_mass(shipped):
     assert shipped.rate_hz == 300.0 and shipped.speed_ms == 3.5 and shipped.column == "Fy_N"
-    np.testing.assert_array_equal(shipped.force_n, load_trial().force_n)
+    assert shipped.force_n.shape == (9000,)
+    assert shipped.force_n.mean() == pytest.approx(669.04, abs=0.01)  # README: mean Fy 669 N
     s = load_stances(shipped_trial(), mass_kg=69.0)
-    assert s.n_steps == len(measured_detect_steps(shipped.force_n, rate_hz=300.0)) == 81
+    assert s.n_steps == 81
     assert s.bw_n == pytest.approx(69.0 * 9.81)
     assert 0.23 < s.mean_stance_s < 0.26  # 73-74 samples at 300 Hz
     med, _, _ = s.peak_summary("active_peak_t_s")

@@ -51,7 +51,8 @@ def truth():
 
 def noisy_record(*, seed: int, n: int = 12, noise_bw: float = 0.03, ripple_bw: float = 0.06):
     """n stances with flights, touchdowns between samples, plate-like noise on the loaded plate
-    (white, and a 60-100 Hz ripple); in the air the plate reads zero, as the shipped trial's does."""
+    (white, and a 60-100 Hz ripple); in the air the plate reads zero, as the shipped trial's
+    does."""
     rng = np.random.default_rng(seed)
     starts = 0.1 + np.arange(n) * (STANCE_S + 0.12) + rng.uniform(0.0, 1.0 / RATE, n)
     t = np.arange(int((starts[-1] + STANCE_S + 0.1) * RATE)) / RATE
@@ -61,6 +62,12 @@ def noisy_record(*, seed: int, n: int = 12, noise_bw: float = 0.03, ripple_bw: f
     )
     y = y + (y > 0) * (rng.normal(0.0, noise_bw, t.size) + ripple)
     return Recording(force_n=y * BW, rate_hz=RATE, source=f"noisy{seed}", column="Fz")
+
+
+def mean_peaks(s):
+    """Landmarks of the filtered curves' mean, up to the mean stance's end (as a user reads it)."""
+    end = int(np.searchsorted(s.t_s, s.mean_stance_s, side="right"))
+    return step_peaks(s.t_s[:end], s.filtered_bw.mean(axis=0)[:end])
 
 
 def impact_errors(s, truth):
@@ -87,7 +94,7 @@ def test_filtered_landmarks_recover_the_impact_peak(noisy_sets, truth):
     assert count == s.n_steps == 36
     assert med == pytest.approx(value, abs=0.05)
     assert s.peak_summary("impact_peak_t_s")[0] == pytest.approx(at, abs=2e-3)
-    mean = s.mean_peaks()
+    mean = mean_peaks(s)
     assert mean.impact_peak_bw == pytest.approx(value, abs=0.05)
     assert mean.impact_peak_t_s == pytest.approx(at, abs=2e-3)
     assert s.peak_summary("loading_rate_bw_s")[0] == pytest.approx(rate, rel=0.05)
@@ -216,7 +223,7 @@ def test_shipped_trial_landmarks_raw_and_filtered(shipped_sets):
     assert n == 4 and med == pytest.approx(1.997, abs=0.01)
     assert filtered.peak_summary("impact_peak_t_s")[0] == pytest.approx(0.0374, abs=1e-3)
     assert filtered.peak_summary("loading_rate_bw_s")[0] == pytest.approx(75.7, abs=1.0)
-    mean = filtered.mean_peaks()
+    mean = mean_peaks(filtered)
     assert mean.impact_peak_bw is None and mean.loading_rate_bw_s is None
     assert mean.active_peak_bw == pytest.approx(2.586, abs=0.005)
     assert mean.active_peak_t_s == pytest.approx(0.100, abs=1e-3)

@@ -1,178 +1,119 @@
-"""Measured data: step detection on synthetic signals, the shipped trial, file formats."""
+"""Measured data: the time-normalised view of forceplate's stances, the shipped trial's exact
+values, and every command cutting the shipped trial into the same stances."""
 
 from __future__ import annotations
-
-import gzip
 
 import numpy as np
 import pytest
 
 from grf_mujoco.errors import ParameterError
+from grf_mujoco.explore.payload import references
+from grf_mujoco.fit.trials import load_trials
+from grf_mujoco.forceplate import Recording, shipped_trial, stance_set
+from grf_mujoco.params import G
 from grf_mujoco.study.measured import (
     CAVANAGH_LAFORTUNE_1980,
     FUKUCHI_MASS_KG,
-    G,
-    Trial,
-    detect_steps,
-    load_trial,
+    load_stances,
     stance_ensemble,
-    step_peaks,
 )
+from grf_mujoco.study.reproduce import reproduce
 
 RATE = 300.0
+STANCE_S, FLIGHT_S, LEAD_S, PEAK_N, MASS = 0.24, 0.12, 0.05, 1800.0, 70.0
 
 
-def synthetic(
-    n_steps: int, *, stance_s=0.24, flight_s=0.12, lead_s=0.05, peak_n=1800.0, noise_n=5.0, seed=0
-):
-    """A treadmill-like record: half-sine stances with known starts and ends.
-
-    Returns (force, true (start, stop) pairs).  Flight phases carry noise well
-    below the threshold.
-    """
-    rng = np.random.default_rng(seed)
-    n_st, n_fl, n_lead = (int(round(x * RATE)) for x in (stance_s, flight_s, lead_s))
-    total = n_lead + n_steps * (n_st + n_fl)
-    y = rng.normal(0.0, noise_n, total)
-    truth = []
+def synthetic(n_steps: int) -> Recording:
+    """A noise-free treadmill-like record: identical half-sine stances at PEAK_N."""
+    n_st, n_fl, n_lead = (int(round(x * RATE)) for x in (STANCE_S, FLIGHT_S, LEAD_S))
+    y = np.zeros(n_lead + n_steps * (n_st + n_fl) + n_lead)
     for k in range(n_steps):
         s = n_lead + k * (n_st + n_fl)
-        shape = np.sin(np.pi * (np.arange(n_st) + 0.5) / n_st)
-        y[s : s + n_st] = peak_n * shape + rng.normal(0.0, noise_n, n_st)
-        above = np.flatnonzero(y[s : s + n_st] > 50.0)
-        truth.append((s + above[0], s + above[-1] + 1))
-    return y, truth
+        y[s : s + n_st] = PEAK_N * np.sin(np.pi * (np.arange(n_st) + 0.5) / n_st)
+    return Recording(force_n=y, rate_hz=RATE, source="synthetic", column="Fy")
 
 
-def test_synthetic_steps_found_exactly():
-    y, truth = synthetic(12)
-    steps = detect_steps(y, rate_hz=RATE)
-    assert steps.shape == (12, 2)
-    np.testing.assert_array_equal(steps, np.array(truth))
-
-
-def test_isolated_zero_samples_do_not_split_a_step_and_spikes_are_not_steps():
-    # the shipped trial has single 0 N samples on the rising edge and 1-sample
-    # blips in flight: neither may change the count
-    y, truth = synthetic(6, noise_n=0.0)
-    for s, e in truth:
-        y[s + 2] = 0.0  # a dropout on the rising edge
-        y[s + 40] = 0.0  # and one mid-stance
-    flight_mid = [(truth[k][1] + truth[k + 1][0]) // 2 for k in range(5)]
-    y[flight_mid] = 120.0  # single-sample spikes above threshold
-    steps = detect_steps(y, rate_hz=RATE)
-    assert len(steps) == 6
-    np.testing.assert_array_equal(steps, np.array(truth))
-
-
-def test_gap_longer_than_max_gap_splits_and_short_runs_are_dropped():
-    y = np.zeros(600)
-    y[100:140] = 500.0  # 40 samples = 133 ms
-    y[145:185] = 500.0  # 5 samples later (17 ms > 10 ms): separate step
-    y[300:310] = 500.0  # 33 ms: too short for a stance
-    steps = detect_steps(y, rate_hz=RATE)
-    np.testing.assert_array_equal(steps, [[100, 140], [145, 185]])
-    merged = detect_steps(y, rate_hz=RATE, max_gap_s=0.02)
-    np.testing.assert_array_equal(merged, [[100, 185]])
-
-
-def test_steps_cut_off_by_the_record_ends_are_dropped():
-    y, truth = synthetic(5, lead_s=0.0, noise_n=0.0)
-    y = y[truth[0][0] + 10 : truth[-1][1] - 10]  # cut into the first and the last stance
-    steps = detect_steps(y, rate_hz=RATE)
-    assert len(steps) == 3
-
-
-def test_threshold_changes_boundaries_not_count():
-    y, truth = synthetic(8, noise_n=0.0)
-    low = detect_steps(y, rate_hz=RATE, threshold_n=20.0)
-    high = detect_steps(y, rate_hz=RATE, threshold_n=200.0)
-    assert len(low) == len(high) == 8
-    assert np.all(low[:, 0] < high[:, 0]) and np.all(low[:, 1] > high[:, 1])
-
-
-@pytest.mark.parametrize(
-    "kwargs, name",
-    [
-        (dict(rate_hz=0.0), "rate_hz"),
-        (dict(rate_hz=RATE, threshold_n=-1.0), "threshold_n"),
-        (dict(rate_hz=RATE, min_stance_s=0.0), "min_stance_s"),
-        (dict(rate_hz=RATE, max_gap_s=-0.1), "max_gap_s"),
-    ],
-)
-def test_bad_detection_arguments_name_themselves(kwargs, name):
-    with pytest.raises(ParameterError, match=name):
-        detect_steps(np.zeros(10), **kwargs)
-
-
-def test_non_finite_or_2d_force_refused():
-    with pytest.raises(ParameterError, match="non-finite"):
-        detect_steps(np.array([0.0, np.nan]), rate_hz=RATE)
-    with pytest.raises(ParameterError, match="shape"):
-        detect_steps(np.zeros((3, 2)), rate_hz=RATE)
-
-
-def test_ensemble_of_synthetic_steps_mean_and_sd():
-    y, truth = synthetic(10, noise_n=0.0)
-    trial = Trial(force_n=y, rate_hz=RATE, mass_kg=70.0, source="synthetic")
-    ens = stance_ensemble(trial)
-    assert ens.n_steps == 10
-    assert ens.curves_bw.shape == (10, 101)
-    # identical steps: SD ~ 0 and the mean is the half-sine peak in BW
-    assert np.max(ens.sd_bw) < 1e-9
-    assert ens.mean_bw.max() == pytest.approx(1800.0 / (70.0 * G), rel=1e-3)
-    assert ens.mean_duration_s == pytest.approx((truth[0][1] - truth[0][0] - 1) / RATE)
-    assert ens.t_ms[-1] == pytest.approx(ens.mean_duration_s * 1e3)
+def test_ensemble_of_identical_stances():
+    stances = stance_set([synthetic(10)], mass_kg=MASS, cutoff_hz=None)
+    ens = stance_ensemble(stances)
+    assert ens.n_steps == 10 and ens.curves_bw.shape == (10, 101)
+    assert ens.bw_n == MASS * G
+    # identical stances: SD 0, every curve the same
+    assert np.max(ens.sd_bw) < 1e-12
+    # touchdown to liftoff at on_n = 50 N: 0 % sits on that level; 100 % too, up to the
+    # resampling onto the common time base (0.006 BW on this edge, 0.2 BW per sample)
+    on_bw = 50.0 / (MASS * G)
+    assert ens.mean_bw[0] == pytest.approx(on_bw, rel=1e-12)
+    assert ens.mean_bw[-1] == pytest.approx(on_bw, abs=0.01)
+    # the half-sine's crossings of on_n, exactly: its duration is the stance's
+    n_st = int(round(STANCE_S * RATE))
+    theta = np.arcsin(50.0 / PEAK_N)
+    duration = (np.pi - 2 * theta) / np.pi * n_st / RATE
+    assert ens.mean_duration_s == pytest.approx(duration, rel=2e-3)  # linear interpolation
+    assert ens.t_ms[-1] == ens.mean_duration_s * 1e3
+    # the peak at 50 % of stance, between samples: at most the half-sine's PEAK_N
+    assert ens.mean_bw[50] == pytest.approx(PEAK_N / (MASS * G), rel=1e-3)
     assert ens.csv_text().count("\n") == 102
 
 
-def test_bw_choice_scales_the_curves():
-    y, _ = synthetic(4, noise_n=0.0)
-    trial = Trial(force_n=y, rate_hz=RATE, mass_kg=70.0, source="synthetic")
-    a = stance_ensemble(trial)
-    b = stance_ensemble(trial, bw_n=700.0)
-    np.testing.assert_allclose(b.curves_bw * 700.0, a.curves_bw * 70.0 * G)
-    with pytest.raises(ParameterError, match="bw_n"):
-        stance_ensemble(Trial(force_n=y, rate_hz=RATE, mass_kg=None, source="x"))
+def test_bad_points_refused():
+    stances = stance_set([synthetic(3)], mass_kg=MASS, cutoff_hz=None)
+    with pytest.raises(ParameterError, match="n_points = 1"):
+        stance_ensemble(stances, n_points=1)
 
 
-def test_step_peaks_impact_and_active():
-    t = np.arange(0, 0.24, 1 / RATE)
-    y = 2.6 * np.sin(np.pi * t / 0.24) + 0.8 * np.exp(-(((t - 0.025) / 0.008) ** 2))
-    pk = step_peaks(t, y)
-    assert pk.impact_peak_t_s == pytest.approx(0.025, abs=0.005)
-    assert pk.active_peak_t_s == pytest.approx(0.12, abs=0.01)
-    assert pk.active_peak_bw == pytest.approx(2.6, abs=0.02)
-    smooth = step_peaks(t, 2.6 * np.sin(np.pi * t / 0.24))
-    assert smooth.impact_peak_bw is None and smooth.active_peak_bw == pytest.approx(2.6, abs=1e-3)
+def test_shipped_trial_exact_values():
+    ens = stance_ensemble()
+    s = ens.stances
+    assert s.bw_n == FUKUCHI_MASS_KG * G == 676.89
+    assert s.n_steps == ens.n_steps == 81 and s.rejected == {} and s.per_source == (81,)
+    bounds = s.steps[0].bounds
+    assert bounds[0].tolist() == [34, 110] and bounds[-1].tolist() == [8913, 8989]
+    assert s.mean_stance_s == pytest.approx(0.24581305339563597, rel=1e-12)
+    expected = {  # (median, SD, count) over the stances: landmarks low-passed at 50 Hz
+        "impact_peak_bw": (1.9970968415168455, 0.2241212146287757, 4),
+        "impact_peak_t_s": (0.03742960455272204, 0.0064395993486097295, 4),
+        "active_peak_bw": (2.581155945670037, 0.059258615432607055, 81),
+        "active_peak_t_s": (0.10142129876280137, 0.004635665448097151, 81),
+        "stance_s": (0.2433333333333323, 0.004746668747398808, 81),
+    }
+    for name, (median, sd, count) in expected.items():
+        got = s.peak_summary(name)
+        assert got[2] == count, name
+        assert got[0] == pytest.approx(median, rel=1e-9), name
+        assert got[1] == pytest.approx(sd, rel=1e-9), name
+    assert ens.mean_bw.max() == pytest.approx(2.5885743670331225, rel=1e-9)
+    assert ens.mean_bw[50] == pytest.approx(2.3990532169441656, rel=1e-9)
+    assert ens.sd_bw[50] == pytest.approx(0.07515828998851282, rel=1e-9)
+    assert ens.csv_text().splitlines()[2] == "1,2.45813,0.097944,0.0358595"
 
 
-def test_shipped_trial_matches_its_readme():
-    trial = load_trial()
-    assert trial.force_n.shape == (9000,)
-    assert trial.force_n.mean() == pytest.approx(669.04, abs=0.01)  # README: mean Fy 669 N
-    ens = stance_ensemble(trial)
-    assert ens.bw_n == pytest.approx(FUKUCHI_MASS_KG * G)
-    assert 75 <= ens.n_steps <= 85  # "about 80 steps"
-    assert ens.metric_summary("stance_s")[0] == pytest.approx(0.24, abs=0.01)
-    assert ens.metric_summary("impact_peak_bw")[0] == pytest.approx(1.7, abs=0.1)
-    assert ens.metric_summary("active_peak_bw")[0] == pytest.approx(2.6, abs=0.1)
-
-
-def test_reads_the_dataset_format_and_a_one_column_gz(tmp_path):
-    fy = np.array([0.0, 10.5, 700.25, -0.0])
-    rows = ["Time\tFx\tFy\tFz\tCOPx\tCOPy\tCOPz\tTy"]
-    rows += [f"{i + 1}\t1\t{v}\t2\t0\t0\t0\t0" for i, v in enumerate(fy)]
-    raw = tmp_path / "RBDS999runT25forces.txt"
-    raw.write_text("\n".join(rows) + "\n")
-    np.testing.assert_array_equal(load_trial(raw).force_n, fy)
-    gz = tmp_path / "fy.csv.gz"
-    gz.write_bytes(gzip.compress(("Fy_N\n" + "\n".join(map(str, fy)) + "\n").encode()))
-    np.testing.assert_array_equal(load_trial(gz).force_n, fy)
-    with pytest.raises(ParameterError, match="no column 'Fv'"):
-        load_trial(raw, column="Fv")
-    with pytest.raises(ParameterError, match="no such file"):
-        load_trial(tmp_path / "missing.txt")
+def test_reproduction_explorer_and_fit_cut_the_same_stances():
+    fit = load_trials(shipped_trial(), mass_kg=FUKUCHI_MASS_KG)
+    (fit_set,) = fit
+    rep = reproduce(
+        write=False,
+        engines=["mujoco"],
+        soles=["soft"],
+        speeds=(8.0,),
+        ka_values=(11.54,),
+        kk_values=(8.46,),
+        t_max=0.01,
+        workers=1,
+        progress=False,
+    )
+    repro_set = rep.ensemble.stances
+    for other in (repro_set, load_stances()):
+        assert other.n_steps == fit_set.n_steps == 81
+        np.testing.assert_array_equal(other.steps[0].bounds, fit_set.steps[0].bounds)
+        np.testing.assert_array_equal(other.steps[0].touchdown_s, fit_set.steps[0].touchdown_s)
+        np.testing.assert_array_equal(other.steps[0].liftoff_s, fit_set.steps[0].liftoff_s)
+    # the explorer's measured curve: the time-normalised fit stances, to the last bit
+    shown = references()["fukuchi"]
+    from_fit = stance_ensemble(fit_set)
+    assert shown["n_steps"] == from_fit.n_steps == 81
+    np.testing.assert_array_equal(shown["mean_bw"], from_fit.mean_bw)
+    np.testing.assert_array_equal(shown["t_ms"], from_fit.t_ms)
 
 
 def test_cavanagh_lafortune_values():

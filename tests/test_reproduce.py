@@ -12,6 +12,7 @@ from grf_mujoco import demo
 from grf_mujoco.cli import main
 from grf_mujoco.engine.stance import simulate
 from grf_mujoco.errors import ParameterError
+from grf_mujoco.io.tables import rounded
 from grf_mujoco.params import make_params
 from grf_mujoco.reproduction import reproduce, reproduce_stage
 from grf_mujoco.study.claims import evaluate_claims
@@ -48,19 +49,35 @@ def rep(tmp_path_factory):
     )
 
 
-def counts(fig, panel):
-    """{kind: n} of the curves recorded in a panel, and the same from the axes' lines."""
-    recorded: dict[str, int] = {}
-    for item in fig.panels[panel]:
-        kind = getattr(item, "kind", "marker")
-        recorded[kind] = recorded.get(kind, 0) + 1
+def panel_names(fig) -> set[str]:
+    """The panels of a figure, as its axes name them (gid ``panel:<name>``)."""
+    return {ax.get_gid()[6:] for ax in fig.axes if (ax.get_gid() or "").startswith("panel:")}
+
+
+def panel(fig, name):
+    return next(ax for ax in fig.axes if ax.get_gid() == f"panel:{name}")
+
+
+def counts(fig, name) -> dict[str, int]:
+    """{kind: n} of the curves and markers drawn in a panel (the lines' gids)."""
     drawn: dict[str, int] = {}
-    for line in fig.panel_axes[panel].get_lines():
+    for line in panel(fig, name).get_lines():
         gid = line.get_gid() or ""
         if gid.startswith(("curve:", "marker:")):
             kind = gid.split(":", 1)[1] if gid.startswith("curve:") else "marker"
             drawn[kind] = drawn.get(kind, 0) + 1
-    return recorded, drawn
+    return drawn
+
+
+def drawn_curve(ax, label: str) -> np.ndarray:
+    """The y data of the curve labelled ``label`` and its faint tail, as drawn (one array)."""
+    lines = ax.get_lines()
+    i = next(k for k, ln in enumerate(lines) if ln.get_label() == label)
+    y = np.asarray(lines[i].get_ydata())
+    tail = lines[i + 1] if i + 1 < len(lines) else None
+    if tail is not None and (tail.get_gid() or "").startswith("tail:"):
+        y = np.concatenate([y, np.asarray(tail.get_ydata())[1:]])  # the tail repeats the end
+    return y
 
 
 def test_every_file_written_and_pngs_valid(rep):
@@ -85,51 +102,64 @@ def test_every_file_written_and_pngs_valid(rep):
 @pytest.mark.parametrize("engine", ENGINES)
 def test_figure3_curves(rep, engine):
     fig = rep.figures[f"reproduce_fig3_{engine}.png"]
-    assert set(fig.panels) == {f"{s}/{x}" for s in ("soft", "hard") for x in ("ka", "kk", "speed")}
+    assert panel_names(fig) == {f"{s}/{x}" for s in ("soft", "hard") for x in ("ka", "kk", "speed")}
     for sole in ("soft", "hard"):
         for series, n in (("ka", len(KA)), ("kk", len(KK))):
-            recorded, drawn = counts(fig, f"{sole}/{series}")
-            assert recorded == drawn == {"5dof": n, "4dof": 1}
-        recorded, drawn = counts(fig, f"{sole}/speed")
-        assert recorded == drawn == {"5dof": len(SPEEDS), "4dof": 1, "measured": 1, "marker": 1}
+            assert counts(fig, f"{sole}/{series}") == {"5dof": n, "4dof": 1}
+        assert counts(fig, f"{sole}/speed") == {
+            "5dof": len(SPEEDS),
+            "4dof": 1,
+            "measured": 1,
+            "marker": 1,
+        }
 
 
 def test_figure3_plots_the_simulated_numbers(rep):
     fig = rep.figures["reproduce_fig3_mujoco.png"]
-    first = fig.panels["hard/ka"][0]
-    assert first.label == "5-DOF, ka = 7.03"
+    ax = panel(fig, "hard/ka")
+    first = next(ln for ln in ax.get_lines() if ln.get_gid() == "curve:5dof")
+    assert first.get_label() == "5-DOF, ka = 7.03"
     direct = simulate(make_params(sole="hard", overrides={"ka": 7.03}), model="5dof", t_max=T_MAX)
-    np.testing.assert_array_equal(first.grf_bw, direct.grf_bw)
-    line = next(ln for ln in fig.panel_axes["hard/ka"].get_lines() if ln.get_gid() == "curve:5dof")
-    n = len(line.get_ydata())
-    np.testing.assert_array_equal(line.get_ydata(), direct.grf_bw[:n])
-    measured = next(i for i in fig.panels["soft/speed"] if getattr(i, "kind", "") == "measured")
+    np.testing.assert_array_equal(drawn_curve(ax, "5-DOF, ka = 7.03"), direct.grf_bw)
+    n = len(first.get_ydata())
+    np.testing.assert_array_equal(first.get_ydata(), direct.grf_bw[:n])
+    ax = panel(fig, "soft/speed")
+    measured = next(ln for ln in ax.get_lines() if ln.get_gid() == "curve:measured")
     ens = stance_ensemble()
-    np.testing.assert_allclose(measured.grf_bw, ens.mean_bw)
-    np.testing.assert_allclose(measured.sd_bw, ens.sd_bw)
-    marker = next(i for i in fig.panels["soft/speed"] if not hasattr(i, "kind"))
-    np.testing.assert_array_equal(marker.grf_bw, [2.2, 2.8, 0.0])
-    np.testing.assert_array_equal(marker.grf_err_bw, [0.4, 0.3, 0.0])
+    np.testing.assert_array_equal(measured.get_ydata(), ens.mean_bw)
+    (band,) = (c for c in ax.collections if c.get_gid() == "band:measured")
+    edge = band.get_paths()[0].vertices[:, 1]
+    assert edge.max() == pytest.approx((ens.mean_bw + ens.sd_bw).max(), rel=1e-12)
+    assert edge.min() == pytest.approx((ens.mean_bw - ens.sd_bw).min(), rel=1e-12)
+    marker = next(ln for ln in ax.get_lines() if ln.get_gid() == "marker:measured")
+    np.testing.assert_array_equal(marker.get_ydata(), [2.2, 2.8, 0.0])
+    (bars,) = (c for c in ax.containers if c.lines[0] is marker)
+    spans = [seg[1, 1] - seg[0, 1] for seg in bars.lines[2][1].get_segments()]
+    np.testing.assert_allclose(spans, [0.8, 0.6, 0.0])  # the vertical bars: ± SD
 
 
 def test_figure4_curves(rep):
     for sole in ("soft", "hard"):
-        recorded, drawn = counts(rep.figures["reproduce_fig4_mujoco.png"], sole)
-        assert recorded == drawn == {"5dof": 1, "4dof": 1}
-        recorded, drawn = counts(rep.figures["reproduce_fig4_printed.png"], sole)
-        assert recorded == drawn == {"5dof": 1, "5dof-consistent": 1, "4dof": 1}
-    printed = rep.figures["reproduce_fig4_printed.png"].panels["soft"]
-    assert not np.array_equal(printed[0].grf_bw, printed[1].grf_bw)  # the two readings differ
+        assert counts(rep.figures["reproduce_fig4_mujoco.png"], sole) == {"5dof": 1, "4dof": 1}
+        assert counts(rep.figures["reproduce_fig4_printed.png"], sole) == {
+            "5dof": 1,
+            "5dof-consistent": 1,
+            "4dof": 1,
+        }
+    ax = panel(rep.figures["reproduce_fig4_printed.png"], "soft")
+    printed, consistent = (
+        next(ln for ln in ax.get_lines() if ln.get_gid() == f"curve:{k}")
+        for k in ("5dof", "5dof-consistent")
+    )
+    assert not np.array_equal(printed.get_ydata(), consistent.get_ydata())  # the readings differ
 
 
 def test_measured_figure_curves(rep):
     fig = rep.figures["reproduce_measured.png"]
-    assert set(fig.panels) == {"soft/12.6", "soft/16.2", "hard/12.6", "hard/16.2"}
+    assert panel_names(fig) == {"soft/12.6", "soft/16.2", "hard/12.6", "hard/16.2"}
     for sole in ("soft", "hard"):
-        recorded, drawn = counts(fig, f"{sole}/12.6")
-        assert recorded == drawn == {"5dof": 2, "4dof": 1, "measured": 1}
-        recorded, drawn = counts(fig, f"{sole}/16.2")
-        assert recorded == drawn == {"5dof": 2, "4dof": 1, "marker": 1}
+        assert counts(fig, f"{sole}/12.6") == {"5dof": 2, "4dof": 1, "measured": 1}
+        assert counts(fig, f"{sole}/16.2") == {"5dof": 2, "4dof": 1, "marker": 1}
 
 
 def test_metrics_table_has_every_curve(rep):
@@ -228,7 +258,7 @@ def test_the_claims_report_cites_the_global_check_for_claim_5(rep):
         rows = list(csv.DictReader(f))
     assert len(rows) == 6 * 4
     got = {r["param"]: float(r["ST"]) for r in rows if r["metric"] == "impact_peak_bw"}
-    assert got == {p: impact.values[p]["ST"] for p in sa.space.names}
+    assert got == {p: rounded(impact.values[p]["ST"]) for p in sa.space.names}  # CSV precision
 
 
 def test_unknown_engine_and_empty_grid_refused(tmp_path):

@@ -76,5 +76,6 @@ def test_the_reproduction_figures_draw_a_curve_without_a_stance_end():
     outcome = dataclasses.replace(outcome, metrics={**outcome.metrics, "stance_end_t_s": None})
     fig = Figure()
     Panels(fig).curve(fig.subplots(), "a", "label", "5dof", outcome, color="C0")
-    (drawn,) = fig.panels["a"]
-    assert len(drawn.t_ms) == len(outcome.t)  # drawn (before: None * 1e3 raised)
+    (drawn,) = fig.axes[0].get_lines()  # one curve, no faint tail: no stance end to cut at
+    assert fig.axes[0].get_gid() == "panel:a"
+    assert len(drawn.get_xdata()) == len(outcome.t)  # drawn (before: None * 1e3 raised)

@@ -25,7 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.forceplate.readers import G
+from grf_mujoco.params import G
 
 TOUCHDOWN_LAWS = ("flight", "free")
 DEFAULT_TOUCHDOWN = "flight"

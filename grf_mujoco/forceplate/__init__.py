@@ -21,9 +21,10 @@ from pathlib import Path
 from grf_mujoco.forceplate.ensemble import StanceSet, stance_set
 from grf_mujoco.forceplate.filtering import DEFAULT_CUTOFF_HZ, lowpass
 from grf_mujoco.forceplate.peaks import StepPeaks, step_peaks
-from grf_mujoco.forceplate.readers import TRIAL_RESOURCE, UNITS, G, Recording, read_recording
+from grf_mujoco.forceplate.readers import TRIAL_RESOURCE, UNITS, Recording, read_recording
 from grf_mujoco.forceplate.steps import Detection, Steps, detect_steps
 from grf_mujoco.forceplate.timing import StrideTiming, pool_timing, steps_timing, stride_timing
+from grf_mujoco.params import G
 
 
 def shipped_trial() -> Path:
@@ -69,7 +70,6 @@ def load_stances(
 
 __all__ = [
     "DEFAULT_CUTOFF_HZ",
-    "G",
     "TRIAL_RESOURCE",
     "UNITS",
     "Detection",

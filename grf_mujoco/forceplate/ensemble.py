@@ -1,10 +1,11 @@
 """The stances of one or more records in body weights, on an absolute time base.
 
-Unlike :func:`grf_mujoco.study.measured.stance_ensemble` (time-normalised,
-for figures), the curves here keep their own duration, because stance time
-is an outcome the model must reproduce: each stance is put on a common time
-base from its touchdown (``Steps.touchdown_s``, t = 0), its samples from the
-last one below ``off_n`` before it to the first one below ``off_n`` after it,
+Unlike their time-normalised view for figures
+(:func:`grf_mujoco.study.measured.stance_ensemble`), the curves here keep
+their own duration, because stance time is an outcome the model must
+reproduce: each stance is put on a common time base from its touchdown
+(``Steps.touchdown_s``, t = 0), its samples from the last one below
+``off_n`` before it to the first one below ``off_n`` after it,
 and zero after that (the foot is in the air).  The mean ± SD are taken over
 the stances at each time.  Several records (trials) pool their stances;
 records at different rates are put on the finest one's time base.
@@ -32,10 +33,11 @@ from grf_mujoco.checks import check_flag, check_number
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate.filtering import DEFAULT_CUTOFF_HZ, check_cutoff, lowpass
 from grf_mujoco.forceplate.peaks import StepPeaks, step_peaks
-from grf_mujoco.forceplate.readers import G, Recording
+from grf_mujoco.forceplate.readers import Recording
 from grf_mujoco.forceplate.steps import Detection, Steps, detect_steps
 from grf_mujoco.forceplate.timing import StrideTiming, pool_timing, steps_timing
 from grf_mujoco.io import tables
+from grf_mujoco.params import G
 
 
 @dataclass(frozen=True)
@@ -60,6 +62,8 @@ class StanceSet:
         after its end), shape (k, p); ``curves_bw`` where ``cutoff_hz`` is None.
       timing: contact and aerial times over the records (:mod:`.timing`; on
         the raw force); contact times only where the set was made by hand.
+      steps: each record's detected stances (:class:`Steps`: sample bounds,
+        touchdown and liftoff times); empty where the set was made by hand.
     """
 
     t_s: np.ndarray
@@ -76,6 +80,7 @@ class StanceSet:
     cutoff_hz: float | None = None
     filtered_bw: np.ndarray | None = None
     timing: StrideTiming | None = None
+    steps: tuple[Steps, ...] = ()
 
     def __post_init__(self) -> None:
         if self.filtered_bw is None:  # a set made without a filter reads its landmarks raw
@@ -106,11 +111,6 @@ class StanceSet:
         """Mean of the filtered curves, shape (p,)."""
         return self.filtered_bw.mean(axis=0)
 
-    def mean_peaks(self) -> StepPeaks:
-        """Landmarks of the filtered curves' mean (up to the mean stance's end)."""
-        end = int(np.searchsorted(self.t_s, self.mean_stance_s, side="right"))
-        return step_peaks(self.t_s[:end], self.mean_filtered_bw[:end])
-
     def peak_summary(self, name: str) -> tuple[float | None, float | None, int]:
         """(median, SD, count) of one :class:`StepPeaks` field over the stances that have it."""
         values = np.array([getattr(m, name) for m in self.peaks if getattr(m, name) is not None])
@@ -120,7 +120,7 @@ class StanceSet:
         return float(np.median(values)), sd, int(values.size)
 
     def csv_text(self) -> str:
-        """t_s, mean_bw, sd_bw, one row per time (exact floats)."""
+        """t_s, mean_bw, sd_bw, one row per time (to :data:`~grf_mujoco.io.tables.CSV_DIGITS`)."""
         columns = ("t_s", "mean_bw", "sd_bw")
         rows = [dict(zip(columns, map(float, r))) for r in zip(self.t_s, self.mean_bw, self.sd_bw)]
         return tables.csv_text(columns, rows)
@@ -192,7 +192,7 @@ def stance_set(
         raise ParameterError("data: no recordings given")
     _check_filter(recordings, cutoff_hz, filter_target)
     bw_n = mass_kg * g
-    cuts, per_source, rejected, timings = [], [], {}, []
+    cuts, per_source, rejected, timings, detected = [], [], {}, [], []
     for rec in recordings:
         steps = detect_steps(rec.force_n, rate_hz=rec.rate_hz, detection=det)
         if len(steps) == 0:
@@ -203,6 +203,7 @@ def stance_set(
             )
         cuts += _cut(rec, steps, bw_n, _landmark_force(rec, cutoff_hz))
         per_source.append(len(steps))
+        detected.append(steps)
         timings.append(steps_timing(steps))
         for k, v in steps.rejected.items():
             rejected[k] = rejected.get(k, 0) + v
@@ -226,4 +227,5 @@ def stance_set(
         cutoff_hz=None if cutoff_hz is None else float(cutoff_hz),
         filtered_bw=filtered,
         timing=pool_timing(timings),
+        steps=tuple(detected),
     )

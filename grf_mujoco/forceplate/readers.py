@@ -37,9 +37,8 @@ import numpy as np
 
 from grf_mujoco.checks import check_choice, check_number, fmt
 from grf_mujoco.errors import ParameterError
+from grf_mujoco.params import G  # BW = m·g, as the models define it
 
-#: m/s², the presets' g: BW = m·g, as the models define it
-G = 9.81
 #: the shipped trial (Fukuchi et al. 2017, RBDS008, 3.5 m/s), relative to the package
 TRIAL_RESOURCE = ("data", "fukuchi2017", "RBDS008runT35_Fy.csv.gz")
 FUKUCHI_RATE_HZ = 300.0

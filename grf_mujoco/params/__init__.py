@@ -30,6 +30,7 @@ from grf_mujoco.params.presets import (
     PAPER_SPEEDS_KMH,
     PRESETS,
     SOLES,
+    G,
 )
 from grf_mujoco.params.table import (
     BODY_MASS_KG,
@@ -51,6 +52,7 @@ __all__ = [
     "DEFAULT_T_MAX",
     "DEG",
     "FIVE_DOF_ONLY",
+    "G",
     "KMH",
     "MAX_EXPONENT",
     "MAX_THETA0",

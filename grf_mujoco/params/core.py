@@ -147,9 +147,10 @@ def make_params(
       sole: ``"soft"`` or ``"hard"``: selects the Cole coefficients.
       speed_kmh: running speed in km/h; sets ``v0`` and with it ω0 = −v0/R3
         unless ``omega0`` is given explicitly.
-      overrides, **kw_overrides: parameter values in the units of
-        :data:`PARAMETERS` (``theta0`` in degrees, ``omega0`` in deg/s, ``v0``
-        in m/s, the rest SI).  An explicit ``omega0`` wins over ``v0``.
+      overrides: parameter values in the units of :data:`PARAMETERS`
+        (``theta0`` in degrees, ``omega0`` in deg/s, ``v0`` in m/s, the rest
+        SI).  An explicit ``omega0`` wins over ``v0``.
+      **kw_overrides: the same, as keyword arguments.
       model: the model these parameters are for (``"4dof"``, ``"5dof"``, an
         MJCF path), when known: an input it does not use is refused
         (:func:`~grf_mujoco.params.inputs.check_used`) instead of ignored.

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 from grf_mujoco.params.table import DEG
 
+#: m/s², standard gravity: the presets' g, and the BW (m·g) of measured data
+G = 9.81
+
 #: Cole (1995) coefficients per preset and sole: (Ac, a, b, c, d, e).
 SOLES: dict[str, dict[str, tuple[float, ...]]] = {
     # Andrade et al. (2015) Table 1, a = 0.6e6 for both soles
@@ -39,7 +42,7 @@ _COMMON = dict(
     v0=None,  # Andrade et al. (2015) Table 3
     ka=11.54,
     kk=8.46,  # middle of the ranges Andrade et al. (2015) tested (Mauroy et al. 2014)
-    g=9.81,
+    g=G,
 )
 
 PRESETS: dict[str, dict[str, float | None]] = {

@@ -11,17 +11,17 @@
 
 Curves are drawn solid up to the stance end (model-spec.md) and faint after
 it: these passive models have no push-off and sink back onto the ground.
-Every figure keeps the data it drew in ``fig.panels`` (panel name -> list of
-:class:`PlottedCurve` / :class:`PlottedMarker`) and its axes in
-``fig.panel_axes``, for checks; the drawn lines carry a ``gid``
-(``curve:<kind>``, ``tail:<kind>``, ``marker:measured``, ``band:measured``).
+Each panel's axes carry the ``gid`` ``panel:<name>`` (``soft/ka``, ...) and
+each drawn line its kind (``curve:<kind>``, ``tail:<kind>``,
+``marker:measured``, ``band:measured``; kind: ``5dof``, ``4dof``,
+``5dof-consistent``, ``measured``), matplotlib's own artist ids, which
+also name them in an SVG export.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -41,45 +41,16 @@ from grf_mujoco.study.paper_cases import (
 )
 
 
-@dataclass(frozen=True, eq=False)
-class PlottedCurve:
-    """One curve drawn in a panel.
-
-    kind: ``"5dof"``, ``"4dof"``, ``"5dof-consistent"`` (the consistent
-    curve drawn for reference in a printed-equations figure) or
-    ``"measured"``.  t_ms, grf_bw: shape (n,); sd_bw: shape (n,) for a
-    mean ± SD band, else None.
-    """
-
-    label: str
-    kind: str
-    t_ms: np.ndarray
-    grf_bw: np.ndarray
-    sd_bw: np.ndarray | None = None
-
-
-@dataclass(frozen=True, eq=False)
-class PlottedMarker:
-    """Measured group values drawn as markers with error bars; arrays shape (m,)."""
-
-    label: str
-    t_ms: np.ndarray
-    grf_bw: np.ndarray
-    t_err_ms: np.ndarray
-    grf_err_bw: np.ndarray
-
-
 class Panels:
-    """Draws into axes and records what it drew (``fig.panels``)."""
+    """Draws the curves and measured data into a figure's panels (module text: the gids)."""
 
     def __init__(self, fig: Figure) -> None:
         self.fig = fig
-        fig.panels = {}
-        fig.panel_axes = {}
 
-    def _items(self, ax: Axes, name: str) -> list:
-        self.fig.panel_axes[name] = ax
-        return self.fig.panels.setdefault(name, [])
+    @staticmethod
+    def _failed(ax: Axes) -> int:
+        """How many "failed" notes the panel has (they stack upwards)."""
+        return sum(1 for t in ax.texts if t.get_text().endswith(": failed"))
 
     def curve(
         self,
@@ -93,11 +64,11 @@ class Panels:
         ls: str = "-",
         lw: float = 1.5,
     ) -> None:
-        items = self._items(ax, name)
+        ax.set_gid(f"panel:{name}")
         if not outcome.ok or outcome.t is None:
             ax.text(
                 0.02,
-                0.02 + 0.06 * len(items),
+                0.02 + 0.06 * self._failed(ax),
                 f"{label}: failed",
                 transform=ax.transAxes,
                 fontsize=7,
@@ -113,14 +84,13 @@ class Panels:
             ax.plot(
                 t_ms[i - 1 :], y[i - 1 :], color=color, ls=ls, lw=0.7, alpha=0.3, gid=f"tail:{kind}"
             )
-        items.append(PlottedCurve(label, kind, t_ms, y))
 
     def fukuchi(self, ax: Axes, name: str, ensemble: meas.StanceEnsemble) -> None:
         t, m, s = ensemble.t_ms, ensemble.mean_bw, ensemble.sd_bw
         ax.fill_between(t, m - s, m + s, color="0.5", alpha=0.25, lw=0, gid="band:measured")
         label = "Fukuchi 2017, 3.5 m/s, mean ± SD"
         ax.plot(t, m, color="0.15", ls="--", lw=1.3, label=label, gid="curve:measured")
-        self._items(ax, name).append(PlottedCurve(label, "measured", t, m, s))
+        ax.set_gid(f"panel:{name}")
 
     def cavanagh(self, ax: Axes, name: str) -> None:
         cl = meas.CAVANAGH_LAFORTUNE_1980
@@ -149,7 +119,7 @@ class Panels:
             label=label,
         )
         cont.lines[0].set_gid("marker:measured")
-        self._items(ax, name).append(PlottedMarker(label, t, y, terr, yerr))
+        ax.set_gid(f"panel:{name}")
 
 
 _MEASURED_CAPTION = (

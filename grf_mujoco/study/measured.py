@@ -1,4 +1,4 @@
-"""Measured running GRF to compare the models with.
+"""Measured running GRF to compare the models with: a view of :mod:`grf_mujoco.forceplate`.
 
 Two sources (cite the papers, not this module):
 
@@ -9,54 +9,37 @@ Two sources (cite the papers, not this module):
 * **Fukuchi, Fukuchi & Duarte (2017)**, PeerJ 5:e3298 (CC BY 4.0): one
   treadmill trial at 3.5 m/s (subject RBDS008, 69 kg), shipped in
   ``grf_mujoco/data/fukuchi2017/`` (vertical force only; see its README for
-  the attribution).  :func:`stance_ensemble` cuts it into stance phases and
-  gives their mean ± SD curve.
+  the attribution).
 
-Choices, fixed here:
-
-* A stance phase is a contiguous run of vertical force above
-  ``threshold_n`` (50 N).  At low force this trial has isolated samples at
-  exactly 0 N next to non-zero ones (the recording's own zeroing), which split
-  a rising edge into a one-sample "step" and the real one; runs separated by
-  gaps of at most ``max_gap_s`` are therefore merged, runs shorter than
-  ``min_stance_s`` dropped, and runs touching either end of the record
-  (cut-off steps) dropped.
-* Force is normalised to body weight from the **subject's mass** (69 kg ×
-  9.81 m/s², 676.9 N), the same definition the models use (BW = m·g).  The
-  trial's mean force (669.0 N) is 1.2 % lower; ``bw_n`` takes either.
-* Curves are **time-normalised**: each stance is resampled onto 0-100 % of
-  its own duration, the mean and SD are taken per percent, and for plotting
-  next to the models the percent axis is scaled by the mean stance duration
-  (ms).  Averaging in absolute ms would mix loading in one step with push-off
-  in a shorter one.
+The trial is read, cut into stances and normalised to body weight by
+:mod:`grf_mujoco.forceplate` alone (:func:`load_stances`: its reader, its
+hysteresis step detector and its landmarks, the same stances ``fit`` cuts).
+:func:`stance_ensemble` only time-normalises them for the figures: each
+stance, touchdown to liftoff (``StanceSet.stance_s``), is resampled onto
+0-100 % of its own duration, the mean and SD are taken per percent, and for
+plotting next to the models the percent axis is scaled by the mean stance
+duration (ms).  Averaging in absolute ms would mix loading in one step with
+push-off in a shorter one.  Body weight is the subject's mass × g (69 kg ×
+9.81 m/s², 676.9 N), as the models define it (BW = m·g).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from grf_mujoco.checks import check_number
 from grf_mujoco.errors import ParameterError
-from grf_mujoco.forceplate import shipped_trial
-from grf_mujoco.forceplate.ensemble import G
-from grf_mujoco.forceplate.peaks import MEASURED_PROMINENCE_BW, StepPeaks, step_peaks
-from grf_mujoco.forceplate.readers import FUKUCHI_RATE_HZ, TRIAL_RESOURCE, read_recording
+from grf_mujoco.forceplate import StanceSet, StepPeaks, shipped_trial
+from grf_mujoco.forceplate import load_stances as read_stances
 
 __all__ = [
     "CAVANAGH_LAFORTUNE_1980",
-    "FUKUCHI_RATE_HZ",
-    "G",
-    "MEASURED_PROMINENCE_BW",
-    "StepPeaks",
-    "TRIAL_RESOURCE",
-    "detect_steps",
-    "load_trial",
+    "FUKUCHI_MASS_KG",
+    "StanceEnsemble",
+    "load_stances",
     "stance_ensemble",
-    "step_peaks",
 ]
 
 FUKUCHI_MASS_KG = 69.0
@@ -65,10 +48,6 @@ FUKUCHI_CITATION = (
     "Fukuchi, Fukuchi & Duarte (2017), PeerJ 5:e3298, CC BY 4.0 "
     "(subject RBDS008, treadmill, 3.5 m/s)"
 )
-
-DEFAULT_THRESHOLD_N = 50.0
-DEFAULT_MIN_STANCE_S = 0.10  # a running stance lasts ~0.15-0.3 s; flight ~0.1 s
-DEFAULT_MAX_GAP_S = 0.010  # 3 samples at 300 Hz: far shorter than any flight phase
 DEFAULT_POINTS = 101  # 0, 1, ..., 100 % of stance
 
 
@@ -110,52 +89,35 @@ CAVANAGH_LAFORTUNE_1980 = MeasuredPeaks(
 
 
 @dataclass(frozen=True)
-class Trial:
-    """One force-plate record.
-
-    Attributes:
-      force_n: vertical force (N), shape (n,).
-      rate_hz: sampling rate.
-      mass_kg: the subject's mass (None when unknown).
-      source: where it came from, for captions.
-    """
-
-    force_n: np.ndarray
-    rate_hz: float
-    mass_kg: float | None
-    source: str
-
-    @property
-    def t_s(self) -> np.ndarray:
-        """Sample times (s), shape (n,)."""
-        return np.arange(len(self.force_n)) / self.rate_hz
-
-
-@dataclass(frozen=True)
 class StanceEnsemble:
-    """The stance phases of a trial, time-normalised and in BW.
+    """The stances of a :class:`~grf_mujoco.forceplate.StanceSet`, time-normalised.
 
     Attributes:
-      steps: (start, stop) sample indices of each stance (stop exclusive), shape (k, 2).
+      stances: the stances (forceplate: detection, BW, landmarks, durations).
       fraction: 0..1 of stance, shape (p,).
-      curves_bw: each stance resampled onto ``fraction``, shape (k, p).
-      durations_s: each stance's duration, shape (k,).
-      bw_n: the body weight used (N).
-      peaks: :class:`StepPeaks` of each stance.
+      curves_bw: each stance resampled onto ``fraction`` of its own duration
+        (touchdown to liftoff), shape (k, p).
       source: caption text.
     """
 
-    steps: np.ndarray
+    stances: StanceSet
     fraction: np.ndarray
     curves_bw: np.ndarray
-    durations_s: np.ndarray
-    bw_n: float
-    peaks: tuple[StepPeaks, ...]
     source: str
 
     @property
     def n_steps(self) -> int:
         return int(self.curves_bw.shape[0])
+
+    @property
+    def bw_n(self) -> float:
+        """The body weight divided by (N)."""
+        return self.stances.bw_n
+
+    @property
+    def peaks(self) -> tuple[StepPeaks, ...]:
+        """Each stance's landmarks (forceplate's measured definitions)."""
+        return self.stances.peaks
 
     @property
     def mean_bw(self) -> np.ndarray:
@@ -171,21 +133,12 @@ class StanceEnsemble:
 
     @property
     def mean_duration_s(self) -> float:
-        return float(self.durations_s.mean())
+        return self.stances.mean_stance_s
 
     @property
     def t_ms(self) -> np.ndarray:
         """The percent axis scaled by the mean stance duration (ms), shape (p,)."""
         return self.fraction * self.mean_duration_s * 1e3
-
-    def metric_summary(self, name: str) -> tuple[float | None, float | None, int]:
-        """(median, SD, count) of one :class:`StepPeaks` field over the stances that have it."""
-        values = [getattr(m, name) for m in self.peaks if getattr(m, name) is not None]
-        if not values:
-            return None, None, 0
-        arr = np.asarray(values, dtype=float)
-        sd = float(arr.std(ddof=1)) if arr.size > 1 else None
-        return float(np.median(arr)), sd, int(arr.size)
 
     def csv_text(self) -> str:
         """The mean ± SD curve: percent, t_ms, mean_bw, sd_bw (one row per point)."""
@@ -195,128 +148,40 @@ class StanceEnsemble:
         return "\n".join(lines) + "\n"
 
 
-def detect_steps(
-    force_n: np.ndarray,
-    *,
-    rate_hz: float,
-    threshold_n: float = DEFAULT_THRESHOLD_N,
-    min_stance_s: float = DEFAULT_MIN_STANCE_S,
-    max_gap_s: float = DEFAULT_MAX_GAP_S,
-) -> np.ndarray:
-    """Stance phases: contiguous runs of force above ``threshold_n``.
-
-    Runs separated by at most ``max_gap_s`` below the threshold are merged,
-    runs shorter than ``min_stance_s`` dropped, and runs touching the first
-    or last sample dropped (their stance was cut off by the recording).
-
-    Args:
-      force_n: vertical force (N), shape (n,).
-      rate_hz: sampling rate (Hz).
-
-    Returns:
-      (start, stop) sample indices (stop exclusive), int array of shape (k, 2).
-    """
-    rate_hz = check_number("rate_hz", rate_hz, "Hz")
-    threshold_n = check_number("threshold_n", threshold_n, "N")
-    min_stance_s = check_number("min_stance_s", min_stance_s, "s")
-    if isinstance(max_gap_s, bool) or not (isinstance(max_gap_s, (int, float)) and max_gap_s >= 0):
-        raise ParameterError(f"max_gap_s = {max_gap_s!r} s: must be >= 0")
-    y = np.asarray(force_n, dtype=float)
-    if y.ndim != 1:
-        raise ParameterError(f"force_n: shape {y.shape}; expected one dimension (n,)")
-    if not np.all(np.isfinite(y)):
-        raise ParameterError("force_n: contains non-finite values")
-    above = np.concatenate([[False], y > threshold_n, [False]])
-    edges = np.diff(above.astype(np.int8))
-    starts = np.flatnonzero(edges == 1)
-    stops = np.flatnonzero(edges == -1)
-    runs: list[list[int]] = []
-    max_gap = int(math.floor(max_gap_s * rate_hz + 1e-9))
-    for s, e in zip(starts, stops):
-        if runs and s - runs[-1][1] <= max_gap:
-            runs[-1][1] = int(e)
-        else:
-            runs.append([int(s), int(e)])
-    min_len = min_stance_s * rate_hz
-    kept = [(s, e) for s, e in runs if e - s >= min_len and s > 0 and e < len(y)]
-    return np.array(kept, dtype=int).reshape(-1, 2)
-
-
-def load_trial(
+def load_stances(
     path: str | Path | None = None,
     *,
-    rate_hz: float = FUKUCHI_RATE_HZ,
-    mass_kg: float | None = FUKUCHI_MASS_KG,
+    mass_kg: float = FUKUCHI_MASS_KG,
     column: str | int | None = None,
-) -> Trial:
-    """Read a force record; by default the shipped Fukuchi et al. (2017) trial.
+    rate_hz: float | None = None,
+) -> StanceSet:
+    """The stances of a force record, by :func:`grf_mujoco.forceplate.load_stances`.
 
-    ``path`` is read by :func:`grf_mujoco.forceplate.read_recording`: a file
-    of the Fukuchi dataset (tab-separated, header ``Time Fx Fy Fz ...``, Fy
-    vertical), a one-column CSV like the shipped ``RBDS008runT35_Fy.csv.gz``
-    (``.gz`` files are decompressed), any CSV/TSV or OpenSim file.
-    ``column`` names the vertical force column where the file has several
-    (default: the one the reader picks).  ``rate_hz`` and ``mass_kg``
-    describe the record (defaults: the shipped trial's).
+    Default: the shipped Fukuchi et al. (2017) trial, 69 kg, its rate from its
+    name (300 Hz).  ``column``, ``rate_hz``: as
+    :func:`~grf_mujoco.forceplate.read_recording`.
     """
-    rate_hz = check_number("rate_hz", rate_hz, "Hz")
-    if mass_kg is not None:
-        mass_kg = check_number("mass_kg", mass_kg, "kg")
-    rec = read_recording(shipped_trial() if path is None else path, column=column, rate_hz=rate_hz)
-    source = FUKUCHI_CITATION if path is None else rec.source
-    return Trial(force_n=rec.force_n, rate_hz=rate_hz, mass_kg=mass_kg, source=source)
+    return read_stances(
+        shipped_trial() if path is None else path, mass_kg=mass_kg, column=column, rate_hz=rate_hz
+    )
 
 
 def stance_ensemble(
-    trial: Trial | None = None,
-    *,
-    bw_n: float | None = None,
-    threshold_n: float = DEFAULT_THRESHOLD_N,
-    min_stance_s: float = DEFAULT_MIN_STANCE_S,
-    max_gap_s: float = DEFAULT_MAX_GAP_S,
-    n_points: int = DEFAULT_POINTS,
+    stances: StanceSet | str | Path | None = None, *, n_points: int = DEFAULT_POINTS
 ) -> StanceEnsemble:
-    """Detect the stances of ``trial`` (default: the shipped one), normalise, resample.
-
-    ``bw_n`` is the body weight (N) to divide by; by default the subject's
-    mass × 9.81 (a trial without a mass needs ``bw_n``, e.g. its mean force).
-    """
-    trial = load_trial() if trial is None else trial
-    if bw_n is None:
-        if trial.mass_kg is None:
-            raise ParameterError("bw_n = None N: the trial has no subject mass; give bw_n")
-        bw_n = trial.mass_kg * G
-    bw_n = check_number("bw_n", bw_n, "N")
+    """Time-normalise the stances of ``stances`` (a StanceSet or a path; default: the shipped
+    trial, :func:`load_stances`) onto ``n_points`` fractions of each one's duration."""
+    shipped = stances is None
+    if not isinstance(stances, StanceSet):
+        stances = load_stances(stances)
     if isinstance(n_points, bool) or not isinstance(n_points, int) or n_points < 2:
         raise ParameterError(f"n_points = {n_points!r}: must be an integer >= 2")
-    steps = detect_steps(
-        trial.force_n,
-        rate_hz=trial.rate_hz,
-        threshold_n=threshold_n,
-        min_stance_s=min_stance_s,
-        max_gap_s=max_gap_s,
-    )
-    if len(steps) == 0:
-        raise ParameterError(
-            f"threshold_n = {threshold_n:g} N: no stance phase found in {trial.source}"
-        )
     fraction = np.linspace(0.0, 1.0, n_points)
-    curves, durations, peaks = [], [], []
-    for s, e in steps:
-        y = trial.force_n[s:e] / bw_n
-        n = e - s
-        # the stance runs from the first to the last sample above threshold
-        duration = (n - 1) / trial.rate_hz
-        local = np.linspace(0.0, 1.0, n)
-        curves.append(np.interp(fraction, local, y))
-        durations.append(duration)
-        peaks.append(step_peaks(np.arange(n) / trial.rate_hz, y))
-    return StanceEnsemble(
-        steps=steps,
-        fraction=fraction,
-        curves_bw=np.array(curves),
-        durations_s=np.array(durations),
-        bw_n=bw_n,
-        peaks=tuple(peaks),
-        source=trial.source,
+    curves = np.array(
+        [
+            np.interp(fraction * d, stances.t_s, y)
+            for d, y in zip(stances.stance_s, stances.curves_bw)
+        ]
     )
+    source = FUKUCHI_CITATION if shipped else ", ".join(stances.sources)
+    return StanceEnsemble(stances, fraction, curves, source)

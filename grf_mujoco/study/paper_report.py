@@ -15,7 +15,18 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from grf_mujoco.forceplate.filtering import DEFAULT_CUTOFF_HZ
+from grf_mujoco.forceplate.peaks import MEASURED_PROMINENCE_BW
+from grf_mujoco.forceplate.steps import (
+    DEFAULT_DURATION_TOLERANCE,
+    DEFAULT_MAX_GAP_S,
+    DEFAULT_MAX_STANCE_S,
+    DEFAULT_MIN_STANCE_S,
+    DEFAULT_OFF_N,
+    DEFAULT_ON_N,
+)
 from grf_mujoco.io import tables
+from grf_mujoco.params import G
 from grf_mujoco.study import measured as meas
 from grf_mujoco.study.cases import METRIC_NAMES, CaseOutcome
 from grf_mujoco.study.paper_cases import (
@@ -72,7 +83,7 @@ def measured_rows(ensemble: meas.StanceEnsemble | None) -> list[dict[str, Any]]:
     blank = {m: None for m in METRIC_NAMES}
     if ensemble is not None:
         med = {
-            n: ensemble.metric_summary(n)[0]
+            n: ensemble.stances.peak_summary(n)[0]
             for n in (
                 "impact_peak_bw",
                 "impact_peak_t_s",
@@ -92,7 +103,7 @@ def measured_rows(ensemble: meas.StanceEnsemble | None) -> list[dict[str, Any]]:
                 "speed_kmh": FUKUCHI_SPEED_KMH,
                 "omega0_deg_s": None,
                 **blank,
-                "body_mass_kg": ensemble.bw_n / meas.G,
+                "body_mass_kg": ensemble.stances.mass_kg,
                 "impact_peak_bw": med["impact_peak_bw"],
                 "impact_peak_t_s": med["impact_peak_t_s"],
                 "active_peak_bw": med["active_peak_bw"],
@@ -158,7 +169,7 @@ def _f(v: float | None, ms: bool = False) -> str:
 
 def _fukuchi_line(ensemble: meas.StanceEnsemble) -> str:
     s = {
-        n: ensemble.metric_summary(n)
+        n: ensemble.stances.peak_summary(n)
         for n in (
             "impact_peak_bw",
             "impact_peak_t_s",
@@ -198,15 +209,17 @@ def _peaks_cells(r: Mapping[str, Any]) -> str:
 
 
 _MEASURED_NOTE = (
-    "Measured stances: contiguous runs of vertical force above "
-    f"{meas.DEFAULT_THRESHOLD_N:g} N (gaps ≤ {meas.DEFAULT_MAX_GAP_S * 1e3:g} ms merged, "
-    f"runs < {meas.DEFAULT_MIN_STANCE_S * 1e3:g} ms and cut-off runs dropped), divided by "
-    "the subject's weight (69 kg × 9.81 m/s²), time-normalised to 0–100 % of stance and "
-    "drawn against the mean stance duration. The mean curve smooths the impact peak into "
-    "a shoulder (its timing varies between stances); the medians above are per stance, "
-    f"peaks with prominence ≥ {meas.MEASURED_PROMINENCE_BW:g} BW. Model stance: liftoff, "
-    "else the end of the stance wave (model-spec.md); these passive models have no "
-    "push-off."
+    "Measured stances: cut by grf_mujoco.forceplate, as `fit` cuts them (vertical force "
+    f"above {DEFAULT_OFF_N:g} N reaching {DEFAULT_ON_N:g} N, gaps ≤ {DEFAULT_MAX_GAP_S * 1e3:g} "
+    f"ms merged, cut-off runs, runs outside {DEFAULT_MIN_STANCE_S:g}–{DEFAULT_MAX_STANCE_S:g} s "
+    f"and runs off the median duration by more than {DEFAULT_DURATION_TOLERANCE:.0%} dropped; "
+    f"touchdown to liftoff at {DEFAULT_ON_N:g} N), divided by the subject's weight "
+    f"(69 kg × {G:g} m/s²), time-normalised to 0–100 % of stance and drawn against the mean "
+    "stance duration. The mean curve smooths the impact peak into a shoulder (its timing "
+    "varies between stances); the medians above are per stance, read on the force "
+    f"low-passed at {DEFAULT_CUTOFF_HZ:g} Hz, peaks with prominence ≥ "
+    f"{MEASURED_PROMINENCE_BW:g} BW. Model stance: liftoff, else the end of the stance wave "
+    "(model-spec.md); these passive models have no push-off."
 )
 
 
@@ -263,7 +276,8 @@ def preamble(
         f"Model runs: preset `{preset}`, soles {', '.join(soles)}; 5-DOF ka series "
         f"{', '.join(f'{v:g}' for v in ka_values)} and kk series "
         f"{', '.join(f'{v:g}' for v in kk_values)} N·m/rad/kg at the touchdown of "
-        f"Andrade et al. 2015, Table 3 (θ0 = 15°, ω0 = −150°/s); speed series {', '.join(f'{v:g}' for v in speeds)} km/h "
+        f"Andrade et al. 2015, Table 3 (θ0 = 15°, ω0 = −150°/s); speed series "
+        f"{', '.join(f'{v:g}' for v in speeds)} km/h "
         f"(ω0 = −v0/R3); the 4-DOF model on each sole; t_max = {t_text}, dt = {dt_text}.",
         "",
         "Why t_max differs: the printed equations' stance wave ends at 0.40–0.44 s, past 0.4 s "

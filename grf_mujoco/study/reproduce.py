@@ -37,6 +37,7 @@ from matplotlib.figure import Figure
 
 from grf_mujoco.checks import check_choice
 from grf_mujoco.errors import ParameterError
+from grf_mujoco.forceplate import StanceSet
 from grf_mujoco.io.outputs import Content, write_files
 from grf_mujoco.params import DEFAULT_PRESET, PAPER_KA, PAPER_KK, PAPER_SPEEDS_KMH, make_params
 from grf_mujoco.plots import save_png
@@ -207,12 +208,8 @@ def _files(
     return files
 
 
-def _ensemble(measured: bool, trial: meas.Trial | str | Path | None) -> meas.StanceEnsemble | None:
-    if not measured:
-        return None
-    if trial is None or isinstance(trial, (str, Path)):
-        trial = meas.load_trial(trial)
-    return meas.stance_ensemble(trial)
+def _ensemble(measured: bool, trial: StanceSet | str | Path | None) -> meas.StanceEnsemble | None:
+    return meas.stance_ensemble(trial) if measured else None
 
 
 def reproduce(
@@ -227,7 +224,7 @@ def reproduce(
     t_max: float | Mapping[str, float] | None = None,
     dt: float | None = None,
     measured: bool = True,
-    trial: meas.Trial | str | Path | None = None,
+    trial: StanceSet | str | Path | None = None,
     executor: Executor | None = None,
     workers: int | None = None,
     progress: bool | None = None,
@@ -247,9 +244,10 @@ def reproduce(
       t_max (s): one value, or engine -> value; default
         :data:`~grf_mujoco.study.paper_cases.REPRODUCE_T_MAX` (0.4 s, 0.5 s
         for the printed equations, whose stance wave ends later).
-      measured: draw and tabulate the measured data; ``trial``: a
-        :class:`~grf_mujoco.study.measured.Trial` or a path (default: the shipped
-        Fukuchi et al. 2017 trial).
+      measured: draw and tabulate the measured data; ``trial``: its stances
+        (a :class:`~grf_mujoco.forceplate.StanceSet`) or a record's path, read by
+        :func:`grf_mujoco.study.measured.load_stances` (default: the shipped
+        Fukuchi et al. 2017 trial, cut as ``fit`` cuts it).
       executor, workers, progress: as for :func:`grf_mujoco.study.pool.map_cases`.
       write: False builds everything but writes nothing (``paths`` empty).
       section: a part computed by a stage above the study (:class:`Section`), or None.
@@ -297,7 +295,7 @@ def _run_study(
     notes: list[str],
     *,
     measured: bool,
-    trial: meas.Trial | str | Path | None,
+    trial: StanceSet | str | Path | None,
     executor: Executor | None,
     workers: int | None,
     progress: bool | None,

@@ -28,13 +28,10 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from grf_mujoco.params import KMH, G
 from grf_mujoco.study.claims.speed import cut_off
 from grf_mujoco.study.claims.verdicts import PeakRow, num, select, soles_of, speed_series
 from grf_mujoco.study.measured import CAVANAGH_LAFORTUNE_1980 as CL
-
-#: m/s² (the value the brief and the force-plate readers use)
-G = 9.81
-KMH = 1.0 / 3.6  # m/s per km/h
 
 MEASURED_WAY = "moves the measured way"
 AGAINST = "moves against the measured trend"
