@@ -22,7 +22,7 @@ from typing import Any
 
 from grf_mujoco.engine.stance import simulate
 from grf_mujoco.io import tables
-from grf_mujoco.io.outputs import write_files
+from grf_mujoco.io.outputs import Content, write_files
 from grf_mujoco.params import make_params
 from grf_mujoco.plots import grf_figure, save_png
 from grf_mujoco.reproduction import reproduce_stage
@@ -40,7 +40,8 @@ def metrics_table(rows: Sequence[Mapping[str, Any]]) -> tuple[str, str]:
 
 def core_stage(out: Path) -> list[Path]:
     """Both models × both soles: plot, metrics tables, curves."""
-    results, rows, files = [], [], {}
+    results, rows = [], []
+    files: dict[str, Content] = {}
     for kind, sole in CASES:
         res = simulate(make_params(sole=sole), model=kind)
         results.append(res)

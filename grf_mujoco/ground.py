@@ -50,9 +50,9 @@ def cole_force(x1, xdot1, Ac, a, b, c, d, e, *, clamp: bool = True):
         s = math.copysign(abs(u) ** e, u) if u != 0.0 else 0.0
         force = Ac * (a * pen**b + c * pen**d * s)
         return max(force, 0.0) if clamp else force
-    x1 = np.asarray(x1, dtype=float)
-    u = -np.asarray(xdot1, dtype=float)
-    pen = np.maximum(-x1, 0.0)
-    s = np.sign(u) * np.abs(u) ** e
-    force = np.where(x1 < 0.0, Ac * (a * pen**b + c * pen**d * s), 0.0)
-    return np.maximum(force, 0.0) if clamp else force
+    x = np.asarray(x1, dtype=float)
+    rate = -np.asarray(xdot1, dtype=float)
+    depth = np.maximum(-x, 0.0)
+    signed = np.sign(rate) * np.abs(rate) ** e
+    raw = np.where(x < 0.0, Ac * (a * depth**b + c * depth**d * signed), 0.0)
+    return np.maximum(raw, 0.0) if clamp else raw

@@ -17,6 +17,7 @@ expected.
 from __future__ import annotations
 
 import functools
+from typing import NoReturn
 
 import mujoco
 import numpy as np
@@ -80,7 +81,7 @@ def _vector(v) -> str:
     return ", ".join(fmt(round(float(x), 12)) for x in v)
 
 
-def _refuse(message: str) -> None:
+def _refuse(message: str) -> NoReturn:
     raise ParameterError(f"MJCF: {message}")
 
 

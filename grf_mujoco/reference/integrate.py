@@ -112,8 +112,9 @@ def _failure_event(kind: str, equations: str):
             stretch, angle = float(np.max(np.abs(y[1:4]))), 0.0
         return min(MAX_PENETRATION + y[0], MAX_STRETCH - stretch, MAX_LEG_ANGLE - angle)
 
-    failed.terminal = True
-    failed.direction = -1
+    # solve_ivp reads these attributes of an event function
+    failed.terminal = True  # type: ignore[attr-defined]
+    failed.direction = -1  # type: ignore[attr-defined]
     return failed
 
 
@@ -150,8 +151,8 @@ def _liftoff_event(terminal: bool):
         return y[0]
 
     # Upward crossings only: at touchdown x1 = 0 and heads down.
-    liftoff.terminal = bool(terminal)
-    liftoff.direction = 1
+    liftoff.terminal = bool(terminal)  # type: ignore[attr-defined]
+    liftoff.direction = 1  # type: ignore[attr-defined]
     return liftoff
 
 

@@ -92,8 +92,9 @@ class TracePanel:
         fs = max(6.0, height / 30.0)  # points
         # constrained layout fits the tick labels and titles whatever the panel's shape
         fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi, layout="constrained")
-        fig.get_layout_engine().set(w_pad=2 / dpi, h_pad=2 / dpi)
-        FigureCanvasAgg(fig)
+        layout = fig.get_layout_engine()  # constrained: its set() takes the pads
+        layout.set(w_pad=2 / dpi, h_pad=2 / dpi)  # type: ignore[union-attr,call-arg]
+        canvas = FigureCanvasAgg(fig)
         ax = fig.add_subplot()
         annotate = len(results) == 1  # two runs' labels collide: their values go in the text
         self.curves: list[Curve] = []
@@ -126,7 +127,7 @@ class TracePanel:
         legend = ax.legend(fontsize=fs * 0.8, loc="best", framealpha=0.8)
         self.legend_labels = [text.get_text() for text in legend.get_texts()]
         fig.canvas.draw()
-        self.image = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+        self.image = np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
         self.size = (width, height)
         # data -> px is affine on linear axes: keep it, and drop the figure
         (x0, y0), (x1, y1) = ax.transData.transform([(0.0, 0.0), (1.0, 1.0)])
