@@ -8,10 +8,14 @@ import io
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from grf_mujoco.metrics import FRICTION_MIN_LOAD_BW
 from grf_mujoco.result import StanceResult
+
+TAIL_ALPHA = 0.3  # after the stance end: faint, so that it does not read as a second loading
 
 
 def _mark_peaks(ax, result: StanceResult, color) -> None:
@@ -27,13 +31,36 @@ def _mark_peaks(ax, result: StanceResult, color) -> None:
         ax.axvline(m.stance_end_t_s * 1e3, color=color, lw=0.8, ls=":")
 
 
+def _draw_curve(ax, result: StanceResult, y: np.ndarray, color, label: str | None) -> None:
+    """``y`` (shape (n,), on ``result.t``) solid up to the stance end, faint after it."""
+    t_ms = result.t * 1e3
+    end = result.metrics.stance_end_t_s
+    i = len(t_ms) if end is None else int(np.searchsorted(t_ms, end * 1e3, side="right"))
+    ax.plot(t_ms[:i], y[:i], color=color, label=label)
+    if i < len(t_ms):  # from the last solid sample, so the two lines join
+        ax.plot(t_ms[max(i - 1, 0) :], y[max(i - 1, 0) :], color=color, lw=0.8, alpha=TAIL_ALPHA)
+
+
+def _key() -> list:
+    """Legend entries for what every curve shares: its markers, its end, its faint tail."""
+    return [
+        Line2D([], [], color="0.3", marker="v", ls="", label="impact / active peak"),
+        Line2D([], [], color="0.3", marker="^", ls="", label="trough between them"),
+        Line2D([], [], color="0.3", lw=0.8, ls=":", label="stance end"),
+        Line2D([], [], color="0.3", lw=0.8, alpha=TAIL_ALPHA, label="after it (no push-off)"),
+    ]
+
+
 MODEL_NAMES = {"4dof": "4-DOF (Nigg & Liu 1999)", "5dof": "5-DOF (Andrade et al. 2015)"}
 #: why the 5-DOF horizontal GRF looks unlike running (README, "The model")
-HORIZONTAL_CAVEAT = (
-    f"5-DOF mechanism: propulsive, then braking (measured running: braking, then "
+MECHANISM_CAVEAT = (
+    "5-DOF mechanism: propulsive, then braking (measured running: braking, then "
     "propulsive),\nfrom the hinge spring's vertical rest angle; it starts "
-    f"before the vertical load (grey: vertical GRF < {FRICTION_MIN_LOAD_BW:g} BW)"
+    "before the vertical load"
 )
+#: the caveat where the samples below FRICTION_MIN_LOAD_BW are shaded (the explorer's page;
+#: grf_figure does not shade them: at the start of a stance they span 2-3 ms, too few to see)
+HORIZONTAL_CAVEAT = f"{MECHANISM_CAVEAT} (grey: vertical GRF < {FRICTION_MIN_LOAD_BW:g} BW)"
 
 
 def _changes(result: StanceResult) -> str:
@@ -63,7 +90,7 @@ def title_of(results: Sequence[StanceResult]) -> str:
     """The figure title: the model(s) and how they were run."""
     models = " vs ".join(dict.fromkeys(MODEL_NAMES.get(r.kind, r.kind) for r in results))
     how = dict.fromkeys(f"{r.engine} {r.integrator}" + _steps(r) for r in results)
-    return f"Vertical GRF, {models} ({'; '.join(how)})"
+    return f"Vertical GRF, {models}\n({'; '.join(how)})"
 
 
 def _steps(r: StanceResult) -> str:
@@ -71,22 +98,6 @@ def _steps(r: StanceResult) -> str:
     if r.dt:
         return f", dt = {r.dt:g} s"
     return f", steps for {r.tol_bw:g} BW" if r.tol_bw is not None else ""
-
-
-def _shade_unloaded(ax, result: StanceResult) -> None:
-    """Grey where the vertical GRF is below FRICTION_MIN_LOAD_BW: no friction is demanded there."""
-    unloaded = result.grf_bw < FRICTION_MIN_LOAD_BW
-    if unloaded.any():
-        ax.fill_between(
-            result.t * 1e3,
-            0,
-            1,
-            where=unloaded,
-            color="0.85",
-            alpha=0.5,
-            lw=0,
-            transform=ax.get_xaxis_transform(),
-        )
 
 
 def grf_figure(
@@ -98,8 +109,11 @@ def grf_figure(
 ) -> Figure:
     """Vertical GRF (BW) vs time (ms) of one or more results, peaks marked.
 
-    With ``horizontal`` (default: when any result is 5-DOF) a second panel
-    shows the horizontal GRF.  The curves plotted are ``result.grf_bw``.
+    Each curve is solid up to its stance end and faint after it (these passive
+    models have no push-off: the tail is no second loading); the legend names
+    the markers and lines.  With ``horizontal`` (default: when any result is
+    5-DOF) a second panel shows the horizontal GRF, with its caveat.  The
+    curves plotted are ``result.grf_bw`` and ``result.grf_x_bw``.
     """
     labels = list(labels) if labels is not None else [label_of(r) for r in results]
     if horizontal is None:
@@ -108,19 +122,19 @@ def grf_figure(
     axes = fig.subplots(2 if horizontal else 1, 1, sharex=True, squeeze=False)[:, 0]
     for i, (res, label) in enumerate(zip(results, labels)):
         color = f"C{i % 10}"
-        axes[0].plot(res.t * 1e3, res.grf_bw, color=color, label=label)
+        _draw_curve(axes[0], res, res.grf_bw, color, label)
         _mark_peaks(axes[0], res, color)
         if horizontal and res.grf_x_bw is not None:
-            axes[1].plot(res.t * 1e3, res.grf_x_bw, color=color, label=label)
-            _shade_unloaded(axes[1], res)
+            _draw_curve(axes[1], res, res.grf_x_bw, color, None)
     axes[0].set_ylabel("vertical GRF (BW)")
     axes[0].axhline(0, color="0.6", lw=0.6)
-    axes[0].legend(fontsize=8, loc="upper right")
+    runs = axes[0].get_legend_handles_labels()[0]
+    axes[0].legend(handles=runs + _key(), fontsize=7.5, loc="upper right")
     axes[0].set_title(title or title_of(results), fontsize=10)
     if horizontal:
         axes[1].axhline(0, color="0.6", lw=0.6)
         axes[1].set_ylabel("horizontal GRF (BW, +forward)")
-        axes[1].set_title(HORIZONTAL_CAVEAT, fontsize=8)
+        axes[1].set_title(MECHANISM_CAVEAT, fontsize=8)
     axes[-1].set_xlabel("time since touchdown (ms)")
     for ax in axes:
         ax.grid(alpha=0.3)

@@ -200,7 +200,7 @@ def test_plot_legend_and_title_say_what_was_run():
     assert legend == "5dof, hard sole; ka=9, 14 km/h"
     assert (
         ax.get_title()
-        == "Vertical GRF, 5-DOF (Andrade et al. 2015) (mujoco RK4, steps for 0.0001 BW)"
+        == "Vertical GRF, 5-DOF (Andrade et al. 2015)\n(mujoco RK4, steps for 0.0001 BW)"
     )
     assert "propulsive, then braking" in fig.axes[1].get_title()
 
