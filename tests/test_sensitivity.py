@@ -20,6 +20,7 @@ from grf_mujoco.sensitivity import (
 from grf_mujoco.sensitivity.analysis import complete_blocks
 from grf_mujoco.sensitivity.answer import MATTERS, NEGLIGIBLE, influence
 from grf_mujoco.sensitivity.evaluate import evaluate_model
+from grf_mujoco.sensitivity.heatmap import heatmap_figure
 from grf_mujoco.sensitivity.report import summary_markdown
 from grf_mujoco.sensitivity.space import default_range
 
@@ -275,3 +276,23 @@ def test_default_ranges():
     assert space.bounds == ((0.0, 60.0), pytest.approx((6.867, 12.753)))
     with pytest.raises(ParameterError, match="k5"):
         rng("k5")
+
+
+def test_the_heat_map_shows_each_index_with_its_interval_and_explains_negative_ones():
+    res = model_run(["k1", "ka"], n=8)
+    fig = heatmap_figure(res)
+    (ax,) = [a for a in fig.axes if a.get_images()]
+    texts = {
+        (round(t.get_position()[0]), round(t.get_position()[1])): t.get_text() for t in ax.texts
+    }
+    for i, m in enumerate(res.indices):
+        if not m.estimated:
+            continue
+        for j, p in enumerate(res.space.names):
+            v = m.values[p]
+            assert texts[(j, i)] == (
+                f"ST {v['ST']:.2f} ± {v['ST_conf']:.2f}\nS1 {v['S1']:.2f} ± {v['S1_conf']:.2f}"
+            )
+    (note,) = (t.get_text().replace("\n", " ") for t in fig.texts)
+    assert "95 % confidence interval" in note
+    assert "an index below 0 is estimator noise around 0" in note
