@@ -94,7 +94,7 @@ def params_from_model(model: mujoco.MjModel) -> tuple[Params, str]:
     """
     kind = model_kind(model)
     check_options(model)  # before Params(): a gravity along +z is the file's fault, not g's
-    values = _cole(model)
+    values: dict[str, Any] = _cole(model)  # then v0, preset, sole: not numbers
     values.update(_chain(model))
     values["g"] = -float(model.opt.gravity[2])
     ka, kk = numeric(model, "ka"), numeric(model, "kk")

@@ -88,7 +88,7 @@ def samples_csv(result: SensitivityResult) -> str:
     names, out = result.space.names, result.outputs
     rows = []
     for x, y, status, error in zip(result.design.X, out.Y, out.status, out.error):
-        row = dict(zip(names, map(float, x)))
+        row: dict[str, Any] = dict(zip(names, map(float, x)))
         row.update({m: finite_or_none(float(v)) for m, v in zip(out.metrics, y)})
         row.update(status=status, error=error)
         rows.append(row)

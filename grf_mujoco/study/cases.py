@@ -121,7 +121,8 @@ class CaseSpec:
         if name == "speed":
             return dataclasses.replace(self, speed_kmh=float(value))
         if name in CHOICE_NAMES:
-            return dataclasses.replace(self, **{name: str(value)})
+            choice: dict[str, Any] = {name: str(value)}
+            return dataclasses.replace(self, **choice)
         if name not in PARAMETERS:
             raise ParameterError(f"{name!r}: not a sweep name; valid: {' '.join(GRID_NAMES)}")
         over = dict(self.overrides)

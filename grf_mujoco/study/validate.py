@@ -36,6 +36,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -267,7 +268,9 @@ def run_case(
     """Every (integrator, dt) of one case, and its own-steps runs at ``tolerances``, against
     one reference run (and OpenSim's, if asked)."""
     params = case.params()
-    base = dict(preset=case.preset, kind=case.kind, sole=case.sole, speed=case.speed_label)
+    base: dict[str, Any] = dict(
+        preset=case.preset, kind=case.kind, sole=case.sole, speed=case.speed_label
+    )
     start = time.perf_counter()
     try:
         ref = reference.simulate_reference(
