@@ -561,3 +561,67 @@ def test_readers_hostile_inputs(tmp_path, capsys):
         code = main(["fit", *extra, "--mass", "69", "--out", str(tmp_path / "out")])
         err = capsys.readouterr().err
         assert code == 2 and err.count("\n") == 1 and message in err, err
+
+
+class _Quadratic:
+    """A stand-in Evaluator: residuals z - centre (a row per point), its batch sizes recorded."""
+
+    def __init__(self, centre, fail_at=None):
+        self.centre, self.fail_at, self.batches = np.asarray(centre), fail_at, []
+
+    def __call__(self, zs):
+        self.batches.append(len(zs))
+        if self.fail_at is not None and len(self.batches) == self.fail_at:
+            raise ZeroDivisionError("a bug in the batch")
+        rows = np.array([np.sin(3.0 * (z - self.centre)) for z in zs])
+        return rows, [(None,) for _ in zs]
+
+
+def _solve(evaluate, *, z0):
+    from scipy.optimize import least_squares
+
+    def fun(z):
+        return evaluate([z])[0][0]
+
+    def jac(z):
+        rows, _ = evaluate([z + 1e-6 * e for e in np.eye(len(z))])
+        return (rows - fun(z)).T / 1e-6
+
+    sol = least_squares(fun, z0, jac=jac, method="trf", xtol=1e-12, ftol=1e-12)
+    return sol.x.tolist(), sol.nfev
+
+
+def test_solves_side_by_side_take_the_steps_they_take_alone_in_shared_batches():
+    import functools
+
+    from grf_mujoco.fit.lockstep import solve_together
+    from grf_mujoco.fit.starts import run_starts, run_waves
+
+    starts = [np.array([0.1 * k, -0.2 * k]) for k in range(4)]
+    solo = [_Quadratic([0.3, 0.1]) for _ in starts]
+    alone = [_solve(ev, z0=z0) for ev, z0 in zip(solo, starts)]
+    shared = _Quadratic([0.3, 0.1])
+    tasks = [functools.partial(_solve, z0=z0) for z0 in starts]
+    assert solve_together(tasks, shared) == alone  # bit for bit, in task order
+    # the same points ran, in fewer, larger batches
+    assert sum(shared.batches) == sum(sum(ev.batches) for ev in solo)
+    assert len(shared.batches) < sum(len(ev.batches) for ev in solo) and max(shared.batches) > 2
+    # a bug in a shared batch reaches every solve that asked, and the caller, as itself
+    with pytest.raises(ZeroDivisionError, match="a bug in the batch"):
+        solve_together(tasks, _Quadratic([0.3, 0.1], fail_at=3))
+    # waves try the same starts, in the same order, as one start after another
+    plan = [False, True, False, False, True, True, True, True, True]
+
+    def outcome(z0):
+        from grf_mujoco.fit.starts import StartOutcome
+
+        ok = plan[int(z0[0])]
+        return StartOutcome(z0, z0, 1.0, 1, "m", 1, 0.1 if ok else None, None if ok else "no")
+
+    seq = run_starts(outcome, iter(np.arange(9.0)[:, None]), 3)
+    waves = []
+    par = run_waves(
+        lambda w: waves.append(len(w)) or [outcome(z) for z in w], iter(np.arange(9.0)[:, None]), 3
+    )
+    assert [o.z0[0] for o in par] == [o.z0[0] for o in seq] == [0, 1, 2, 3, 4, 5]
+    assert waves == [3, 2, 1]

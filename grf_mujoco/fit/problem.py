@@ -11,12 +11,14 @@ others (:mod:`.identify` reads the RMSEs).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from grf_mujoco.fit.identify import RANGE_TOLERANCE
+from grf_mujoco.fit.lockstep import solve_together
 from grf_mujoco.fit.objective import Evaluator, model_curve
 from grf_mujoco.fit.starts import StartOutcome, classify
 
@@ -108,19 +110,26 @@ def profile(
     """Each named parameter held PROFILE_STEP off its fitted value both ways, the others refitted:
     the data RMSE each refit reaches (None: the value lies outside the bounds, or does not run)."""
     zlo, zhi = evaluate.space.z_bounds
-    out = {}
+    refits: dict[tuple[str, float], tuple[int, float]] = {}
     for name in names:
         i = evaluate.space.names.index(name)
-        ends = []
         for factor in (1.0 - PROFILE_STEP, 1.0 + PROFILE_STEP):
             zi = best.z[i] * factor if best.z[i] != 0 else factor - 1.0
-            if not zlo[i] <= zi <= zhi[i]:
-                ends.append(None)
-                continue
-            problem = Problem(evaluate, _NoBar(), fixed=(i, zi))
-            ends.append(problem.solve(np.delete(best.z, i), PROFILE_NFEV).rmse_bw)
-        out[name] = (ends[0], ends[1])
-    return out
+            if zlo[i] <= zi <= zhi[i]:
+                refits[name, factor] = (i, zi)
+    # the refits side by side, their stances in shared batches (.lockstep)
+    tasks = [functools.partial(_refit, best=best, fixed=fixed) for fixed in refits.values()]
+    rmses = dict(zip(refits, solve_together(tasks, evaluate)))
+    return {
+        name: tuple(rmses.get((name, f)) for f in (1.0 - PROFILE_STEP, 1.0 + PROFILE_STEP))
+        for name in names
+    }
+
+
+def _refit(evaluate, *, best: StartOutcome, fixed: tuple[int, float]) -> float | None:
+    """The data RMSE of a refit with parameter i held at a scaled value (``fixed``)."""
+    problem = Problem(evaluate, _NoBar(), fixed=fixed)
+    return problem.solve(np.delete(best.z, fixed[0]), PROFILE_NFEV).rmse_bw
 
 
 class _NoBar:

@@ -6,14 +6,17 @@ scipy's trust-region reflective ``least_squares`` moves the free parameters
 priors' rows (:mod:`.priors`).  Its Jacobian is a forward difference whose
 perturbed points run as one ``simulate_many`` batch (the point itself is
 the residual the solver just evaluated there).  Several starts are counted
-honestly (:mod:`.starts`); which parameters the data determine is
-:mod:`.identify`'s verdict.  Standard errors come from the data rows of the
-Jacobian at the solution, s²·(JᵀJ)⁻¹ with s² the residual variance; the
-residuals of a curve are correlated, so they are lower bounds.
+honestly (:mod:`.starts`), and run side by side, their stances in shared
+batches (:mod:`.lockstep`: the same result, in fewer, larger batches);
+which parameters the data determine is :mod:`.identify`'s verdict.
+Standard errors come from the data rows of the Jacobian at the solution,
+s²·(JᵀJ)⁻¹ with s² the residual variance; the residuals of a curve are
+correlated, so they are lower bounds.
 """
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -24,6 +27,7 @@ from grf_mujoco.checks import check_choice, check_number
 from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.fit.identify import band_agrees, identifiability
+from grf_mujoco.fit.lockstep import solve_together
 from grf_mujoco.fit.objective import (
     DEFAULT_IMPACT_WEIGHT,
     Evaluator,
@@ -35,7 +39,7 @@ from grf_mujoco.fit.priors import DEFAULT_PRIOR_BW, make_priors
 from grf_mujoco.fit.problem import Problem, jacobian_points, profile, rmse, runs_all
 from grf_mujoco.fit.result import FitResult, TrialFit
 from grf_mujoco.fit.space import DEFAULT_FREE, DEFAULT_PER_TRIAL, MASSES, TrialStart, make_space
-from grf_mujoco.fit.starts import StartOutcome, run_starts, start_points
+from grf_mujoco.fit.starts import StartOutcome, run_waves, start_points
 from grf_mujoco.fit.touchdown import DEFAULT_TOUCHDOWN, check_aerial, check_touchdown
 from grf_mujoco.fit.trials import load_trials, trial_label
 from grf_mujoco.forceplate import Detection, StanceSet
@@ -227,11 +231,20 @@ def fit(
         space, targets, model=model, allow_unphysical=allow_unphysical, tol_bw=tol_bw, priors=priors
     )
     with progress_bar(starts * max_nfev, enabled=progress, label="fit", unit="evaluations") as bar:
-        problem = Problem(evaluate, bar)
-        outcomes = run_starts(
-            lambda z0: problem.solve(z0, max_nfev), start_points(space, seed=seed), starts
-        )
+
+        def wave(points: list[np.ndarray]) -> list[StartOutcome]:
+            # the starts of a wave side by side, their stances in shared batches (.lockstep)
+            tasks = [
+                functools.partial(_solve_start, z0=z0, bar=bar, max_nfev=max_nfev) for z0 in points
+            ]
+            return solve_together(tasks, evaluate)
+
+        outcomes = run_waves(wave, start_points(space, seed=seed), starts)
     return _finish(evaluate, tuple(outcomes), trials, model, touchdown, starts, t0)
+
+
+def _solve_start(evaluate, *, z0: np.ndarray, bar, max_nfev: int) -> StartOutcome:
+    return Problem(evaluate, bar).solve(z0, max_nfev)
 
 
 def _data(

@@ -86,9 +86,24 @@ def run_starts(
     solve_one: Callable[[np.ndarray], StartOutcome], points: Iterator[np.ndarray], requested: int
 ) -> list[StartOutcome]:
     """Solve from ``points`` until ``requested`` converge or the budget is spent."""
+    return run_waves(lambda wave: [solve_one(z0) for z0 in wave], points, requested)
+
+
+def run_waves(
+    solve_wave: Callable[[list[np.ndarray]], list[StartOutcome]],
+    points: Iterator[np.ndarray],
+    requested: int,
+) -> list[StartOutcome]:
+    """As :func:`run_starts`, the starts in waves that ``solve_wave`` may solve side by side.
+
+    Each wave is as many starts as must still converge (within the budget):
+    one after another, these starts would all run too (fewer cannot make up
+    the count), so the starts tried, and their order, are run_starts' own.
+    """
     out: list[StartOutcome] = []
-    while sum(o.converged for o in out) < requested and len(out) < BUDGET * requested:
-        out.append(solve_one(next(points)))
+    budget = BUDGET * requested
+    while (need := requested - sum(o.converged for o in out)) > 0 and len(out) < budget:
+        out += solve_wave([next(points) for _ in range(min(need, budget - len(out)))])
     return out
 
 
