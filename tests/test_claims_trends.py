@@ -11,6 +11,7 @@ import pytest
 from grf_mujoco.params import DEFAULT_PRESET, PAPER_SPEEDS_KMH, make_params
 from grf_mujoco.study import paper_report as report
 from grf_mujoco.study.claims import trends as tr
+from grf_mujoco.study.claims.trends_report import trends_markdown
 from grf_mujoco.study.paper_cases import CL_SPEED_KMH, SOLES, make_case
 from grf_mujoco.study.sweep import run_cases
 
@@ -54,7 +55,7 @@ def series(rows, sole, engine="mujoco"):
 
 def section(rows, engines=("mujoco",)):
     leg = make_params(DEFAULT_PRESET)
-    return "\n".join(tr.trends_markdown(rows, engines, r3=leg.R3, g=leg.g, preset=DEFAULT_PRESET))
+    return "\n".join(trends_markdown(rows, engines, r3=leg.R3, g=leg.g, preset=DEFAULT_PRESET))
 
 
 def test_default_series_active_peak_moves_against_the_measured_trend(default_rows):
@@ -223,7 +224,7 @@ def test_the_committed_report_holds_the_section_of_its_own_table():
     engines = [e for e in ("mujoco", "printed") if any(r["engine"] == e for r in rows)]
     leg = make_params(DEFAULT_PRESET)
     want = "\n".join(
-        tr.trends_markdown(
+        trends_markdown(
             rows, engines, r3=leg.R3, g=leg.g, engine_labels=ENGINE_LABELS, preset=DEFAULT_PRESET
         )
     )

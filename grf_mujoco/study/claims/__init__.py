@@ -19,9 +19,9 @@ table, so a test can feed constructed numbers and watch each verdict flip.
 Claims 1-3 live in :mod:`~grf_mujoco.study.claims.speed`, 4-6 in
 :mod:`~grf_mujoco.study.claims.comparisons`.
 
-:func:`trends_markdown` (:mod:`~grf_mujoco.study.claims.trends`) sets the
-same speed series beside published measured trends of running (context, not
-a claim).
+:func:`trends_markdown` (:mod:`~grf_mujoco.study.claims.trends_report`, on
+:mod:`~grf_mujoco.study.claims.trends`) sets the same speed series beside
+published measured trends of running (context, not a claim).
 
 Undefined metrics are part of the verdicts, never silently dropped; each rule
 says what an absent peak means in its docstring and in the report.
@@ -42,7 +42,8 @@ from grf_mujoco.study.claims.speed import (
     claim_impact_rises,
     claim_stance_shortens,
 )
-from grf_mujoco.study.claims.trends import speed_trends, trends_markdown
+from grf_mujoco.study.claims.trends import speed_trends
+from grf_mujoco.study.claims.trends_report import trends_markdown
 from grf_mujoco.study.claims.verdicts import (
     CLAIMS,
     FAILS,
