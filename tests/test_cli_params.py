@@ -68,7 +68,7 @@ def test_simulate_help_says_where_the_set_names_are_explained(capsys):
 @pytest.mark.parametrize(
     "args, message",
     [
-        (["--model", "4dof", "--speed", "12"], "--speed = 12 km/h"),
+        (["--model", "4dof", "--speed", "12"], "speed = 12 km/h"),
         (["--dt", "-1"], "dt = -1.0 s"),
         (["--t-max", "0"], "t_max = 0.0 s"),
         (["--tol", "0"], "tol_bw = 0.0 BW"),

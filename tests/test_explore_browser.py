@@ -25,11 +25,10 @@ from grf_mujoco import PARAMETERS, make_params, simulate  # noqa: E402
 from grf_mujoco.explore import running  # noqa: E402
 from grf_mujoco.study.measured import CAVANAGH_LAFORTUNE_1980, stance_ensemble  # noqa: E402
 
+# Debian's chromium (Playwright cannot download its own here): skipped without it, a
+# failure under GRF_MUJOCO_REQUIRE_SYSTEM=1 (.ci/run installs it; tests/conftest.py)
+pytestmark = pytest.mark.system("chromium")
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-if CHROMIUM is None:  # .ci/run installs it; a checkout without it cannot run these
-    pytest.fail(
-        "no chromium on PATH: apt-get install -y --no-install-recommends chromium", pytrace=False
-    )
 
 LATENCY_BUDGET_MS = 150.0  # the issue's "a slider change shows the new curve in under 150 ms"
 
@@ -100,7 +99,8 @@ def slide(page, key: str, value: str) -> None:
 
 def plotted(page, div: str = "grf", meta: str = "current") -> tuple[list, list]:
     return page.evaluate(f"""(() => {{ const d = document.getElementById('{div}').data
-        .find((t) => t.meta === '{meta}'); return d ? [Array.from(d.x), Array.from(d.y)] : null; }})()""")
+        .find((t) => t.meta === '{meta}');
+        return d ? [Array.from(d.x), Array.from(d.y)] : null; }})()""")
 
 
 def table(page) -> dict[str, tuple[float | None, str]]:
@@ -111,14 +111,15 @@ def table(page) -> dict[str, tuple[float | None, str]]:
 
 
 def assert_shows(page, result) -> None:
-    """The plotted curve is the result's up to its stance's end, bit for bit; the table its metrics."""
+    """The plotted curve is the result's up to its stance's end, bit for bit; the table its
+    metrics."""
     x, y = plotted(page)
     n = len(x)
     assert x == (result.t[:n] * 1000).tolist() and x[-1] >= result.metrics.stance_end_t_s * 1000
     assert y == result.grf_bw[:n].tolist()
     shown = table(page)
     metrics = json.loads(result.metrics_json())
-    for key, (value, text) in shown.items():
+    for key, (value, _text) in shown.items():
         assert value == metrics[key], key
     assert shown["impact_peak_bw"][1] == f"{metrics['impact_peak_bw']:.3f}"
     assert shown["stance_end_t_s"][1] == f"{metrics['stance_end_t_s'] * 1000:.1f}"
@@ -234,8 +235,10 @@ def test_pin_references_link_animation_and_screenshot(page, browser, tmp_path):
     assert page.locator("#frame-t").text_content() == f"t = {frame:.1f} ms"
     x, z = current.mass_positions()[np.searchsorted(current.t, frame / 1000)][3]
     pixel = page.evaluate(f"""(() => {{ const c = document.getElementById('stage');
-        const s = (c.height - 70) / 1.25; const px = c.width * 0.55 + {x} * s, pz = c.height - 40 - {z} * s;
-        return Array.from(c.getContext('2d').getImageData(Math.round(px), Math.round(pz), 1, 1).data); }})()""")
+        const s = (c.height - 70) / 1.25;
+        const px = c.width * 0.55 + {x} * s, pz = c.height - 40 - {z} * s;
+        const at = c.getContext('2d').getImageData(Math.round(px), Math.round(pz), 1, 1);
+        return Array.from(at.data); }})()""")
     assert pixel[:3] == [0xF2, 0xC1, 0x4E]  # m4's colour, where m4 is at that time
     shot = tmp_path / "explorer.png"
     page.screenshot(path=str(shot), full_page=True)
@@ -311,7 +314,8 @@ def test_a_slider_change_draws_the_new_curve_within_budget(page, browser):
 
 
 def test_a_fast_drag_ends_on_the_last_value(page, browser):
-    """30 slider events without waiting (a drag): at most one request in flight, the last one wins."""
+    """30 slider events without waiting (a drag): at most one request in flight, the last one
+    wins."""
     server, _ = browser
     load(page, server)
     runs = page.evaluate("explorer.runs")

@@ -10,7 +10,6 @@ import ctypes
 import os
 import re
 import select
-import shutil
 import subprocess
 import sys
 import time
@@ -31,7 +30,6 @@ SCREEN = (1280, 800)
 @pytest.fixture(scope="module")
 def xvfb(tmp_path_factory):
     """(DISPLAY, path of the screen file) of an Xvfb on a free display number."""
-    assert shutil.which("Xvfb"), "Xvfb is missing: apt-get install xvfb (.ci/run does)"
     fbdir = tmp_path_factory.mktemp("xvfb")
     read, write = os.pipe()
     proc = subprocess.Popen(
@@ -132,6 +130,7 @@ def _wait_for_window(screen, proc, timeout: float = 30.0) -> np.ndarray:
     raise AssertionError(f"no viewer window appeared; {proc.communicate(timeout=30)}")
 
 
+@pytest.mark.system("xvfb", "libxtst")  # skipped without them (tests/conftest.py)
 def test_the_viewer_runs_shows_the_stance_restarts_on_backspace_and_closes(xvfb, tmp_path):
     display, screen = xvfb
     dt, steps = 1e-4, 2000
@@ -169,6 +168,7 @@ def test_the_viewer_runs_shows_the_stance_restarts_on_backspace_and_closes(xvfb,
     assert grf == pytest.approx(ref.grf_bw[i], abs=2e-9) and grf > 0.5
 
 
+@pytest.mark.system("xvfb")
 def test_a_failing_stance_holds_and_exits_1_with_simulates_message(xvfb):
     """The viewer checks every step as simulate() does: the same failure, the same words."""
     proc = _view(
