@@ -23,6 +23,7 @@ from typing import Any
 from grf_mujoco.engine.stance import simulate
 from grf_mujoco.io import tables
 from grf_mujoco.io.outputs import Content, write_files
+from grf_mujoco.metrics import REQUIRED_FRICTION_NOTE
 from grf_mujoco.params import make_params
 from grf_mujoco.plots import grf_figure, save_png
 from grf_mujoco.reproduction import reproduce_stage
@@ -35,7 +36,10 @@ CASES = [(kind, sole) for kind in ("4dof", "5dof") for sole in ("soft", "hard")]
 def metrics_table(rows: Sequence[Mapping[str, Any]]) -> tuple[str, str]:
     """(CSV, Markdown) of rows of metrics dicts sharing the first row's keys."""
     keys = list(rows[0])
-    return tables.csv_text(keys, rows), "\n".join(tables.markdown_table(keys, rows)) + "\n"
+    md = tables.markdown_table(keys, rows)
+    if "required_friction" in keys:
+        md += ["", f"required_friction: {REQUIRED_FRICTION_NOTE}."]
+    return tables.csv_text(keys, rows), "\n".join(md) + "\n"
 
 
 def core_stage(out: Path) -> list[Path]:

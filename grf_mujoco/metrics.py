@@ -36,6 +36,9 @@ STANCE_END_EARLIEST_S = 0.080  # ... if it is no earlier than this (troughs come
 # foot holds a horizontal force with little load): count loaded samples only,
 # as gait studies of the required coefficient of friction do.
 FRICTION_MIN_LOAD_BW = 0.2
+#: printed beside every required friction: the 5-DOF horizontal GRF comes from its hinge
+#: spring (propulsive, then braking: the reverse of measured running)
+REQUIRED_FRICTION_NOTE = "the 5-DOF hinge mechanism's max |Fx|/Fz, not a runner's"
 
 
 @dataclass(frozen=True)

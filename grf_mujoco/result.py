@@ -14,7 +14,7 @@ import numpy as np
 
 from grf_mujoco.errors import SimulationError
 from grf_mujoco.ground import cole_force
-from grf_mujoco.metrics import Metrics, compute_metrics
+from grf_mujoco.metrics import REQUIRED_FRICTION_NOTE, Metrics, compute_metrics
 from grf_mujoco.model import JOINTS
 from grf_mujoco.params import Params
 
@@ -237,6 +237,7 @@ class StanceResult:
             lines.append(
                 f"  horizontal GRF {_num(m.min_grf_x_bw, '.3f')}..{_num(m.max_grf_x_bw, '.3f')}"
                 f" BW, required friction {_num(m.required_friction, '.3f')}"
+                f" ({REQUIRED_FRICTION_NOTE})"
             )
         return "\n".join(lines)
 

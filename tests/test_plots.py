@@ -76,3 +76,16 @@ def test_saved_at_the_one_dpi(runs, tmp_path):
     save_png(fig, tmp_path / "g.png")
     h, w, _ = imread(tmp_path / "g.png").shape
     assert (w, h) == (round(fig.get_figwidth() * DPI), round(fig.get_figheight() * DPI))
+
+
+def test_required_friction_carries_its_caveat_where_it_is_printed(runs):
+    from grf_mujoco.demo import metrics_table
+    from grf_mujoco.metrics import REQUIRED_FRICTION_NOTE
+
+    five = runs[1]
+    line = next(ln for ln in five.summary().splitlines() if "required friction" in ln)
+    assert line.endswith(
+        f"required friction {five.metrics.required_friction:.3f} ({REQUIRED_FRICTION_NOTE})"
+    )
+    _, md = metrics_table([{"model": r.kind, **r.metrics_dict()} for r in runs])
+    assert md.endswith(f"\n\nrequired_friction: {REQUIRED_FRICTION_NOTE}.\n")
