@@ -1,4 +1,4 @@
-"""The fast path: one compiled model written case by case, rolled out in chunks that end with the stance.
+"""The fast path: one compiled model written case by case, rolled out in chunks to the stance end.
 
 Why stopping once the stance's end is certain cannot change a metric
 (grf_mujoco/engine/stop.py refers here).  ``compute_metrics`` without
@@ -33,6 +33,7 @@ from grf_mujoco import simulate
 from grf_mujoco.engine.batch import simulate_many
 from grf_mujoco.engine.fast import Template, writable
 from grf_mujoco.engine.flight import Case, Job, run_cases
+from grf_mujoco.engine.loop import prepare_model, run_stance
 from grf_mujoco.engine.schedule import Schedule
 from grf_mujoco.engine.stop import STOP_MARGIN_BW, Progress, certain_stance_end, chunk_events
 from grf_mujoco.errors import ParameterError, SimulationError
@@ -66,7 +67,7 @@ SCALED = (
 
 
 def plausible(rng: np.random.Generator):
-    """A runner near a preset: every parameter within x0.6..1.6 of it, exponents +-0.25, 5-30 km/h."""
+    """A runner near a preset: each parameter x0.6..1.6 of it, exponents +-0.25, 5-30 km/h."""
     while True:
         base = make_params(
             rng.choice(["andrade2015", "liu_nigg2000"]),
@@ -155,19 +156,18 @@ def test_a_case_the_compiler_refuses_is_reported_in_its_place():
 @pytest.mark.parametrize(
     "integrator, clamp", [("RK4", False), ("Euler", True), ("implicitfast", True)]
 )
-def test_the_fast_path_is_simulate_at_the_same_steps(kind, integrator, clamp):
+def test_the_fast_path_is_the_stepping_loop_at_the_same_steps(kind, integrator, clamp):
+    """simulate_many against prepare_model + run_stance (one mj_step at a time from Python):
+    with the plugin bit for bit, with the Python callback ground to 1e-12 BW."""
     rng = np.random.default_rng(3)
     params = [make_params(sole="hard", speed_kmh=24.0), plausible(rng)]
-    got = simulate_many(
-        params, model=kind, t_max=0.25, integrator=integrator, clamp=clamp, nthread=2
-    )
+    numerics = dict(dt=1e-4, integrator=integrator, clamp=clamp)
+    got = simulate_many(params, model=kind, t_max=0.25, nthread=2, **numerics)
     for p, r in zip(params, got):
-        _same(
-            r,
-            simulate(
-                p, model=kind, t_max=0.25, integrator=integrator, clamp=clamp, ground="plugin"
-            ),
-        )
+        _same(r, run_stance(prepare_model(p, kind, ground="plugin", **numerics), t_max=0.25))
+        callback = run_stance(prepare_model(p, kind, ground="callback", **numerics), t_max=0.25)
+        np.testing.assert_array_equal(r.t, callback.t)
+        np.testing.assert_allclose(r.grf_bw, callback.grf_bw, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
@@ -201,7 +201,7 @@ def test_results_do_not_depend_on_the_chunks_threads_or_slots(kind, monkeypatch)
 
 # ---- each case stops when its stance is over --------------------------------------------------
 def _curves(rng: np.random.Generator, n: int):
-    """GRF-like curves: impact, active peak, a dip, a bounce; quantized so plateaus and ties occur."""
+    """GRF-like curves: impact, active peak, dip, bounce; quantized so plateaus and ties occur."""
     t = np.arange(400) * 1e-3
     for _ in range(n):
         y = np.zeros_like(t)
@@ -238,16 +238,14 @@ def test_a_certain_stance_end_is_final_on_every_prefix():
 def test_stopping_at_the_stance_end_keeps_the_metrics_of_a_run_to_t_max(kind):
     rng = np.random.default_rng(11)
     params = [plausible(rng) for _ in range(20)] + [wide(rng) for _ in range(20)]
+
     # at one uniform step: the chunking and the stop are the only differences (with the
     # engine's own steps, a longer run may be refined for its longer curve)
-    run = lambda stop: simulate_many(
-        params,
-        model=kind,
-        stop=stop,
-        errors="return",  # noqa: E731
-        allow_unphysical=True,
-        dt=1e-4,
-    )
+    def run(stop):
+        return simulate_many(
+            params, model=kind, stop=stop, errors="return", allow_unphysical=True, dt=1e-4
+        )
+
     fast, lift, full = run("stance"), run("liftoff"), run("t_max")
     seen = Counter()
     for f, lo, u in zip(fast, lift, full):
@@ -306,7 +304,7 @@ def _chunk(x1: list[float], times: list[float]) -> np.ndarray:
     [(1, ("warned", 1)), (3, ("warned", 3)), (5, ("warned", 5)), (6, ("liftoff", 5))],
 )
 def test_a_reset_before_the_end_makes_the_case_rerun_alone(reset_at, expected):
-    """MuJoCo resets a data it warns on (x1 back to 0, time to dt): no false liftoff, no lost warning."""
+    """MuJoCo resets a data it warns on (x1 to 0, time to dt): no false liftoff, no lost warning."""
     dt = 1e-4
     x1 = [-0.001, -0.002, -0.001, -0.0005, 0.0001, 0.0002, 0.0003]  # liftoff at row 4: sample 5
     times = [dt * (i + 1) for i in range(len(x1))]

@@ -51,7 +51,10 @@ def test_touchdown_velocities_reproduce_the_vertical_velocities():
     p = make_params(theta0=25.0, omega0=-200.0, v2=-1.1, v4=-1.7, R4=0.3)
     x1d, om, r2d, r3d, r4d = touchdown_velocities(p, "5dof")
     th = p.theta0
-    vert = lambda rho_dot, rho: x1d + rho_dot * math.cos(th) - rho * om * math.sin(th)
+
+    def vert(rho_dot, rho):
+        return x1d + rho_dot * math.cos(th) - rho * om * math.sin(th)
+
     assert vert(r2d, p.R2) == pytest.approx(p.v2)
     assert vert(r3d, p.R3) == pytest.approx(p.v3)
     assert vert(r3d + r4d, p.R3 + p.R4) == pytest.approx(p.v4)
@@ -59,7 +62,10 @@ def test_touchdown_velocities_reproduce_the_vertical_velocities():
 
 
 def test_every_spec_name_is_accepted():
-    spec = "m1 m2 m3 m4 I_shank R2 R3 R4 k1 k2 k3 k4 k5 c1 c2 c4 ka kk Ac a b c d e v1 v2 v3 v4 theta0 omega0 v0 g"
+    spec = (
+        "m1 m2 m3 m4 I_shank R2 R3 R4 k1 k2 k3 k4 k5 c1 c2 c4 ka kk Ac a b c d e "
+        "v1 v2 v3 v4 theta0 omega0 v0 g"
+    )
     assert list(PARAMETERS) == spec.split()
 
 

@@ -6,8 +6,9 @@ under the flight touchdown law, the touchdown state from the target's aerial
 time (the target's measured one when its record is given, else the fit's
 trials' aerial times, linear in speed through two or more, the one trial's
 otherwise).  ``--sole`` sets the Cole exponents in which the preset's
-soles differ (b, d) to that sole's, keeping the fitted coefficients.  Nothing else moves; the target's curve is never
-used.  ``Prediction.uses`` lists what was used besides the speed.
+soles differ (b, d) to that sole's, keeping the fitted coefficients.
+Nothing else moves; the target's curve is never used.  ``Prediction.uses``
+lists what was used besides the speed.
 
 With the target's record the prediction is scored against its measured
 mean on the target's time base, aligned as a fit aligns (the model at its
