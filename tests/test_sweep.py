@@ -247,7 +247,7 @@ def test_cli_bad_input_exit_2_one_line(argv, words, tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_cli_every_case_failed_writes_its_rows_and_exits_1_only_when_asked(tmp_path, capsys):
+def test_cli_every_case_failed_writes_its_rows_and_exits_1(tmp_path, capsys):
     argv = [
         "sweep",
         "--model",
@@ -261,7 +261,7 @@ def test_cli_every_case_failed_writes_its_rows_and_exits_1_only_when_asked(tmp_p
         "--workers",
         "1",
     ]
-    assert main([*argv, "--out", str(tmp_path / "a")]) == 0
+    assert main([*argv, "--out", str(tmp_path / "a")]) == 1  # nothing asked for was computed
     assert "1 of 1 cases failed (every case)" in capsys.readouterr().err
     assert "failed" in (tmp_path / "a" / "sweep.csv").read_text()
     assert main([*argv, "--out", str(tmp_path / "b"), "--fail-on-error"]) == 1

@@ -77,7 +77,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _report_failures(table: SweepTable, *, fail_on_error: bool) -> int:
-    """One line on stderr about the failed cases; the exit code (1 only when asked to)."""
+    """One line on stderr about the failed cases; the exit code.
+
+    1 when every case failed (nothing asked for was computed: never exit 0 on
+    that), or when asked to on any failure; else 0.
+    """
     n, bad = len(table.outcomes), table.n_failed
     if not bad:
         return 0
@@ -88,7 +92,7 @@ def _report_failures(table: SweepTable, *, fail_on_error: bool) -> int:
         f"the error column); first: {first.spec.label()}: {first.error}",
         file=sys.stderr,
     )
-    return 1 if fail_on_error else 0
+    return 1 if fail_on_error or bad == n else 0
 
 
 def add_parser(sub) -> None:
@@ -122,8 +126,8 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--fail-on-error",
         action="store_true",
-        help="exit 1 if any case failed (default: exit 0 once the table is written; "
-        "failed cases are rows with status failed)",
+        help="exit 1 if any case failed (default: exit 0 once the table is written, "
+        "unless every case failed; failed cases are rows with status failed)",
     )
     add_pool_options(p)
     p.set_defaults(func=_cmd_sweep)

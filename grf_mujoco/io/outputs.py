@@ -65,6 +65,15 @@ def check_out_dir(
     """
     out = Path(out_dir)
     head = f"{what} = {str(out)!r}"
+    try:
+        _check_target(out, head, names, overwrite=overwrite, need_bytes=need_bytes)
+    except OSError as exc:  # a name too long, a loop of links, a folder we may not look into
+        raise ParameterError(f"{head}: cannot be used ({_reason(exc)})") from None
+
+
+def _check_target(
+    out: Path, head: str, names: Collection[str], *, overwrite: bool, need_bytes: float
+) -> None:
     if os.path.lexists(out) and not out.is_dir():
         raise ParameterError(
             f"{head}: exists and is not a directory"
