@@ -38,9 +38,13 @@ SEED = 1995  # Cole et al.
 N_CASES = 14
 T_MAX = 0.25  # s
 #: the reference integrator takes minutes where e is small (its steps shrink
-#: where the foot's velocity changes sign); below this the exponent is drawn
-#: but checked by the engines' own convergence only
+#: where the foot's velocity changes sign: more than 10 min for one 4-DOF stance
+#: at e = 0.1, measured); below this the exact solution is MuJoCo's own at a
+#: uniform FINE_DT (test_the_claim_holds_where_e_is_small)
 REFERENCE_MIN_E = 0.35
+SMALL_E = (0.1, REFERENCE_MIN_E)  # the rest of the accepted range of e
+N_SMALL_E = 6
+FINE_DT = 2e-6  # s: 50x below the engine's first step at the study tolerance
 
 
 def _draw_case(rng: np.random.Generator) -> tuple[str, dict]:
@@ -65,7 +69,8 @@ def _true_error(result: StanceResult, reference: StanceResult) -> float:
 
 @pytest.fixture(scope="module")
 def drawn():
-    """(kind, params, reference) for the seeded draw; the runs that fail are the engine's to refuse."""
+    """(kind, params, reference) for the seeded draw; the runs that fail are the engine's to
+    refuse."""
     rng = np.random.default_rng(SEED)
     out = []
     while len(out) < N_CASES:
@@ -97,6 +102,61 @@ def test_a_result_that_claims_its_tolerance_meets_it(drawn, tol):
     assert not bad, "\n".join(bad)
     assert len(rows) >= N_CASES // 2  # most of the box runs
     assert max(true for true, _ in rows) > tol / 100  # the check checks: errors are not all ~0
+
+
+def _fine(p, kind: str) -> StanceResult | None:
+    """The exact solution where the reference is too slow: RK4 at FINE_DT on the fast path at an
+    explicit dt (not the adaptive schedule under test), with its own step-doubling estimate
+    (a run at FINE_DT / 2); None where it cannot run."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", AccuracyWarning)
+        fine = simulate_many([p], model=kind, t_max=T_MAX, dt=FINE_DT, errors="return")[0]
+    return fine if isinstance(fine, StanceResult) else None
+
+
+@pytest.fixture(scope="module")
+def drawn_small_e():
+    """(kind, params, exact) with e drawn over SMALL_E, the rest as the seeded draw."""
+    rng = np.random.default_rng(SEED + 1)
+    out = []
+    while len(out) < N_SMALL_E:
+        kind, kwargs = _draw_case(rng)
+        kwargs["e"] = float(rng.uniform(*SMALL_E))
+        if kind == "4dof":  # as the seeded draw: the 4-DOF model at its preset's speed
+            kwargs.pop("speed_kmh")
+        p = make_params(kwargs.pop("preset"), kwargs.pop("sole"), **kwargs)
+        fine = _fine(p, kind)
+        if fine is not None:
+            out.append((kind, p, fine))
+    return out
+
+
+@pytest.mark.parametrize("tol", [STUDY_TOL_BW, DEFAULT_TOL_BW])
+def test_the_claim_holds_where_e_is_small(drawn_small_e, tol):
+    """e in 0.1-0.35, the part of its accepted range the reference cannot reach in a test:
+    a result meets the tolerance it claims and its estimate is at most 3x below the true
+    error; a case it cannot meet is refused in words (most at e < 0.25, measured).  A case
+    whose fine run is not itself within tol / 30 (its estimate) is no reference there."""
+    bad, checked = [], 0
+    for kind, p, fine in drawn_small_e:
+        if fine.error_estimate_bw > tol / 30:
+            continue
+        r = simulate_many([p], model=kind, t_max=T_MAX, tol_bw=tol, errors="return")[0]
+        if not isinstance(r, StanceResult):
+            assert isinstance(r, SimulationError) and "tol_bw" in str(r), r
+            continue
+        # over the stance the claim is made on: to its end and the first sample past it
+        within = int(np.searchsorted(r.t, r.metrics.stance_end_t_s, side="right")) + 1
+        keep = (np.arange(len(r.t)) < within) & (r.t <= fine.t[-1])
+        true = float(np.max(np.abs(r.grf_bw[keep] - np.interp(r.t[keep], fine.t, fine.grf_bw))))
+        checked += 1
+        if not (r.error_estimate_bw <= tol and true <= tol and true <= 3 * r.error_estimate_bw):
+            bad.append(
+                f"{kind} b={p.b:.3g} d={p.d:.3g} e={p.e:.3g}: true {true:.3g}, "
+                f"estimate {r.error_estimate_bw:.3g}, tol {tol:g}"
+            )
+    assert not bad, "\n".join(bad)
+    assert checked >= 2  # the check checks
 
 
 #: how far a result's extrema may lie from the exact solution's (time s, value BW), by

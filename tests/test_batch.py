@@ -1,10 +1,18 @@
-"""simulate_many (MuJoCo rollout + native plugin) gives simulate()'s results, bit for bit."""
+"""simulate_many (MuJoCo rollout + native plugin) gives simulate()'s results, bit for bit.
+
+simulate() of a built model runs the same fast path, so the comparisons with it
+test the batching (lanes, slots, chunks), not the path; the path itself is
+compared with the stepping loop here and in tests/test_fast.py and
+tests/test_accuracy.py (the plugin's loop bit for bit, the Python callback's to
+1e-12 BW).
+"""
 
 import numpy as np
 import pytest
 
 from grf_mujoco import simulate
 from grf_mujoco.engine.batch import simulate_many
+from grf_mujoco.engine.loop import prepare_model, run_stance
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.params import make_params
 from grf_mujoco.result import Status
@@ -22,6 +30,7 @@ def _same(a, b):
 
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
 def test_batch_equals_one_by_one_including_liftoff(kind):
+    """Batching: a batch's results are its cases' run alone (the same path)."""
     params = [make_params(sole=s, speed_kmh=v) for s in ("soft", "hard") for v in (8.0, 24.0)]
     params.append(make_params("liu_nigg2000", "hard", k1=8000.0))
     batch = simulate_many(params, model=kind, t_max=0.3, nthread=2)
@@ -33,6 +42,21 @@ def test_batch_equals_one_by_one_including_liftoff(kind):
             Status.T_MAX,
         }  # 24 km/h lifts off, 8 km/h does not
     np.testing.assert_array_equal(batch[0].grf_n, simulate(params[0], model=kind, t_max=0.3).grf_n)
+
+
+@pytest.mark.parametrize("kind", ["4dof", "5dof"])
+def test_a_batch_is_the_stepping_loop_at_the_same_steps(kind):
+    """The path: each case of a batch at dt against prepare_model + run_stance, one mj_step at
+    a time from Python, with the plugin (bit for bit) and with the Python callback ground."""
+    params = [make_params(sole=s, speed_kmh=v) for s in ("soft", "hard") for v in (8.0, 24.0)]
+    batch = simulate_many(params, model=kind, t_max=0.3, dt=1e-4, nthread=2)
+    for p, got in zip(params, batch):
+        plugin = run_stance(prepare_model(p, kind, dt=1e-4, ground="plugin"), t_max=0.3)
+        _same(got, plugin)
+        callback = run_stance(prepare_model(p, kind, dt=1e-4, ground="callback"), t_max=0.3)
+        np.testing.assert_array_equal(got.t, callback.t)
+        np.testing.assert_allclose(got.grf_bw, callback.grf_bw, rtol=0, atol=1e-12)
+        assert got.status == callback.status
 
 
 def test_a_failing_case_reports_like_simulate():
@@ -90,3 +114,17 @@ def test_bad_arguments_are_named():
         simulate_many([make_params(), None], model="4dof")
     with pytest.raises(ParameterError, match=r"nthread = -4: must be a whole number >= 1"):
         simulate_many([make_params()], model="4dof", nthread=-4)
+
+
+def test_an_explicit_dt_past_the_schedules_step_bound_runs():
+    """A bug the small-e accuracy test found: a uniform dt of the caller's needing more than
+    the engine's own schedule bound (MAX_SCHEDULE_STEPS) was refused, blaming the sole's
+    stiffness; only MAX_STEPS bounds it (the stepping loop's, the same limit)."""
+    from grf_mujoco.engine.schedule import MAX_SCHEDULE_STEPS, MAX_STEPS
+
+    dt, t_max = 2e-6, 0.25
+    assert MAX_SCHEDULE_STEPS < t_max / dt < MAX_STEPS
+    (r,) = simulate_many([make_params()], model="4dof", dt=dt, t_max=t_max)
+    assert len(r.t) == round(t_max / dt) + 1 and r.error_estimate_bw < 1e-7
+    with pytest.raises(ParameterError, match="exceed 5000000"):
+        simulate_many([make_params()], model="4dof", dt=1e-8, t_max=t_max)

@@ -24,6 +24,7 @@ from grf_checks import peak_room
 
 from grf_mujoco import simulate, simulate_many
 from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
+from grf_mujoco.engine.timestep import fastest_rate
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.params import BODY_MASS_KG, PARAMETERS, PRESETS, SOLES, make_params
 from grf_mujoco.reference import grf_at
@@ -206,41 +207,77 @@ def test_every_fuzzed_case_is_a_sane_result_or_a_clear_error(fuzzed):
 
 # The reference integrator's explicit DOP853 crawls on the Cole damping's
 # |v|^e for small e where the foot rests (measured: > 20 s a case, minutes for
-# some, at e = 0.1-0.3); the sample skips e < 0.5 to stay fast.
+# some, at e = 0.1-0.3; > 10 min for a 4-DOF stance at e = 0.1).  Below
+# REFERENCE_MIN_E the exact solution is MuJoCo's own at a uniform step FINE_DT
+# (or the contact's stable step, if smaller) instead, on the fast path at an
+# explicit dt, not the adaptive steps under test; a case whose fine run's own
+# step-doubling estimate exceeds FINE_MAX_BW is drawn again.
 REFERENCE_MIN_E = 0.5
+FINE_DT = 2e-6  # s
+FINE_MAX_BW = DEFAULT_TOL_BW / 30
 # |ΔGRF| <= REL_BOUND * peak + ABS_BOUND_BW holds for the sample below (measured worst:
-# 0.27 % of its peak, 9.4 BW on a 5,400 BW, 0.6 ms stance), not the 1e-3 BW of the
-# presets: see test_default_numerics_meet_1e_3_bw_across_the_box.
+# 0.27 % of its peak, 9.4 BW on a 5,400 BW, 0.6 ms stance); the tolerance itself is
+# test_default_numerics_meet_their_tolerance_across_the_box.
 REL_BOUND = 1e-2
 ABS_BOUND_BW = 1e-3
 
 
+def _fine_run(r: StanceResult, dt: float) -> StanceResult | None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        fine = simulate_many([r.params], model=r.kind, t_max=T_MAX, dt=dt, errors="return")[0]
+    ok = isinstance(fine, StanceResult) and fine.error_estimate_bw <= FINE_MAX_BW
+    return fine if ok else None
+
+
+def _exact_at(r: StanceResult, t: np.ndarray) -> np.ndarray | None:
+    """The exact vertical GRF (N) of r's equations at times t, NaN where it is not known
+    (past the reference's liftoff; where the fine runs at dt and dt/2 interpolate to values
+    FINE_MAX_BW apart, near a kink of the GRF); None where no reference runs."""
+    if r.params.e >= REFERENCE_MIN_E:
+        ref = simulate(r.params, model=r.kind, t_max=T_MAX, engine="reference")
+        return np.where(t <= ref.t[-1], grf_at(ref, np.minimum(t, ref.t[-1]))[0], np.nan)
+    dt = min(FINE_DT, 0.5 / fastest_rate(r.params, r.kind))
+    runs = [_fine_run(r, dt), _fine_run(r, dt / 2)]
+    if None in runs:
+        return None
+    coarse, fine = (np.interp(t, f.t, f.grf_n) for f in runs)
+    known = (t <= min(f.t[-1] for f in runs)) & (
+        np.abs(coarse - fine) <= FINE_MAX_BW * r.params.body_weight
+    )
+    return np.where(known, fine, np.nan)
+
+
 @pytest.fixture(scope="module")
 def reference_errors(fuzzed):
-    """(case, largest |ΔGRF| in BW, peak in BW) for a seeded sample of the sane results."""
+    """(case, largest |ΔGRF| in BW over the stance, peak in BW) for a seeded sample of the
+    sane results, e over all of its accepted range."""
     cases, outcomes = fuzzed
-    sane = [
-        i
-        for i, o in enumerate(outcomes)
-        if isinstance(o, StanceResult) and o.params.e >= REFERENCE_MIN_E
-    ]
-    rows = []
-    for i in np.random.default_rng(SEED + 1).choice(sane, size=N_REFERENCE, replace=False):
+    sane = [i for i, o in enumerate(outcomes) if isinstance(o, StanceResult)]
+    rows, small = [], 0
+    for i in np.random.default_rng(SEED + 1).permutation(sane):
         r = outcomes[i]
-        ref = simulate(r.params, model=r.kind, t_max=T_MAX, engine="reference")
-        keep = r.t <= ref.t[-1]  # the two may lift off a fraction of a step apart
-        exact, _ = grf_at(ref, r.t[keep])
-        rows.append(
-            (
-                cases[i],
-                float(np.max(np.abs(r.grf_n[keep] - exact))) / r.params.body_weight,
-                r.metrics.peak_bw,
-            )
-        )
+        is_small = r.params.e < REFERENCE_MIN_E
+        if (small if is_small else len(rows) - small) >= N_REFERENCE // 2:
+            continue  # half the sample from e < REFERENCE_MIN_E, half from above
+        # the claim's stance: to its end and the first sample past it
+        keep = np.arange(len(r.t)) <= np.searchsorted(r.t, r.metrics.stance_end_t_s, "right")
+        exact = _exact_at(r, r.t[keep])
+        if exact is None:
+            continue
+        ok = np.isfinite(exact)
+        if ok.sum() < len(ok) / 2:
+            continue  # too little of the stance known to compare
+        err = float(np.max(np.abs(r.grf_n[keep][ok] - exact[ok]))) / r.params.body_weight
+        rows.append((cases[i], err, r.metrics.peak_bw))
+        small += is_small
+        if len(rows) == N_REFERENCE:
+            break
     print(
         "sampled |dGRF| vs reference (BW, peak BW):",
         ", ".join(f"{e:.2g} ({p:.3g})" for _, e, p in rows),
     )
+    assert len(rows) == N_REFERENCE and small == N_REFERENCE // 2
     return rows
 
 

@@ -232,7 +232,13 @@ def test_python_m_grf_mujoco_model_writes_the_checked_in_files(tmp_path):
             assert (tmp_path / path.name).read_text() == path.read_text()
 
 
-def test_the_engine_offers_the_integrators_the_builder_writes():
+def test_the_integrators_are_mujocos_by_their_mjcf_names():
+    """Each name the engine and the builder take is what MuJoCo's own MJCF parser reads it as,
+    and the names are four integrators (MuJoCo 4's "discrete" is not offered)."""
     from grf_mujoco.engine import stance
 
-    assert dict(stance.INTEGRATORS) == dict(mjcf.INTEGRATORS)
+    for name, value in stance.INTEGRATORS.items():
+        xml = f'<mujoco><option integrator="{name}"/><worldbody/></mujoco>'
+        assert mujoco.MjModel.from_xml_string(xml).opt.integrator == value, name
+        assert mjcf.build_model(make_params(), "4dof", integrator=name).opt.integrator == value
+    assert len(set(stance.INTEGRATORS.values())) == len(stance.INTEGRATORS) == 4

@@ -109,9 +109,10 @@ def test_opensim_matches_the_reference_integrator(runs):
     _, osim, ref = runs
     bw = osim.params.body_weight
     force, force_x = reference.grf_at(ref, osim.t)
-    assert np.max(np.abs(osim.grf_n - force)) / bw <= 1e-6
+    # what it achieves: measured worst over CASES 6.5e-9 BW (vertical), 1.1e-9 BW (horizontal)
+    assert np.max(np.abs(osim.grf_n - force)) / bw <= 1e-8
     if osim.kind == "5dof":
-        assert np.max(np.abs(osim.grf_x_n - force_x)) / bw <= 1e-6
+        assert np.max(np.abs(osim.grf_x_n - force_x)) / bw <= 1e-8
 
 
 def test_opensims_own_ground_force_is_the_packages_cole_law(runs):

@@ -11,9 +11,9 @@ from hypothesis import strategies as st
 
 from grf_mujoco import simulate
 from grf_mujoco.cli import main
-from grf_mujoco.engine.stance import MAX_STEPS
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.params import PARAMETERS, make_params
+from grf_mujoco.result import Status
 
 # one or more bad values for each rule of params.PARAMETERS
 BAD_BY_RULE = {
@@ -156,8 +156,11 @@ finite = dict(allow_nan=False, allow_infinity=False)
 MIN_SUCCESS_SHARE = 0.6  # measured 37 of 40 (0.92): most random physical sets are runnable
 
 
-def _check_sane(r, t_max: float) -> None:
-    assert len(r.t) <= MAX_STEPS + 1
+def _check_sane(r, t_max: float, dt: float) -> None:
+    # every step of dt from touchdown, to t_max or to the first sample after liftoff
+    np.testing.assert_allclose(r.t, dt * np.arange(len(r.t)), rtol=0, atol=1e-12)
+    steps = round(t_max / dt)
+    assert len(r.t) - 1 == steps if r.status == Status.T_MAX else 0 < len(r.t) - 1 <= steps
     assert np.all(np.isfinite(r.grf_bw)) and np.all(r.grf_bw >= 0.0)
     m = r.metrics
     assert 0.0 < m.stance_end_t_s <= t_max + 1e-12
@@ -169,6 +172,8 @@ def _check_sane(r, t_max: float) -> None:
     json.dumps(m.to_dict(), allow_nan=False)  # no NaN sneaks into metrics.json
 
 
+# an expected AccuracyWarning: dt = 2e-4 s on random sets can miss 1e-4 BW
+@pytest.mark.filterwarnings("ignore::grf_mujoco.errors.AccuracyWarning")
 def test_any_physical_parameter_set_gives_a_sane_result_or_a_clear_error():
     """Each random set gives sane finite metrics or a one-line SimulationError, and most run.
 
@@ -216,7 +221,7 @@ def test_any_physical_parameter_set_gives_a_sane_result_or_a_clear_error():
             assert str(exc).count("\n") == 0 and exc.time is not None
             outcomes.append("error")
             return
-        _check_sane(r, 0.3)
+        _check_sane(r, 0.3, 2e-4)
         outcomes.append("ok")
 
     one()

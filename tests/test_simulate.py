@@ -6,6 +6,7 @@ import pytest
 
 from grf_mujoco import model_path, simulate
 from grf_mujoco.engine.batch import simulate_many
+from grf_mujoco.model import GRF_SENSOR, build_model
 from grf_mujoco.params import make_params
 from grf_mujoco.result import Status
 
@@ -43,6 +44,8 @@ def converged():
 
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
 @pytest.mark.parametrize("sole", ["soft", "hard"])
+# an expected AccuracyWarning: the converged fixture steps at an explicit dt = 1e-5 s
+@pytest.mark.filterwarnings("ignore::grf_mujoco.errors.AccuracyWarning")
 def test_defaults_are_within_1e_3_bw_of_a_converged_run(converged, kind, sole):
     default = simulate(make_params(sole=sole), model=kind, t_max=T_MAX)
     assert default.dt is None and default.integrator == "RK4"
@@ -51,6 +54,8 @@ def test_defaults_are_within_1e_3_bw_of_a_converged_run(converged, kind, sole):
     assert err <= default.error_estimate_bw + 2e-6 and default.error_estimate_bw <= 1e-4
 
 
+# an expected AccuracyWarning: Euler and coarse RK4 steps miss 1e-4 BW: the order is tested
+@pytest.mark.filterwarnings("ignore::grf_mujoco.errors.AccuracyWarning")
 def test_error_shrinks_at_the_expected_order_when_dt_halves(converged):
     """Euler: order 1.  RK4: order 1 + d over the whole stance, not 4.
 
@@ -109,6 +114,8 @@ def test_the_shipped_mjcf_runs_like_the_preset(kind):
     np.testing.assert_allclose(from_file.grf_n, from_params.grf_n, rtol=1e-12, atol=1e-9)
 
 
+# an expected AccuracyWarning: Euler at 2e-4 s misses 1e-4 BW; the model's options are tested
+@pytest.mark.filterwarnings("ignore::grf_mujoco.errors.AccuracyWarning")
 def test_a_user_mjmodel_is_not_modified():
     m = mujoco.MjModel.from_xml_path(str(model_path("4dof")))
     r = simulate(model=m, dt=2e-4, integrator="Euler", t_max=0.05)
@@ -116,12 +123,21 @@ def test_a_user_mjmodel_is_not_modified():
     assert m.opt.timestep == 1e-4 and m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
 
 
-def test_grf_is_the_cole_force_of_the_logged_state_and_body_weight_scaled():
-    from grf_mujoco.ground import cole_force
-
+def test_grf_is_the_plugins_grf_sensor_at_the_logged_state_and_body_weight_scaled():
+    """The result's GRF (Python's Cole law of the states) against the native plugin's own
+    'grf' sensor (C) evaluated by MuJoCo at each logged state: two implementations."""
     p = make_params(sole="hard")
     r = simulate(p, model="5dof", t_max=0.1)
-    np.testing.assert_allclose(r.grf_n, cole_force(r.coord("x1"), r.qd[:, 0], *p.cole))
+    m = build_model(p, "5dof", ground="plugin")
+    d = mujoco.MjData(m)
+    sensor = m.sensor(GRF_SENSOR).adr[0]
+    grf = []
+    for q, qd in zip(r.q, r.qd):
+        d.qpos[:], d.qvel[:] = q, qd
+        mujoco.mj_forward(m, d)
+        grf.append(d.sensordata[sensor])
+    np.testing.assert_allclose(r.grf_n, grf, rtol=1e-12, atol=1e-9)
+    assert max(grf) > 2.0 * p.body_weight  # a stance, not a curve of zeros
     np.testing.assert_allclose(r.grf_bw * 75.07 * 9.81, r.grf_n, rtol=1e-12)
 
 

@@ -56,7 +56,8 @@ def test_validate_command_writes_table_plot_and_passes(tmp_path, capsys):
         assert float(r["max_dgrf_bw"]) <= float(r["estimate_bw"]) <= float(r["tol_bw"])
     assert "The engine's own steps" in out and "tol 1e-03" in out
     opensim = next(r for r in rows if r["integrator"] == "OpenSim")
-    assert 0 < float(opensim["max_dgrf_bw"]) < 1e-6 and float(opensim["max_dgrf_x_bw"]) < 1e-6
+    # what OpenSim achieves (tests/test_opensim.py: measured worst 6.5e-9 BW)
+    assert 0 < float(opensim["max_dgrf_bw"]) < 1e-8 and float(opensim["max_dgrf_x_bw"]) < 1e-8
     assert "OpenSim (Simbody" in out
     default = next(r for r in rows if r["integrator"] == "RK4" and float(r["dt_s"]) == 1e-4)
     assert 0 < float(default["max_dgrf_bw"]) < 1e-3

@@ -28,6 +28,7 @@ from grf_mujoco import model as mjcf
 from grf_mujoco.checks import check_choice, check_number
 from grf_mujoco.engine.callback import ground_force
 from grf_mujoco.engine.numerics import INTEGRATORS, integrator_name, liftoff_time
+from grf_mujoco.engine.schedule import MAX_STEPS
 from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.limits import check_foot_entered_ground, check_state, simulation_failure
@@ -56,10 +57,6 @@ __all__ = [
     "step_states",
 ]
 
-#: steps of a run at a uniform dt the caller chose (the stepping loop, or the fast path at an
-#: explicit dt): its record's memory, 5e6 x 10 doubles = 400 MB; the engine's own schedules
-#: have a tighter, physical bound (schedule.MAX_SCHEDULE_STEPS)
-MAX_STEPS = 5_000_000
 PROGRESS_EVERY = 1000  # steps between progress-bar updates (a bar update costs ~1 µs)
 ENGINES = ("mujoco", "reference", "printed", "opensim")  # 2-3: grf_mujoco.reference; 4: .opensim
 

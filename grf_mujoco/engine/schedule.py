@@ -44,9 +44,12 @@ LARGEST_LAMBDA_DT = 1.28
 #: the cost; the estimate's honesty is tested over the whole box)
 REFERENCE_TOL_BW = 1e-3
 #: steps of one run on a schedule the engine picked (~0.3 s of one core): a case that needs
-#: more has a contact too stiff for a runner, refused before running.  Not loop.MAX_STEPS,
-#: which bounds a run at the caller's own uniform dt (its memory, not its plausibility)
+#: more has a contact too stiff for a runner, refused before running
 MAX_SCHEDULE_STEPS = 50_000
+#: steps of a run at a uniform dt the caller chose (the stepping loop, or the fast path at an
+#: explicit dt): the caller asked for them, so only its record's memory bounds them,
+#: 5e6 x 10 doubles = 400 MB
+MAX_STEPS = 5_000_000
 
 
 @dataclasses.dataclass(frozen=True)
@@ -185,9 +188,16 @@ def landing_on(schedule: Schedule, t_end: float) -> Schedule:
 
 
 def check_steps(schedule: Schedule, t_max: float, params: Params, kind: str) -> int:
-    """The steps of a run to t_max; refused, before running, over MAX_SCHEDULE_STEPS."""
+    """The steps of a run to t_max; refused, before running, over MAX_SCHEDULE_STEPS (a
+    schedule the engine picked) or MAX_STEPS (the caller's uniform dt)."""
     n = schedule.steps_within(t_max)
-    if n > MAX_SCHEDULE_STEPS:
+    if schedule.is_uniform and n > MAX_STEPS:
+        raise SimulationError(
+            f"t_max = {t_max:g} s: {n} steps of dt = {schedule.first_s:g} s exceed {MAX_STEPS}; "
+            "use a larger dt or a shorter t_max",
+            time=0.0,
+        )
+    if not schedule.is_uniform and n > MAX_SCHEDULE_STEPS:
         raise SimulationError(
             f"this case needs {n:.3g} steps (largest {schedule.largest_s:.2g} s, which its "
             f"contact's stiffness bounds) to reach t_max = {t_max:g} s, over the "
