@@ -162,6 +162,18 @@ def _check_filter(
             check_cutoff(cutoff_hz, rate_hz=rec.rate_hz)
 
 
+def _detect(rec: Recording, det: Detection) -> Steps:
+    """The stances of one record, or one line naming it when it has none."""
+    steps = detect_steps(rec.force_n, rate_hz=rec.rate_hz, detection=det)
+    if len(steps) == 0:
+        raise ParameterError(
+            f"data = {rec.source!r}: no stance phase found (force above "
+            f"{det.on_n:g} N for {det.min_stance_s:g}-{det.max_stance_s:g} s, "
+            f"column {rec.column!r})"
+        )
+    return steps
+
+
 def stance_set(
     recordings: Sequence[Recording],
     *,
@@ -192,19 +204,12 @@ def stance_set(
         raise ParameterError("data: no recordings given")
     _check_filter(recordings, cutoff_hz, filter_target)
     bw_n = mass_kg * g
-    cuts, per_source, rejected, timings, detected = [], [], {}, [], []
-    for rec in recordings:
-        steps = detect_steps(rec.force_n, rate_hz=rec.rate_hz, detection=det)
-        if len(steps) == 0:
-            raise ParameterError(
-                f"data = {rec.source!r}: no stance phase found (force above "
-                f"{det.on_n:g} N for {det.min_stance_s:g}-{det.max_stance_s:g} s, "
-                f"column {rec.column!r})"
-            )
+    detected = [_detect(rec, det) for rec in recordings]
+    cuts = []
+    for rec, steps in zip(recordings, detected):
         cuts += _cut(rec, steps, bw_n, _landmark_force(rec, cutoff_hz))
-        per_source.append(len(steps))
-        detected.append(steps)
-        timings.append(steps_timing(steps))
+    rejected: dict[str, int] = {}
+    for steps in detected:
         for k, v in steps.rejected.items():
             rejected[k] = rejected.get(k, 0) + v
     dt = 1.0 / max(rec.rate_hz for rec in recordings)
@@ -220,12 +225,12 @@ def stance_set(
         bw_n=bw_n,
         mass_kg=mass_kg,
         sources=tuple(r.source for r in recordings),
-        per_source=tuple(per_source),
+        per_source=tuple(len(steps) for steps in detected),
         rejected=rejected,
         on_bw=det.on_n / bw_n,
         speed_ms=speeds.pop() if len(speeds := {r.speed_ms for r in recordings}) == 1 else None,
         cutoff_hz=None if cutoff_hz is None else float(cutoff_hz),
         filtered_bw=filtered,
-        timing=pool_timing(timings),
+        timing=pool_timing([steps_timing(steps) for steps in detected]),
         steps=tuple(detected),
     )

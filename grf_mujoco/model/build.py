@@ -16,20 +16,28 @@ MuJoCo's native contact is disabled; the Cole force is added by
 coefficients, ka and kk are declared as ``<custom>`` numerics so that the
 file alone says everything.  :func:`rollout_spec` is the lean model of the
 fast path (:mod:`grf_mujoco.engine.fast`), which compiles it once and
-writes each case's numbers (:func:`inertials`, :func:`offsets`,
-:func:`joint_springs`, :func:`numerics`: the one definition of each) into
-copies.
+writes each case's numbers (:mod:`.numbers`: :func:`inertials`,
+:func:`offsets`, :func:`joint_springs`, :func:`numerics`, the one definition
+of each) into copies.
 """
 
 from __future__ import annotations
-
-from typing import NamedTuple
 
 import mujoco
 
 from grf_mujoco import mjstate as plugin
 from grf_mujoco.checks import check_choice
 from grf_mujoco.mjstate import DEFAULT_DT, DEFAULT_INTEGRATOR, INTEGRATORS, compiling
+from grf_mujoco.model.numbers import (
+    COLE_NAMES,
+    FOOT_BODY,
+    POINT_BODIES,
+    Inertial,
+    inertials,
+    joint_springs,
+    numerics,
+    offsets,
+)
 from grf_mujoco.params import Params, touchdown_positions, touchdown_velocities
 
 KINDS = ("4dof", "5dof")
@@ -37,22 +45,12 @@ GROUNDS = ("callback", "plugin")
 
 #: joint names, in qpos order, per model kind (the runner's contract)
 JOINTS = {"4dof": ("x1", "r2", "r3", "r4"), "5dof": ("x1", "theta", "r2", "r3", "r4")}
-FOOT_BODY = "foot"
-POINT_BODIES = ("shank_wobble", "upper_rigid", "upper_wobble")  # m2, m3, m4 on their slides
 FOOT_FORCE_SENSOR = "foot_force"  # rollout_spec's force sensor at the foot (5-DOF)
 GROUND_INSTANCE = "ground"  # the plugin instance's name
 #: build_spec(ground="plugin")'s plugin sensor: the vertical GRF (N) at mj_forward's state
 GRF_SENSOR = "grf"
-COLE_NAMES = ("Ac", "a", "b", "c", "d", "e")
 TITLES = {"4dof": "Nigg & Liu (1999) 4-DOF", "5dof": "Andrade et al. (2015) 5-DOF"}
 
-# MuJoCo refuses moving bodies without mass or inertia.  The hinge body gets a
-# tiny mass at the hinge point, taken off the foot (both move exactly alike),
-# and the point masses get a tiny inertia, taken off the leg's, so the
-# mechanism is exactly the spec's.
-_EPS_MASS = 1e-6  # kg
-_EPS_INERTIA = 1e-8  # kg·m²
-_POINT_INERTIA = (_EPS_INERTIA,) * 3
 _ARENA_BYTES = 1 << 20  # <size memory="1M"/>: ample for 5 dofs
 _UP = [0.0, 0.0, 1.0]
 
@@ -287,43 +285,6 @@ def _scenery(spec: mujoco.MjSpec) -> None:
     side = world.add_camera(name="side", pos=[0.0, -3.0, 0.75], fovy=40.0)
     side.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
     side.alt.xyaxes = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0]
-
-
-class Inertial(NamedTuple):
-    """A body's mass (kg) and diagonal inertia (kg·m²) as the model holds them."""
-
-    mass: float
-    inertia: tuple[float, float, float]
-
-
-def inertials(p: Params, kind: str) -> dict[str, Inertial]:
-    """Each moving body's inertial, the tiny-mass bookkeeping included (see _EPS_MASS)."""
-    point = Inertial(0.0, _POINT_INERTIA)
-    out = {FOOT_BODY: point._replace(mass=p.m1 - _EPS_MASS if kind == "5dof" else p.m1)}
-    if kind == "5dof":
-        out["leg"] = Inertial(_EPS_MASS, (p.I_shank - 3 * _EPS_INERTIA,) * 3)
-    out.update(zip(POINT_BODIES, (point._replace(mass=m) for m in (p.m2, p.m3, p.m4))))
-    return out
-
-
-def offsets(p: Params) -> dict[str, float]:
-    """How far each point body sits up its parent's axis (m): R2, R3 from the hinge, R4 from m3."""
-    return dict(zip(POINT_BODIES, (p.R2, p.R3, p.R4)))
-
-
-def joint_springs(p: Params, kind: str) -> dict[str, tuple[float, float]]:
-    """(stiffness, damping) of each sprung joint (N/m and N·s/m; the hinge N·m/rad, undamped)."""
-    out = {"r2": (p.k2, p.c2), "r3": (p.k1, p.c1), "r4": (p.k45, p.c4)}
-    if kind == "5dof":
-        out["theta"] = (p.k_theta, 0.0)
-    return out
-
-
-def numerics(p: Params, clamp: bool) -> dict[str, float]:
-    """The ``<custom>`` numerics: Cole coefficients and clamp (the plugin reads them), ka, kk."""
-    out = {f"cole_{name}": float(v) for name, v in zip(COLE_NAMES, p.cole)}
-    out.update(cole_clamp=1.0 if clamp else 0.0, ka=p.ka, kk=p.kk)
-    return out
 
 
 def _bodies(spec: mujoco.MjSpec, p: Params, kind: str, visual: bool) -> None:

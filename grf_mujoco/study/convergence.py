@@ -7,7 +7,8 @@ integrator: the engine is started mid-stance (t = 20 ms) from the reference's
 state and run for 40 ms while the foot stays in the ground and the force is
 smooth, against a reference integrated at rtol 1e-13 from the same state.
 There Euler shows order 1 and RK4 order 4.  :func:`observed_order` fits the
-slope of log(error) against log(dt).
+slope of log(error) against log(dt); :func:`compare` gives one engine run's
+differences from the reference over the whole run.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import numpy as np
 from grf_mujoco import reference
 from grf_mujoco.engine.stance import run_from_state
 from grf_mujoco.ground import cole_force
+from grf_mujoco.metrics import compute_metrics
 from grf_mujoco.params import Params
 from grf_mujoco.result import StanceResult
 
@@ -115,3 +117,47 @@ def worst_curve(rows: Sequence[Any], integrator: str, attr: str) -> tuple[list[f
         vals = [v for v in vals if v is not None]
         worst.append(max(vals) if vals else None)
     return dts, worst
+
+
+def compare(
+    engine: StanceResult, ref: StanceResult, *, stance_only: bool = False
+) -> dict[str, float | None]:
+    """Differences (engine − reference) of one engine run, on the engine's grid.
+
+    ``ref`` must be a reference result covering the engine's times (run it
+    with ``stop_at_liftoff=False``).  Returns ``max_dgrf_bw``,
+    ``max_dgrf_x_bw`` (None for 4-DOF; both over the whole run, or with
+    ``stance_only`` to the engine's stance end) and the peak differences
+    ``d_impact_bw``, ``d_impact_t_ms``, ``d_active_bw``, ``d_active_t_ms``
+    (None where either curve has no such peak).
+    """
+    bw = engine.params.body_weight
+    force, force_x = reference.grf_at(ref, engine.t)
+    keep = (
+        engine.t <= engine.metrics.stance_end_t_s
+        if stance_only
+        else np.ones(len(engine.t), dtype=bool)
+    )
+    out: dict[str, float | None] = {
+        "max_dgrf_bw": float(np.max(np.abs(engine.grf_n - force)[keep])) / bw,
+        "max_dgrf_x_bw": None,
+    }
+    if engine.grf_x_n is not None and force_x is not None:
+        out["max_dgrf_x_bw"] = float(np.max(np.abs(engine.grf_x_n - force_x)[keep])) / bw
+    m_ref = compute_metrics(
+        engine.t,
+        force / bw,
+        body_mass_kg=engine.params.body_mass,
+        liftoff_t_s=engine.metrics.liftoff_t_s,
+    )
+    m_eng = engine.metrics
+    for name, value, when in (
+        ("impact", "impact_peak_bw", "impact_peak_t_s"),
+        ("active", "active_peak_bw", "active_peak_t_s"),
+    ):
+        a, b = getattr(m_eng, value), getattr(m_ref, value)
+        ta, tb = getattr(m_eng, when), getattr(m_ref, when)
+        both = a is not None and b is not None
+        out[f"d_{name}_bw"] = a - b if both else None
+        out[f"d_{name}_t_ms"] = (ta - tb) * 1e3 if both else None
+    return out

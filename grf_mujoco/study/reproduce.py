@@ -255,36 +255,14 @@ def reproduce(
     start = time.perf_counter()
     notes: list[str] = []
     engines = _choose_engines(engines, notes)
-    grids = _check_grids(
-        soles=soles,
-        speeds=speeds,
-        ka_values=ka_values,
-        kk_values=kk_values,
-        preset=preset,
-        t_max=t_max,
-        dt=dt,
-    )
-    rep, extra = _run_study(
-        engines,
-        grids,
-        notes,
-        measured=measured,
-        trial=trial,
-        executor=executor,
-        workers=workers,
-        progress=progress,
-        section=section,
-    )
-    rep.paths = (
-        write_files(
-            Path(out),
-            _files(rep, grids, engines, measured, extra),
-            overwrite=True,
-            owned=() if section is None else section.files,
-        )
-        if write
-        else []
-    )
+    grids = dict(soles=soles, speeds=speeds, ka_values=ka_values, kk_values=kk_values)
+    grids = _check_grids(**grids, preset=preset, t_max=t_max, dt=dt)
+    run = dict(measured=measured, trial=trial, executor=executor, workers=workers)
+    rep, extra = _run_study(engines, grids, notes, **run, progress=progress, section=section)
+    if write:
+        owned = () if section is None else section.files
+        files = _files(rep, grids, engines, measured, extra)
+        rep.paths = write_files(Path(out), files, overwrite=True, owned=owned)
     rep.seconds = time.perf_counter() - start
     return rep
 

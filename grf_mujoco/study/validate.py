@@ -38,18 +38,16 @@ from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from grf_mujoco import model as mjcf
 from grf_mujoco import reference
 from grf_mujoco.checks import check_choice, check_number
 from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW, STUDY_TOL_BW
 from grf_mujoco.engine.stance import DEFAULT_T_MAX, INTEGRATORS, simulate
 from grf_mujoco.errors import AccuracyWarning, ParameterError, SimulationError
-from grf_mujoco.metrics import compute_metrics
 from grf_mujoco.params import PAPER_SPEEDS_KMH, PRESETS, Params, make_params
 from grf_mujoco.result import StanceResult
 from grf_mujoco.study.convergence import (
+    compare,
     observed_order,
     smooth_window_error,
     smooth_window_reference,
@@ -135,50 +133,6 @@ class Report:
         return [r for r, gate in gated if r.error or r.max_dgrf_bw is None or r.max_dgrf_bw > gate]
 
 
-def compare(
-    engine: StanceResult, ref: StanceResult, *, stance_only: bool = False
-) -> dict[str, float | None]:
-    """Differences (engine − reference) of one engine run, on the engine's grid.
-
-    ``ref`` must be a reference result covering the engine's times (run it
-    with ``stop_at_liftoff=False``).  Returns ``max_dgrf_bw``,
-    ``max_dgrf_x_bw`` (None for 4-DOF; both over the whole run, or with
-    ``stance_only`` to the engine's stance end) and the peak differences
-    ``d_impact_bw``, ``d_impact_t_ms``, ``d_active_bw``, ``d_active_t_ms``
-    (None where either curve has no such peak).
-    """
-    bw = engine.params.body_weight
-    force, force_x = reference.grf_at(ref, engine.t)
-    keep = (
-        engine.t <= engine.metrics.stance_end_t_s
-        if stance_only
-        else np.ones(len(engine.t), dtype=bool)
-    )
-    out: dict[str, float | None] = {
-        "max_dgrf_bw": float(np.max(np.abs(engine.grf_n - force)[keep])) / bw,
-        "max_dgrf_x_bw": None,
-    }
-    if engine.grf_x_n is not None and force_x is not None:
-        out["max_dgrf_x_bw"] = float(np.max(np.abs(engine.grf_x_n - force_x)[keep])) / bw
-    m_ref = compute_metrics(
-        engine.t,
-        force / bw,
-        body_mass_kg=engine.params.body_mass,
-        liftoff_t_s=engine.metrics.liftoff_t_s,
-    )
-    m_eng = engine.metrics
-    for name, value, when in (
-        ("impact", "impact_peak_bw", "impact_peak_t_s"),
-        ("active", "active_peak_bw", "active_peak_t_s"),
-    ):
-        a, b = getattr(m_eng, value), getattr(m_ref, value)
-        ta, tb = getattr(m_eng, when), getattr(m_ref, when)
-        both = a is not None and b is not None
-        out[f"d_{name}_bw"] = a - b if both else None
-        out[f"d_{name}_t_ms"] = (ta - tb) * 1e3 if both else None
-    return out
-
-
 def grid(
     presets: Sequence[str], kinds: Sequence[str], soles: Sequence[str], speeds: Sequence[float]
 ) -> list[Case]:
@@ -256,6 +210,17 @@ def _opensim_row(row: Row, case: Case, params: Params, ref: StanceResult, *, t_m
     return row
 
 
+def _settings(
+    dts: Sequence[float], integrators: Sequence[str], tolerances: Sequence[float], opensim: bool
+) -> list[dict[str, Any]]:
+    """The row settings of one case, in the table's order: (integrator, dt), own steps, OpenSim."""
+    out: list[dict[str, Any]] = [dict(integrator=i, dt_s=d) for i in integrators for d in dts]
+    out += [dict(integrator=ADAPTIVE_ROW, dt_s=None, tol_bw=tol) for tol in tolerances]
+    if opensim:
+        out.append(dict(integrator=OPENSIM_ROW, dt_s=DEFAULT_SETTING[1]))
+    return out
+
+
 def run_case(
     case: Case,
     dts: Sequence[float],
@@ -278,35 +243,8 @@ def run_case(
         )
         smooth = smooth_window_reference(params, case.kind, ref)
     except (ParameterError, SimulationError) as exc:
-        return (
-            [
-                Row(**base, integrator=i, dt_s=d, error=f"reference: {exc}")
-                for i in integrators
-                for d in dts
-            ]
-            + [
-                Row(
-                    **base,
-                    integrator=ADAPTIVE_ROW,
-                    dt_s=None,
-                    tol_bw=tol,
-                    error=f"reference: {exc}",
-                )
-                for tol in tolerances
-            ]
-            + (
-                [
-                    Row(
-                        **base,
-                        integrator=OPENSIM_ROW,
-                        dt_s=DEFAULT_SETTING[1],
-                        error=f"reference: {exc}",
-                    )
-                ]
-                if opensim
-                else []
-            )
-        )
+        settings = _settings(dts, integrators, tolerances, opensim)
+        return [Row(**base, **kw, error=f"reference: {exc}") for kw in settings]
     ref_s = time.perf_counter() - start
     rows = [
         _engine_row(
@@ -386,14 +324,11 @@ def validate(
     for tol in tolerances:
         check_number("tol_bw", tol, "BW")
     check_workers(jobs, "jobs")
-    if opensim is None:
-        from grf_mujoco.opensim import available
-
-        opensim = available()
-    integrators = list(dict.fromkeys([*integrators, DEFAULT_SETTING[0]]))
-    dts = sorted(set(dts) | {DEFAULT_SETTING[1]}, reverse=True)
+    opensim = _opensim_wanted(opensim)
     # Only the default setting's (integrator, dt) pair is forced in: rows of
     # other integrators at 1e-4 s are cheap, so the grid stays a product.
+    integrators = list(dict.fromkeys([*integrators, DEFAULT_SETTING[0]]))
+    dts = sorted(set(dts) | {DEFAULT_SETTING[1]}, reverse=True)
     cases = grid(presets, kinds, soles, speeds)
     start = time.perf_counter()
     work = functools.partial(
@@ -402,23 +337,30 @@ def validate(
         integrators=tuple(integrators),
         t_max=t_max,
         ground=ground,
-        opensim=bool(opensim),
+        opensim=opensim,
         tolerances=tuple(tolerances),
     )
     chunks = map_cases(
         work, cases, executor=executor, workers=jobs, progress=progress, label="validate"
     )
     rows = [r for chunk in chunks for r in chunk]
-    report = Report(
-        rows=rows,
-        tolerance_bw=tolerance_bw,
-        t_max=t_max,
-        ground=ground,
-        opensim=bool(opensim),
-        wall_s=time.perf_counter() - start,
-    )
-    for which, attr in (("whole stance", "max_dgrf_bw"), ("smooth window", "smooth_max_dgrf_bw")):
-        report.slopes[which] = {
-            integ: observed_order(*worst_curve(rows, integ, attr)) for integ in integrators
-        }
-    return report
+    wall_s = time.perf_counter() - start
+    return Report(rows, tolerance_bw, t_max, ground, opensim, wall_s, _slopes(rows, integrators))
+
+
+def _slopes(rows: Sequence[Row], integrators: Sequence[str]) -> dict[str, dict[str, float | None]]:
+    """The observed order of each integrator, over the whole stance and the smooth window."""
+    attrs = (("whole stance", "max_dgrf_bw"), ("smooth window", "smooth_max_dgrf_bw"))
+    return {
+        which: {integ: observed_order(*worst_curve(rows, integ, attr)) for integ in integrators}
+        for which, attr in attrs
+    }
+
+
+def _opensim_wanted(opensim: bool | None) -> bool:
+    """Whether to run OpenSim too: as asked, or (None) when it is installed."""
+    if opensim is None:
+        from grf_mujoco.opensim import available
+
+        return bool(available())
+    return bool(opensim)

@@ -152,19 +152,7 @@ def _why(
     ratios = ", ".join(f"{c.in_g:.2f}" for c in cs)
     speeds = ", ".join(f"{c.speed_kmh:g}" for c in cs)
     preset_text = f", preset `{preset}`" if preset else ""
-    act = []
-    for sole in soles:
-        t = next(t for t in trends[sole] if t.landmark.metric == "active_peak_bw")
-        first = f"{t.landmark.show(t.values[0])} BW at {t.speeds_kmh[0]:g} km/h"
-        if t.vanishes_kmh is not None:
-            act.append(f"{sole}: {first}, absent from {t.vanishes_kmh:g} km/h up")
-        else:
-            act.append(
-                f"{sole}: {first} → {t.landmark.show(t.values[-1])} BW at {t.speeds_kmh[-1]:g} km/h"
-            )
-    signs = [
-        next(t for t in trends[s] if t.landmark.metric == "active_peak_bw").sign for s in soles
-    ]
+    act, signs = _active_changes(trends)
     above_text = f"from {above[0].speed_kmh:g} km/h up" if above else "at no speed of the series"
     text = (
         f"Why: in the 5-DOF model the running speed enters only through the leg's angular "
@@ -190,15 +178,33 @@ def _why(
             f"; these rows cannot tell whether the active peak falls ({'; '.join(act)}; "
             "see the table)."
         )
-    text += (
-        " In real running the touchdown velocities and the leg stiffness also change with "
-        "speed. The package's fit has a flight touchdown law (`grf_mujoco.fit.touchdown`, "
-        '`touchdown="flight"`, the fit\'s default; docs/fitting.md) in which each '
-        "trial's touchdown velocities follow its "
-        "measured aerial time: that is the documented option for a speed-dependent "
-        "touchdown (no fit is run here)."
-    )
-    return [text]
+    return [text + _FLIGHT_LAW]
+
+
+#: how the package does what the model's fixed touchdown cannot (closes the "why")
+_FLIGHT_LAW = (
+    " In real running the touchdown velocities and the leg stiffness also change with "
+    "speed. The package's fit has a flight touchdown law (`grf_mujoco.fit.touchdown`, "
+    '`touchdown="flight"`, the fit\'s default; docs/fitting.md) in which each '
+    "trial's touchdown velocities follow its "
+    "measured aerial time: that is the documented option for a speed-dependent "
+    "touchdown (no fit is run here)."
+)
+
+
+def _active_changes(trends: Mapping[str, Sequence[Trend]]) -> tuple[list[str], list]:
+    """Per sole: the active peak's change over the series in words, and its sign."""
+    act, signs = [], []
+    for sole in trends:
+        t = next(t for t in trends[sole] if t.landmark.metric == "active_peak_bw")
+        first = f"{t.landmark.show(t.values[0])} BW at {t.speeds_kmh[0]:g} km/h"
+        if t.vanishes_kmh is not None:
+            act.append(f"{sole}: {first}, absent from {t.vanishes_kmh:g} km/h up")
+        else:
+            last = f"{t.landmark.show(t.values[-1])} BW at {t.speeds_kmh[-1]:g} km/h"
+            act.append(f"{sole}: {first} → {last}")
+        signs.append(t.sign)
+    return act, signs
 
 
 def trends_markdown(
