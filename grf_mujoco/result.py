@@ -61,7 +61,8 @@ class StanceResult:
     """One simulated stance, from touchdown to liftoff or t_max.
 
     Attributes:
-      t: sample times (s), shape (n,), t[0] = 0 at touchdown.
+      t: sample times (s), shape (n,), t[0] = 0 at touchdown.  Every array is read-only
+        (the metrics are computed from them once).
       q, qd: generalized positions and velocities, shape (n, nq); columns
         named by ``coords`` ((x1, r2, r3, r4) or (x1, theta, r2, r3, r4)).
       grf_n, grf_bw: vertical GRF, shape (n,), in N and in body weights.
@@ -259,6 +260,14 @@ def _at(value: float | None, t: float | None) -> str:
     return f"{value:.3f} BW at {t * 1e3:.1f} ms"
 
 
+def _frozen(a: np.ndarray | None) -> np.ndarray | None:
+    if a is None:
+        return None
+    view = np.asarray(a).view()
+    view.flags.writeable = False
+    return view
+
+
 def assemble_result(
     params: Params,
     kind: str,
@@ -294,6 +303,11 @@ def assemble_result(
         status = Status.LIFTOFF if liftoff_t is not None else Status.T_MAX
     metrics = compute_metrics(
         t, grf_bw, body_mass_kg=params.body_mass, liftoff_t_s=liftoff_t, grf_x_bw=grf_x_bw
+    )
+    # read-only, so that the metrics computed from them cannot go stale; a view keeps the
+    # caller's own array writable
+    t, q, qd, grf_n, grf_bw, grf_x_n, grf_x_bw = (
+        _frozen(a) for a in (t, q, qd, grf_n, grf_bw, grf_x_n, grf_x_bw)
     )
     return StanceResult(
         t=t,

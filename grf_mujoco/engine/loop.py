@@ -33,6 +33,7 @@ from grf_mujoco.engine.timestep import check_time_step
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.limits import check_foot_entered_ground, check_state, simulation_failure
 from grf_mujoco.mjstate import compiling, exclusive
+from grf_mujoco.model.read import check_timestep
 from grf_mujoco.params import (
     DEFAULT_T_MAX,
     Params,
@@ -117,7 +118,7 @@ def prepare_model(
         )
         prep = PreparedModel(m, params, str(model), clamp, ground)
     else:
-        prep = _prepare_mjcf(params, model, clamp, ground)
+        prep = _prepare_mjcf(params, model, clamp, ground, dt)
         if not allow_unphysical:
             check_plausible(prep.params)
     if dt is not None:
@@ -164,7 +165,7 @@ def _compiled(
     )
 
 
-def _prepare_mjcf(params, model, clamp, ground) -> PreparedModel:
+def _prepare_mjcf(params, model, clamp, ground, dt) -> PreparedModel:
     if params is not None:
         raise ParameterError("params given with an MJCF model: the MJCF holds its own")
     # a copy: setting dt or the integrator must not change the caller's model
@@ -173,6 +174,8 @@ def _prepare_mjcf(params, model, clamp, ground) -> PreparedModel:
         if isinstance(model, mujoco.MjModel)
         else _compiled(lambda: mjcf.load_model(model), None, None)
     )
+    if dt is None:  # a file's is checked as it loads; an MjModel's own step is the run's
+        check_timestep(m, "model (an MjModel)")
     params, kind = mjcf.params_from_model(m)
     declared = "plugin" if mjcf.uses_plugin(m) else "callback"
     in_file = mjcf.numeric(m, "cole_clamp") != 0.0
