@@ -310,39 +310,11 @@ def _bodies(spec: mujoco.MjSpec, p: Params, kind: str, visual: bool) -> None:
             rgba=[0.25, 0.3, 0.7, 1.0],
         )
     foot.add_site(name="foot_site")
-    leg = foot
-    if kind == "5dof":
-        leg = foot.add_body(
-            name="leg",
-            mass=inertial["leg"].mass,
-            ipos=[0.0, 0.0, 0.0],
-            inertia=inertial["leg"].inertia,
-            explicitinertial=True,
-        )
-        leg.add_joint(
-            name="theta",
-            type=mujoco.mjtJoint.mjJNT_HINGE,
-            axis=[0.0, -1.0, 0.0],
-            stiffness=[springs["theta"][0], 0.0, 0.0],
-        )
-    if visual:
-        leg.add_geom(
-            name="leg_geom",
-            type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-            fromto=[0.0, 0.0, 0.0, 0.0, 0.0, p.R3],
-            size=[0.018, 0.0, 0.0],
-            rgba=[0.6, 0.6, 0.65, 0.6],
-        )
+    leg = _leg(foot, p, inertial["leg"], springs["theta"][0], visual) if kind == "5dof" else foot
+    if visual and kind == "4dof":
+        _leg_geom(leg, p)
     along = offsets(p)
-    colour = (
-        dict(
-            zip(
-                POINT_BODIES, ([0.9, 0.6, 0.6, 1.0], [0.75, 0.3, 0.3, 1.0], [0.85, 0.55, 0.35, 1.0])
-            )
-        )
-        if visual
-        else {}
-    )
+    colour = _COLOURS if visual else {}
 
     def point(parent: mujoco.MjsBody, name: str, joint: str) -> mujoco.MjsBody:
         return _point_body(
@@ -351,6 +323,44 @@ def _bodies(spec: mujoco.MjSpec, p: Params, kind: str, visual: bool) -> None:
 
     point(leg, "shank_wobble", "r2")
     point(point(leg, "upper_rigid", "r3"), "upper_wobble", "r4")
+
+
+#: the point bodies' colours (for the eye only)
+_COLOURS = dict(
+    zip(POINT_BODIES, ([0.9, 0.6, 0.6, 1.0], [0.75, 0.3, 0.3, 1.0], [0.85, 0.55, 0.35, 1.0]))
+)
+
+
+def _leg(
+    foot: mujoco.MjsBody, p: Params, inertial: Inertial, stiffness: float, visual: bool
+) -> mujoco.MjsBody:
+    """The 5-DOF leg: a body on the hinge theta at the foot (stiffness N·m/rad, undamped)."""
+    leg = foot.add_body(
+        name="leg",
+        mass=inertial.mass,
+        ipos=[0.0, 0.0, 0.0],
+        inertia=inertial.inertia,
+        explicitinertial=True,
+    )
+    leg.add_joint(
+        name="theta",
+        type=mujoco.mjtJoint.mjJNT_HINGE,
+        axis=[0.0, -1.0, 0.0],
+        stiffness=[stiffness, 0.0, 0.0],
+    )
+    if visual:
+        _leg_geom(leg, p)
+    return leg
+
+
+def _leg_geom(leg: mujoco.MjsBody, p: Params) -> None:
+    leg.add_geom(
+        name="leg_geom",
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        fromto=[0.0, 0.0, 0.0, 0.0, 0.0, p.R3],
+        size=[0.018, 0.0, 0.0],
+        rgba=[0.6, 0.6, 0.65, 0.6],
+    )
 
 
 def _point_body(

@@ -135,6 +135,22 @@ def cases_csv(rows: Sequence[Row]) -> str:
     return buf.getvalue()
 
 
+def _case_curves(report: Report, cases: list, integ: str, attr: str) -> list[list[tuple]]:
+    """Each case's (dt, error) points of one integrator, sorted by dt (cases without any out)."""
+    out = []
+    for case in cases:
+        pts = sorted(
+            (r.dt_s, getattr(r, attr))
+            for r in report.rows
+            if (r.preset, r.kind, r.sole, r.speed) == case
+            and r.integrator == integ
+            and getattr(r, attr) is not None
+        )
+        if pts:
+            out.append(pts)
+    return out
+
+
 def convergence_figure(report: Report):
     """Log-log error vs dt: whole stance and smooth window, per integrator.
 
@@ -152,16 +168,8 @@ def convergence_figure(report: Report):
         axes, (("whole stance", "max_dgrf_bw"), ("smooth window", "smooth_max_dgrf_bw"))
     ):
         for integ in integrators:
-            for case in cases:
-                pts = sorted(
-                    (r.dt_s, getattr(r, attr))
-                    for r in report.rows
-                    if (r.preset, r.kind, r.sole, r.speed) == case
-                    and r.integrator == integ
-                    and getattr(r, attr) is not None
-                )
-                if pts:
-                    ax.loglog(*zip(*pts), color=colors[integ], lw=0.5, alpha=0.35)
+            for pts in _case_curves(report, cases, integ, attr):
+                ax.loglog(*zip(*pts), color=colors[integ], lw=0.5, alpha=0.35)
             dts, worst = worst_curve(report.rows, integ, attr)
             pts = [(d, w) for d, w in zip(dts, worst) if w is not None]
             if not pts:

@@ -42,6 +42,25 @@ def _case_name(r: PeakRow) -> str:
     return str(s)
 
 
+def _series_cases(rows: Sequence[PeakRow], engine: str, sole: str) -> dict:
+    """The 5-DOF ka, kk and speed series rows of one sole, keyed by (series, ka, kk, speed)."""
+    return {
+        _case_key(r): r
+        for r in select(rows, engine=engine, model="5dof", sole=sole)
+        if r.get("series") in ("ka", "kk", "speed")
+    }
+
+
+def _four_dof_context(rows: Sequence[PeakRow], engine: str) -> list[str]:
+    """The 4-DOF hard − soft impact difference, a table row for context (not tested)."""
+    s4, h4 = four_dof(rows, engine, "soft"), four_dof(rows, engine, "hard")
+    if s4 is None or h4 is None:
+        return []
+    a, b = num(s4["impact_peak_bw"]), num(h4["impact_peak_bw"])
+    ctx = "–" if a is None or b is None else f"{b - a:+.3f}"
+    return [f"| 4-DOF (context, not tested) | {fmt(a)} | {fmt(b)} | {ctx} | – |"]
+
+
 def claim_sole_difference(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
     """Claim 4: hard − soft impact peak within 0.5 ± 0.25 BW for every matched 5-DOF pair.
 
@@ -56,16 +75,7 @@ def claim_sole_difference(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
         f"lies in [{lo:g}, {hi:g}] BW (0.5 BW ± {SOLE_TOLERANCE_BW:g} BW: 'about 0.5' read as "
         "0.5 to the nearest half BW)"
     )
-    soft = {
-        _case_key(r): r
-        for r in select(rows, engine=engine, model="5dof", sole="soft")
-        if r.get("series") in ("ka", "kk", "speed")
-    }
-    hard = {
-        _case_key(r): r
-        for r in select(rows, engine=engine, model="5dof", sole="hard")
-        if r.get("series") in ("ka", "kk", "speed")
-    }
+    soft, hard = (_series_cases(rows, engine, sole) for sole in ("soft", "hard"))
     lines = [
         "| case | soft impact (BW) | hard impact (BW) | hard − soft (BW) | within |",
         "|---|---|---|---|---|",
@@ -87,11 +97,7 @@ def claim_sole_difference(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
         if not ok:
             bad.append(f"{name}: {d:+.3f} BW")
         lines.append(f"| {name} | {s:.3f} | {h:.3f} | {d:+.3f} | {'yes' if ok else 'no'} |")
-    s4, h4 = four_dof(rows, engine, "soft"), four_dof(rows, engine, "hard")
-    if s4 is not None and h4 is not None:
-        a, b = num(s4["impact_peak_bw"]), num(h4["impact_peak_bw"])
-        ctx = "–" if a is None or b is None else f"{b - a:+.3f}"
-        lines.append(f"| 4-DOF (context, not tested) | {fmt(a)} | {fmt(b)} | {ctx} | – |")
+    lines += _four_dof_context(rows, engine)
     if not diffs:
         verdict = UNTESTABLE
         reasons.append("no 5-DOF case with an impact peak on both soles")

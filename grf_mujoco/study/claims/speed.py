@@ -135,6 +135,23 @@ def cut_off(r: PeakRow) -> bool:
     )
 
 
+def _stance_steps(series: Sequence[PeakRow], values: list, cut: list[bool]) -> list[str]:
+    """The verdict on each step up the speed series: a cut-off stance counts as >= t_max."""
+    steps = []
+    for i in range(len(series) - 1):
+        a, b = values[i], values[i + 1]
+        if cut[i] and cut[i + 1]:
+            steps.append(UNTESTABLE)
+        elif cut[i + 1]:
+            steps.append(FAILS)  # b ≥ t_max ≥ a
+        elif cut[i]:
+            # a ≥ t_max: a decrease if b < t_max, unknown if b reaches t_max itself
+            steps.append(HOLDS if b < num(series[i]["t_max_s"]) - 1e-9 else UNTESTABLE)
+        else:
+            steps.append(HOLDS if b < a else FAILS)
+    return steps
+
+
 def claim_stance_shortens(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
     """Claim 3: the 5-DOF stance end (liftoff, else the end of the stance wave) strictly decreases.
 
@@ -163,18 +180,7 @@ def claim_stance_shortens(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
             )
             continue
         cut = [cut_off(r) for r in series]
-        steps = []
-        for i in range(len(series) - 1):
-            a, b = values[i], values[i + 1]
-            if cut[i] and cut[i + 1]:
-                steps.append(UNTESTABLE)
-            elif cut[i + 1]:
-                steps.append(FAILS)  # b ≥ t_max ≥ a
-            elif cut[i]:
-                # a ≥ t_max: a decrease if b < t_max, unknown if b reaches t_max itself
-                steps.append(HOLDS if b < num(series[i]["t_max_s"]) - 1e-9 else UNTESTABLE)
-            else:
-                steps.append(HOLDS if b < a else FAILS)
+        steps = _stance_steps(series, values, cut)
         per_sole[sole] = combine(steps)
         if any(cut):
             reasons.append(
