@@ -20,7 +20,13 @@ REPO = Path(__file__).resolve().parents[1]
 DOCS = REPO / "docs"
 
 # the modules whose public docstrings carry examples (each must hold at least one)
-DOCTESTED = ("grf_mujoco", "grf_mujoco.ground")
+DOCTESTED = (
+    "grf_mujoco",
+    "grf_mujoco.ground",
+    "grf_mujoco.params.core",
+    "grf_mujoco.model.files",
+    "grf_mujoco.engine.stance",
+)
 
 
 @pytest.mark.parametrize("name", DOCTESTED)

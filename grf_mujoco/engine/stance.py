@@ -158,6 +158,14 @@ def simulate(
     ParameterError (a bad argument, one line naming it, its value and unit),
     TypeError (a wrong type, named) or SimulationError (a failed run: time,
     state and a suggestion).
+
+    Examples:
+      The 4-DOF model at the ``andrade2015`` defaults for 0.25 s:
+
+      >>> from grf_mujoco import make_params, simulate
+      >>> r = simulate(make_params(), model="4dof", t_max=0.25)
+      >>> r.status.value, round(r.metrics.impact_peak_bw, 2), r.error_estimate_bw < 1e-4
+      ('t_max', 1.7, True)
     """
     check_choice("engine", engine, ("mujoco", *OTHER_ENGINES))
     _check_run_types(

@@ -35,6 +35,11 @@ def model_path(kind: str, *, ground: str = "callback") -> Path:
 
     ``ground="plugin"``: the file declaring the native plugin, which MuJoCo
     loads once the plugin is registered (``import grf_mujoco`` does it).
+
+    Examples:
+      >>> from grf_mujoco import model_path
+      >>> model_path("4dof").name, model_path("4dof", ground="plugin").name
+      ('nigg_liu_4dof.xml', 'nigg_liu_4dof_plugin.xml')
     """
     return MODELS_DIR / _FILES[check_ground(ground)][check_kind(kind)]
 

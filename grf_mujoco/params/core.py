@@ -157,6 +157,16 @@ def make_params(
 
     Raises:
       ParameterError: an unknown preset, sole or name, or a bad value.
+
+    Examples:
+      >>> from grf_mujoco import make_params
+      >>> p = make_params(sole="hard", speed_kmh=12, ka=7.03)
+      >>> p.b, round(p.v0, 3), p.ka
+      (1.38, 3.333, 7.03)
+      >>> make_params(k1=-5)
+      Traceback (most recent call last):
+      ...
+      grf_mujoco.errors.ParameterError: k1 = -5 N/m: must be >= 0
     """
     check_choice("preset", preset, PRESETS)
     check_choice("sole", sole, SOLES[preset])
