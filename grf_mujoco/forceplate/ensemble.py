@@ -78,8 +78,10 @@ class StanceSet:
     on_bw: float
     speed_ms: float | None = None
     cutoff_hz: float | None = None
-    filtered_bw: np.ndarray | None = None
-    timing: StrideTiming | None = None
+    # None (the defaults) are replaced in __post_init__: a StanceSet's filtered curves and
+    # timing are always set
+    filtered_bw: np.ndarray = None  # type: ignore[assignment]
+    timing: StrideTiming = None  # type: ignore[assignment]
     steps: tuple[Steps, ...] = ()
 
     def __post_init__(self) -> None:
