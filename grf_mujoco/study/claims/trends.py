@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from grf_mujoco.params import KMH, G
 from grf_mujoco.study.claims.speed import cut_off
@@ -156,7 +157,9 @@ def trend(rows: Sequence[PeakRow], engine: str, sole: str, landmark: Landmark) -
     series = speed_series(rows, engine, sole)
     speeds = tuple(num(r["speed_kmh"]) for r in series)
     values = tuple(num(r.get(landmark.metric)) for r in series)
-    kw = dict(engine=engine, sole=sole, landmark=landmark, speeds_kmh=speeds, values=values)
+    kw: dict[str, Any] = dict(
+        engine=engine, sole=sole, landmark=landmark, speeds_kmh=speeds, values=values
+    )
     if len(series) < 2:
         return Trend(
             **kw,
