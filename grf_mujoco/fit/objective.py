@@ -174,7 +174,7 @@ class Evaluator:
         """Residual rows, shape (len(zs), P), and each point's results per trial (None: failed)."""
         params: list[list[Params | None]] = []
         for z in zs:
-            row = []
+            row: list[Params | None] = []
             for i in range(len(self.targets)):
                 try:
                     row.append(self.space.params_at(z, i))

@@ -257,7 +257,7 @@ def reproduce(
     engines = _choose_engines(engines, notes)
     grids = dict(soles=soles, speeds=speeds, ka_values=ka_values, kk_values=kk_values)
     grids = _check_grids(**grids, preset=preset, t_max=t_max, dt=dt)
-    run = dict(measured=measured, trial=trial, executor=executor, workers=workers)
+    run: dict[str, Any] = dict(measured=measured, trial=trial, executor=executor, workers=workers)
     rep, extra = _run_study(engines, grids, notes, **run, progress=progress, section=section)
     if write:
         owned = () if section is None else section.files
