@@ -124,8 +124,9 @@ def read_recording(
 
 
 def _newtons_per_unit(unit: str, mass_kg: float | None) -> float:
-    if UNITS[unit] is not None:
-        return UNITS[unit]
+    per_unit = UNITS[unit]
+    if per_unit is not None:
+        return per_unit
     if mass_kg is None:
         raise ParameterError("unit = 'BW': the force is in body weights; give the mass (kg)")
     return check_number("mass", mass_kg, "kg") * G

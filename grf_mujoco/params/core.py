@@ -99,6 +99,7 @@ class Params:
         """Touchdown angular velocity (rad/s): explicit omega0, else -v0/R3."""
         if self.omega0 is not None:
             return self.omega0
+        assert self.v0 is not None  # make_params sets one of the two
         return -self.v0 / self.R3
 
     @property

@@ -178,7 +178,8 @@ def _aerial(fit: FitRecord, speed_ms: float, target: StanceSet | None) -> tuple[
         if t.speed_ms is not None and t.aerial_s is not None
     ]
     if len({s for s, _ in known}) >= 2:
-        slope, icpt = np.polyfit(*np.array(known).T, 1)
+        speeds, aerials = np.array(known, dtype=float).T
+        slope, icpt = np.polyfit(speeds, aerials, 1)
         return float(icpt + slope * speed_ms), "the fit's aerial times, linear in speed"
     aerial = fit.trials[_source(fit, speed_ms)].aerial_s
     return aerial, "the fit's trial's aerial time (one speed: unchanged)"

@@ -44,6 +44,7 @@ def smooth_window_reference(
     stays positive, so the right-hand side is analytic over the window.
     """
     t0, length = window
+    assert ref.reference is not None  # a reference engine's result
     q0, qd0 = (a[0] for a in ref.reference.dense(np.array([t0])))
     dense, liftoff_t, _ = reference.integrate(
         params,

@@ -77,6 +77,7 @@ def speed_text(result: StanceResult) -> str:
         return "vertical model (no running speed)"
     omega = math.degrees(p.omega0_effective)
     if p.omega0 is None:
+        assert p.v0 is not None  # omega0_effective is -v0/R3
         return f"{p.v0 * 3.6:g} km/h (omega0 = {omega:.0f} deg/s)"
     return f"omega0 = {omega:.0f} deg/s (~{-p.omega0_effective * p.R3 * 3.6:.1f} km/h)"
 
