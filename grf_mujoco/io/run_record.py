@@ -122,7 +122,24 @@ def load_run(path: str | Path) -> tuple[Params, dict[str, Any]]:
     )
     settings = _section(where, record, "settings")
     _refuse_unknown(where, "settings.", settings, SETTINGS)
+    _check_setting_types(where, settings)
     return params, dict(settings)
+
+
+def _check_setting_types(where: str, settings: dict[str, Any]) -> None:
+    """Each setting is a value simulate() takes as written: text, a number, a flag or null."""
+    for key, value in settings.items():
+        if key in ("clamp", "stop_at_liftoff"):
+            ok, rule = isinstance(value, bool), "true, false or null"
+        elif key in ("dt", "t_max", "tol_bw"):
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+            rule = "a number or null"
+        else:
+            ok, rule = isinstance(value, str), "text or null"
+        if not (ok or value is None):
+            raise ParameterError(
+                f"{where}: settings.{key} = {json.dumps(value)[:40]}: must be {rule}"
+            )
 
 
 def _section(where: str, record: dict[str, Any], key: str) -> dict[str, Any]:

@@ -1,0 +1,380 @@
+"""The hostile-input campaign: ≥10,000 inputs a hostile user could give, each run and judged.
+
+``python benchmarks/hostile.py`` (``--n 10000 --jobs 2 --seed 25``) runs the
+inputs of :mod:`hostile_inputs` -- CLI options of every command, force-plate
+files, MJCF files, params.json files, HTTP requests to the explorer, signals
+-- and sorts what went wrong into four kinds, each of which must be zero:
+
+* **traceback**: an exception escaped ``grf_mujoco.cli.main`` (or the
+  explorer answered 5xx), or an error exit printed more than one line;
+* **hang**: an input ran past its time limit (``--timeout``, per input);
+* **wrong**: exit 0 with a result that is not what was asked: NaN or
+  infinity in a result file, invalid JSON, a ``--set`` value recorded
+  other than given, a sweep whose rows are identical under different
+  labels or all failed, an input that must be refused accepted;
+* **leftover**: a file the run left that is not its output: in the working
+  folder (``MUJOCO_LOG.TXT``, ``opensim.log``), a staging folder, an output
+  folder made by a refused run, a file in the temporary folder.
+
+Most inputs run in this process (``main(argv)``, stderr captured), so 10,000
+take about 10-20 min on 2 cores; signals run in a subprocess.  PNG figures
+are drawn for one input in 20 (the rest write a stub: the figure is built,
+only matplotlib's rasterising is skipped).  Prints a summary and the
+findings; ``--markdown`` prints the table benchmarks/results.md keeps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import csv
+import io
+import json
+import math
+import multiprocessing
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import hostile_checks as checks  # noqa: E402
+import hostile_inputs as gen  # noqa: E402
+
+KINDS = ("traceback", "hang", "wrong", "leftover")
+#: the share of each input class in a campaign of n (the rest: CLI options of simulate)
+SHARES = {"sweep": 0.07, "sensitivity": 0.025, "render": 0.01, "validate": 0.006,
+          "export-osim": 0.01, "data": 0.15, "mjcf": 0.14, "params": 0.12, "http": 0.158,
+          "signal": 0.002}  # fmt: skip
+
+
+class Hang(BaseException):
+    """The input's time limit passed (raised by SIGALRM inside the run)."""
+
+
+@dataclass
+class Finding:
+    index: int
+    kind: str
+    label: str
+    detail: str
+
+
+def make_cases(n: int, seed: int) -> list[gen.Case]:
+    """The campaign's n inputs: the same for the same (n, seed)."""
+    rng = random.Random(seed)
+    text = gen._data_text()
+    sources = {p.name: p.read_text() for p in gen.MODELS}
+    record = json.loads(_valid_params_json())
+    plan: list[str] = []
+    for cls, share in SHARES.items():
+        plan += [cls] * max(1, round(n * share))
+    plan += ["simulate"] * max(0, n - len(plan))
+    plan = plan[:n]
+    rng.shuffle(plan)
+    cases = []
+    for i, cls in enumerate(plan):
+        r = random.Random(f"{seed}-{i}")
+        if cls in gen.COMMANDS:
+            cases.append(gen.cli_case(i, r, cls))
+        elif cls == "data":
+            cases.append(gen.data_case(i, r, text))
+        elif cls == "mjcf":
+            cases.append(gen.mjcf_case(i, r, sources))
+        elif cls == "params":
+            cases.append(gen.params_case(i, r, record))
+        elif cls == "http":
+            cases.append(gen.http_case(i, r))
+        else:
+            cases.append(gen.signal_case(i, r))
+    return cases
+
+
+def _valid_params_json() -> str:
+    from grf_mujoco import simulate
+    from grf_mujoco.io.run_record import record_json, run_record
+
+    result = simulate(model="5dof", t_max=0.03)
+    return record_json(run_record(result, t_max=0.03, stop_at_liftoff=True))
+
+
+def _prepare(folder: Path, case: gen.Case) -> None:
+    folder.mkdir(parents=True)
+    for name, raw in case.files.items():
+        (folder / name).write_bytes(raw)
+    os.mkfifo(folder / "fifo")
+    (folder / "dir").mkdir()
+    (folder / "loop").symlink_to("loop")
+    (folder / "existing_file").write_text("x")
+
+
+def _alarm(signum: int, frame: object) -> None:
+    raise Hang()
+
+
+def _run_cli(case: gen.Case, folder: Path, timeout: float) -> tuple[int | None, str, str | None]:
+    """(exit code, stderr, what escaped) of main(argv) in ``folder``."""
+    from grf_mujoco.cli import main
+
+    err, out = io.StringIO(), io.StringIO()
+    escaped = None
+    code: int | None = None
+    os.chdir(folder)
+    signal.setitimer(signal.ITIMER_REAL, timeout)
+    try:
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+            try:
+                code = main(list(case.argv))
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    except Hang:
+        escaped = "hang"
+    except BaseException as exc:  # noqa: BLE001 - the finding itself
+        escaped = f"{type(exc).__name__}: {str(exc)[:200]}"
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        os.chdir(folder.parent)
+    return code, err.getvalue(), escaped
+
+
+def _run_http(case: gen.Case, app: object, timeout: float) -> Finding | None:
+    from asgi_client import asgi_get
+
+    path, query, host = case.http
+    signal.setitimer(signal.ITIMER_REAL, timeout)
+    try:
+        status, body = asgi_get(app, path, query, host=host)
+    except Hang:
+        return Finding(case.index, "hang", case.label, f"no answer in {timeout:g} s")
+    except BaseException as exc:  # noqa: BLE001
+        return Finding(case.index, "traceback", case.label, f"{type(exc).__name__}: {exc}")
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+    if status >= 500:
+        return Finding(case.index, "traceback", case.label, f"{status}: {body[:200]!r}")
+    if status >= 400 and path.startswith("/api/"):
+        try:
+            message = checks.strict_json(body.decode())["error"]
+        except (ValueError, KeyError, TypeError, UnicodeDecodeError):
+            return Finding(case.index, "traceback", case.label, f"{status}, not one line of JSON")
+        if "\n" in message or "Traceback" in message:
+            return Finding(case.index, "traceback", case.label, f"{status}: {message[:200]}")
+    if status == 200 and path.startswith("/api/"):
+        try:
+            if path.endswith(".csv"):
+                rows = list(csv.reader(io.StringIO(body.decode())))[1:]
+                if not rows or not all(math.isfinite(float(c)) for r in rows for c in r if c):
+                    raise ValueError(f"{len(rows)} rows, or a value that is not finite")
+            else:
+                checks.strict_json(body.decode())
+        except ValueError as exc:
+            return Finding(case.index, "wrong", case.label, f"200 with an invalid file: {exc}")
+    return None
+
+
+def _run_signal(case: gen.Case, folder: Path) -> Finding | None:
+    from grf_mujoco.io import staging
+
+    cmd = [sys.executable, "-m", "grf_mujoco.cli", *case.argv]
+    proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    sig, delay = case.sig
+    time.sleep(delay)
+    proc.send_signal(sig)
+    try:
+        _, err = proc.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        return Finding(case.index, "hang", case.label, "alive 10 s after the signal")
+    text = err.decode(errors="replace")
+    if "Traceback" in text or (proc.returncode not in (0, -15) and text.count("\n") > 1):
+        return Finding(case.index, "traceback", case.label, text[-300:])
+    if proc.returncode not in (0, 130, -15):
+        return Finding(case.index, "wrong", case.label, f"exit {proc.returncode}: {text[-200:]}")
+    staging.clean_stale((folder / "o").resolve())  # what the next run does first
+    return None
+
+
+def judge(case: gen.Case, root: Path, timeout: float, app: object, tmp: Path) -> Finding | None:
+    """Run one input and say what, if anything, went wrong."""
+    if case.http:
+        return _run_http(case, app, timeout)
+    folder = root / f"c{case.index}"
+    _prepare(folder, case)
+    before = set(os.listdir(folder))
+    try:
+        if case.sig:
+            found = _run_signal(case, folder)
+            code = 1
+        else:
+            code, err, escaped = _run_cli(case, folder, timeout)
+            found = None
+            if escaped == "hang":
+                found = Finding(case.index, "hang", case.label, f"over {timeout:g} s")
+            elif escaped or "Traceback" in err:
+                found = Finding(case.index, "traceback", case.label, escaped or err[-300:])
+            elif code not in (0, 1, 2, 130):
+                found = Finding(case.index, "wrong", case.label, f"exit {code}: {err[-200:]}")
+            elif code != 0 and len([ln for ln in err.splitlines() if ln.strip()]) != 1:
+                found = Finding(case.index, "traceback", case.label, f"exit {code}, {err[-300:]!r}")
+            elif code == 0:
+                wrong = checks.check_result(case, folder)
+                found = Finding(case.index, "wrong", case.label, wrong) if wrong else None
+        if found is None:
+            left = checks.leftovers(folder, before, case, code or 0, tmp)
+            found = Finding(case.index, "leftover", case.label, left) if left else None
+        return found
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def _stub_png(every: int) -> None:
+    """Save one figure in ``every``: the rest are built, not rasterised (80 % of a valid run).
+
+    Patched before the commands' modules are imported, so each binds the stub.
+    """
+    from grf_mujoco import plots
+
+    real = plots.save_png
+    count = [0]
+
+    def save_png(fig, path, **kwargs):
+        count[0] += 1
+        if count[0] % every == 0:
+            return real(fig, path, **kwargs)
+        Path(path).write_bytes(b"\x89PNG stub")
+        return None
+
+    plots.save_png = save_png
+
+
+def run_shard(args: tuple[list[gen.Case], float, int]) -> tuple[list[Finding], dict, float]:
+    """One worker's share: its findings, each class's (count, seconds), its wall time."""
+    cases, timeout, png_every = args
+    t0 = time.perf_counter()
+    root = Path(tempfile.mkdtemp(prefix="grf-hostile-"))
+    tmp = root / "tmp"
+    tmp.mkdir()
+    os.environ["TMPDIR"] = str(tmp)  # what the runs leave in "/tmp" is theirs alone
+    tempfile.tempdir = str(tmp)
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    _stub_png(png_every)
+    sys.path.insert(0, str(gen.ROOT / "tests"))
+    from grf_mujoco.explore.app import create_app
+
+    app = create_app()
+    found, counts = [], {}
+    try:
+        for case in cases:
+            t = time.perf_counter()
+            finding = judge(case, root, timeout, app, tmp)
+            n, s = counts.get(case.cls, (0, 0.0))
+            counts[case.cls] = (n + 1, s + time.perf_counter() - t)
+            if finding:
+                found.append(finding)
+    finally:
+        os.chdir(root.parent)
+        shutil.rmtree(root, ignore_errors=True)
+    return found, counts, time.perf_counter() - t0
+
+
+def campaign(
+    n: int,
+    *,
+    seed: int = 25,
+    jobs: int = 2,
+    timeout: float = 60.0,
+    png_every: int = 20,
+    only: list[int] | None = None,
+    skip: tuple[str, ...] = (),
+    isolate: bool = True,
+) -> dict:
+    """Run n inputs on ``jobs`` processes; returns the summary (counts, findings, time).
+
+    ``skip``: input classes left out (e.g. ``("signal",)``); ``isolate``: run
+    even one job in a forked process, so that this one keeps its cwd, its
+    TMPDIR and its figures (a run changes all three).
+    """
+    t0 = time.perf_counter()
+    cases = make_cases(n, seed)
+    if only is not None:
+        cases = [c for c in cases if c.index in set(only)]
+    cases = [c for c in cases if c.cls not in skip]
+    shards = [(cases[k::jobs], timeout, png_every) for k in range(jobs)]
+    if jobs == 1 and not isolate:  # in this process: for a debugger
+        results = [run_shard(shards[0])]
+    else:
+        with multiprocessing.get_context("fork").Pool(jobs) as pool:
+            results = pool.map(run_shard, shards)
+    findings = sorted((f for r in results for f in r[0]), key=lambda f: f.index)
+    counts: dict[str, int] = {}
+    seconds: dict[str, float] = {}
+    for r in results:
+        for cls, (k, s) in r[1].items():
+            counts[cls] = counts.get(cls, 0) + k
+            seconds[cls] = seconds.get(cls, 0.0) + s
+    return {
+        "n": len(cases),
+        "seed": seed,
+        "classes": dict(sorted(counts.items())),
+        "seconds": {cls: round(seconds[cls], 1) for cls in sorted(seconds)},
+        "kinds": {k: sum(f.kind == k for f in findings) for k in KINDS},
+        "findings": [f.__dict__ for f in findings],
+        "wall_s": time.perf_counter() - t0,
+        "jobs": jobs,
+    }
+
+
+def markdown(summary: dict) -> str:
+    """The campaign's section of benchmarks/results.md."""
+    kinds = summary["kinds"]
+    lines = [
+        f"`python benchmarks/hostile.py --n {summary['n']} --seed {summary['seed']} "
+        f"--jobs {summary['jobs']}`: {summary['n']:,} inputs in "
+        f"{summary['wall_s'] / 60:.1f} min ({os.cpu_count()} cores).",
+        "",
+        "| input class | inputs | CPU-seconds of runs |",
+        "|---|---:|---:|",
+        *[
+            f"| {cls} | {k:,} | {summary['seconds'][cls]:.0f} |"
+            for cls, k in summary["classes"].items()
+        ],
+        "",
+        "| finding | count |",
+        "|---|---:|",
+        *[f"| {k} | {kinds[k]} |" for k in KINDS],
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--n", type=int, default=10_000, help="inputs (default 10,000)")
+    p.add_argument("--seed", type=int, default=25)
+    p.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
+    p.add_argument("--timeout", type=float, default=60.0, help="per input, s (default 60)")
+    p.add_argument("--only", type=int, nargs="+", help="just these input numbers")
+    p.add_argument("--json", type=Path, help="write the summary here too")
+    p.add_argument("--here", action="store_true", help="--jobs 1 in this process (a debugger)")
+    p.add_argument("--markdown", action="store_true", help="print results.md's table")
+    args = p.parse_args(argv)
+    summary = campaign(args.n, seed=args.seed, jobs=args.jobs, timeout=args.timeout,
+                       only=args.only, isolate=not args.here)  # fmt: skip
+    for f in summary["findings"]:
+        print(f"#{f['index']} {f['kind']}: {f['label']}\n    {f['detail']}")
+    print(json.dumps({k: v for k, v in summary.items() if k != "findings"}, indent=1))
+    if args.json:
+        args.json.write_text(json.dumps(summary, indent=1))
+    if args.markdown:
+        print(markdown(summary))
+    return 1 if summary["findings"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
