@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.forceplate import StanceSet, read_recording, stance_set
@@ -25,7 +26,7 @@ def _speeds(n: int, speeds_kmh) -> list[float | None]:
         return [None] * n
     if isinstance(speeds_kmh, (int, float)):
         return [float(speeds_kmh)] * n
-    speeds = [float(v) for v in speeds_kmh]
+    speeds: list[float | None] = [float(v) for v in speeds_kmh]
     if len(speeds) == 1:
         return speeds * n
     if len(speeds) != n:
@@ -66,7 +67,7 @@ def load_trials(
       read: ``column``, ``rate_hz``, ``unit`` for :func:`read_recording`.
       stance_options: keywords for :func:`stance_set` (``detection``, ...).
     """
-    items = [data] if isinstance(data, (str, Path, StanceSet)) else list(data)
+    items: list[Any] = [data] if isinstance(data, (str, Path, StanceSet)) else list(data)
     if not items:
         raise ParameterError("data: no files given")
     speeds = _speeds(len(items), speeds_kmh)
