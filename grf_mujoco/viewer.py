@@ -104,7 +104,8 @@ def check_display() -> None:
             glfw.window_hint(glfw.VISIBLE, glfw.FALSE)
             window = glfw.create_window(8, 8, "grf_mujoco probe", None, None)
         if not window:
-            why = (glfw.get_error()[1] or b"GLFW failed").decode(errors="replace").strip()
+            text = glfw.get_error()[1] or b"GLFW failed"
+            why = (text.decode(errors="replace") if isinstance(text, bytes) else text).strip()
             where = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY", "")
             raise ViewerError(
                 f"cannot open an OpenGL window on display {where!r} ({why}); {_NO_WINDOW}"

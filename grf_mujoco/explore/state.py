@@ -188,4 +188,5 @@ def run(request: RunRequest, *, whole: bool = False) -> StanceResult:
         errors="raise",
         stop="liftoff" if whole else "stance",
     )
+    assert isinstance(result, StanceResult)  # errors="raise": a failure raised instead
     return result
