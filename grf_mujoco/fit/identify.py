@@ -101,11 +101,11 @@ class Identifiability:
 
 def band(outcomes: Sequence[StartOutcome]) -> list[StartOutcome]:
     """The converged starts within DELTA_RMSE_BW of the best one."""
-    ok = [o for o in outcomes if o.converged and o.rmse_bw is not None]
+    ok = [(o, o.rmse_bw) for o in outcomes if o.converged and o.rmse_bw is not None]
     if not ok:
         return []
-    best = min(o.rmse_bw for o in ok)
-    return [o for o in ok if o.rmse_bw <= best + DELTA_RMSE_BW]
+    best = min(rmse for _, rmse in ok)
+    return [o for o, rmse in ok if rmse <= best + DELTA_RMSE_BW]
 
 
 def _spread(lo: float, hi: float, value: float) -> float:
