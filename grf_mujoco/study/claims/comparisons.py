@@ -141,7 +141,7 @@ def claim_stiffness_little(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict
             col = "speed_kmh" if var == "speed" else var
             series = sorted(
                 select(rows, engine=engine, model="5dof", sole=sole, series=var),
-                key=lambda r: num(r[col]),
+                key=lambda r: float(r[col]),  # the series variable is always set
             )
             if not series:
                 continue

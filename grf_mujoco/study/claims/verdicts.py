@@ -107,7 +107,7 @@ def select(rows: Sequence[PeakRow], **want: Any) -> list[PeakRow]:
 def speed_series(rows: Sequence[PeakRow], engine: str, sole: str) -> list[PeakRow]:
     """The 5-DOF speed series of one engine and sole, slowest first."""
     got = select(rows, engine=engine, model="5dof", sole=sole, series="speed")
-    return sorted(got, key=lambda r: num(r["speed_kmh"]))
+    return sorted(got, key=lambda r: float(r["speed_kmh"]))  # a speed series: always set
 
 
 def four_dof(rows: Sequence[PeakRow], engine: str, sole: str) -> PeakRow | None:
@@ -154,7 +154,7 @@ def series_table(
     soles = list(table)
     if not soles:
         return []
-    speeds = sorted({num(r["speed_kmh"]) for s in soles for r in table[s]})
+    speeds = sorted({float(r["speed_kmh"]) for s in soles for r in table[s]})
     lines = [
         "| speed (km/h) | " + " | ".join(f"{s}: {title}" for s in soles) + " |",
         "|---|" + "---|" * len(soles),
