@@ -133,7 +133,8 @@ def claim_stiffness_little(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict
         "| sole | varied | values | impact peak change (BW) | active peak change (BW) | little |",
         "|---|---|---|---|---|---|",
     ]
-    per, reasons = {}, []
+    per: dict[str, str] = {}
+    reasons: list[str] = []
     changes: list[tuple[float, str]] = []  # (change, what) over the tested ranges
     for sole in soles_of(rows, engine):
         sole_verdicts = []
@@ -234,7 +235,8 @@ def claim_5dof_vs_4dof(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
         "5-DOF impact range (BW) | 5-DOF active range (BW) |",
         "|---|---|---|---|---|---|",
     ]
-    per, reasons = {}, []
+    per: dict[str, str] = {}
+    reasons: list[str] = []
     for sole in soles_of(rows, engine):
         four = four_dof(rows, engine, sole)
         five = [
