@@ -25,7 +25,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import find_peaks
 
 PROMINENCE_BW = 0.005  # extrema with less prominence are wiggles
 IMPACT_WINDOW_S = 0.050  # the impact peak is the first maximum within this
@@ -70,6 +69,67 @@ class Metrics:
 
 
 _METRIC_FIELDS = tuple(f.name for f in dataclasses.fields(Metrics))
+#: turns of a curve above which :func:`prominent_extrema` leaves the work to scipy (a noisy curve)
+MAX_TURNS = 200
+
+
+def prominent_peaks(y: np.ndarray, prominence: float) -> np.ndarray:
+    """Indices of the local maxima of ``y`` (shape (n,)) with at least ``prominence``.
+
+    The same indices as ``scipy.signal.find_peaks(y, prominence=prominence)[0]``
+    (a test checks it); see :func:`prominent_extrema`.
+    """
+    return prominent_extrema(y, prominence)[0]
+
+
+def prominent_extrema(y: np.ndarray, prominence: float) -> tuple[np.ndarray, np.ndarray]:
+    """(maxima, minima) of ``y`` (shape (n,)) with at least ``prominence``: sample indices.
+
+    The same indices as scipy's ``find_peaks(y, prominence=prominence)[0]``
+    and ``find_peaks(-y, ...)[0]`` (a test checks it), written here because
+    importing ``scipy.signal`` takes longer (1.1 s of CPU) than a
+    1,000-case sweep's metrics, and one pass finds both: a flat peak is its
+    middle sample (rounded down), a peak needs a lower sample on both sides
+    (the ends are never peaks), and its prominence is its height over the
+    higher of the lowest samples on each side before the curve first rises
+    above it.  A curve with a NaN or an infinity, or more than
+    :data:`MAX_TURNS` turns, goes to scipy itself.
+    """
+    y = np.asarray(y, dtype=float)
+    if y.size < 3:
+        return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp)
+    d = y[1:] - y[:-1]
+    nz = np.flatnonzero(d)  # the samples after which the curve changes (runs of equal ones)
+    up = d[nz] > 0
+    j = np.flatnonzero(up[:-1] != up[1:])  # the run between changes j and j + 1 turns
+    if not math.isfinite(float(d.sum())) or j.size > MAX_TURNS:
+        from scipy.signal import find_peaks
+
+        return find_peaks(y, prominence=prominence)[0], find_peaks(-y, prominence=prominence)[0]
+    # the turning runs and both ends: the curve is monotonic between them, so the lowest
+    # sample of a stretch from turn to turn is one of them
+    vals = [float(y[0]), *y[nz[j] + 1].tolist(), float(y[-1])]
+    negated = [-v for v in vals]
+    mids = ((nz[j] + 1 + nz[j + 1]) // 2).tolist()
+    maxima, minima = [], []
+    for k, rising in enumerate(up[j].tolist()):
+        if _prominence(vals if rising else negated, k + 1) >= prominence:
+            (maxima if rising else minima).append(mids[k])
+    return np.array(maxima, dtype=np.intp), np.array(minima, dtype=np.intp)
+
+
+def _prominence(vals: list[float], k: int) -> float:
+    """The prominence of turn k in ``vals`` (the ends and the turns of a curve, in order)."""
+    h = vals[k]
+    lo, low_left = k, h
+    while lo > 0 and vals[lo - 1] <= h:
+        lo -= 1
+        low_left = min(low_left, vals[lo])
+    hi, low_right = k, h
+    while hi < len(vals) - 1 and vals[hi + 1] <= h:
+        hi += 1
+        low_right = min(low_right, vals[hi])
+    return h - max(low_left, low_right)
 
 
 def _interp_crossing(t: np.ndarray, y: np.ndarray, level: float) -> float:
@@ -145,8 +205,7 @@ def stance_wave_end(t: np.ndarray, grf_bw: np.ndarray) -> int | None:
     run whose stance is over (:mod:`grf_mujoco.engine.stop`).
     """
     y = np.asarray(grf_bw, dtype=float)
-    maxima, _ = find_peaks(y, prominence=PROMINENCE_BW)
-    minima, _ = find_peaks(-y, prominence=PROMINENCE_BW)
+    maxima, minima = prominent_extrema(y, PROMINENCE_BW)
     return _deep_minimum(np.asarray(t, dtype=float), y, maxima, minima)
 
 
@@ -198,8 +257,7 @@ def compute_metrics(
     """
     t = np.asarray(t, dtype=float)
     y = np.asarray(grf_bw, dtype=float)
-    maxima, _ = find_peaks(y, prominence=PROMINENCE_BW)
-    minima, _ = find_peaks(-y, prominence=PROMINENCE_BW)
+    maxima, minima = prominent_extrema(y, PROMINENCE_BW)
 
     i_end = len(y) - 1 if liftoff_t_s is not None else _deep_minimum(t, y, maxima, minima)
     if i_end is not None:

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
+from grf_mujoco import make_params, simulate
 from grf_mujoco.metrics import compute_metrics
 
 T = np.linspace(0.0, 0.4, 4001)  # dt = 1e-4 s
@@ -140,3 +141,35 @@ def test_horizontal_grf_and_required_friction():
     m = compute_metrics(T, y, body_mass_kg=70.0, liftoff_t_s=None, grf_x_bw=fx)
     assert m.required_friction == pytest.approx(0.2)
     assert m.max_grf_x_bw == pytest.approx(np.max(fx[T <= m.stance_end_t_s]))
+
+
+def test_prominent_peaks_are_scipys_find_peaks():
+    from scipy.signal import find_peaks
+
+    from grf_mujoco.metrics import PROMINENCE_BW, prominent_extrema, prominent_peaks
+
+    rng = np.random.default_rng(7)
+    curves = [np.array([]), np.array([1.0]), np.array([0.0, 1.0]), np.array([0.0, 1.0, 0.0])]
+    curves += [np.array([0.0, 1.0, 1.0, 0.0]), np.array([0.0, 1.0, 1.0]), np.ones(5)]
+    for _ in range(600):
+        n = int(rng.integers(3, 400))
+        noise = rng.normal(size=n).cumsum() * 10.0 ** rng.uniform(-4, 0)
+        curves.append(noise)
+        curves.append(np.round(noise * 20) / 20)  # plateaus, flat peaks and flat valleys
+        curves.append(np.round(noise * 3) / 3)
+        t = np.sort(rng.uniform(0, 0.3, n))
+        curves.append(2.5 * np.sin(np.pi * t / 0.25).clip(0) + 0.01 * rng.normal(size=n))
+    for r in (simulate(make_params(speed_kmh=v), t_max=0.4) for v in (8.0, 16.0, 24.0)):
+        curves += [r.grf_bw, -r.grf_bw]
+    for y in curves:
+        for prominence in (PROMINENCE_BW, 0.0, 0.1):
+            maxima, minima = prominent_extrema(y, prominence)
+            want = find_peaks(y, prominence=prominence)[0] if y.size else []
+            assert np.array_equal(maxima, want), (y.tolist(), prominence)
+            want = find_peaks(-y, prominence=prominence)[0] if y.size else []
+            assert np.array_equal(minima, want), (y.tolist(), prominence)
+            assert np.array_equal(prominent_peaks(y, prominence), maxima)
+    with_nan = np.array([0.0, 1.0, np.nan, 2.0, 0.0])  # to scipy, as a noisy curve
+    assert np.array_equal(prominent_peaks(with_nan, 0.0), find_peaks(with_nan, prominence=0.0)[0])
+    noisy = rng.normal(size=5000)
+    assert np.array_equal(prominent_peaks(noisy, 0.5), find_peaks(noisy, prominence=0.5)[0])
