@@ -8,6 +8,7 @@ import doctest
 import importlib
 import inspect
 import os
+import pydoc
 import subprocess
 import sys
 from pathlib import Path
@@ -51,6 +52,8 @@ def test_callable_packages_show_their_functions_signatures():
     assert inspect.signature(grf_mujoco.predict) == inspect.signature(predict)
     assert "mass_kg" in inspect.signature(grf_mujoco.fit).parameters
     assert {"fit", "predict"} <= set(dir(grf_mujoco))
+    text = pydoc.render_doc(grf_mujoco.fit, renderer=pydoc.plaintext)
+    assert "(*args, **kwargs)" not in text.split("__init__")[0] and "mass_kg" in text
 
 
 def test_the_site_builds_without_warnings(tmp_path):

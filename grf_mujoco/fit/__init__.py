@@ -15,6 +15,7 @@ The package is callable: ``grf_mujoco.fit(data, mass_kg=...)`` is
 would hide the package: ``import grf_mujoco.fit.report as r`` would fail.)
 """
 
+import functools
 import inspect
 import sys
 import types
@@ -27,6 +28,7 @@ from grf_mujoco.fit.space import BOUNDS, DEFAULT_FREE, LEGACY_FREE, MASS_SHARES,
 class CallableModule(types.ModuleType):
     """This package's class: calling it calls :func:`fit`."""
 
+    @functools.wraps(fit)  # help() shows fit's parameters and docstring
     def __call__(self, *args, **kwargs) -> FitResult:
         return fit(*args, **kwargs)
 

@@ -10,6 +10,7 @@ The package is callable: ``grf_mujoco.predict(fit_dir, speed_kmh=...)`` is
 :func:`grf_mujoco.predict.core.predict`.
 """
 
+import functools
 import inspect
 import sys
 import types
@@ -20,6 +21,7 @@ from grf_mujoco.predict.core import BASELINES, FitRecord, Prediction, load_fit, 
 class CallableModule(types.ModuleType):
     """This package's class: calling it calls :func:`predict`."""
 
+    @functools.wraps(predict)  # help() shows predict's parameters and docstring
     def __call__(self, *args, **kwargs) -> Prediction:
         return predict(*args, **kwargs)
 
