@@ -9,7 +9,7 @@ Rows (5-DOF, all stances/s are wall clock on all cores unless a row says):
 * raw rollout: the shipped plugin model (``models/andrade2015_5dof_plugin.xml``),
   RK4 at a uniform 1e-3 s for 0.3 s (300 steps), one model copy per stance,
   ``mujoco.rollout`` on all cores: no error estimate, no metrics, no stop;
-  only the rollout call is timed (the copies are made before);
+  only the rollout call is timed (the copies are made before), the best of 3;
 * ``simulate_many`` at tol 1e-3 (``stop="stance"``, as the studies run it);
 * the floor: the same rollout with as many steps per stance as that
   ``simulate_many`` rolled out (its run, the estimate's coarser runs, the
@@ -72,7 +72,7 @@ def timed(fn: Callable[[], object]) -> tuple[float, object]:
 
 
 def rollout_rate(n: int, nstep: int, dt: float, cores: int) -> tuple[float, float]:
-    """(wall s, CPU s) of ``n`` rollouts of the plugin MJCF: ``nstep`` RK4 steps of ``dt``."""
+    """(wall s, CPU s) of ``n`` rollouts, ``nstep`` RK4 steps of ``dt``: best of 3."""
     m = mujoco.MjModel.from_xml_path(str(PLUGIN_MJCF))
     m.opt.timestep, m.opt.integrator = dt, mujoco.mjtIntegrator.mjINT_RK4
     d = mujoco.MjData(m)
@@ -84,8 +84,11 @@ def rollout_rate(n: int, nstep: int, dt: float, cores: int) -> tuple[float, floa
     datas = [mujoco.MjData(m) for _ in range(cores)]
     with rollout.Rollout(nthread=cores if cores > 1 else 0) as pool:
         pool.rollout(models[:cores], datas, inits[:cores], nstep=nstep)  # warm the threads
-        wall, _ = timed(lambda: pool.rollout(models, datas, inits, nstep=nstep))
-    return wall, CPU[0]
+        best = []
+        for _ in range(3):  # the best of three: the cheapest rows suffer most from a busy machine
+            wall, _ = timed(lambda: pool.rollout(models, datas, inits, nstep=nstep))
+            best.append((wall, CPU[0]))
+    return min(best)
 
 
 def steps_per_stance(params: list, cores: int) -> float:
