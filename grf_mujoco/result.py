@@ -9,6 +9,7 @@ import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
 
@@ -154,7 +155,7 @@ class StanceResult:
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns, name -> shape (n,)."""
         cols = {"t_s": self.t, "grf_n": self.grf_n, "grf_bw": self.grf_bw}
-        if self.grf_x_n is not None:
+        if self.grf_x_n is not None and self.grf_x_bw is not None:  # set together
             cols["grf_x_n"] = self.grf_x_n
             cols["grf_x_bw"] = self.grf_x_bw
         for i, name in enumerate(self.coords):
@@ -260,6 +261,10 @@ def _at(value: float | None, t: float | None) -> str:
     return f"{value:.3f} BW at {t * 1e3:.1f} ms"
 
 
+@overload
+def _frozen(a: np.ndarray) -> np.ndarray: ...
+@overload
+def _frozen(a: np.ndarray | None) -> np.ndarray | None: ...
 def _frozen(a: np.ndarray | None) -> np.ndarray | None:
     if a is None:
         return None
@@ -306,9 +311,8 @@ def assemble_result(
     )
     # read-only, so that the metrics computed from them cannot go stale; a view keeps the
     # caller's own array writable
-    t, q, qd, grf_n, grf_bw, grf_x_n, grf_x_bw = (
-        _frozen(a) for a in (t, q, qd, grf_n, grf_bw, grf_x_n, grf_x_bw)
-    )
+    t, q, qd, grf_n, grf_bw = (_frozen(a) for a in (t, q, qd, grf_n, grf_bw))
+    grf_x_n, grf_x_bw = _frozen(grf_x_n), _frozen(grf_x_bw)
     return StanceResult(
         t=t,
         q=q,
