@@ -17,6 +17,7 @@ from concurrent.futures import Executor
 from dataclasses import dataclass
 
 from grf_mujoco.io import tables
+from grf_mujoco.io.outputs import Content
 from grf_mujoco.params import DEFAULT_PRESET, DEFAULT_SOLE
 from grf_mujoco.plots import save_png
 from grf_mujoco.sensitivity.analysis import DEFAULT_SEED
@@ -91,7 +92,7 @@ class GlobalCheck:
             progress=setup.progress,
         )
         fig = heatmap_figure(result)
-        files = {
+        files: dict[str, Content] = {
             self.files[0]: tables.csv_text(index_columns("sobol"), index_rows(result)),
             self.files[1]: lambda p: save_png(fig, p),
         }

@@ -107,7 +107,8 @@ class Section(Protocol):
     the curves; it returns None (with a line in ``notes``) when it is left out.
     """
 
-    files: tuple[str, ...]
+    @property
+    def files(self) -> tuple[str, ...]: ...  # read-only: a frozen dataclass's field will do
 
     def __call__(self, setup: SectionSetup, notes: list[str]) -> SectionOutput | None: ...
 
