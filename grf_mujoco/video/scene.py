@@ -97,7 +97,7 @@ def drawn_fx(fz_bw: float | np.ndarray, fx_bw: float | np.ndarray) -> float | np
 
     The 5-DOF model's hinge spring rests at the vertical, so it pushes
     horizontally from touchdown on, before the foot carries any load: a force
-    no ground could give there (the friction it needs, |Fx|/Fz, is unbounded).
+    no ground could give there (the friction it needs, abs(Fx)/Fz, is unbounded).
     :mod:`grf_mujoco.metrics` counts the required friction on the same loaded
     samples only.  Scalars, or arrays of one shape.
     """
