@@ -20,6 +20,7 @@ run it doubles: the error estimate compares the two there
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 
@@ -79,15 +80,24 @@ class Schedule:
 
     def __post_init__(self) -> None:
         # the growing steps, once: step() is asked for every case before every chunk
-        growing, h = [], self.first_s
+        growing: list[float] = []
+        h = self.first_s
         while self.growth > 1.0 and h < self.largest_s and len(growing) < 200:
             growing.append(h)
             h *= self.growth
         object.__setattr__(self, "_growing", tuple(growing))
+        # the time at the start of each chunk of growth, summed in steps_to's order (so that
+        # the bisections below give its loops' answers bit for bit)
+        starts, t = [0.0], 0.0
+        for h in growing:
+            t = t + self.chunk * h
+            starts.append(t)
+        object.__setattr__(self, "_starts", tuple(starts))
 
     def step(self, k: int) -> float:
         """The step of chunk k (s)."""
-        return self._growing[k] if k < len(self._growing) else self.largest_s
+        growing = self._growing  # type: ignore[attr-defined]  # set in __post_init__
+        return growing[k] if k < len(growing) else self.largest_s
 
     def doubled(self) -> Schedule:
         """Twice each step, half the steps per chunk: the same chunk boundaries."""
@@ -108,22 +118,19 @@ class Schedule:
         steps)."""
         if self.is_uniform:
             return int(math.ceil(t_end / self.first_s - 1e-9))
-        n, t, k = 0, 0.0, 0
-        while self.step(k) < self.largest_s:
-            h = self.step(k)
-            if t + self.chunk * h >= t_end * (1 - 1e-12):
-                break
-            n, t, k = n + self.chunk, t + self.chunk * h, k + 1
-        return n + int(math.ceil((t_end - t) / self.step(k) - 1e-9))
+        # the first chunk of growth that would reach t_end, or the end of the growth
+        k = bisect.bisect_left(self._starts, t_end * (1 - 1e-12), 1) - 1
+        t = self._starts[k]
+        return self.chunk * k + int(math.ceil((t_end - t) / self.step(k) - 1e-9))
 
     def time_at(self, n: int) -> float:
         """The time (s) after n steps from touchdown."""
         if self.is_uniform:
             return n * self.first_s
-        t, k = 0.0, 0
-        while n > 0 and self.step(k) < self.largest_s:
-            m = min(n, self.chunk)
-            t, n, k = t + m * self.step(k), n - m, k + 1
+        k = min(n // self.chunk, len(self._growing))  # whole chunks of growth
+        t, n = self._starts[k], n - k * self.chunk
+        if n > 0 and k < len(self._growing):  # part of the next one
+            t, n, k = t + n * self._growing[k], 0, k + 1
         return t + n * self.step(k)
 
     def steps_within(self, t_end: float) -> int:
