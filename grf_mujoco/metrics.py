@@ -111,7 +111,8 @@ def prominent_extrema(y: np.ndarray, prominence: float) -> tuple[np.ndarray, np.
     vals = [float(y[0]), *y[nz[j] + 1].tolist(), float(y[-1])]
     negated = [-v for v in vals]
     mids = ((nz[j] + 1 + nz[j + 1]) // 2).tolist()
-    maxima, minima = [], []
+    maxima: list[int] = []
+    minima: list[int] = []
     for k, rising in enumerate(up[j].tolist()):
         if _prominence(vals if rising else negated, k + 1) >= prominence:
             (maxima if rising else minima).append(mids[k])
