@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import cast
 
 from grf_mujoco.study.claims.verdicts import (
     CLAIMS,
@@ -47,11 +48,13 @@ def claim_impact_rises(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
             missing = [fmt(r["speed_kmh"], 1) for r, v in zip(series, values) if v is None]
             per_sole[sole] = FAILS
             reasons.append(f"{sole}: no impact peak at {', '.join(missing)} km/h")
-        elif strictly(values, rising=True):
+        elif strictly(cast("list[float]", values), rising=True):  # no None left here
             per_sole[sole] = HOLDS
         else:
             per_sole[sole] = FAILS
-            reasons.append(f"{sole}: not increasing ({steps_text(series, values)})")
+            reasons.append(
+                f"{sole}: not increasing ({steps_text(series, cast('list[float]', values))})"
+            )
     return ClaimVerdict(
         1,
         CLAIMS[1],
@@ -78,6 +81,7 @@ def claim_active_falls(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
         "sole; an absent active peak counts as fallen if it stays absent at all higher speeds"
     )
     per_sole, reasons, table = {}, [], {}
+    why: str | None
     for sole in soles_of(rows, engine):
         series = speed_series(rows, engine, sole)
         table[sole] = series
