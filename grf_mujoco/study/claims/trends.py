@@ -241,7 +241,7 @@ def at_speed(series: Sequence[PeakRow], metric: str, speed_kmh: float) -> AtSpee
     Not read (None) outside the series, or where a neighbour lacks the metric
     or its stance is cut off by t_max.
     """
-    pts = [(num(r["speed_kmh"]), r) for r in series]
+    pts = [(float(r["speed_kmh"]), r) for r in series]  # a speed series: always set
     exact = [r for v, r in pts if abs(v - speed_kmh) < 1e-9]
     if exact:
         x = num(exact[0].get(metric))
@@ -294,6 +294,7 @@ def centripetal(series: Sequence[PeakRow], r3: float, g: float = G) -> list[Cent
     """v0 and v0²/R3 at each speed of ``series`` (with the row's ω0, which is −v0/R3)."""
     out = []
     for r in series:
-        v = num(r["speed_kmh"]) * KMH
-        out.append(Centripetal(num(r["speed_kmh"]), v, num(r.get("omega0_deg_s")), v * v / r3, g))
+        speed_kmh = float(r["speed_kmh"])  # a speed series: always set
+        v = speed_kmh * KMH
+        out.append(Centripetal(speed_kmh, v, num(r.get("omega0_deg_s")), v * v / r3, g))
     return out
