@@ -8,6 +8,7 @@ directory of its own, and imported from a third directory, where
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -108,3 +109,12 @@ def test_a_wheel_installs_the_models_and_plugin_and_loads_them_elsewhere(tmp_pat
         p.name for p in static.iterdir()
     }
     assert list(elsewhere.iterdir()) == []
+
+
+def test_the_citation_and_the_changelog_name_the_packages_version():
+    # grf_mujoco/version.py is the one source; CITATION.cff and CHANGELOG.md must follow it
+    citation = (REPO / "CITATION.cff").read_text(encoding="utf-8")
+    (cited,) = re.findall(r'^version: "([^"]+)"$', citation, re.M)
+    changelog = (REPO / "CHANGELOG.md").read_text(encoding="utf-8")
+    newest = re.search(r"^## \[([^\]]+)\]", changelog, re.M)
+    assert cited == newest.group(1) == __version__
