@@ -151,7 +151,7 @@ def _compiled(
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     if not texts:
         return m
-    if params is None:  # an MJCF: its touchdown state is not known before it compiles
+    if params is None or kind is None:  # an MJCF: its touchdown state is not known yet
         raise ParameterError(
             f"model: MuJoCo warned while compiling the MJCF: {'; '.join(texts)}; "
             "check the file's values"
