@@ -207,7 +207,9 @@ class _Flight:
 
     def set_step(self, j: int) -> None:
         """Slot j's model steps as its job's schedule says for its next chunk."""
-        run = self.runs[j][1]
+        slot = self.runs[j]
+        assert slot is not None  # only a slot with a job steps
+        run = slot[1]
         self.models[j].opt.timestep = run.schedule.step(run.k)
 
     def _start(self, j: int) -> None:
