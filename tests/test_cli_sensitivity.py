@@ -126,7 +126,7 @@ def test_the_same_indices_on_a_dask_local_cluster(quick, tmp_path):
         (["--params", "ka", "--set", "ka=3"], "--params ka: also fixed by --set"),
         (["--params", "speed", "--speed", "12"], "--params speed: also fixed by --set or --speed"),
         (["--params", "k5"], "its preset value is 0.0 N/m"),
-        (["--params", "ka", "--model", "x.xml"], "sensitivity needs 4dof or 5dof"),
+        (["--params", "ka", "--model", "x.xml"], "no such file (or use 4dof / 5dof)"),
         (["--params", "ka", "--ground", "callback"], "batched fast path"),
         (["--params", "ka", "--dt", "-1"], "dt = -1"),
     ],

@@ -235,7 +235,7 @@ def test_cli_writes_csv_json_parquet(tmp_path):
         (["--grid", "ka=1,x"], "--grid 'ka=1,x'"),
         (["--grid", "ka=1", "--set", "ka=2"], "--set ka and --grid ka both given"),
         (["--grid", "speed=8", "--speed", "12"], "--speed and --grid speed both given"),
-        (["--grid", "ka=1", "--model", "models/x.xml"], "a sweep needs 4dof or 5dof"),
+        (["--grid", "ka=1", "--model", "models/x.xml"], "no such file (or use 4dof / 5dof)"),
         (["--grid", "ka=-3"], "sweep case ka=-3"),  # a value no case can take: the grid's error
         (["--grid", "speed=8,12", "--set", "m1=-1"], "m1 = -1.0 kg"),  # every case: before any
     ],

@@ -11,12 +11,12 @@ import sys
 from pathlib import Path
 
 import grf_mujoco.sensitivity as lib
+from grf_mujoco.cli.model_file import is_file, read_file_model
 from grf_mujoco.cli.options import add_simulate_options, params_from_args
 from grf_mujoco.cli.pool_options import add_progress_option
 from grf_mujoco.engine.accuracy import STUDY_TOL_BW
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io.outputs import check_out_dir
-from grf_mujoco.model import KINDS
 from grf_mujoco.params import parse_assignments
 from grf_mujoco.sensitivity.analysis import (
     DEFAULT_MAX_MISSING,
@@ -44,16 +44,13 @@ def _ranges(texts: list[str]) -> dict[str, tuple[float, float]]:
 
 
 def _setup(args: argparse.Namespace) -> lib.ModelSetup:
-    if args.model not in KINDS:
-        raise ParameterError(
-            f"--model = {args.model!r}: sensitivity needs {' or '.join(KINDS)} "
-            "(an MJCF file fixes its own parameters)"
-        )
     if args.ground == "callback":
         raise ParameterError(
             "--ground = 'callback': sensitivity runs the batched fast path, "
             "which applies the ground force by the plugin; drop --ground"
         )
+    if is_file(args.model):
+        return _file_setup(args)
     params_from_args(args)  # the base case, checked as simulate checks it
     return lib.ModelSetup(
         model=args.model,
@@ -65,6 +62,26 @@ def _setup(args: argparse.Namespace) -> lib.ModelSetup:
         t_max=args.t_max,
         integrator=args.integrator,
         clamp=False if args.no_clamp else None,
+        allow_unphysical=args.allow_unphysical,
+        tol_bw=args.tol_bw,
+    )
+
+
+def _file_setup(args: argparse.Namespace) -> lib.ModelSetup:
+    """The study on an MJCF file: its kind and values, the sampled ones varied (model_file)."""
+    sampled = {name.strip() for name in args.params.split(",")}
+    f = read_file_model(args.model, speed_given=args.speed is not None or "speed" in sampled)
+    fixed = {n: v for n, v in f.overrides.items() if n not in sampled}
+    return lib.ModelSetup(
+        model=f.kind,
+        preset=args.preset,
+        sole=args.sole,
+        fixed={**fixed, **parse_assignments(args.set)},
+        speed_kmh=args.speed,
+        dt=f.dt if args.dt is None else args.dt,
+        t_max=args.t_max,
+        integrator=args.integrator or f.integrator,
+        clamp=False if args.no_clamp else f.clamp,
         allow_unphysical=args.allow_unphysical,
         tol_bw=args.tol_bw,
     )

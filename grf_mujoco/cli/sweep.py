@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from collections.abc import Mapping
@@ -10,12 +11,12 @@ from pathlib import Path
 from typing import Any
 
 from grf_mujoco.checks import check_t_max
+from grf_mujoco.cli.model_file import is_file, read_file_model
 from grf_mujoco.cli.options import add_simulate_options
 from grf_mujoco.cli.pool_options import add_pool_options, executor_from_args
 from grf_mujoco.engine.accuracy import STUDY_TOL_BW
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.io.outputs import check_out_dir
-from grf_mujoco.model import KINDS
 from grf_mujoco.params import parse_assignment
 from grf_mujoco.study.cases import CaseSpec, grid_cases, parse_grid
 from grf_mujoco.study.sweep import SWEEP_FILES, SweepTable, output_bytes, run_cases, size_note
@@ -23,11 +24,6 @@ from grf_mujoco.study.sweep import SWEEP_FILES, SweepTable, output_bytes, run_ca
 
 def base_from_args(args: argparse.Namespace, grid: Mapping[str, Any]) -> CaseSpec:
     """The shared :class:`CaseSpec` of ``simulate``'s options, checked against the grid."""
-    if args.model not in KINDS:
-        raise ParameterError(
-            f"--model = {args.model!r}: a sweep needs {' or '.join(KINDS)} "
-            "(an MJCF file fixes its own parameters)"
-        )
     overrides = dict(parse_assignment(text) for text in args.set)
     clash = sorted(set(overrides) & set(grid))
     if clash:
@@ -35,7 +31,7 @@ def base_from_args(args: argparse.Namespace, grid: Mapping[str, Any]) -> CaseSpe
     if args.speed is not None and "speed" in grid:
         raise ParameterError("--speed and --grid speed both given: give it once")
     check_t_max(args.t_max, args.dt)  # every case would fail on it: refuse before the grid runs
-    return CaseSpec(
+    spec = CaseSpec(
         preset=args.preset,
         sole=args.sole,
         model=args.model,
@@ -49,6 +45,23 @@ def base_from_args(args: argparse.Namespace, grid: Mapping[str, Any]) -> CaseSpe
         ground=getattr(args, "ground", None),
         allow_unphysical=args.allow_unphysical,
         tol_bw=args.tol_bw,
+    )
+    return _on_file(spec, grid) if is_file(args.model) else spec
+
+
+def _on_file(spec: CaseSpec, grid: Mapping[str, Any]) -> CaseSpec:
+    """The sweep's base on an MJCF file: its kind and values, the options' on top (model_file)."""
+    if "model" in grid:
+        raise ParameterError(f"--model = {spec.model!r} and --grid model both given: give one")
+    f = read_file_model(spec.model, speed_given=spec.speed_kmh is not None or "speed" in grid)
+    return dataclasses.replace(
+        spec,
+        model=f.kind,
+        overrides=tuple(sorted({**f.overrides, **dict(spec.overrides)}.items())),
+        dt=f.dt if spec.dt is None else spec.dt,
+        integrator=spec.integrator or f.integrator,
+        ground=spec.ground or f.ground,
+        clamp=f.clamp if spec.clamp is None else spec.clamp,
     )
 
 
