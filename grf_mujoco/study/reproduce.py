@@ -26,6 +26,7 @@ replacing its own files there:
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor
@@ -178,7 +179,7 @@ def _files(
 ) -> dict[str, Content]:
     """File name -> content of every output (figures saved when written)."""
     files: dict[str, Content] = {
-        name: (lambda p, fig=fig: save_png(fig, p)) for name, fig in rep.figures.items()
+        name: functools.partial(save_png, fig) for name, fig in rep.figures.items()
     }
     files["reproduce_metrics.csv"] = report.metrics_csv(rep.rows)
     files["reproduce_metrics.md"] = report.metrics_markdown(rep.rows)
