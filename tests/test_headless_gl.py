@@ -87,8 +87,20 @@ def test_an_explicit_mujoco_gl_is_honoured(monkeypatch):
     """MUJOCO_GL=glfw asked for a window system: without a display that is refused,
     not silently replaced by EGL."""
     monkeypatch.setattr(gl, "mujoco_gl", lambda: "glfw")
+    monkeypatch.setattr(sys, "platform", "linux")
     for key in ("DISPLAY", "WAYLAND_DISPLAY"):
         monkeypatch.delenv(key, raising=False)
     assert gl.gl_backend() == "glfw"
     with pytest.raises(RenderError, match="MUJOCO_GL = glfw needs a display"):
         gl.check_gl()
+
+
+@pytest.mark.parametrize("platform", ["darwin", "win32"])
+def test_a_window_system_without_x11_needs_no_display_variable(monkeypatch, platform):
+    """macOS (CGL, GLFW) and Windows render without DISPLAY: only Linux's X11 needs it."""
+    monkeypatch.setattr(gl, "mujoco_gl", lambda: "")
+    monkeypatch.setattr(sys, "platform", platform)
+    for key in ("DISPLAY", "WAYLAND_DISPLAY"):
+        monkeypatch.delenv(key, raising=False)
+    assert gl.gl_backend() == ""  # mujoco's own default there
+    gl.check_gl()  # no RenderError

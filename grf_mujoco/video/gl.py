@@ -114,7 +114,9 @@ def check_gl() -> None:
             "MUJOCO_GL is unset, DISPLAY is not set and neither EGL nor OSMesa can create "
             f"an off-screen OpenGL context here; install libegl1 (or libosmesa6), or {_FIX}"
         )
-    if backend in ("", *_NO_DISPLAY_BACKENDS) and not _has_display():
+    # X11/Wayland backends: a macOS or Windows window system needs no DISPLAY
+    linux = sys.platform.startswith("linux")
+    if linux and backend in ("", *_NO_DISPLAY_BACKENDS) and not _has_display():
         raise RenderError(
             f"MUJOCO_GL = {backend or 'glfw'} needs a display and DISPLAY is not set; "
             f"{_FIX} for off-screen rendering"
