@@ -234,54 +234,72 @@ def judge(case: gen.Case, root: Path, timeout: float, app: object, tmp: Path) ->
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def _stub_png(every: int) -> None:
-    """Save one figure in ``every``: the rest are built, not rasterised (80 % of a valid run).
+def run_shard(cases: list[gen.Case], timeout: float, png_every: int, log: Path) -> None:
+    """Judge ``cases`` in order, one JSON line each to ``log`` (index, class, seconds, finding).
 
-    Patched before the commands' modules are imported, so each binds the stub.
+    The line of a case is written before the next starts, so a process that
+    dies (a crash, a kill) leaves the number of the input that killed it.
     """
-    from grf_mujoco import plots
-
-    real = plots.save_png
-    count = [0]
-
-    def save_png(fig, path, **kwargs):
-        count[0] += 1
-        if count[0] % every == 0:
-            return real(fig, path, **kwargs)
-        Path(path).write_bytes(b"\x89PNG stub")
-        return None
-
-    plots.save_png = save_png
-
-
-def run_shard(args: tuple[list[gen.Case], float, int]) -> tuple[list[Finding], dict, float]:
-    """One worker's share: its findings, each class's (count, seconds), its wall time."""
-    cases, timeout, png_every = args
-    t0 = time.perf_counter()
     root = Path(tempfile.mkdtemp(prefix="grf-hostile-"))
     tmp = root / "tmp"
     tmp.mkdir()
     os.environ["TMPDIR"] = str(tmp)  # what the runs leave in "/tmp" is theirs alone
     tempfile.tempdir = str(tmp)
     os.environ.setdefault("MPLBACKEND", "Agg")
-    _stub_png(png_every)
+    signal.signal(signal.SIGALRM, _alarm)
+    checks.stub_png(png_every)
     sys.path.insert(0, str(gen.ROOT / "tests"))
     from grf_mujoco.explore.app import create_app
 
     app = create_app()
-    found, counts = [], {}
     try:
-        for case in cases:
-            t = time.perf_counter()
-            finding = judge(case, root, timeout, app, tmp)
-            n, s = counts.get(case.cls, (0, 0.0))
-            counts[case.cls] = (n + 1, s + time.perf_counter() - t)
-            if finding:
-                found.append(finding)
+        with log.open("a") as out:
+            for case in cases:
+                out.write(json.dumps({"start": case.index}) + "\n")
+                out.flush()
+                t = time.perf_counter()
+                finding = judge(case, root, timeout, app, tmp)
+                line = {"index": case.index, "cls": case.cls, "s": time.perf_counter() - t}
+                line["finding"] = finding.__dict__ if finding else None
+                out.write(json.dumps(line) + "\n")
+                out.flush()
     finally:
         os.chdir(root.parent)
         shutil.rmtree(root, ignore_errors=True)
-    return found, counts, time.perf_counter() - t0
+
+
+def _remaining(todo: list[gen.Case], log: Path, exitcode: int | None) -> list[gen.Case]:
+    """What a shard's process left undone; the input it died on, if it died, is a finding."""
+    lines = [json.loads(x) for x in log.read_text().splitlines()] if log.exists() else []
+    done = {x["index"] for x in lines if "index" in x}
+    todo = [c for c in todo if c.index not in done]
+    if exitcode != 0 and todo:
+        dead = next((c for c in todo if lines and c.index == lines[-1].get("start")), todo[0])
+        found = Finding(dead.index, "traceback", dead.label, f"the process died ({exitcode})")
+        with log.open("a") as out:
+            out.write(json.dumps({"index": dead.index, "cls": dead.cls, "s": 0.0,
+                                  "finding": found.__dict__}) + "\n")  # fmt: skip
+        todo = [c for c in todo if c.index != dead.index]
+    return todo
+
+
+def _run_shards(shards: list[list[gen.Case]], timeout: float, png_every: int, logs: Path) -> None:
+    """Each shard in a forked process, restarted past an input that kills it."""
+    ctx = multiprocessing.get_context("fork")
+    todo = {k: list(cases) for k, cases in enumerate(shards)}
+    procs: dict[int, multiprocessing.process.BaseProcess] = {}
+    while todo or procs:
+        for k in [k for k in todo if k not in procs]:
+            log = logs / f"shard{k}.jsonl"
+            procs[k] = ctx.Process(target=run_shard, args=(todo[k], timeout, png_every, log))
+            procs[k].start()
+        for k, proc in list(procs.items()):
+            proc.join(timeout=0.2)
+            if proc.exitcode is not None:
+                del procs[k]
+                todo[k] = _remaining(todo[k], logs / f"shard{k}.jsonl", proc.exitcode)
+                if not todo[k]:
+                    del todo[k]
 
 
 def campaign(
@@ -293,32 +311,31 @@ def campaign(
     png_every: int = 20,
     only: list[int] | None = None,
     skip: tuple[str, ...] = (),
-    isolate: bool = True,
 ) -> dict:
-    """Run n inputs on ``jobs`` processes; returns the summary (counts, findings, time).
+    """Run n inputs on ``jobs`` forked processes; returns the summary (counts, findings, time).
 
-    ``skip``: input classes left out (e.g. ``("signal",)``); ``isolate``: run
-    even one job in a forked process, so that this one keeps its cwd, its
-    TMPDIR and its figures (a run changes all three).
+    ``skip``: input classes left out (e.g. ``("signal",)``).  Each run happens
+    in a forked process, so that this one keeps its cwd, TMPDIR and figures.
     """
     t0 = time.perf_counter()
     cases = make_cases(n, seed)
     if only is not None:
         cases = [c for c in cases if c.index in set(only)]
     cases = [c for c in cases if c.cls not in skip]
-    shards = [(cases[k::jobs], timeout, png_every) for k in range(jobs)]
-    if jobs == 1 and not isolate:  # in this process: for a debugger
-        results = [run_shard(shards[0])]
-    else:
-        with multiprocessing.get_context("fork").Pool(jobs) as pool:
-            results = pool.map(run_shard, shards)
-    findings = sorted((f for r in results for f in r[0]), key=lambda f: f.index)
+    with tempfile.TemporaryDirectory(prefix="grf-hostile-logs-") as logs:
+        _run_shards([cases[k::jobs] for k in range(jobs)], timeout, png_every, Path(logs))
+        lines = [
+            json.loads(x) for p in Path(logs).glob("*.jsonl") for x in p.read_text().splitlines()
+        ]
+    lines = [x for x in lines if "index" in x]
+    findings = sorted(
+        (Finding(**x["finding"]) for x in lines if x["finding"]), key=lambda f: f.index
+    )
     counts: dict[str, int] = {}
     seconds: dict[str, float] = {}
-    for r in results:
-        for cls, (k, s) in r[1].items():
-            counts[cls] = counts.get(cls, 0) + k
-            seconds[cls] = seconds.get(cls, 0.0) + s
+    for x in lines:
+        counts[x["cls"]] = counts.get(x["cls"], 0) + 1
+        seconds[x["cls"]] = seconds.get(x["cls"], 0.0) + x["s"]
     return {
         "n": len(cases),
         "seed": seed,
@@ -361,11 +378,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--timeout", type=float, default=60.0, help="per input, s (default 60)")
     p.add_argument("--only", type=int, nargs="+", help="just these input numbers")
     p.add_argument("--json", type=Path, help="write the summary here too")
-    p.add_argument("--here", action="store_true", help="--jobs 1 in this process (a debugger)")
     p.add_argument("--markdown", action="store_true", help="print results.md's table")
     args = p.parse_args(argv)
     summary = campaign(args.n, seed=args.seed, jobs=args.jobs, timeout=args.timeout,
-                       only=args.only, isolate=not args.here)  # fmt: skip
+                       only=args.only)  # fmt: skip
     for f in summary["findings"]:
         print(f"#{f['index']} {f['kind']}: {f['label']}\n    {f['detail']}")
     print(json.dumps({k: v for k, v in summary.items() if k != "findings"}, indent=1))

@@ -118,3 +118,23 @@ def leftovers(folder: Path, before: set[str], case: gen.Case, code: int, tmp: Pa
             shutil.rmtree(tmp / name, ignore_errors=True)
         return f"left {stray} in the temporary folder"
     return None
+
+
+def stub_png(every: int) -> None:
+    """Save one figure in ``every``: the rest are built, not rasterised (80 % of a valid run).
+
+    Patched before the commands' modules are imported, so each binds the stub.
+    """
+    from grf_mujoco import plots
+
+    real = plots.save_png
+    count = [0]
+
+    def save_png(fig, path, **kwargs):
+        count[0] += 1
+        if count[0] % every == 0:
+            return real(fig, path, **kwargs)
+        Path(path).write_bytes(b"\x89PNG stub")
+        return None
+
+    plots.save_png = save_png
