@@ -71,7 +71,7 @@ def heatmap_figure(result) -> Figure:
             ax.text(
                 (len(names) - 1) / 2,
                 i,
-                "not estimated (summary.md says why)",
+                "not estimated (the report says why: summary.md, or reproduce_claims.md)",
                 ha="center",
                 va="center",
                 fontsize=8,
