@@ -182,7 +182,8 @@ class FrameRenderer:
         a buffer reused by the next call."""
         plan = self.plan
         fz = float(plan.grf_bw[i, k])
-        fx = None if plan.grf_x_bw[i] is None else float(plan.grf_x_bw[i][k])
+        run_x = plan.grf_x_bw[i]
+        fx = None if run_x is None else float(run_x[k])
         if plan.ended[i, k]:  # no data after the run's end: no arrows
             fz, fx = 0.0, None
         self.scenes[i].render_main(plan.q[i][k], fz, fx, self._buffers[i])

@@ -105,7 +105,7 @@ def _cl_table(rows: Sequence[PeakRow], engine: str, soles: Sequence[str]) -> lis
         direct = [
             r
             for r in select(rows, engine=engine, model="5dof", sole=sole, series="compare")
-            if num(r.get("speed_kmh")) is not None and abs(num(r["speed_kmh"]) - speed) < 1e-6
+            if (v := num(r.get("speed_kmh"))) is not None and abs(v - speed) < 1e-6
         ]
         for metric, label, ref, scale, digits in CL_LANDMARKS:
             got = at_speed(series, metric, speed)
