@@ -102,6 +102,7 @@ class GlobalCheck:
 def claim5_lines(result: SensitivityResult, *, files: Sequence[str] = ()) -> list[str]:
     """Markdown for the claims report: the global check of claim 5, with its numbers."""
     d, s = result.design, result.setup
+    assert s is not None  # the global check runs the model (a setup), not a test function
     ranges = ", ".join(
         f"{n} {lo:g}-{hi:g} {u}"
         for n, (lo, hi), u in zip(result.space.names, result.space.bounds, result.space.units)
