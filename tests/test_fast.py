@@ -156,6 +156,8 @@ def test_a_case_the_compiler_refuses_is_reported_in_its_place():
 @pytest.mark.parametrize(
     "integrator, clamp", [("RK4", False), ("Euler", True), ("implicitfast", True)]
 )
+# an expected AccuracyWarning: Euler/implicitfast at 1e-4 s miss 1e-4 BW: compared step for step
+@pytest.mark.filterwarnings("ignore::grf_mujoco.errors.AccuracyWarning")
 def test_the_fast_path_is_the_stepping_loop_at_the_same_steps(kind, integrator, clamp):
     """simulate_many against prepare_model + run_stance (one mj_step at a time from Python):
     with the plugin bit for bit, with the Python callback ground to 1e-12 BW."""
@@ -235,6 +237,8 @@ def test_a_certain_stance_end_is_final_on_every_prefix():
 
 
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
+# an expected AccuracyWarning: dt = 1e-4 s on wide sets misses 1e-4 BW: the stop is tested
+@pytest.mark.filterwarnings("ignore::grf_mujoco.errors.AccuracyWarning")
 def test_stopping_at_the_stance_end_keeps_the_metrics_of_a_run_to_t_max(kind):
     rng = np.random.default_rng(11)
     params = [plausible(rng) for _ in range(20)] + [wide(rng) for _ in range(20)]

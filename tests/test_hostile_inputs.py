@@ -65,6 +65,8 @@ def test_t_max_refusal_states_the_minimum(capsys, tmp_path):
     )
 
 
+# an expected AccuracyWarning: one step: no error estimate
+@pytest.mark.filterwarnings("ignore::grf_mujoco.errors.AccuracyWarning")
 def test_t_max_shorter_than_one_step_of_dt_runs_to_that_step():
     r = simulate(t_max=5e-5, dt=1e-4, stop_at_liftoff=False)
     assert r.t[-1] == pytest.approx(1e-4)

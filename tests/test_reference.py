@@ -323,6 +323,8 @@ FREE = dict(a=0.0, c=0.0, v1=-0.1, v2=0.5, v3=0.3, v4=-0.3)
 
 
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
+# an expected AccuracyWarning: no ground, no stance: no error estimate
+@pytest.mark.filterwarnings("ignore::grf_mujoco.errors.AccuracyWarning")
 def test_engine_conserves_energy_without_damping_and_ground(kind):
     p = make_params(**FREE, c1=0.0, c2=0.0, c4=0.0)
     for engine in ("mujoco", "reference"):
@@ -337,6 +339,8 @@ def test_engine_conserves_energy_without_damping_and_ground(kind):
 
 
 @pytest.mark.parametrize("kind", ["4dof", "5dof"])
+# an expected AccuracyWarning: no ground, no stance: no error estimate
+@pytest.mark.filterwarnings("ignore::grf_mujoco.errors.AccuracyWarning")
 def test_energy_lost_equals_dissipated_power_integrated(kind):
     p = make_params(**FREE)
     r = simulate(p, model=kind, t_max=0.12, dt=1e-4, allow_unphysical=True)
@@ -521,6 +525,8 @@ def _first_k_dt_at_or_after(t_max: float, dt: float) -> float:
     "t_max, dt", [(0.0123, 1e-4), (0.05, 3e-4), (0.01, 1e-3), (5e-5, 1e-4), (0.0301, 7e-4)]
 )
 @pytest.mark.parametrize("engine", ["reference", "printed"])
+# an expected AccuracyWarning: coarse dt, short t_max: sample times tested
+@pytest.mark.filterwarnings("ignore::grf_mujoco.errors.AccuracyWarning")
 def test_reference_samples_end_at_the_first_k_dt_at_or_after_t_max_like_the_engine(
     engine, t_max, dt
 ):

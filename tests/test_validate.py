@@ -107,6 +107,8 @@ def test_compare_of_a_reference_with_itself_is_zero():
     assert diff["d_impact_bw"] == 0.0 and diff["d_impact_t_ms"] == 0.0
 
 
+# an expected AccuracyWarning: Euler at 4e-4 s is off by design
+@pytest.mark.filterwarnings("ignore::grf_mujoco.errors.AccuracyWarning")
 def test_compare_sees_a_known_offset():
     # the engine at a coarse Euler step: compare() must report what a direct
     # evaluation of the reference at the engine's times gives
