@@ -226,10 +226,12 @@ def test_fit_json_is_what_resimulating_its_params_gives(shipped_fit, tmp_path):
     np.testing.assert_allclose(fitted[:, 3], curve, rtol=1e-9, atol=1e-12)
     # params.json holds the SI values: the same run bit for bit
     from grf_mujoco.io.run_record import load_run
+    from grf_mujoco.io.tables import rounded  # fit.csv: 10 significant digits
 
     exact, settings = load_run(out / "params.json")
-    np.testing.assert_array_equal(fitted[:, 3], model_curve(simulate(exact, **settings), target))
-    np.testing.assert_array_equal(fitted[:, 1], stances.mean_bw)
+    rerun = model_curve(simulate(exact, **settings), target)
+    np.testing.assert_array_equal(fitted[:, 3], [rounded(v) for v in rerun])
+    np.testing.assert_array_equal(fitted[:, 1], [rounded(v) for v in stances.mean_bw])
     # the command it writes reruns it, --set by --set
     argv = shlex.split(rec["command"].replace("DIR", str(tmp_path / "rerun")))[1:]
     assert main(argv) == 0

@@ -31,12 +31,12 @@ Columns = Mapping[str, Sequence[Any]]
 
 #: significant digits of a float in a CSV cell (and of a Parquet float)
 CSV_DIGITS = 10
-_FORMAT = f"{{:.{CSV_DIGITS}g}}"
+_FORMAT = f"%.{CSV_DIGITS}g"  # printf style: a third faster than str.format here
 
 
 def rounded(value: float) -> float:
     """``value`` rounded to :data:`CSV_DIGITS` significant digits (nan and inf unchanged)."""
-    return float(_FORMAT.format(value))
+    return float(_FORMAT % value)
 
 
 def csv_cell(value: Any) -> str:
@@ -50,9 +50,9 @@ def csv_cell(value: Any) -> str:
 
 def csv_column(values: Iterable[Any]) -> list[str]:
     """The CSV cells of one column (as :func:`csv_cell`, in one pass)."""
-    fmt = _FORMAT.format
+    fmt = _FORMAT
     return [
-        repr(float(fmt(v))) if isinstance(v, float) else ("" if v is None else str(v))
+        repr(float(fmt % v)) if isinstance(v, float) else ("" if v is None else str(v))
         for v in values
     ]
 
