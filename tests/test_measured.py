@@ -122,3 +122,20 @@ def test_cavanagh_lafortune_values():
     assert (cl.active_peak_bw.mean, cl.active_peak_bw.sd) == (2.8, 0.3)
     assert (cl.active_peak_t_ms.mean, cl.contact_time_ms.mean) == (83.0, 188.0)
     assert cl.speed_kmh == pytest.approx(16.2)
+
+
+def test_reproduction_reports_a_landmark_only_where_fit_would():
+    """On the shipped trial only 4 of 81 filtered stances have an impact peak: the
+    reproduction's table, like fit.json, gives none (with the count), not their median."""
+    from grf_mujoco.forceplate import MIN_LANDMARK_SHARE
+    from grf_mujoco.study.paper_report import measured_comparison
+
+    ens = stance_ensemble()
+    s = ens.stances
+    assert s.landmark_summary("impact_peak_bw") == (None, None, 4)
+    assert s.landmark_summary("active_peak_bw") == s.peak_summary("active_peak_bw")
+    assert 4 < MIN_LANDMARK_SHARE * 81 <= 81
+    (line,) = [x for x in measured_comparison([], ens, ["mujoco"]) if "Fukuchi" in x]
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[1] == "none (4 of 81 stances have one)" and cells[2] == "none"
+    assert cells[3] == "2.58 ± 0.06" and cells[4] == "101" and cells[5] == "243 ± 5"

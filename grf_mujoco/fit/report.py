@@ -27,7 +27,7 @@ from grf_mujoco.fit.result import FitResult, TrialFit
 from grf_mujoco.fit.space import base_name
 from grf_mujoco.fit.starts import starts_record
 from grf_mujoco.fit.touchdown import LAW_PARAMETERS
-from grf_mujoco.forceplate import StanceSet
+from grf_mujoco.forceplate import MIN_LANDMARK_SHARE, StanceSet
 from grf_mujoco.forceplate.peaks import StepPeaks, step_peaks
 from grf_mujoco.io import tables
 from grf_mujoco.io.run_record import record_json, run_record
@@ -44,8 +44,6 @@ PEAKS = {
     "active_peak_t_ms": ("active_peak_t_s", 1e3),
     "loading_rate_bw_s": ("loading_rate_bw_s", 1.0),
 }
-#: a measured landmark is reported only where at least this share of the stances has it
-MIN_SHARE = 0.5
 
 
 def _clean(v: Any) -> Any:
@@ -79,7 +77,7 @@ def peak_errors(
     """Landmarks, measured (median and SD over the stances) and model, and model − measured.
 
     ``measured_n``: how many stances have the landmark.  Where fewer than
-    ``MIN_SHARE`` of them do (a runner whose impact is a shoulder, not a
+    ``MIN_LANDMARK_SHARE`` of them do (a runner whose impact is a shoulder, not a
     peak, once the plate noise is filtered), the measured value is None:
     a median of the few would describe no typical step.
     """
@@ -88,10 +86,8 @@ def peak_errors(
     rows: dict[str, tuple[tuple[float | None, float | None], float | None]] = {}
     counts: dict[str, int] = {}
     for key, (name, scale) in PEAKS.items():
-        med, sd, n = s.peak_summary(name)
+        med, sd, n = s.landmark_summary(name)
         counts[key] = n
-        if n < MIN_SHARE * s.n_steps:
-            med = sd = None
         model = getattr(peaks, name)
         rows[key] = ((_scaled(med, scale), _scaled(sd, scale)), _scaled(model, scale))
     tops = s.curves_bw.max(axis=1)
@@ -366,7 +362,7 @@ def fit_markdown(fr: FitResult) -> str:
         f"Identifiable: {rec['identifiability']['rule']}.",
         "",
         f"Measured landmarks: on the {_cutoff(fr)} curves, medians over the stances that "
-        f"have them (none where fewer than {MIN_SHARE:.0%} do).",
+        f"have them (none where fewer than {MIN_LANDMARK_SHARE:.0%} do).",
         "",
         "| landmark | measured | stances with it | fit | error | preset |",
         "|---|---|---|---|---|---|",

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 
-from grf_mujoco.forceplate.ensemble import StanceSet, stance_set
+from grf_mujoco.forceplate.ensemble import MIN_LANDMARK_SHARE, StanceSet, stance_set
 from grf_mujoco.forceplate.filtering import DEFAULT_CUTOFF_HZ, lowpass
 from grf_mujoco.forceplate.peaks import StepPeaks, step_peaks
 from grf_mujoco.forceplate.readers import TRIAL_RESOURCE, UNITS, Recording, read_recording
@@ -70,6 +70,7 @@ def load_stances(
 
 __all__ = [
     "DEFAULT_CUTOFF_HZ",
+    "MIN_LANDMARK_SHARE",
     "TRIAL_RESOURCE",
     "UNITS",
     "Detection",

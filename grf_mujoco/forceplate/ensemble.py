@@ -39,6 +39,11 @@ from grf_mujoco.forceplate.timing import StrideTiming, pool_timing, steps_timing
 from grf_mujoco.io import tables
 from grf_mujoco.params import G
 
+#: a landmark describes the trial only where at least this share of its stances has it (a
+#: median of the few would describe no typical step: a runner whose impact is a shoulder,
+#: not a peak, once the plate noise is filtered)
+MIN_LANDMARK_SHARE = 0.5
+
 
 @dataclass(frozen=True)
 class StanceSet:
@@ -120,6 +125,14 @@ class StanceSet:
             return None, None, 0
         sd = float(values.std(ddof=1)) if values.size > 1 else None
         return float(np.median(values)), sd, int(values.size)
+
+    def landmark_summary(self, name: str) -> tuple[float | None, float | None, int]:
+        """:meth:`peak_summary`, with median and SD None where fewer than
+        :data:`MIN_LANDMARK_SHARE` of the stances have the landmark (the count stays)."""
+        med, sd, n = self.peak_summary(name)
+        if n < MIN_LANDMARK_SHARE * self.n_steps:
+            return None, None, n
+        return med, sd, n
 
     def csv_text(self) -> str:
         """t_s, mean_bw, sd_bw, one row per time (to :data:`~grf_mujoco.io.tables.CSV_DIGITS`)."""

@@ -15,6 +15,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from grf_mujoco.forceplate import MIN_LANDMARK_SHARE
 from grf_mujoco.forceplate.filtering import DEFAULT_CUTOFF_HZ
 from grf_mujoco.forceplate.peaks import MEASURED_PROMINENCE_BW
 from grf_mujoco.forceplate.steps import (
@@ -168,23 +169,22 @@ def _f(v: float | None, ms: bool = False) -> str:
 
 
 def _fukuchi_line(ensemble: meas.StanceEnsemble) -> str:
-    s = {
-        n: ensemble.stances.peak_summary(n)
-        for n in (
-            "impact_peak_bw",
-            "impact_peak_t_s",
-            "active_peak_bw",
-            "active_peak_t_s",
-            "stance_s",
-        )
-    }
+    stances = ensemble.stances
+    names = ("impact_peak_bw", "impact_peak_t_s", "active_peak_bw", "active_peak_t_s")
+    s = {n: stances.landmark_summary(n) for n in names}
+    s["stance_s"] = stances.peak_summary("stance_s")
+
+    def peak(name: str) -> str:
+        med, sd, n = s[name]
+        if med is None:  # too few stances have it for a median to describe the trial
+            return f"none ({n} of {stances.n_steps} stances have one)"
+        return f"{_f(med)} ± {_f(sd)}"
+
     return (
-        f"| measured, 3.5 m/s, Fukuchi et al. 2017, median ± SD ({ensemble.n_steps} stances; "
-        f"impact peak in {s['impact_peak_bw'][2]}) | {_f(s['impact_peak_bw'][0])} ± "
-        f"{_f(s['impact_peak_bw'][1])} | {_f(s['impact_peak_t_s'][0], True)} | "
-        f"{_f(s['active_peak_bw'][0])} ± {_f(s['active_peak_bw'][1])} | "
-        f"{_f(s['active_peak_t_s'][0], True)} | {_f(s['stance_s'][0], True)} ± "
-        f"{_f(s['stance_s'][1], True)} |"
+        f"| measured, 3.5 m/s, Fukuchi et al. 2017, median ± SD ({ensemble.n_steps} stances) | "
+        f"{peak('impact_peak_bw')} | {_f(s['impact_peak_t_s'][0], True)} | "
+        f"{peak('active_peak_bw')} | {_f(s['active_peak_t_s'][0], True)} | "
+        f"{_f(s['stance_s'][0], True)} ± {_f(s['stance_s'][1], True)} |"
     )
 
 
@@ -218,8 +218,9 @@ _MEASURED_NOTE = (
     "stance duration. The mean curve smooths the impact peak into a shoulder (its timing "
     "varies between stances); the medians above are per stance, read on the force "
     f"low-passed at {DEFAULT_CUTOFF_HZ:g} Hz, peaks with prominence ≥ "
-    f"{MEASURED_PROMINENCE_BW:g} BW. Model stance: liftoff, else the end of the stance wave "
-    "(model-spec.md); these passive models have no push-off."
+    f"{MEASURED_PROMINENCE_BW:g} BW, given only where at least {MIN_LANDMARK_SHARE:.0%} of "
+    "the stances have the peak (as fit.json reports them). Model stance: liftoff, else the "
+    "end of the stance wave (model-spec.md); these passive models have no push-off."
 )
 
 
