@@ -13,6 +13,7 @@ from grf_mujoco.model import KINDS
 from grf_mujoco.params import (
     DEFAULT_PRESET,
     DEFAULT_SOLE,
+    KMH,
     PARAMETERS,
     PRESETS,
     parse_assignments,
@@ -66,6 +67,8 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     overrides = parse_assignments(args.set)
     check_out_dir(args.out, OUTPUTS, overwrite=args.overwrite)  # refuse before working
     speed = None if not args.speed else args.speed[0] if len(args.speed) == 1 else args.speed
+    if not args.allow_unphysical:
+        _check_speeds(args.speed or [])
     stance_options = {"filter_target": args.filter_target}
     if args.cutoff is not None:
         stance_options["cutoff_hz"] = None if args.cutoff == 0 else args.cutoff
@@ -125,6 +128,17 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     )
     print(f"wrote {', '.join(str(Path(args.out) / n) for n in OUTPUTS)}")
     return 0
+
+
+def _check_speeds(speeds: list[float]) -> None:
+    """A speed outside a runner's, named as typed (km/h), not as the v0 in m/s it becomes."""
+    lo, hi = (v / KMH for v in PARAMETERS["v0"].plausible)
+    for value in speeds:
+        if not lo <= value <= hi:
+            raise ParameterError(
+                f"--speed = {value:g} km/h: outside the plausible range {lo:g}..{hi:g} km/h "
+                "(--allow-unphysical runs it anyway)"
+            )
 
 
 def add_parser(sub) -> None:
