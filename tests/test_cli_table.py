@@ -10,6 +10,7 @@ outputs that carry it.  Never a traceback, a warning or a stray file.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
@@ -22,6 +23,7 @@ from pathlib import Path
 import pytest
 from grf_checks import peak_room
 from matplotlib.figure import Figure
+from PIL import Image
 
 from grf_mujoco.cli import main
 from grf_mujoco.params import PARAMETERS
@@ -64,12 +66,22 @@ OUTPUTS = ("grf.csv", "metrics.json", "params.json", "grf.png")
 CELLS = [(name, value) for name in PARAMETERS for value in VALUES]
 
 
+def _tiny_png(self: Figure, target, **kw) -> None:
+    """Figure.savefig's stand-in: a 1x1 PNG, to a path or a buffer (plots.save_png uses one)."""
+    buf = io.BytesIO()
+    Image.new("RGB", (1, 1)).save(buf, format="PNG")
+    if hasattr(target, "write"):
+        target.write(buf.getvalue())
+    else:
+        Path(target).write_bytes(buf.getvalue())
+
+
 def _run(args: list[str], capfd, tmp_path: Path, monkeypatch) -> tuple[int, str, str, list]:
     """main(args) in tmp_path: (exit code, stdout, stderr, warnings raised)."""
     monkeypatch.chdir(tmp_path)  # MuJoCo would write MUJOCO_LOG.TXT here
     # Drawing grf.png costs ~0.3 s a cell, 90 % of a run here; the figure is
     # still built from the result, and the plot tests draw it.
-    monkeypatch.setattr(Figure, "savefig", lambda self, path, **kw: Path(path).write_bytes(b"png"))
+    monkeypatch.setattr(Figure, "savefig", _tiny_png)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         code = main(args)
