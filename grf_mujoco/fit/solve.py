@@ -231,16 +231,17 @@ def fit(
         space, targets, model=model, allow_unphysical=allow_unphysical, tol_bw=tol_bw, priors=priors
     )
     with progress_bar(starts * max_nfev, enabled=progress, label="fit", unit="evaluations") as bar:
-
-        def wave(points: list[np.ndarray]) -> list[StartOutcome]:
-            # the starts of a wave side by side, their stances in shared batches (.lockstep)
-            tasks = [
-                functools.partial(_solve_start, z0=z0, bar=bar, max_nfev=max_nfev) for z0 in points
-            ]
-            return solve_together(tasks, evaluate)
-
+        wave = functools.partial(_solve_wave, evaluate, bar=bar, max_nfev=max_nfev)
         outcomes = run_waves(wave, start_points(space, seed=seed), starts)
     return _finish(evaluate, tuple(outcomes), trials, model, touchdown, starts, t0)
+
+
+def _solve_wave(
+    evaluate: Evaluator, points: list[np.ndarray], *, bar, max_nfev: int
+) -> list[StartOutcome]:
+    """The starts of a wave side by side, their stances in shared batches (:mod:`.lockstep`)."""
+    tasks = [functools.partial(_solve_start, z0=z0, bar=bar, max_nfev=max_nfev) for z0 in points]
+    return solve_together(tasks, evaluate)
 
 
 def _solve_start(evaluate, *, z0: np.ndarray, bar, max_nfev: int) -> StartOutcome:
