@@ -48,6 +48,7 @@ import hostile_checks as checks  # noqa: E402
 import hostile_inputs as gen  # noqa: E402
 
 KINDS = ("traceback", "hang", "wrong", "leftover")
+HARD_KILL_S = 10.0  # past an input's timeout, its process is killed (SIGALRM cannot reach C++)
 #: the share of each input class in a campaign of n (the rest: CLI options of simulate)
 SHARES = {"sweep": 0.07, "sensitivity": 0.025, "render": 0.01, "validate": 0.006,
           "export-osim": 0.01, "data": 0.15, "mjcf": 0.14, "params": 0.12, "http": 0.158,
@@ -253,29 +254,35 @@ def run_shard(cases: list[gen.Case], timeout: float, png_every: int, log: Path) 
 
     app = create_app()
     try:
-        with log.open("a") as out:
-            for case in cases:
-                out.write(json.dumps({"start": case.index}) + "\n")
-                out.flush()
-                t = time.perf_counter()
-                finding = judge(case, root, timeout, app, tmp)
-                line = {"index": case.index, "cls": case.cls, "s": time.perf_counter() - t}
-                line["finding"] = finding.__dict__ if finding else None
-                out.write(json.dumps(line) + "\n")
-                out.flush()
+        for case in cases:
+            _log(log, {"start": case.index})
+            t = time.perf_counter()
+            finding = judge(case, root, timeout, app, tmp)
+            line = {"index": case.index, "cls": case.cls, "s": time.perf_counter() - t}
+            _log(log, {**line, "finding": finding.__dict__ if finding else None})
     finally:
         os.chdir(root.parent)
         shutil.rmtree(root, ignore_errors=True)
 
 
-def _remaining(todo: list[gen.Case], log: Path, exitcode: int | None) -> list[gen.Case]:
+def _log(log: Path, line: dict) -> None:
+    # opened for each line: a library that closes or reuses file descriptors (OpenSim's
+    # logger) cannot take the log over
+    with log.open("a") as out:
+        out.write(json.dumps(line) + "\n")
+
+
+def _remaining(
+    todo: list[gen.Case], log: Path, exitcode: int | None, kind: str = "traceback"
+) -> list[gen.Case]:
     """What a shard's process left undone; the input it died on, if it died, is a finding."""
     lines = [json.loads(x) for x in log.read_text().splitlines()] if log.exists() else []
     done = {x["index"] for x in lines if "index" in x}
     todo = [c for c in todo if c.index not in done]
     if exitcode != 0 and todo:
         dead = next((c for c in todo if lines and c.index == lines[-1].get("start")), todo[0])
-        found = Finding(dead.index, "traceback", dead.label, f"the process died ({exitcode})")
+        why = "killed: no answer, not even to SIGALRM" if kind == "hang" else "the process died"
+        found = Finding(dead.index, kind, dead.label, f"{why} ({exitcode})")
         with log.open("a") as out:
             out.write(json.dumps({"index": dead.index, "cls": dead.cls, "s": 0.0,
                                   "finding": found.__dict__}) + "\n")  # fmt: skip
@@ -295,9 +302,14 @@ def _run_shards(shards: list[list[gen.Case]], timeout: float, png_every: int, lo
             procs[k].start()
         for k, proc in list(procs.items()):
             proc.join(timeout=0.2)
+            log = logs / f"shard{k}.jsonl"
+            stuck = log.exists() and time.time() - log.stat().st_mtime > timeout + HARD_KILL_S
+            if stuck and proc.exitcode is None:  # in C code that never returns to Python
+                proc.kill()
+                proc.join()
             if proc.exitcode is not None:
                 del procs[k]
-                todo[k] = _remaining(todo[k], logs / f"shard{k}.jsonl", proc.exitcode)
+                todo[k] = _remaining(todo[k], log, proc.exitcode, "hang" if stuck else "traceback")
                 if not todo[k]:
                     del todo[k]
 
@@ -348,28 +360,6 @@ def campaign(
     }
 
 
-def markdown(summary: dict) -> str:
-    """The campaign's section of benchmarks/results.md."""
-    kinds = summary["kinds"]
-    lines = [
-        f"`python benchmarks/hostile.py --n {summary['n']} --seed {summary['seed']} "
-        f"--jobs {summary['jobs']}`: {summary['n']:,} inputs in "
-        f"{summary['wall_s'] / 60:.1f} min ({os.cpu_count()} cores).",
-        "",
-        "| input class | inputs | CPU-seconds of runs |",
-        "|---|---:|---:|",
-        *[
-            f"| {cls} | {k:,} | {summary['seconds'][cls]:.0f} |"
-            for cls, k in summary["classes"].items()
-        ],
-        "",
-        "| finding | count |",
-        "|---|---:|",
-        *[f"| {k} | {kinds[k]} |" for k in KINDS],
-    ]
-    return "\n".join(lines)
-
-
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--n", type=int, default=10_000, help="inputs (default 10,000)")
@@ -388,7 +378,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         args.json.write_text(json.dumps(summary, indent=1))
     if args.markdown:
-        print(markdown(summary))
+        print(checks.markdown(summary, KINDS))
     return 1 if summary["findings"] else 0
 
 

@@ -138,3 +138,25 @@ def stub_png(every: int) -> None:
         return None
 
     plots.save_png = save_png
+
+
+def markdown(summary: dict, kinds_order: tuple[str, ...]) -> str:
+    """The campaign's section of benchmarks/results.md."""
+    kinds = summary["kinds"]
+    lines = [
+        f"`python benchmarks/hostile.py --n {summary['n']} --seed {summary['seed']} "
+        f"--jobs {summary['jobs']}`: {summary['n']:,} inputs in "
+        f"{summary['wall_s'] / 60:.1f} min ({os.cpu_count()} cores).",
+        "",
+        "| input class | inputs | CPU-seconds of runs |",
+        "|---|---:|---:|",
+        *[
+            f"| {cls} | {k:,} | {summary['seconds'][cls]:.0f} |"
+            for cls, k in summary["classes"].items()
+        ],
+        "",
+        "| finding | count |",
+        "|---|---:|",
+        *[f"| {k} | {kinds[k]} |" for k in kinds_order],
+    ]
+    return "\n".join(lines)

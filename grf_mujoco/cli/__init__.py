@@ -63,7 +63,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    try:
+        parser = build_parser()  # imports every subcommand: seconds on a loaded machine
+    except KeyboardInterrupt:
+        print("grf-mujoco: interrupted", file=sys.stderr)
+        return 130
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # a usage error (its one line printed) returns, as other errors do

@@ -124,15 +124,16 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
     written = lib.write_outputs(result, args.out, overwrite=args.overwrite)
     runs, failed = len(result.outputs.status), result.outputs.n_failed
     print(f"{runs} runs in {result.seconds:.1f} s; wrote {', '.join(str(p) for p in written)}")
-    if failed:
+    estimated = any(m.estimated for m in result.indices)
+    failures = f"{failed} of {runs} runs failed; samples.csv says why" if failed else ""
+    if not estimated:  # one line: what failed, and that nothing could be estimated
+        head = f"{failures}, so " if failures else ""
         print(
-            f"grf-mujoco: {failed} of {runs} runs failed; samples.csv says why, summary.md how "
-            "they were treated",
-            file=sys.stderr,
+            f"grf-mujoco: {head}no metric could be estimated; summary.md says why", file=sys.stderr
         )
-    if not any(m.estimated for m in result.indices):
-        print("grf-mujoco: no metric could be estimated; summary.md says why", file=sys.stderr)
         return 1
+    if failed:
+        print(f"grf-mujoco: {failures}, summary.md how they were treated", file=sys.stderr)
     return 0
 
 

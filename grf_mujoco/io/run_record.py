@@ -133,10 +133,10 @@ def _check_setting_types(where: str, settings: dict[str, Any]) -> None:
             ok, rule = isinstance(value, bool), "true, false or null"
         elif key in ("dt", "t_max", "tol_bw"):
             ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-            rule = "a number or null"
+            rule = "a number" if key == "t_max" else "a number or null"
         else:
-            ok, rule = isinstance(value, str), "text or null"
-        if not (ok or value is None):
+            ok, rule = isinstance(value, str), "text" if key == "model" else "text or null"
+        if not (ok or (value is None and key not in ("model", "t_max"))):
             raise ParameterError(
                 f"{where}: settings.{key} = {json.dumps(value)[:40]}: must be {rule}"
             )
