@@ -179,7 +179,7 @@ def _run_http(case: gen.Case, app: object, timeout: float) -> Finding | None:
     return None
 
 
-def _run_signal(case: gen.Case, folder: Path) -> Finding | None:
+def _run_signal(case: gen.Case, folder: Path) -> tuple[Finding | None, int]:
     from grf_mujoco.io import staging
 
     cmd = [sys.executable, "-m", "grf_mujoco.cli", *case.argv]
@@ -192,14 +192,15 @@ def _run_signal(case: gen.Case, folder: Path) -> Finding | None:
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.communicate()
-        return Finding(case.index, "hang", case.label, "alive 10 s after the signal")
+        return Finding(case.index, "hang", case.label, "alive 10 s after the signal"), 1
     text = err.decode(errors="replace")
     if "Traceback" in text or (proc.returncode not in (0, -15) and text.count("\n") > 1):
-        return Finding(case.index, "traceback", case.label, text[-300:])
+        return Finding(case.index, "traceback", case.label, text[-300:]), 1
     if proc.returncode not in (0, 130, -15):
-        return Finding(case.index, "wrong", case.label, f"exit {proc.returncode}: {text[-200:]}")
+        found = Finding(case.index, "wrong", case.label, f"exit {proc.returncode}: {text[-200:]}")
+        return found, 1
     staging.clean_stale((folder / "o").resolve())  # what the next run does first
-    return None
+    return None, proc.returncode
 
 
 def judge(case: gen.Case, root: Path, timeout: float, app: object, tmp: Path) -> Finding | None:
@@ -211,8 +212,7 @@ def judge(case: gen.Case, root: Path, timeout: float, app: object, tmp: Path) ->
     before = set(os.listdir(folder))
     try:
         if case.sig:
-            found = _run_signal(case, folder)
-            code = 1
+            found, code = _run_signal(case, folder)
         else:
             code, err, escaped = _run_cli(case, folder, timeout)
             found = None

@@ -104,7 +104,8 @@ def leftovers(folder: Path, before: set[str], case: gen.Case, code: int, tmp: Pa
     )
     top = out.split("/")[0] if out and not out.startswith("/") else None
     # a sweep whose every case failed exits 1 and still writes its table (the rows say why)
-    wrote = code == 0 or (case.argv[:1] == ["sweep"] and code == 1)
+    # and sensitivity's whose runs gave nothing to estimate: its summary.md says why
+    wrote = code == 0 or (case.argv[:1] in (["sweep"], ["sensitivity"]) and code == 1)
     extra = sorted(set(os.listdir(folder)) - before - ({top} if wrote and top else set()))
     if extra and not (wrote and out == "."):
         return f"left {extra} in the working folder"
