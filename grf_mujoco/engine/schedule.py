@@ -68,6 +68,9 @@ class Schedule:
     largest_s: float
     growth: float = GROWTH
     chunk: int = CHUNK_STEPS
+    # derived in __post_init__ (the class is frozen): the growing steps, each chunk's start (s)
+    _growing: tuple[float, ...] = dataclasses.field(init=False, repr=False, compare=False)
+    _starts: tuple[float, ...] = dataclasses.field(init=False, repr=False, compare=False)
 
     @classmethod
     def uniform(cls, dt: float) -> Schedule:
@@ -96,8 +99,7 @@ class Schedule:
 
     def step(self, k: int) -> float:
         """The step of chunk k (s)."""
-        growing = self._growing  # type: ignore[attr-defined]  # set in __post_init__
-        return growing[k] if k < len(growing) else self.largest_s
+        return self._growing[k] if k < len(self._growing) else self.largest_s
 
     def doubled(self) -> Schedule:
         """Twice each step, half the steps per chunk: the same chunk boundaries."""
