@@ -10,6 +10,7 @@ file (``--params``).
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -133,6 +134,7 @@ def _check_setting_types(where: str, settings: dict[str, Any]) -> None:
             ok, rule = isinstance(value, bool), "true, false or null"
         elif key in ("dt", "t_max", "tol_bw"):
             ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+            ok = ok and abs(value) <= sys.float_info.max  # JSON's 1e400 written as an integer
             rule = "a number" if key == "t_max" else "a number or null"
         else:
             ok, rule = isinstance(value, str), "text" if key == "model" else "text or null"
