@@ -216,13 +216,14 @@ def test_predict_scores_recomputed_from_its_csv(held_out):
     ]
     m = cols["measured_bw"]
     rmse, r2 = _scores(m, cols["model_bw"])
-    assert rec["rmse_bw"] == pytest.approx(rmse, abs=1e-12) and rec["r2"] == pytest.approx(
-        r2, abs=1e-12
+    tol = 1e-8  # predict.csv has 10 significant digits: each cell within 5e-10 BW here
+    assert rec["rmse_bw"] == pytest.approx(rmse, abs=tol) and rec["r2"] == pytest.approx(
+        r2, abs=tol
     )
     for name in ("unchanged", "time_scaled", "two_mass"):
         rmse, r2 = _scores(m, cols[f"{name}_bw"])
-        assert rec["baselines"][name]["rmse_bw"] == pytest.approx(rmse, abs=1e-12), name
-        assert rec["baselines"][name]["r2"] == pytest.approx(r2, abs=1e-12), name
+        assert rec["baselines"][name]["rmse_bw"] == pytest.approx(rmse, abs=tol), name
+        assert rec["baselines"][name]["r2"] == pytest.approx(r2, abs=tol), name
     assert rec["beats_time_scaled"] == (rec["rmse_bw"] < rec["baselines"]["time_scaled"]["rmse_bw"])
     assert any(u.startswith("aerial_s") for u in rec["uses"])
 
@@ -236,8 +237,9 @@ def test_predict_baselines_built_independently(held_out):
         [grf_mujoco.forceplate.read_recording(base / "target.csv", mass_kg=MASS)], mass_kg=MASS
     )
     t = target.t_s
-    np.testing.assert_allclose(cols["t_s"], t, atol=1e-12)
-    np.testing.assert_allclose(cols["measured_bw"], target.mean_bw, atol=1e-12)
+    digits = dict(rtol=5e-10, atol=1e-12)  # predict.csv: 10 significant digits
+    np.testing.assert_allclose(cols["t_s"], t, **digits)
+    np.testing.assert_allclose(cols["measured_bw"], target.mean_bw, **digits)
     src = (
         fr.trials[0]
         if abs(fr.trials[0].stances.speed_ms - 3.5) <= abs(fr.trials[1].stances.speed_ms - 3.5)
@@ -245,10 +247,10 @@ def test_predict_baselines_built_independently(held_out):
     )
     assert rec["source_speed_ms"] == src.stances.speed_ms
     unchanged = np.interp(t, src.target.t_s, src.target.mean_bw, right=0.0)
-    np.testing.assert_allclose(cols["unchanged_bw"], unchanged, atol=1e-12)
+    np.testing.assert_allclose(cols["unchanged_bw"], unchanged, **digits)
     scale = src.stances.timing.mean_contact_s / target.timing.mean_contact_s
     scaled = np.interp(t * scale, src.target.t_s, src.target.mean_bw, right=0.0)
-    np.testing.assert_allclose(cols["time_scaled_bw"], scaled, atol=1e-12)
+    np.testing.assert_allclose(cols["time_scaled_bw"], scaled, **digits)
     anchor = fit_impact(
         src.target.t_s,
         src.target.mean_bw,
@@ -264,7 +266,7 @@ def test_predict_baselines_built_independently(held_out):
 
     params, settings = load_run(out / "params.json")
     curve = model_curve(grf_mujoco.simulate(params, **settings), make_target(target))
-    np.testing.assert_allclose(cols["model_bw"], curve, atol=1e-12)
+    np.testing.assert_allclose(cols["model_bw"], curve, **digits)
     assert params.v0 == 3.5
 
 
