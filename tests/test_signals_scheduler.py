@@ -19,7 +19,7 @@ from grf_mujoco.cli import main
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.study.pool import check_scheduler, dask_executor, probe_scheduler
 
-SWEEP = ["sweep", "--model", "4dof", "--grid", "speed=8,12", "--t-max", "0.03"]
+SWEEP = ["sweep", "--model", "4dof", "--grid", "k1=5000,7000", "--t-max", "0.03"]
 
 
 @pytest.mark.parametrize(

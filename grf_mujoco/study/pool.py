@@ -65,6 +65,9 @@ def _die_with_parent(parent: int) -> None:
         ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGKILL)
     if os.getppid() != parent:  # it died before the prctl: follow it now
         os._exit(1)
+    # tqdm would make a multiprocessing lock here (a named semaphore): a worker killed on
+    # SIGTERM never releases it, and the resource tracker warns of it on the caller's stderr
+    tqdm.set_lock(threading.RLock())
 
 
 def process_pool(workers: int) -> ProcessPoolExecutor:
