@@ -64,3 +64,17 @@ def test_an_mjcf_mujoco_warns_on_leaves_no_log_and_prints_nothing(tmp_path, monk
     assert "WARNING" not in out + err and list(work.iterdir()) == []
     # and the warning handler is MuJoCo's own again afterwards
     assert mujoco.get_mju_user_warning() is None
+
+
+@pytest.mark.parametrize("dt", [1e-320, 5e-324, 1e-9])
+def test_a_dt_too_small_for_any_step_count_is_one_parameter_error(dt):
+    """t_max / dt overflows to inf for a subnormal dt: refused as too many steps, naming dt
+    (was an OverflowError from ceil(inf))."""
+    with pytest.raises(ParameterError, match=r"^t_max = 0\.4 s: .* steps of dt = .* exceed"):
+        simulate(make_params(), model="5dof", dt=dt, t_max=0.4)
+
+
+def test_a_model_name_that_cannot_be_looked_at_is_one_parameter_error(tmp_path):
+    name = str(tmp_path / ("a" * 300 + ".xml"))  # longer than a file name may be
+    with pytest.raises(ParameterError, match=r"^model = .*: cannot be read \(File name too long\)"):
+        simulate(model=name)

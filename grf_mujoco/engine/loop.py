@@ -247,13 +247,13 @@ def step_states(
 
 def n_steps_of(t_max: float, dt: float) -> int:
     """Steps of ``dt`` that reach ``t_max``, bounded by MAX_STEPS."""
-    n_steps = int(math.ceil(t_max / dt - 1e-9))
-    if n_steps > MAX_STEPS:
+    ratio = t_max / dt - 1e-9  # inf where dt is subnormal: too many steps, not an overflow
+    if not ratio <= MAX_STEPS:
         raise ParameterError(
-            f"t_max = {t_max:g} s: {n_steps} steps of dt = {dt:g} s exceed {MAX_STEPS}; "
+            f"t_max = {t_max:g} s: {ratio:.3g} steps of dt = {dt:g} s exceed {MAX_STEPS}; "
             "use a larger dt or a shorter t_max"
         )
-    return n_steps
+    return int(math.ceil(ratio))
 
 
 def run_stance(

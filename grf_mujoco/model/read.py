@@ -185,7 +185,13 @@ def load_model(path: str | Path) -> mujoco.MjModel:
     saying what to call (:func:`grf_mujoco.engine.plugin.not_registered_hint`).
     """
     path = Path(path)
-    if not path.exists():
+    try:
+        exists = path.exists()
+    except (OSError, ValueError) as exc:  # a name too long, a loop of links, a NUL
+        raise ParameterError(
+            f"model = {str(path)[:80]!r}: cannot be read ({getattr(exc, 'strerror', None) or exc})"
+        ) from None
+    if not exists:
         raise ParameterError(f"model = {str(path)!r}: no such file (or use 4dof / 5dof)")
     # a regular file of bounded size, read by us first: MuJoCo's own reader would hang on a
     # FIFO, read /dev/zero forever, or raise a bare OSError on /proc/self/mem
