@@ -205,7 +205,7 @@ def test_plot_legend_and_title_say_what_was_run():
     assert "propulsive, then braking" in fig.axes[1].get_title()
 
 
-def test_a_run_that_would_write_a_huge_csv_says_so_first(tmp_path, capsys, monkeypatch):
+def test_a_run_that_would_write_a_huge_csv_says_so_before_writing(tmp_path, capsys, monkeypatch):
     from grf_mujoco.cli import simulate as cli_simulate
 
     kwargs = dict(model="5dof", dt=1e-5, t_max=40.0)
@@ -218,8 +218,12 @@ def test_a_run_that_would_write_a_huge_csv_says_so_first(tmp_path, capsys, monke
     assert (
         main(["simulate", "--model", "4dof", "--t-max", "0.1", "--out", str(tmp_path / "o")]) == 0
     )
-    err = capsys.readouterr().err  # 1001 samples x 15 x 15 bytes, before the run
+    err = capsys.readouterr().err  # 1001 samples x 15 x 15 bytes, before the writing
     assert err.startswith("note: grf.csv may reach 0.2 MB (1e+03 samples of dt = 0.0001 s")
+    # a run that fails is its one line: no note about a file it will never write
+    assert main(["simulate", "--t-max", "100", "--out", str(tmp_path / "p")]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "t_max = 100 s" in err and not (tmp_path / "p").exists()
 
 
 def test_a_long_stance_shows_a_progress_bar_when_asked(capsys):

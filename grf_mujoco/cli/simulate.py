@@ -103,10 +103,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     check_inputs(kwargs)  # a wrong input is the error to report, not the folder it would fill
     overwrite = replaces_outputs(args)  # the default folder: the package's own, replaced
     check_out_dir(args.out, OUTPUTS, overwrite=overwrite)  # refuse before working
-    note = size_note(kwargs)
+    result = simulate(**kwargs, progress=None)  # a bar on a terminal, past 2 s
+    note = size_note(kwargs)  # after the run: a run refused or failed is its one line only
     if note:
         print(note, file=sys.stderr)
-    result = simulate(**kwargs, progress=None)  # a bar on a terminal, past 2 s
     record = run_record(
         result, t_max=kwargs["t_max"], stop_at_liftoff=kwargs.get("stop_at_liftoff", True)
     )
