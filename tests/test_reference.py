@@ -639,3 +639,16 @@ def test_cli_dt_help_says_it_spaces_the_reference_samples(capsys):
         main(["simulate", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "with --engine reference or printed, the spacing of the output samples" in text
+
+
+@pytest.mark.parametrize(
+    ("dt", "match"),
+    [
+        (1000.0, r"^dt = 1000 s: the reference's sample spacing may not exceed the larger of "),
+        (1e-320, r"^t_max = 0\.4 s with dt = .*: inf samples exceed"),
+    ],
+)
+def test_a_sample_spacing_past_t_max_or_subnormal_is_refused(dt, match):
+    """dt = 1000 s once integrated 1000 s of bouncing (hours); a subnormal dt overflowed."""
+    with pytest.raises(ParameterError, match=match):
+        reference.simulate_reference(make_params(), model="5dof", dt=dt, t_max=0.4)

@@ -235,14 +235,25 @@ def integrate(
     return DenseState(sol.sol, kind, equations, t0, t_stop), liftoff_t, int(calls[0])
 
 
+#: the sample spacing may exceed t_max up to this (a t_max shorter than one step runs to
+#: the first sample after it, as the engine's); beyond, the solver would integrate to k·dt
+#: far past t_max (dt = 1000 s: 1000 s of bouncing, hours of CPU) for samples no one asked for
+MAX_SPACING_PAST_T_MAX_S = 1e-3
+
+
 def _n_samples(t_max: float, dt: float) -> int:
-    n_samples = int(math.ceil(t_max / dt - 1e-9))
-    if n_samples > MAX_SAMPLES:
+    if dt > max(t_max, MAX_SPACING_PAST_T_MAX_S):
         raise ParameterError(
-            f"t_max = {t_max:g} s with dt = {dt:g} s: {n_samples} samples "
+            f"dt = {dt:g} s: the reference's sample spacing may not exceed the larger of "
+            f"t_max = {t_max:g} s and {MAX_SPACING_PAST_T_MAX_S:g} s"
+        )
+    ratio = t_max / dt - 1e-9  # inf where dt is subnormal: too many samples, not an overflow
+    if not ratio <= MAX_SAMPLES:
+        raise ParameterError(
+            f"t_max = {t_max:g} s with dt = {dt:g} s: {ratio:.3g} samples "
             f"exceed {MAX_SAMPLES}; use a larger dt or a shorter t_max"
         )
-    return n_samples
+    return int(math.ceil(ratio))
 
 
 def _samples(dense: DenseState, dt: float, n_samples: int, liftoff_t: float | None):
