@@ -15,8 +15,8 @@ Rows (5-DOF, all stances/s are wall clock on all cores unless a row says):
   ``simulate_many`` rolled out (its run, the estimate's coarser runs, the
   refinements: counted), i.e. the path's own MuJoCo work and nothing else;
 * ``grf-mujoco sweep --tol 1e-3`` of 10,000 cases end to end (a fresh
-  interpreter; its start, measured alone, is shown and taken out of the
-  "less start" rate), the marginal rate between a 1,000- and a 5,000-case
+  interpreter; its start, ``sweep --help`` measured alone, is shown and taken
+  out of the "less start" rate), the marginal rate between a 1,000- and a 5,000-case
   grid, and ``simulate_many`` on the same 10,000 parameter sets;
 * ``sensitivity`` (Saltelli, 6 inputs, second order, N = 1024): the CLI end
   to end, ``run_sensitivity`` in this process, ``simulate_many`` on its samples;
@@ -125,11 +125,15 @@ def cli(*args: str) -> tuple[float, str, Path]:
 
 
 def interpreter_start() -> tuple[float, float]:
-    """(wall s, CPU s) of a fresh interpreter importing the CLI (what every command pays first)."""
-    code = "import grf_mujoco.cli, grf_mujoco.study.sweep, grf_mujoco.engine.batch"
+    """(wall s, CPU s) of ``grf-mujoco sweep --help``: the start every command pays first.
+
+    The interpreter, the package, and the CLI's parser (which imports every
+    subcommand's module); the best of two.
+    """
+    cmd = [sys.executable, "-m", "grf_mujoco.cli", "sweep", "--help"]
     runs = []
     for _ in range(2):
-        wall, _ = timed(lambda: subprocess.run([sys.executable, "-c", code], cwd=ROOT))
+        wall, _ = timed(lambda: subprocess.run(cmd, cwd=ROOT, capture_output=True))
         runs.append((wall, CPU[0]))
     return min(runs)
 
@@ -163,7 +167,7 @@ def sweep_rows(cores: int, big: int, start_s: tuple[float, float]) -> list[Row]:
     rows: list[Row] = [
         (f"`grf-mujoco sweep --tol 1e-3`, {big:,} cases, end to end", big, wall, cpu),
         (
-            f"the same, less the interpreter's start ({start_s[0]:.2f} s, {start_s[1]:.2f} s CPU)",
+            f"the same, less the command's start ({start_s[0]:.2f} s, {start_s[1]:.2f} s CPU)",
             big,
             wall - start_s[0],
             cpu - start_s[1],
