@@ -57,6 +57,22 @@ def check_t_max(t_max: Any, dt: Any = None) -> float:
     return t_max
 
 
+#: the longest run of the engines that pick their own steps (the reference, OpenSim): they
+#: have no step budget MuJoCo's schedule has, and the 5-DOF model never lifts off, so a
+#: t_max of 1000 s would integrate 1000 s of the model (hours); a stance lasts about 0.2 s
+MAX_SOLVER_T_MAX_S = 10.0
+
+
+def check_solver_t_max(t_max: float, engine: str) -> float:
+    """``t_max`` (already :func:`check_t_max`'s) of an engine that picks its own steps."""
+    if t_max > MAX_SOLVER_T_MAX_S:
+        raise ParameterError(
+            f"t_max = {fmt(t_max)} s: the {engine} engine integrates at most "
+            f"{MAX_SOLVER_T_MAX_S:g} s (a stance lasts about 0.2 s)"
+        )
+    return t_max
+
+
 def read_regular_file(path: Any, name: str, *, max_bytes: int) -> bytes:
     """The bytes of a regular file of at most ``max_bytes``, or one line naming ``name`` and path.
 

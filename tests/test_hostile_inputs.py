@@ -432,3 +432,37 @@ def test_simulate_runs_every_shipped_mjcf_file(tmp_path, name):
     kind = "5dof" if "5dof" in name else "4dof"
     built = simulate(make_params(), model=kind, t_max=0.4)  # the files hold the defaults
     assert got["active_peak_bw"] == pytest.approx(built.metrics.active_peak_bw, abs=2e-3)
+
+
+@pytest.mark.parametrize("engine", ["reference", "opensim"])
+def test_an_engine_picking_its_own_steps_refuses_a_t_max_past_its_bound(engine, tmp_path, capsys):
+    """--engine reference/opensim --t-max 1000 integrated 1000 s of a model that never lifts
+    off (hours, no step budget, a hang the hostile campaign found): one line, exit 2."""
+    out = tmp_path / "o"
+    assert main(["simulate", "--engine", engine, "--t-max", "1000", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"grf-mujoco: error: t_max = 1000.0 s: the {engine} engine integrates at most 10 s "
+        "(a stance lasts about 0.2 s)\n"
+    )
+    assert not out.exists()
+
+
+def test_a_reader_leaving_stdout_is_quiet_exit_141(tmp_path):
+    """`grf-mujoco simulate ... | head -1`: the pipe closed before the summary is printed
+    was a BrokenPipeError traceback; now quiet, 141 (128 + SIGPIPE), the outputs written."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "o"
+    cmd = [sys.executable, "-m", "grf_mujoco.cli", "simulate", "--t-max", "0.05", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    proc.stdout.close()  # the reader is gone before the first line
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 141 and err == ""
+    assert sorted(p.name for p in out.iterdir()) == [
+        "grf.csv",
+        "grf.png",
+        "metrics.json",
+        "params.json",
+    ]

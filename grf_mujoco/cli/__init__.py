@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from typing import NoReturn
 
@@ -90,6 +91,12 @@ def main(argv: list[str] | None = None) -> int:
     except OutputError as exc:  # e.g. the disk filled up while writing: nothing was written
         print(f"grf-mujoco: error: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:
+        # the reader of stdout left (`grf-mujoco ... | head`): quiet, as other Unix tools are;
+        # stdout to devnull so the interpreter's final flush does not raise again
+        # (141: 128 + SIGPIPE, as a shell reports it)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

@@ -27,7 +27,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from grf_mujoco import model as mjcf
-from grf_mujoco.checks import check_number, check_t_max
+from grf_mujoco.checks import check_number, check_solver_t_max, check_t_max
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.limits import check_foot_entered_ground, check_state
 from grf_mujoco.opensim.build import COLE_FORCE, build_osim, joint_name, load_osim, opensim_module
@@ -99,7 +99,7 @@ def simulate_opensim(
     Raises ParameterError (a bad argument, OpenSim missing) or SimulationError
     (the run failed: the time, the state, a suggestion).
     """
-    t_max = check_t_max(t_max, dt)
+    t_max = check_solver_t_max(check_t_max(t_max, dt), "opensim")
     accuracy = check_number("accuracy", accuracy, upper=1e-2)
     m, params, kind, clamp, mj_dt = _resolve(params, model, clamp)
     if not allow_unphysical:

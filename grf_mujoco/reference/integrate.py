@@ -26,7 +26,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from grf_mujoco import model as mjcf
-from grf_mujoco.checks import check_choice, check_number, check_t_max
+from grf_mujoco.checks import check_choice, check_number, check_solver_t_max, check_t_max
 from grf_mujoco.errors import ParameterError, SimulationError
 from grf_mujoco.ground import cole_force
 from grf_mujoco.limits import MAX_LEG_ANGLE, MAX_PENETRATION, MAX_STRETCH
@@ -315,7 +315,7 @@ def simulate_reference(
     solver failed, the equations overflowed or the state left the sane range).
     """
     check_choice("equations", equations, EQUATIONS)
-    t_max = check_t_max(t_max, dt)
+    t_max = check_solver_t_max(check_t_max(t_max, dt), "reference")
     params, kind, mjcf_dt, clamp = _resolve_model(params, model, clamp)
     if not allow_unphysical:
         check_plausible(params)
