@@ -284,7 +284,7 @@ def stance_set_of_shipped():
         (["--mass", "19.9"], "peaks at 8.97 BW (mass 19.9 kg, unit N)"),
         (
             ["--mass", "69", "--speed", "100"],
-            "fit: no start runs on this data (v0 = 27.7778 m/s: outside",
+            "--speed = 100 km/h: outside the plausible range 0..45 km/h",
         ),
     ],
 )
