@@ -31,6 +31,7 @@ from __future__ import annotations
 import copy
 import json
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -55,6 +56,7 @@ FIT_REFERENCE_RATE = 500.0  # stances/s of the raw rollout the fit target is sta
 Row = tuple[str, int, float, float]  # (path, stances, wall s, CPU s)
 
 
+TEMPS: list[Path] = []  # the commands' output folders
 CPU = [0.0]  # CPU s (all threads, this process and its children) of the last timed call
 
 
@@ -116,6 +118,7 @@ def many(params: list, cores: int, **kwargs) -> list:
 def cli(*args: str) -> tuple[float, str, Path]:
     """Run ``python -m grf_mujoco.cli ARGS --out TMP/o``: (wall s, last stdout line, out dir)."""
     tmp = Path(tempfile.mkdtemp(prefix="bench-"))
+    TEMPS.append(tmp)  # removed when ratios() ends
     out = tmp / "o"
     cmd = [sys.executable, "-m", "grf_mujoco.cli", *args, "--out", str(out)]
     wall, proc = timed(lambda: subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT))
@@ -279,12 +282,16 @@ def ratios(cores: int, *, quick: bool = False) -> tuple[str, dict[str, float]]:
     ]
     raw, floor = n / raw_w, n / floor_w
     start_s = interpreter_start()
-    rows += sweep_rows(cores, 1000 if quick else 10000, start_s)
-    rows += sensitivity_rows(cores, 64 if quick else 1024)
-    rows += reproduce_rows(cores)
-    fit, fit_s = fit_rows(quick)
-    rows += fit
-    rows += reference_rows(2 if quick else 4)
+    try:
+        rows += sweep_rows(cores, 1000 if quick else 10000, start_s)
+        rows += sensitivity_rows(cores, 64 if quick else 1024)
+        rows += reproduce_rows(cores)
+        fit, fit_s = fit_rows(quick)
+        rows += fit
+        rows += reference_rows(2 if quick else 4)
+    finally:
+        for tmp in TEMPS:
+            shutil.rmtree(tmp, ignore_errors=True)
     lines = [
         "| path | stances | wall s | stances/s | × raw rollout | × floor "
         "| CPU ms/stance | × raw rollout, CPU |",
