@@ -16,7 +16,7 @@ they have no horizontal GRF (``grf_x_n`` is None).
 
 Modules: :mod:`.lagrange` (the consistent equations), :mod:`.printed` (the
 printed ones), :mod:`.rhs` (the right-hand side, guarded against overflow),
-:mod:`.integrate` (the run).
+:mod:`.integrate` (the run), :mod:`.samples` (its dense solution and samples).
 """
 
 from grf_mujoco.reference.integrate import (

@@ -40,6 +40,7 @@ from grf_mujoco.params import (
 )
 from grf_mujoco.reference import lagrange, printed
 from grf_mujoco.reference.rhs import NonFiniteState, TooManyCalls, right_hand_side, run_failure
+from grf_mujoco.reference.samples import DenseState, count_samples, read_samples
 from grf_mujoco.result import ReferenceInfo, StanceResult, assemble_result
 
 EQUATIONS = ("lagrange", "printed")
@@ -50,37 +51,6 @@ DEFAULT_RTOL = 1e-10
 DEFAULT_ATOL = 1e-12  # m, m/s, rad, rad/s: states are O(1e-2..1)
 FIRST_STEP = 1e-8  # s: F grows like t^d (d < 1) from touchdown
 MAX_STEP = 1e-3  # s: no contact transient is skipped between two steps
-MAX_SAMPLES = 10_000_000  # output samples: bounds the memory of a run
-
-
-class DenseState:
-    """The continuous solution of a reference run, in the result's coordinates.
-
-    ``state(t)`` with t of shape (m,) returns (q, qd), each shape (m, n).
-    Picklable (it holds scipy's OdeSolution), so results can cross processes.
-    """
-
-    def __init__(self, solution, kind: str, equations: str, t_start: float, t_end: float):
-        self.solution = solution
-        self.kind = kind
-        self.equations = equations
-        self.t_start = float(t_start)
-        self.t_end = float(t_end)
-
-    def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        t = np.atleast_1d(np.asarray(t, dtype=float))
-        slack = 1e-12 * max(1.0, abs(self.t_end))  # grid times k·dt carry round-off
-        if t.size and (t.min() < self.t_start - slack or t.max() > self.t_end + slack):
-            raise ParameterError(
-                f"t = {t.min():g}..{t.max():g} s: outside the solution's "
-                f"{self.t_start:g}..{self.t_end:g} s"
-            )
-        Y = self.solution(np.clip(t, self.t_start, self.t_end)).T  # (m, 2·ndof)
-        ndof = Y.shape[1] // 2
-        y, yd = Y[:, :ndof], Y[:, ndof:]
-        if self.equations == "printed":
-            return printed.to_result_coords(self.kind, y, yd)
-        return y, yd
 
 
 def _resolve_model(params, model, clamp) -> tuple[Params, str, float | None, bool]:
@@ -235,47 +205,6 @@ def integrate(
     return DenseState(sol.sol, kind, equations, t0, t_stop), liftoff_t, int(calls[0])
 
 
-#: the sample spacing may exceed t_max up to this (a t_max shorter than one step runs to
-#: the first sample after it, as the engine's); beyond, the solver would integrate to k·dt
-#: far past t_max (dt = 1000 s: 1000 s of bouncing, hours of CPU) for samples no one asked for
-MAX_SPACING_PAST_T_MAX_S = 1e-3
-
-
-def _n_samples(t_max: float, dt: float) -> int:
-    if dt > max(t_max, MAX_SPACING_PAST_T_MAX_S):
-        raise ParameterError(
-            f"dt = {dt:g} s: the reference's sample spacing may not exceed the larger of "
-            f"t_max = {t_max:g} s and {MAX_SPACING_PAST_T_MAX_S:g} s"
-        )
-    ratio = t_max / dt - 1e-9  # inf where dt is subnormal: too many samples, not an overflow
-    if not ratio <= MAX_SAMPLES:
-        raise ParameterError(
-            f"t_max = {t_max:g} s with dt = {dt:g} s: {ratio:.3g} samples "
-            f"exceed {MAX_SAMPLES}; use a larger dt or a shorter t_max"
-        )
-    return int(math.ceil(ratio))
-
-
-def _samples(dense: DenseState, dt: float, n_samples: int, liftoff_t: float | None):
-    """(t, q, qd) at k·dt, as the engine's, ending at liftoff itself when there is one."""
-    t = dt * np.arange(n_samples + 1)
-    if liftoff_t is not None:
-        t = np.append(t[t < liftoff_t], liftoff_t)
-    q, qd = dense(t)
-    bad = ~(np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(qd), axis=1))
-    if bad.any():  # the interpolant of finite steps overflowed: never hand back NaN curves
-        i = int(np.argmax(bad))
-        raise SimulationError(
-            f"reference run failed at t = {t[i]:.5g} s: the dense output is not finite there; "
-            "check the parameters",
-            time=float(t[i]),
-            state=np.concatenate((q[i], qd[i])),
-        )
-    if liftoff_t is not None:
-        q[-1, 0] = 0.0  # the event's root up to its tolerance: the foot is at the ground
-    return t, q, qd
-
-
 def simulate_reference(
     params: Params | None = None,
     *,
@@ -322,7 +251,7 @@ def simulate_reference(
     if dt is None:
         dt = mjcf_dt if mjcf_dt is not None else mjcf.DEFAULT_DT
     dt = check_number("dt", dt, "s")
-    n_samples = _n_samples(t_max, dt)
+    n_samples = count_samples(t_max, dt)
     dense, liftoff_t, nfev = integrate(
         params,
         kind,
@@ -334,7 +263,7 @@ def simulate_reference(
         rtol=rtol,
         atol=atol,
     )
-    t, q, qd = _samples(dense, dt, n_samples, liftoff_t)
+    t, q, qd = read_samples(dense, dt, n_samples, liftoff_t)
     grf_x_n = None
     if kind == "5dof" and equations == "lagrange":
         force = cole_force(q[:, 0], qd[:, 0], *params.cole, clamp=clamp)
