@@ -1,12 +1,14 @@
 """Off-screen stance videos, one module per stage: which state each frame
 shows (:mod:`.frames`), where things go and what the words say
-(:mod:`.layout`), the 3D panels (:mod:`.scene`), the GRF trace
+(:mod:`.layout`), where the masses are drawn (:mod:`.drawn`), the 3D
+panels (:mod:`.scene`), the GRF trace
 (:mod:`.trace`), whole frames (:mod:`.compose`), the off-screen OpenGL
 context (:mod:`.gl`), MP4/GIF encoding (:mod:`.encode`) and the entry
 points (:mod:`.render`).  ``grf-mujoco render`` is :mod:`grf_mujoco.cli.render`.
 """
 
 from grf_mujoco.video.compose import FrameRenderer
+from grf_mujoco.video.drawn import drawn_fx, drawn_points
 from grf_mujoco.video.encode import FORMATS, encode, video_format
 from grf_mujoco.video.frames import (
     DEFAULT_FPS,
@@ -25,7 +27,6 @@ from grf_mujoco.video.layout import (
     parse_size,
 )
 from grf_mujoco.video.render import DEMO_VIDEO, VideoInfo, demo_stage, render_video
-from grf_mujoco.video.scene import drawn_fx, drawn_points
 from grf_mujoco.video.trace import HORIZONTAL_CAVEAT, TracePanel
 
 __all__ = [

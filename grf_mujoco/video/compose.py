@@ -15,6 +15,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from grf_mujoco.result import StanceResult
+from grf_mujoco.video.drawn import View, drawn_fx, drawn_points, mass_radius
 from grf_mujoco.video.frames import FramePlan
 from grf_mujoco.video.gl import RenderError, check_gl, gl_backend, gl_error
 from grf_mujoco.video.layout import (
@@ -35,10 +36,6 @@ from grf_mujoco.video.scene import (
     INSET_CENTER,
     INSET_HEIGHT,
     StanceScene,
-    View,
-    drawn_fx,
-    drawn_points,
-    mass_radius,
 )
 from grf_mujoco.video.trace import CURSOR_RGB, RUN_COLORS, Cursor, TracePanel, font, hex_rgb, wrap
 

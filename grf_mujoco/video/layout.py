@@ -14,7 +14,8 @@ from PIL import ImageFont
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.metrics import FRICTION_MIN_LOAD_BW
 from grf_mujoco.result import StanceResult
-from grf_mujoco.video.scene import ARROW_M_PER_BW, M2_SIDE, M4_ABOVE
+from grf_mujoco.video.drawn import M2_SIDE, M4_ABOVE
+from grf_mujoco.video.scene import ARROW_M_PER_BW
 from grf_mujoco.video.trace import HORIZONTAL_CAVEAT, wrap
 
 DEFAULT_SIZE = {"mp4": (960, 540), "gif": (640, 360)}
