@@ -60,7 +60,10 @@ MECHANISM_CAVEAT = (
 )
 #: the caveat where the samples below FRICTION_MIN_LOAD_BW are shaded (the explorer's page;
 #: grf_figure does not shade them: at the start of a stance they span 2-3 ms, too few to see)
-HORIZONTAL_CAVEAT = f"{MECHANISM_CAVEAT} (grey: vertical GRF < {FRICTION_MIN_LOAD_BW:g} BW)"
+HORIZONTAL_CAVEAT = (
+    f"{MECHANISM_CAVEAT}; required friction counts the samples with vertical GRF "
+    f">= {FRICTION_MIN_LOAD_BW:g} BW only"
+)
 
 
 def _changes(result: StanceResult) -> str:

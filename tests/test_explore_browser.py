@@ -23,6 +23,7 @@ sync_api = pytest.importorskip("playwright.sync_api")
 
 from grf_mujoco import PARAMETERS, make_params, simulate  # noqa: E402
 from grf_mujoco.explore import running  # noqa: E402
+from grf_mujoco.metrics import REQUIRED_FRICTION_NOTE  # noqa: E402
 from grf_mujoco.study.measured import CAVANAGH_LAFORTUNE_1980, stance_ensemble  # noqa: E402
 
 # Debian's chromium (Playwright cannot download its own here): skipped without it, a
@@ -139,6 +140,9 @@ def test_page_loads_with_every_control_and_the_default_run(page, browser):
     assert_shows(page, simulate(make_params(), ground="plugin"))
     assert page.locator("#grf-x").is_visible()
     assert "5-DOF mechanism: propulsive, then braking" in page.locator("#grf-x").text_content()
+    # required friction is named with what it is: the hinge mechanism's, not a runner's
+    label = page.locator("#metrics tr[data-key='required_friction'] td").first.text_content()
+    assert label == f"required friction ({REQUIRED_FRICTION_NOTE})"
     assert all(url.startswith(server.url) for url in page.requests), set(page.requests)
     assert page.problems == []
 

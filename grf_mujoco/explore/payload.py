@@ -21,7 +21,7 @@ from grf_mujoco.explore.state import (
     RunRequest,
 )
 from grf_mujoco.io.run_record import record_json, run_record
-from grf_mujoco.metrics import FRICTION_MIN_LOAD_BW
+from grf_mujoco.metrics import FRICTION_MIN_LOAD_BW, REQUIRED_FRICTION_NOTE
 from grf_mujoco.model import DEFAULT_DT, KINDS
 from grf_mujoco.params import (
     BODY_MASS_KG,
@@ -111,6 +111,7 @@ def schema() -> dict[str, Any]:
         },
         "horizontal_caveat": HORIZONTAL_CAVEAT,
         "friction_min_load_bw": FRICTION_MIN_LOAD_BW,
+        "metric_notes": {"required_friction": REQUIRED_FRICTION_NOTE},
         "files": list(FILES),
     }
 

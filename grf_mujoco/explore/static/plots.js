@@ -94,22 +94,6 @@
     await Plotly.react("grf", traces, layout, PLOT_CONFIG);
   }
 
-  function unloadedShapes(run) {
-    const low = X.schema.friction_min_load_bw;
-    const shapes = [];
-    let start = null;
-    run.t_s.forEach((t, i) => {
-      const under = run.grf_bw[i] < low;
-      if (under && start === null) start = t;
-      if ((!under || i === run.t_s.length - 1) && start !== null) {
-        shapes.push({ type: "rect", x0: start * 1000, x1: t * 1000, yref: "paper", y0: 0, y1: 1,
-                      fillcolor: "rgba(0,0,0,0.07)", line: { width: 0 } });
-        start = null;
-      }
-    });
-    return shapes;
-  }
-
   async function renderHorizontal() {
     const runs = [[X.pinned, "pinned"], [X.current, "current"]].filter(([r]) => r && r.grf_x_bw);
     const div = $("grf-x");
@@ -117,11 +101,10 @@
     if (div.hidden) { Plotly.purge(div); return; }
     const traces = runs.map(([r, w]) => ({ x: r.t_s.map((v) => v * 1000), y: r.grf_x_bw, mode: "lines", meta: w,
       name: `${w}: ${r.label}`, line: { color: COLORS[w], dash: w === "pinned" ? "dash" : "solid" } }));
-    const shapes = X.current && X.current.grf_x_bw ? unloadedShapes(X.current) : [];
     const layout = {
       title: { text: X.schema.horizontal_caveat.replace(/\n/g, "<br>"), font: { size: 11 } },
       xaxis: { title: { text: "time since touchdown (ms)" } }, uirevision: "grf-x",
-      yaxis: { title: { text: "horizontal GRF (BW, +forward)" } }, shapes, showlegend: false,
+      yaxis: { title: { text: "horizontal GRF (BW, +forward)" } }, showlegend: false,
       margin: { l: 55, r: 10, t: 48, b: 40 },
     };
     await Plotly.react(div, traces, layout, PLOT_CONFIG);
@@ -136,7 +119,9 @@
       const cv = c ? c[key] : null, pv = p ? p[key] : null;
       if (cv === null && pv === null && key.includes("grf_x")) continue;
       const diff = cv !== null && pv !== null && p ? fmt(cv - pv, scale, digits) : "";
-      rows.push(el("tr", { "data-key": key }, el("td", { text: label }), el("td", { text: unit }),
+      const note = X.schema.metric_notes[key];  // e.g. what required friction is, and is not
+      rows.push(el("tr", { "data-key": key }, el("td", { text: note ? `${label} (${note})` : label }),
+        el("td", { text: unit }),
         el("td", { class: "current", "data-key": key, "data-value": JSON.stringify(cv), text: fmt(cv, scale, digits) }),
         el("td", { class: "pinned", "data-value": JSON.stringify(pv), text: p ? fmt(pv, scale, digits) : "" }),
         el("td", { class: "change", text: diff })));
