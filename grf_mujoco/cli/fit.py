@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from grf_mujoco.engine.accuracy import DEFAULT_TOL_BW
 from grf_mujoco.errors import ParameterError
@@ -19,6 +20,9 @@ from grf_mujoco.params import (
     parse_assignments,
     parse_number,
 )
+
+if TYPE_CHECKING:
+    from grf_mujoco.fit.result import FitResult
 
 
 def parse_bounds(texts: list[str]) -> dict[str, tuple[float, float]]:
@@ -49,17 +53,9 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     from grf_mujoco.checks import check_number
     from grf_mujoco.fit import DEFAULT_MAX_NFEV, fit
     from grf_mujoco.fit.priors import DEFAULT_PRIOR_BW
-    from grf_mujoco.fit.report import (
-        OUTPUTS,
-        fit_csv,
-        fit_figure,
-        fit_json,
-        fit_markdown,
-        params_json,
-    )
+    from grf_mujoco.fit.report import OUTPUTS
     from grf_mujoco.forceplate import Detection
-    from grf_mujoco.io.outputs import check_out_dir, write_files
-    from grf_mujoco.plots import save_png
+    from grf_mujoco.io.outputs import check_out_dir
 
     check_number("--mass", args.mass, "kg")
     free = None if args.free is None else [n.strip() for n in args.free.split(",") if n.strip()]
@@ -98,18 +94,34 @@ def _cmd_fit(args: argparse.Namespace) -> int:
         tol_bw=args.tol_bw,
         progress=None,
     )
+    _write_outputs(fr, args.out, overwrite=args.overwrite)
+    _print_summary(fr)
+    print(f"wrote {', '.join(str(Path(args.out) / n) for n in OUTPUTS)}")
+    return 0
+
+
+def _write_outputs(fr: FitResult, out: Path, *, overwrite: bool) -> None:
+    """fit.json, fit.csv, params.json, fit.png and fit.md into ``out``."""
+    from grf_mujoco.fit.report import fit_csv, fit_figure, fit_json, fit_markdown, params_json
+    from grf_mujoco.io.outputs import write_files
+    from grf_mujoco.plots import save_png
+
     fig = fit_figure(fr)
     write_files(
-        args.out,
+        out,
         {
             "fit.json": fit_json(fr),
             "fit.csv": fit_csv(fr),
-            "params.json": params_json(fr, path_hint=str(Path(args.out) / "params.json")),
+            "params.json": params_json(fr, path_hint=str(Path(out) / "params.json")),
             "fit.png": lambda path: save_png(fig, path),
             "fit.md": fit_markdown(fr),
         },
-        overwrite=args.overwrite,
+        overwrite=overwrite,
     )
+
+
+def _print_summary(fr: FitResult) -> None:
+    """The fit's RMSE (each trial's too), its starts and what is identifiable, on stdout."""
     n_steps = sum(tf.stances.n_steps for tf in fr.trials)
     print(
         f"fit of {', '.join(fr.space.names)} to {n_steps} stances in {len(fr.trials)} trial(s): "
@@ -126,8 +138,6 @@ def _cmd_fit(args: argparse.Namespace) -> int:
             or "none"
         )
     )
-    print(f"wrote {', '.join(str(Path(args.out) / n) for n in OUTPUTS)}")
-    return 0
 
 
 def _check_speeds(speeds: list[float]) -> None:

@@ -314,6 +314,48 @@ def _fmt(v: float | None, spec: str = ".4g") -> str:
     return "–" if v is None else format(v, spec)
 
 
+def _parameter_table(fr: FitResult, rec: dict) -> list[str]:
+    """fit.md's table of the fitted parameters, and the identifiability rule under it."""
+    ident = rec["identifiability"]["parameters"]
+    lines = [
+        "",
+        "| parameter | unit | start | fitted | stderr | range over the band | "
+        "identifiable | bounds |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    values = fr.values
+    for n, err in zip(fr.space.names, fr.stderr):
+        lo, hi = rec["bounds"][n]
+        flag = " (at bound)" if n in fr.at_bound else ""
+        unit = PARAMETERS[base_name(n)].unit if base_name(n) in PARAMETERS else "1"
+        r = ident[n]
+        lines.append(
+            f"| {n} | {unit} | {_fmt(rec['start'][n])} | {_fmt(values[n])}{flag} | "
+            f"{_fmt(_clean(float(err)), '.2g')} | {_fmt(r['range'][0])}..{_fmt(r['range'][1])} | "
+            f"{'yes' if r['identifiable'] else 'no: ' + r['reason']} | {lo:g}..{hi:g} |"
+        )
+    return [*lines, "", f"Identifiable: {rec['identifiability']['rule']}."]
+
+
+def _landmark_table(fr: FitResult, rec: dict) -> list[str]:
+    """fit.md's table of the measured landmarks against the fit's and the preset's."""
+    lines = [
+        "",
+        f"Measured landmarks: on the {_cutoff(fr)} curves, medians over the stances that "
+        f"have them (none where fewer than {MIN_LANDMARK_SHARE:.0%} do).",
+        "",
+        "| landmark | measured | stances with it | fit | error | preset |",
+        "|---|---|---|---|---|---|",
+    ]
+    for key, row in rec["peaks"].items():
+        lines.append(
+            f"| {key} | {_fmt(row['measured'])} | {row['measured_n']} of "
+            f"{fr.stances.n_steps} | {_fmt(row['model'])} | "
+            f"{_fmt(row['error'])} | {_fmt(rec['peaks_preset'][key]['model'])} |"
+        )
+    return lines
+
+
 def fit_markdown(fr: FitResult) -> str:
     """The short report, ``fit.md``."""
     rec = fit_record(fr)
@@ -339,40 +381,8 @@ def fit_markdown(fr: FitResult) -> str:
             f"| {tf.label} | {tf.stances.n_steps} | {tf.stances.mean_stance_s * 1e3:.0f} | "
             f"{aerial} | {tf.rmse_bw:.3f} | {tf.rmse_bw_start:.3f} |"
         )
-    ident = rec["identifiability"]["parameters"]
-    lines += [
-        "",
-        "| parameter | unit | start | fitted | stderr | range over the band | "
-        "identifiable | bounds |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    values = fr.values
-    for n, err in zip(fr.space.names, fr.stderr):
-        lo, hi = rec["bounds"][n]
-        flag = " (at bound)" if n in fr.at_bound else ""
-        unit = PARAMETERS[base_name(n)].unit if base_name(n) in PARAMETERS else "1"
-        r = ident[n]
-        lines.append(
-            f"| {n} | {unit} | {_fmt(rec['start'][n])} | {_fmt(values[n])}{flag} | "
-            f"{_fmt(_clean(float(err)), '.2g')} | {_fmt(r['range'][0])}..{_fmt(r['range'][1])} | "
-            f"{'yes' if r['identifiable'] else 'no: ' + r['reason']} | {lo:g}..{hi:g} |"
-        )
-    lines += [
-        "",
-        f"Identifiable: {rec['identifiability']['rule']}.",
-        "",
-        f"Measured landmarks: on the {_cutoff(fr)} curves, medians over the stances that "
-        f"have them (none where fewer than {MIN_LANDMARK_SHARE:.0%} do).",
-        "",
-        "| landmark | measured | stances with it | fit | error | preset |",
-        "|---|---|---|---|---|---|",
-    ]
-    for key, row in rec["peaks"].items():
-        lines.append(
-            f"| {key} | {_fmt(row['measured'])} | {row['measured_n']} of "
-            f"{fr.stances.n_steps} | {_fmt(row['model'])} | "
-            f"{_fmt(row['error'])} | {_fmt(rec['peaks_preset'][key]['model'])} |"
-        )
+    lines += _parameter_table(fr, rec)
+    lines += _landmark_table(fr, rec)
     lines += [
         "",
         f"Standard errors are from the data rows of the Jacobian at the fit (condition "

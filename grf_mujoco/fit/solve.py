@@ -197,6 +197,49 @@ def fit(
         dict(column=column, rate_hz=rate_hz, unit=unit),
         dict(stance_options or {}, detection=detection),
     )
+    evaluate = _evaluator(
+        trials,
+        speed_kmh=speed_kmh,
+        preset=preset,
+        sole=sole,
+        overrides=overrides,
+        model=model,
+        mass_kg=mass_kg,
+        free=free,
+        bounds=bounds,
+        allow_unphysical=allow_unphysical,
+        touchdown=touchdown,
+        per_trial=per_trial,
+        impact_weight=impact_weight,
+        tol_bw=tol_bw,
+        prior_bw=prior_bw,
+    )
+    space = evaluate.space
+    with progress_bar(starts * max_nfev, enabled=progress, label="fit", unit="evaluations") as bar:
+        wave = functools.partial(_solve_wave, evaluate, bar=bar, max_nfev=max_nfev)
+        outcomes = run_waves(wave, start_points(space, seed=seed), starts)
+    return _finish(evaluate, tuple(outcomes), trials, model, touchdown, starts, t0)
+
+
+def _evaluator(
+    trials: Sequence[StanceSet],
+    *,
+    speed_kmh: float | Sequence[float] | None,
+    preset: str,
+    sole: str,
+    overrides: Mapping[str, float] | None,
+    model: str,
+    mass_kg: float,
+    free: Sequence[str] | None,
+    bounds: Mapping[str, tuple[float, float]] | None,
+    allow_unphysical: bool,
+    touchdown: str,
+    per_trial: Sequence[str] | None,
+    impact_weight: float,
+    tol_bw: float,
+    prior_bw: float,
+) -> Evaluator:
+    """The fit's objective: each trial's start, the parameter space, the targets, the priors."""
     one_speed = speed_kmh if isinstance(speed_kmh, (int, float)) else None  # else each trial's
     trial_starts = _trial_starts(
         trials,
@@ -227,13 +270,9 @@ def fit(
     targets = [make_target(st, impact_weight=impact_weight) for st in trials]
     tol_bw = check_number("tol_bw", tol_bw, "BW")
     priors = make_priors(space, prior_bw=prior_bw)
-    evaluate = Evaluator(
+    return Evaluator(
         space, targets, model=model, allow_unphysical=allow_unphysical, tol_bw=tol_bw, priors=priors
     )
-    with progress_bar(starts * max_nfev, enabled=progress, label="fit", unit="evaluations") as bar:
-        wave = functools.partial(_solve_wave, evaluate, bar=bar, max_nfev=max_nfev)
-        outcomes = run_waves(wave, start_points(space, seed=seed), starts)
-    return _finish(evaluate, tuple(outcomes), trials, model, touchdown, starts, t0)
 
 
 def _solve_wave(

@@ -239,73 +239,91 @@ def generate_source() -> str:
     """The text of ``_eom_generated.py``, derived afresh."""
     parts = [_HEADER.format(sympy_version=sp.__version__, param_names=PARAM_NAMES, coords=COORDS)]
     for kind in ("4dof", "5dof"):
-        eq = derive(kind)
-        n = len(eq["q"])
-        parts.append(
-            _function(
-                f"mass_matrix_{kind}",
-                ("q", "p"),
-                kind,
-                list(eq["M"]),
-                (n, n),
-                f"Mass matrix M(q) of the {kind} mechanism, shape (..., {n}, {n}).",
-            )
-        )
-        parts.append(
-            _function(
-                f"forces_{kind}",
-                ("q", "qd", "F", "p"),
-                kind,
-                list(eq["f"]),
-                (n,),
-                f"f(q, q̇, F) with M·q̈ = f ({kind}): springs, dampers, gravity, "
-                f"velocity terms and F on x1; shape (..., {n}).",
-            )
-        )
-        parts.append(
-            _function(
-                f"kinetic_energy_{kind}",
-                ("q", "qd", "p"),
-                kind,
-                [eq["T"]],
-                (),
-                f"Kinetic energy T (J) of the {kind} mechanism, shape (...).",
-            )
-        )
-        parts.append(
-            _function(
-                f"potential_energy_{kind}",
-                ("q", "p"),
-                kind,
-                [eq["V"]],
-                (),
-                f"Potential energy V (J): gravity (z from the touchdown foot point) "
-                f"and springs, {kind}; shape (...).",
-            )
-        )
-        parts.append(
-            _function(
-                f"dissipated_power_{kind}",
-                ("q", "qd", "p"),
-                kind,
-                [eq["P_diss"]],
-                (),
-                f"Power (W) the dampers c1, c2, c4 dissipate, {kind}; shape (...).",
-            )
-        )
-        if kind == "5dof":
-            parts.append(
-                _function(
-                    "horizontal_grf_5dof",
-                    ("q", "qd", "qdd", "p"),
-                    kind,
-                    [eq["Fx"]],
-                    (),
-                    "Horizontal force (N, +x forward) of the world on the foot: the rate "
-                    "of the point masses' horizontal momentum; shape (...).",
-                )
-            )
+        parts += _kind_functions(kind)
     return "\n\n".join(p.rstrip("\n") + "\n" for p in parts)
+
+
+def _kind_functions(kind: str) -> list[str]:
+    """The generated functions of one mechanism, in the module's order."""
+    eq = derive(kind)
+    return _dynamics_functions(kind, eq) + _energy_functions(kind, eq)
+
+
+def _dynamics_functions(kind: str, eq: dict) -> list[str]:
+    """M(q) and f(q, q̇, F) of one mechanism."""
+    n = len(eq["q"])
+    parts: list[str] = []
+    parts.append(
+        _function(
+            f"mass_matrix_{kind}",
+            ("q", "p"),
+            kind,
+            list(eq["M"]),
+            (n, n),
+            f"Mass matrix M(q) of the {kind} mechanism, shape (..., {n}, {n}).",
+        )
+    )
+    parts.append(
+        _function(
+            f"forces_{kind}",
+            ("q", "qd", "F", "p"),
+            kind,
+            list(eq["f"]),
+            (n,),
+            f"f(q, q̇, F) with M·q̈ = f ({kind}): springs, dampers, gravity, "
+            f"velocity terms and F on x1; shape (..., {n}).",
+        )
+    )
+    return parts
+
+
+def _energy_functions(kind: str, eq: dict) -> list[str]:
+    """T, V, the dampers' power and (5-DOF) the horizontal GRF of one mechanism."""
+    parts: list[str] = []
+    parts.append(
+        _function(
+            f"kinetic_energy_{kind}",
+            ("q", "qd", "p"),
+            kind,
+            [eq["T"]],
+            (),
+            f"Kinetic energy T (J) of the {kind} mechanism, shape (...).",
+        )
+    )
+    parts.append(
+        _function(
+            f"potential_energy_{kind}",
+            ("q", "p"),
+            kind,
+            [eq["V"]],
+            (),
+            f"Potential energy V (J): gravity (z from the touchdown foot point) "
+            f"and springs, {kind}; shape (...).",
+        )
+    )
+    parts.append(
+        _function(
+            f"dissipated_power_{kind}",
+            ("q", "qd", "p"),
+            kind,
+            [eq["P_diss"]],
+            (),
+            f"Power (W) the dampers c1, c2, c4 dissipate, {kind}; shape (...).",
+        )
+    )
+    if kind == "5dof":
+        parts.append(
+            _function(
+                "horizontal_grf_5dof",
+                ("q", "qd", "qdd", "p"),
+                kind,
+                [eq["Fx"]],
+                (),
+                "Horizontal force (N, +x forward) of the world on the foot: the rate "
+                "of the point masses' horizontal momentum; shape (...).",
+            )
+        )
+    return parts
 
 
 def main(argv: list[str] | None = None) -> int:
