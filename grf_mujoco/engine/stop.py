@@ -146,7 +146,9 @@ class Progress:
 
     def sensors(self, end: int) -> np.ndarray:
         """The recorded sensor rows of samples 0..end (fewer if not yet computed),
-        (≤ end + 1, nsensordata)."""
+        (≤ end + 1, nsensordata); only for a model with sensors, once a chunk is recorded."""
+        if self._sensors is None:
+            raise ValueError("no sensor rows recorded: the model has none, or no chunk ran yet")
         return self._sensors[: min(end + 1, self.n)]
 
     def append(self, states: np.ndarray, sensors: np.ndarray | None) -> None:
