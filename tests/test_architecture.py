@@ -74,13 +74,6 @@ def _docstring_lines(body: list[ast.stmt]) -> int:
     return 0
 
 
-def _is_option_table(path: Path, name: str) -> bool:
-    """A CLI command's option declarations (``add_parser``, ``add_*_options``): exempt."""
-    return path.parts[0] == "cli" and (
-        name == "add_parser" or (name.startswith("add_") and name.endswith("_options"))
-    )
-
-
 def test_no_module_or_function_past_the_limit():
     too_long: list[str] = []
     for path in modules():
@@ -93,8 +86,6 @@ def test_no_module_or_function_past_the_limit():
             too_long.append(f"{path}: {lines} lines (limit {MAX_MODULE_LINES})")
         for node in ast.walk(tree):
             if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                continue
-            if _is_option_table(path, node.name):
                 continue
             length = (node.end_lineno or node.lineno) - node.lineno + 1
             length -= _docstring_lines(node.body)

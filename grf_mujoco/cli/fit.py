@@ -151,12 +151,8 @@ def _check_speeds(speeds: list[float]) -> None:
             )
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "fit",
-        help="fit model parameters to force-plate data; write fit.json, "
-        "fit.csv, params.json, fit.png, fit.md",
-    )
+def _add_data_options(p: argparse.ArgumentParser) -> None:
+    """The force-plate files, the runner's mass and speed."""
     p.add_argument(
         "--data",
         nargs="+",
@@ -178,6 +174,10 @@ def add_parser(sub) -> None:
         "or once per file in order; default: the file name's (Fukuchi et al. 2017 "
         "names), else the preset's omega0",
     )
+
+
+def _add_target_options(p: argparse.ArgumentParser) -> None:
+    """What the fit matches: the touchdown law, the priors, the curves' filtering."""
     p.add_argument(
         "--touchdown",
         default="flight",
@@ -212,6 +212,10 @@ def add_parser(sub) -> None:
         action="store_true",
         help="fit the low-pass filtered mean (default: the unfiltered one)",
     )
+
+
+def _add_start_options(p: argparse.ArgumentParser) -> None:
+    """The model, its start and which parameters are free, within which bounds."""
     p.add_argument("--model", default="5dof", choices=list(KINDS), help="default 5dof")
     p.add_argument(
         "--preset",
@@ -241,6 +245,10 @@ def add_parser(sub) -> None:
         metavar="NAME=LO:HI",
         help="bounds of free parameters, user units (default: docs/fitting.md)",
     )
+
+
+def _add_solver_options(p: argparse.ArgumentParser) -> None:
+    """The residual's weights and the least-squares starts."""
     p.add_argument(
         "--impact-weight",
         type=float,
@@ -264,6 +272,10 @@ def add_parser(sub) -> None:
         help="residual evaluations a start (default: grf_mujoco.fit.DEFAULT_MAX_NFEV)",
     )
     p.add_argument("--seed", type=int, default=0, help="of the extra starts (default 0)")
+
+
+def _add_reading_options(p: argparse.ArgumentParser) -> None:
+    """How the files are read and the stances found."""
     p.add_argument(
         "--column",
         default=None,
@@ -292,6 +304,19 @@ def add_parser(sub) -> None:
         metavar="N",
         help=f"stance detection: lower level (default {DEFAULT_OFF_N:g} N)",
     )
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "fit",
+        help="fit model parameters to force-plate data; write fit.json, "
+        "fit.csv, params.json, fit.png, fit.md",
+    )
+    _add_data_options(p)
+    _add_target_options(p)
+    _add_start_options(p)
+    _add_solver_options(p)
+    _add_reading_options(p)
     p.add_argument(
         "--tol",
         type=float,

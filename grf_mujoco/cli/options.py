@@ -24,19 +24,8 @@ _DEFAULT_OMEGA0_DEG_S = _DEFAULT.omega0_effective / DEG
 _DEFAULT_SPEED_KMH = -_DEFAULT.omega0_effective * _DEFAULT.R3 / KMH
 
 
-def add_simulate_options(
-    p: argparse.ArgumentParser,
-    *,
-    model: bool = True,
-    tol: float | None = DEFAULT_TOL_BW,
-    t_max: float = DEFAULT_T_MAX,
-) -> None:
-    """The options every simulating subcommand shares (``tol``, ``t_max``: this command's defaults;
-    ``tol`` None: a command that steps at dt, without ``--tol``)."""
-    if model:
-        p.add_argument(
-            "--model", default="5dof", help="4dof, 5dof, or a path to an MJCF file (default 5dof)"
-        )
+def _add_parameter_options(p: argparse.ArgumentParser) -> None:
+    """The run's parameters: preset, sole, speed and single overrides."""
     p.add_argument(
         "--preset", default=DEFAULT_PRESET, help=f"{', '.join(PRESETS)} (default {DEFAULT_PRESET})"
     )
@@ -61,6 +50,45 @@ def add_simulate_options(
         "names: " + " ".join(PARAMETERS) + " (theta0 in deg, omega0 in deg/s, v0 in m/s, "
         "ka/kk in N*m/rad/kg, the rest SI; theta0, omega0, v0: 5-DOF only)",
     )
+
+
+def _add_engine_options(p: argparse.ArgumentParser) -> None:
+    """How the engine runs: the integrator, the clamp, the ground, the plausibility check."""
+    p.add_argument(
+        "--integrator",
+        default=None,
+        choices=list(INTEGRATORS),
+        help="MuJoCo integrator (default RK4)",
+    )
+    p.add_argument("--no-clamp", action="store_true", help="do not clip the ground force at F >= 0")
+    p.add_argument(
+        "--ground",
+        default=None,
+        choices=["callback", "plugin"],
+        help="apply the Cole force by the native plugin (default) or a Python callback",
+    )
+    p.add_argument(
+        "--allow-unphysical",
+        action="store_true",
+        help="run parameters outside a running human's bounds (refused by default; "
+        "the ranges: docs/parameters.md)",
+    )
+
+
+def add_simulate_options(
+    p: argparse.ArgumentParser,
+    *,
+    model: bool = True,
+    tol: float | None = DEFAULT_TOL_BW,
+    t_max: float = DEFAULT_T_MAX,
+) -> None:
+    """The options every simulating subcommand shares (``tol``, ``t_max``: this command's defaults;
+    ``tol`` None: a command that steps at dt, without ``--tol``)."""
+    if model:
+        p.add_argument(
+            "--model", default="5dof", help="4dof, 5dof, or a path to an MJCF file (default 5dof)"
+        )
+    _add_parameter_options(p)
     if tol is not None:
         p.add_argument(
             "--tol",
@@ -88,25 +116,7 @@ def add_simulate_options(
         metavar="SECONDS",
         help=f"end of the run without liftoff (default {t_max:g} s)",
     )
-    p.add_argument(
-        "--integrator",
-        default=None,
-        choices=list(INTEGRATORS),
-        help="MuJoCo integrator (default RK4)",
-    )
-    p.add_argument("--no-clamp", action="store_true", help="do not clip the ground force at F >= 0")
-    p.add_argument(
-        "--ground",
-        default=None,
-        choices=["callback", "plugin"],
-        help="apply the Cole force by the native plugin (default) or a Python callback",
-    )
-    p.add_argument(
-        "--allow-unphysical",
-        action="store_true",
-        help="run parameters outside a running human's bounds (refused by default; "
-        "the ranges: docs/parameters.md)",
-    )
+    _add_engine_options(p)
 
 
 def params_from_args(args: argparse.Namespace):

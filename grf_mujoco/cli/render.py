@@ -147,16 +147,8 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
-    """Register ``grf-mujoco render``."""
-    p = sub.add_parser(
-        "render",
-        help="render a stance video (MP4 or GIF) off-screen",
-        description="Simulate one stance (or two, --compare) and render it as a "
-        "slow-motion video: masses, springs, dampers, GRF arrows, "
-        "contact close-up and the GRF trace with a moving cursor.",
-    )
-    add_simulate_options(p)
+def _add_video_options(p: argparse.ArgumentParser) -> None:
+    """What the video shows: the compared run, slow motion, frames, size, end, GIF, shadows."""
     p.add_argument(
         "--compare",
         default=None,
@@ -201,6 +193,19 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="MuJoCo shadows and reflections (several times slower)",
     )
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register ``grf-mujoco render``."""
+    p = sub.add_parser(
+        "render",
+        help="render a stance video (MP4 or GIF) off-screen",
+        description="Simulate one stance (or two, --compare) and render it as a "
+        "slow-motion video: masses, springs, dampers, GRF arrows, "
+        "contact close-up and the GRF trace with a moving cursor.",
+    )
+    add_simulate_options(p)
+    _add_video_options(p)
     p.add_argument(
         "--out",
         type=Path,

@@ -56,21 +56,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "reproduce",
-        help="Figures 3 and 4 of Andrade et al. 2015, its claims tested, measured data",
-        description="Run the study of Andrade et al. 2015 (ka, kk and speed series, both soles, "
-        "4-DOF comparison) and write its figures, a metrics table and a claims report to "
-        "--out (default renders/), replacing this command's own files there.",
-    )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=DEFAULT_OUT,
-        metavar="DIR",
-        help="output folder (default renders/)",
-    )
+def _add_case_options(p: argparse.ArgumentParser) -> None:
+    """The engines, soles, speeds and stiffnesses reproduced."""
     p.add_argument(
         "--engines",
         default=None,
@@ -96,6 +83,10 @@ def add_parser(sub) -> None:
         metavar="V,...",
         help="kk series, N*m/rad/kg (default 6.06,8.46,13.86)",
     )
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    """The preset, the runs' duration and step, the measured trial, the sensitivity sample."""
     p.add_argument(
         "--preset", default=DEFAULT_PRESET, help=f"parameter preset (default {DEFAULT_PRESET})"
     )
@@ -126,5 +117,24 @@ def add_parser(sub) -> None:
         help="Sobol' base points of the global check of claim 5 (speed, a, ka, kk "
         f"varied at once; N*6 runs; default {DEFAULT_PAPER_N}, 0 leaves it out)",
     )
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "reproduce",
+        help="Figures 3 and 4 of Andrade et al. 2015, its claims tested, measured data",
+        description="Run the study of Andrade et al. 2015 (ka, kk and speed series, both soles, "
+        "4-DOF comparison) and write its figures, a metrics table and a claims report to "
+        "--out (default renders/), replacing this command's own files there.",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=DEFAULT_OUT,
+        metavar="DIR",
+        help="output folder (default renders/)",
+    )
+    _add_case_options(p)
+    _add_run_options(p)
     add_pool_options(p)
     p.set_defaults(func=_cmd_reproduce)

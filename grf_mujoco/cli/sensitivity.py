@@ -137,16 +137,8 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "sensitivity",
-        help="global sensitivity (Sobol' or Morris) of the GRF metrics to "
-        "parameters; write indices.csv, heatmap.png, summary.md",
-        description="Sample the --params over their ranges (SALib), run every sample through "
-        "the batched fast path and write each GRF metric's Sobol' indices (S1, ST "
-        "with 95 % intervals; S2) or Morris mu* to --out (docs/sensitivity.md).",
-    )
-    add_simulate_options(p, t_max=SENSITIVITY_T_MAX, tol=STUDY_TOL_BW)
+def _add_sample_options(p: argparse.ArgumentParser) -> None:
+    """What is varied and how it is sampled: the parameters, ranges, n, method, seed."""
     p.add_argument(
         "--params",
         required=True,
@@ -178,6 +170,10 @@ def add_parser(sub) -> None:
         f"(the cheap screen); default {DEFAULT_METHOD}",
     )
     p.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"default {DEFAULT_SEED}")
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    """How the sample runs: second-order indices, missing runs, chunks, the scheduler."""
     p.add_argument(
         "--second-order",
         action=argparse.BooleanOptionalAction,
@@ -206,6 +202,20 @@ def add_parser(sub) -> None:
         metavar="ADDRESS",
         help="run the chunks on a Dask distributed cluster at ADDRESS",
     )
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "sensitivity",
+        help="global sensitivity (Sobol' or Morris) of the GRF metrics to "
+        "parameters; write indices.csv, heatmap.png, summary.md",
+        description="Sample the --params over their ranges (SALib), run every sample through "
+        "the batched fast path and write each GRF metric's Sobol' indices (S1, ST "
+        "with 95 % intervals; S2) or Morris mu* to --out (docs/sensitivity.md).",
+    )
+    add_simulate_options(p, t_max=SENSITIVITY_T_MAX, tol=STUDY_TOL_BW)
+    _add_sample_options(p)
+    _add_run_options(p)
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     p.add_argument("--overwrite", action="store_true", help="replace existing outputs in --out")
     add_progress_option(p)

@@ -42,13 +42,8 @@ def _floats(text: str) -> list[float]:
         raise ParameterError(f"{text!r}: expected comma-separated numbers") from None
 
 
-def add_parser(subparsers) -> None:
-    p = subparsers.add_parser(
-        "validate",
-        help="cross-validate the MuJoCo engine against the reference integrator",
-        description="Cross-validate the MuJoCo engine against the scipy reference integrator "
-        "over a grid of models, soles and speeds, at several time steps and integrators.",
-    )
+def _add_case_options(p: argparse.ArgumentParser) -> None:
+    """The cases compared: preset, model, sole, speeds."""
     p.add_argument(
         "--preset",
         action="append",
@@ -76,6 +71,10 @@ def add_parser(subparsers) -> None:
         metavar="KMH,...",
         help="running speeds for the 5-DOF model (default the paper's)",
     )
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    """How each case runs: steps, integrators, duration, tolerance, ground, workers."""
     p.add_argument(
         "--dts",
         default=",".join(f"{v:g}" for v in DEFAULT_DTS),
@@ -115,6 +114,17 @@ def add_parser(subparsers) -> None:
         default=min(2, os.cpu_count() or 1),
         help="worker processes (default min(2, CPUs))",
     )
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "validate",
+        help="cross-validate the MuJoCo engine against the reference integrator",
+        description="Cross-validate the MuJoCo engine against the scipy reference integrator "
+        "over a grid of models, soles and speeds, at several time steps and integrators.",
+    )
+    _add_case_options(p)
+    _add_run_options(p)
     add_progress_option(p)
     p.add_argument(
         "--out",
