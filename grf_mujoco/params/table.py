@@ -126,5 +126,5 @@ def check_value(name: str, value: Any, *, si: bool) -> None:
         )
     if rule == "angle":
         limit = MAX_THETA0 if si else MAX_THETA0 / info.to_si
-        if abs(value) > limit:
+        if not -limit <= value <= limit:  # abs(value) > limit (abs of a numpy scalar is untyped)
             raise ParameterError(f"{where}: must be within +-{MAX_THETA0 / DEG:g} deg")
