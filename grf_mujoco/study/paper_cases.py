@@ -84,6 +84,11 @@ class Case:
         }
 
 
+def _is_default(value: float, default: float | None) -> bool:
+    """Whether an override equals its preset value (never for one the preset leaves unset)."""
+    return default is not None and math.isclose(value, default)
+
+
 def make_case(
     engine: str,
     model: str,
@@ -100,7 +105,7 @@ def make_case(
     defaults = PRESETS[preset]  # SI; only ka and kk come here, whose SI is the user unit
     # overrides equal to the preset are dropped, so the ka and kk series'
     # middle case and the table3 case are one run, not three
-    kept = {k: float(v) for k, v in over.items() if not math.isclose(v, defaults[k])}
+    kept = {k: float(v) for k, v in over.items() if not _is_default(v, defaults[k])}
     spec = CaseSpec(
         preset=preset,
         sole=sole,
