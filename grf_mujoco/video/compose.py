@@ -52,14 +52,15 @@ def frame_view(plan: FramePlan, layout: Layout) -> View:
     xs, ys = [], []  # image-plane coordinates (m) of everything drawn
     for res, q, fz, fx in zip(plan.results, plan.q, plan.grf_bw, plan.grf_x_bw):
         fz = np.nan_to_num(fz)  # NaN after a run's end: no arrow there
-        fx = None if fx is None else drawn_fx(fz, np.nan_to_num(fx))
+        shown_fx = None if fx is None else drawn_fx(fz, np.nan_to_num(fx))
         pts = drawn_points(res, q)
         radius = {name: mass_radius(getattr(res.params, name)) for name in ("m2", "m3", "m4")}
         for name, r in radius.items():
             xs += [pts[name][:, 0] - r - 0.02, pts[name][:, 0] + r + 0.02]
             ys += [pts[name][:, 1] * up_z - r, pts[name][:, 1] * up_z + r + 0.02]
         xs += [np.array([FOOT_X[0] - 0.05, FOOT_X[1] + 0.02])]
-        xs += [ARROW_X + np.minimum(fx, 0.0) * ARROW_M_PER_BW - 0.03] if fx is not None else []
+        if shown_fx is not None:
+            xs += [ARROW_X + np.minimum(shown_fx, 0.0) * ARROW_M_PER_BW - 0.03]
         ys += [np.array([0.6 * -up_y])]  # a strip of floor in front of the foot
         ys += [ARROW_Y * up_y + fz * ARROW_M_PER_BW * up_z]
     xs_all, ys_all = (
