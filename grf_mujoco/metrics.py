@@ -175,7 +175,8 @@ def _highest(
 ) -> tuple[float, float]:
     """(value, time) of the highest GRF: the highest sample's vertex, or a refined peak above
     it (two nearly equal maxima: the vertices decide)."""
-    return max([_vertex(t, y, i_peak)] + [(v, at) for v, at in peaks if v is not None])
+    refined = [(v, at) for v, at in peaks if v is not None and at is not None]  # None together
+    return max([_vertex(t, y, i_peak), *refined])
 
 
 def _first_after(indices: np.ndarray, after: int) -> int | None:
@@ -214,8 +215,8 @@ def _loading_rates(
     t: np.ndarray, y: np.ndarray, i_imp: int | None, peak: float | None
 ) -> tuple[float | None, float | None]:
     """(mean, max) loading rate (BW/s) over the 20-80 % rise to the impact peak (sample i_imp,
-    its vertex's value ``peak``)."""
-    if i_imp is None:
+    its vertex's value ``peak``; both None when there is none)."""
+    if i_imp is None or peak is None:
         return None, None
     lo, hi = (f * peak for f in LOADING_RANGE)
     rise_t, rise_y = t[: i_imp + 1], y[: i_imp + 1]
