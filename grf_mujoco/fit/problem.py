@@ -66,11 +66,12 @@ class Problem:
 
     def jac(self, z: np.ndarray) -> np.ndarray:
         points, h = jacobian_points(z, self.zlo, self.zhi)
-        have = self.last is not None and np.array_equal(self.last[0], z)
-        batch = [self.full(x) for x in (points if have else [z] + points)]
+        last = self.last if self.last is not None and np.array_equal(self.last[0], z) else None
+        batch = [self.full(x) for x in (points if last is not None else [z] + points)]
         rows, _ = self.evaluate(batch)
-        r0 = self.last[1] if have else rows[0]
-        return ((rows if have else rows[1:]) - r0).T / h
+        if last is not None:  # z's row is the one fun evaluated
+            return (rows - last[1]).T / h
+        return (rows[1:] - rows[0]).T / h
 
     def solve(self, z0: np.ndarray, max_nfev: int) -> StartOutcome:
         """One start (:mod:`.starts` classifies how it ended)."""
@@ -110,20 +111,18 @@ def profile(
     """Each named parameter held PROFILE_STEP off its fitted value both ways, the others refitted:
     the data RMSE each refit reaches (None: the value lies outside the bounds, or does not run)."""
     zlo, zhi = evaluate.space.z_bounds
+    below, above = 1.0 - PROFILE_STEP, 1.0 + PROFILE_STEP
     refits: dict[tuple[str, float], tuple[int, float]] = {}
     for name in names:
         i = evaluate.space.names.index(name)
-        for factor in (1.0 - PROFILE_STEP, 1.0 + PROFILE_STEP):
+        for factor in (below, above):
             zi = best.z[i] * factor if best.z[i] != 0 else factor - 1.0
             if zlo[i] <= zi <= zhi[i]:
                 refits[name, factor] = (i, zi)
     # the refits side by side, their stances in shared batches (.lockstep)
     tasks = [functools.partial(_refit, best=best, fixed=fixed) for fixed in refits.values()]
     rmses = dict(zip(refits, solve_together(tasks, evaluate)))
-    return {
-        name: tuple(rmses.get((name, f)) for f in (1.0 - PROFILE_STEP, 1.0 + PROFILE_STEP))
-        for name in names
-    }
+    return {name: (rmses.get((name, below)), rmses.get((name, above))) for name in names}
 
 
 def _refit(evaluate, *, best: StartOutcome, fixed: tuple[int, float]) -> float | None:
