@@ -139,7 +139,7 @@ def cut_off(r: PeakRow) -> bool:
     )
 
 
-def _stance_steps(series: Sequence[PeakRow], values: list, cut: list[bool]) -> list[str]:
+def _stance_steps(series: Sequence[PeakRow], values: Sequence[float], cut: list[bool]) -> list[str]:
     """The verdict on each step up the speed series: a cut-off stance counts as >= t_max."""
     steps = []
     for i in range(len(series) - 1):
@@ -150,7 +150,9 @@ def _stance_steps(series: Sequence[PeakRow], values: list, cut: list[bool]) -> l
             steps.append(FAILS)  # b ≥ t_max ≥ a
         elif cut[i]:
             # a ≥ t_max: a decrease if b < t_max, unknown if b reaches t_max itself
-            steps.append(HOLDS if b < num(series[i]["t_max_s"]) - 1e-9 else UNTESTABLE)
+            t_max = num(series[i]["t_max_s"])
+            assert t_max is not None  # cut_off(series[i]) read it
+            steps.append(HOLDS if b < t_max - 1e-9 else UNTESTABLE)
         else:
             steps.append(HOLDS if b < a else FAILS)
     return steps
@@ -175,8 +177,9 @@ def claim_stance_shortens(rows: Sequence[PeakRow], engine: str) -> ClaimVerdict:
     for sole in soles_of(rows, engine):
         series = speed_series(rows, engine, sole)
         table[sole] = series
-        values = [num(r["stance_end_t_s"]) for r in series]
-        if len(series) < 2 or None in values:
+        ends = [num(r["stance_end_t_s"]) for r in series]
+        values = [v for v in ends if v is not None]
+        if len(series) < 2 or len(values) < len(ends):
             per_sole[sole] = UNTESTABLE
             reasons.append(
                 f"{sole}: "
