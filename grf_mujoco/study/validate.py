@@ -129,8 +129,15 @@ class Report:
         gated = [
             (r, self.tolerance_bw) for r in self.rows if r.is_default or r.integrator == OPENSIM_ROW
         ]
-        gated += [(r, r.tol_bw) for r in self.rows if r.integrator == ADAPTIVE_ROW]
+        gated += [(r, _own_tolerance(r)) for r in self.rows if r.integrator == ADAPTIVE_ROW]
         return [r for r, gate in gated if r.error or r.max_dgrf_bw is None or r.max_dgrf_bw > gate]
+
+
+def _own_tolerance(row: Row) -> float:
+    """An own-steps row's tol_bw (every one is made with it)."""
+    if row.tol_bw is None:
+        raise ValueError(f"an own-steps row without its tol_bw: {row}")
+    return row.tol_bw
 
 
 def grid(
@@ -166,6 +173,9 @@ def _engine_row(
     row: Row, case: Case, params: Params, ref: StanceResult, smooth, *, t_max: float, ground: str
 ) -> Row:
     """Fill ``row`` (its integrator and dt set) from one engine run against ``ref``."""
+    dt = row.dt_s
+    if dt is None:
+        raise ValueError(f"an engine row without its dt_s: {row}")
 
     def run() -> StanceResult:
         with warnings.catch_warnings():  # the coarse steps are the point: their error is the row's
@@ -173,7 +183,7 @@ def _engine_row(
             return simulate(
                 params,
                 model=case.kind,
-                dt=row.dt_s,
+                dt=dt,
                 integrator=row.integrator,
                 t_max=t_max,
                 ground=ground,
@@ -182,7 +192,7 @@ def _engine_row(
     if _filled(row, ref, run) is not None and smooth is not None:
         try:
             row.smooth_max_dgrf_bw = smooth_window_error(
-                params, case.kind, smooth, dt=row.dt_s, integrator=row.integrator, ground=ground
+                params, case.kind, smooth, dt=dt, integrator=row.integrator, ground=ground
             )
         except (ParameterError, SimulationError) as exc:
             row.error = " ".join(str(exc).split())
