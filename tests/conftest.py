@@ -34,6 +34,13 @@ SYSTEM: dict[str, tuple[Callable[[], object], str, str]] = {
         "a virtual X display for MuJoCo's viewer",
         "apt-get install -y --no-install-recommends xvfb",
     ),
+    "egl": (
+        # the videos' off-screen OpenGL (mujoco.egl; OSMesa would do too): Debian's libegl1
+        # comes with many desktop and GPU packages, but not with a bare Python image
+        lambda: ctypes.util.find_library("EGL") or ctypes.util.find_library("OSMesa"),
+        "an off-screen OpenGL context for the videos (EGL, or OSMesa)",
+        "apt-get install -y --no-install-recommends libegl1",
+    ),
     "libxtst": (
         lambda: ctypes.util.find_library("Xtst"),
         "the XTest extension that presses the viewer's keys",

@@ -10,6 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+# every test here draws through OpenGL off-screen (tests/conftest.py: skipped without it)
+pytestmark = pytest.mark.system("egl")
+
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 

@@ -12,6 +12,9 @@ import pytest
 
 from grf_mujoco.video import RenderError, gl
 
+# every test here draws through OpenGL off-screen (tests/conftest.py: skipped without it)
+pytestmark = pytest.mark.system("egl")
+
 # the same frames rendered in a fresh process, in either import order
 SCRIPT = """
 import sys

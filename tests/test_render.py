@@ -32,6 +32,9 @@ from grf_mujoco.video.scene import (
 )
 from grf_mujoco.video.trace import RUN_COLORS, hex_rgb
 
+# every test here draws through OpenGL off-screen (tests/conftest.py: skipped without it)
+pytestmark = pytest.mark.system("egl")
+
 SMALL = (320, 180)
 MEDIUM = (480, 270)
 # 25 fps at 40x slow motion: one frame per simulated millisecond, i.e. every
