@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 from grf_mujoco.checks import check_choice, check_t_max
 from grf_mujoco.engine.accuracy import Numerics, estimate_loop, run_adaptive, run_fixed
-from grf_mujoco.engine.fast import template_for
+from grf_mujoco.engine.fast import Curve, template_for
 from grf_mujoco.engine.flight import RunAlone
 from grf_mujoco.engine.loop import n_steps_of, prepare_model, run_stance
 from grf_mujoco.engine.numerics import DEFAULT_DT
@@ -112,21 +112,30 @@ def run_batch(
     nthread: int | None = None,
 ) -> Outcomes:
     """Each case's result or error by index, on the fast path (checked cases of one kind)."""
-    if not numerics.adaptive:
-        n_steps_of(t_max, numerics.dt)  # refuses a run beyond MAX_STEPS before any starts
+    dt = numerics.dt  # None: adaptive
+    if dt is not None:
+        n_steps_of(t_max, dt)  # refuses a run beyond MAX_STEPS before any starts
     if not cases:
         return {}
     template = template_for(kind, numerics.integrator, numerics.clamp)
-    run = run_adaptive if numerics.adaptive else run_fixed
-    extra = {} if numerics.adaptive else {"dt": numerics.dt}
-    outcomes = run(
-        template, cases, tol_bw=numerics.tol_bw, t_max=t_max, stop=stop, nthread=nthread, **extra
-    )
+    tol_bw = numerics.tol_bw
+    if dt is None:
+        outcomes = run_adaptive(
+            template, cases, tol_bw=tol_bw, t_max=t_max, stop=stop, nthread=nthread
+        )
+    else:
+        outcomes = run_fixed(
+            template, cases, dt=dt, tol_bw=tol_bw, t_max=t_max, stop=stop, nthread=nthread
+        )
     params = dict(cases)
+    out: Outcomes = {}
     for i, outcome in outcomes.items():
         if isinstance(outcome, RunAlone):  # the case reports itself in simulate()'s words
-            outcomes[i] = _alone(params[i], kind, numerics, t_max, stop)
-    return outcomes
+            out[i] = _alone(params[i], kind, numerics, t_max, stop)
+        else:
+            assert not isinstance(outcome, Curve)  # only the check runs are curves_only
+            out[i] = outcome
+    return out
 
 
 def _accepted(
@@ -165,7 +174,9 @@ def _fail(exc: Exception, errors: Errors) -> Exception:
     return exc
 
 
-def _alone(p: Params, kind: str, numerics: Numerics, t_max: float, stop: Stop):
+def _alone(
+    p: Params, kind: str, numerics: Numerics, t_max: float, stop: Stop
+) -> StanceResult | ParameterError | SimulationError:
     """One case through the stepping loop with the plugin (at DEFAULT_DT when the engine picks)."""
     stop_at_liftoff = stop != Stop.T_MAX
     try:
