@@ -152,9 +152,8 @@ class Space:
     @property
     def x0(self) -> np.ndarray:
         """The free parameters' start values (user units), clipped into the bounds, shape (n,)."""
-        values = self.law_start()
-        values.update(self.start.user_values())
-        return np.clip([values[base_name(n)] for n in self.names], self.lo, self.hi)
+        values: dict[str, float | None] = {**self.law_start(), **self.start.user_values()}
+        return np.clip([_start_of(values, n) for n in self.names], self.lo, self.hi)
 
     @property
     def z_bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -188,6 +187,10 @@ class Space:
         free = self.trial_values(z, trial)
         user.update({n: v for n, v in free.items() if n in PARAMETERS})
         if self.touchdown == "flight":
+            if ts.aerial_s is None:
+                raise ParameterError(
+                    f"trial {trial + 1}: the flight touchdown law needs its aerial time"
+                )
             kappa = {**self.law_start(), **{n: v for n, v in free.items() if n in LAW_PARAMETERS}}
             user.update(law_velocities(kappa["kappa_body"], kappa["kappa_foot"], ts.aerial_s))
         if "m4" not in self.names and any(m in self.names for m in MASSES):
@@ -195,6 +198,17 @@ class Space:
         if ts.start.omega0 is None:
             user.pop("omega0", None)
         return make_params(ts.start.preset, ts.start.sole, overrides=user)
+
+
+def _start_of(values: Mapping[str, float | None], name: str) -> float:
+    """The start value of free parameter ``name`` (user units), or a one-line error."""
+    value = values[base_name(name)]
+    if value is None:
+        raise ParameterError(
+            f"free {base_name(name)}: it has no start value (omega0 follows "
+            "the speed, -v0/R3); set one (--set omega0=DEG_PER_S) to fit it"
+        )
+    return value
 
 
 def make_space(
@@ -242,18 +256,10 @@ def make_space(
         check_bound(base_name(name), float(b[0]), float(b[1]), allow_unphysical=allow_unphysical)
         lo.append(float(b[0]))
         hi.append(float(b[1]))
-    user = {n: p.start for n, p in LAW_PARAMETERS.items()}
+    user: dict[str, float | None] = {n: p.start for n, p in LAW_PARAMETERS.items()}
     user.update(start.user_values())
-    for name in names:
-        if user[base_name(name)] is None:
-            raise ParameterError(
-                f"free {base_name(name)}: it has no start value (omega0 follows "
-                "the speed, -v0/R3); set one (--set omega0=DEG_PER_S) to fit it"
-            )
-    ref = [
-        abs(user[base_name(n)]) if user[base_name(n)] else max(abs(a), abs(b))
-        for n, a, b in zip(names, lo, hi)
-    ]
+    starts = [_start_of(user, n) for n in names]
+    ref = [abs(s) if s else max(abs(a), abs(b)) for s, a, b in zip(starts, lo, hi)]
     return Space(
         trials=trials,
         names=names,
