@@ -280,7 +280,7 @@ def predict(
     tgt = None if target is None else make_target(target)
     t_max = tgt.t_max if tgt is not None else float(fit.trials[src].t_s[-1]) + T_MARGIN_S
     result = simulate(params, model=fit.model, t_max=t_max, tol_bw=fit.tol_bw, ground="plugin")
-    if target is None:
+    if target is None or tgt is None:  # None together
         return _unscored(fit, params, result, uses, src, speed_kmh, t_max)
     return _scored(fit, params, result, uses, src, speed_kmh, t_max, target, tgt)
 
@@ -334,6 +334,8 @@ def _scored(
     s = fit.trials[src]
     t = tgt.t_s
     contact, aerial = target.timing.mean_contact_s, target.timing.mean_aerial_s
+    if contact is None:  # a target with stances has their contact times
+        raise ParameterError("predict: the target data have no measured contact time")
     curves = {
         "measured": tgt.mean_bw,
         "model": model,
