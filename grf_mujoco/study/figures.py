@@ -65,7 +65,8 @@ class Panels:
         lw: float = 1.5,
     ) -> None:
         ax.set_gid(f"panel:{name}")
-        if not outcome.ok or outcome.t is None:
+        metrics, t, y = outcome.metrics, outcome.t, outcome.grf_bw
+        if metrics is None or t is None or y is None:  # failed, or its curves not asked for
             ax.text(
                 0.02,
                 0.02 + 0.06 * self._failed(ax),
@@ -75,8 +76,8 @@ class Panels:
                 color="red",
             )
             return
-        t_ms, y = outcome.t * 1e3, outcome.grf_bw
-        end_s = outcome.metrics.get("stance_end_t_s")
+        t_ms = t * 1e3
+        end_s = metrics.get("stance_end_t_s")
         end = t_ms[-1] if end_s is None else end_s * 1e3  # no stance end: the whole curve is drawn
         i = int(np.searchsorted(t_ms, end, side="right"))
         ax.plot(t_ms[:i], y[:i], color=color, ls=ls, lw=lw, label=label, gid=f"curve:{kind}")
@@ -294,7 +295,7 @@ def figure_measured(
                 for c, o in pick(
                     cases, outcomes, engine=engine, model="5dof", sole=sole, series="compare"
                 ):
-                    if math.isclose(c.speed_kmh, speed):
+                    if c.speed_kmh is not None and math.isclose(c.speed_kmh, speed):
                         draw.curve(
                             ax,
                             name,
