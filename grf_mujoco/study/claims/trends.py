@@ -146,16 +146,25 @@ def _stance_sign(
         return +1, "the stance at the highest speed is cut off by t_max (≥ t_max)"
     if cut_a:
         t_max = num(series[0].get("t_max_s"))
+        assert t_max is not None  # cut_off(series[0]) read it
         if b < t_max - 1e-9:
             return -1, "the stance at the lowest speed is cut off by t_max (≥ t_max)"
         return None, "the stance at the lowest speed is cut off by t_max and the highest reaches it"
     return _sign(b - a), ""
 
 
+def _speed(r: PeakRow) -> float:
+    """A speed series row's speed (km/h): every one has it (:func:`speed_series` sorts by it)."""
+    speed = num(r["speed_kmh"])
+    if speed is None:
+        raise ValueError(f"a speed series row without a speed: {r}")
+    return speed
+
+
 def trend(rows: Sequence[PeakRow], engine: str, sole: str, landmark: Landmark) -> Trend:
     """The model's trend of one landmark over an engine's and sole's speed series (:data:`RULE`)."""
     series = speed_series(rows, engine, sole)
-    speeds = tuple(num(r["speed_kmh"]) for r in series)
+    speeds = tuple(_speed(r) for r in series)
     values = tuple(num(r.get(landmark.metric)) for r in series)
     kw: dict[str, Any] = dict(
         engine=engine, sole=sole, landmark=landmark, speeds_kmh=speeds, values=values
@@ -169,7 +178,8 @@ def trend(rows: Sequence[PeakRow], engine: str, sole: str, landmark: Landmark) -
             verdict=NOT_COMPARABLE,
             note="fewer than two speeds",
         )
-    if values[0] is None:
+    first, last = values[0], values[-1]
+    if first is None:
         return Trend(
             **kw,
             change_per_ms=None,
@@ -178,7 +188,7 @@ def trend(rows: Sequence[PeakRow], engine: str, sole: str, landmark: Landmark) -
             verdict=NOT_COMPARABLE,
             note=f"no {landmark.label} at the lowest speed ({speeds[0]:g} km/h)",
         )
-    if values[-1] is None and cut_off(series[-1]):
+    if last is None and cut_off(series[-1]):
         return Trend(
             **kw,
             change_per_ms=None,
@@ -190,7 +200,7 @@ def trend(rows: Sequence[PeakRow], engine: str, sole: str, landmark: Landmark) -
         )
     present = [(v, x) for v, x in zip(speeds, values) if x is not None]
     vanishes = None
-    if values[-1] is None:
+    if last is None:
         first_gap = max(i for i, x in enumerate(values) if x is not None) + 1
         vanishes = speeds[first_gap]
     note = ""
@@ -198,7 +208,7 @@ def trend(rows: Sequence[PeakRow], engine: str, sole: str, landmark: Landmark) -
         sign, note = _stance_sign(series, values)
         cut = any(cut_off(r) for r in series)
     else:
-        sign = -1 if vanishes is not None else _sign(values[-1] - values[0])
+        sign = -1 if last is None else _sign(last - first)  # None: it vanishes
         cut = False
     change = None
     if len(present) >= 2 and not cut:
