@@ -37,6 +37,8 @@ ADAPTIVE_INTEGRATOR = "RK4"  # the integrator the adaptive schedule is tuned for
 #: halvings of a schedule whose estimate exceeds the tolerance before giving up
 MAX_REFINEMENTS = 4
 MIN_SHARED_SAMPLES = 8  # samples two runs must share for their difference to estimate
+#: a case's coarse and coarser check runs (its schedule doubled, and doubled again; None: not run)
+Checks = tuple[Outcome | None, Outcome | None]
 
 
 class Numerics(NamedTuple):
@@ -143,7 +145,7 @@ def run_adaptive(
     }
     run = functools.partial(_run, template, t_max=t_max, nthread=nthread)
     batch = {i: Case(i, p) for i, p in params.items()}  # what a case's runs share
-    checks: dict[int, tuple[Outcome, Outcome]] = {}  # each case's coarse and coarser run
+    checks: dict[int, Checks] = {}  # each case's coarse and coarser run
     refinement = _Refinement(tol_bw, t_max)
     for level in range(MAX_REFINEMENTS + 1):
         main = run([Job(batch[i], schedules[i]) for i in params], stop=stop)
@@ -170,8 +172,8 @@ def _check_runs(
     batch: dict[int, Case],
     schedules: dict[int, Schedule],
     main: dict[int, Outcome],
-    before: dict[int, tuple[Outcome, Outcome]],
-) -> dict[int, tuple[Outcome, Outcome]]:
+    before: dict[int, Checks],
+) -> dict[int, Checks]:
     """Each result's coarse and coarser runs (its schedule doubled, and doubled again).
 
     Both run to the end of the result's stance (and a sample past it), on
@@ -181,9 +183,10 @@ def _check_runs(
     finer pair's difference: the observed order is then at least 1, and
     :func:`observed_estimate` needs no more of it (the estimate is the same).
     """
-    ends = {i: r.metrics.stance_end_t_s for i, r in main.items() if isinstance(r, StanceResult)}
-    out = {i: before.get(i, (None, None)) for i in ends}
-    missing = [i for i in ends if not _covers(out[i][0], main[i], ends[i])]
+    results = {i: r for i, r in main.items() if isinstance(r, StanceResult)}
+    ends = {i: r.metrics.stance_end_t_s for i, r in results.items()}
+    out: dict[int, Checks] = {i: before.get(i, (None, None)) for i in ends}
+    missing = [i for i in ends if not _covers(out[i][0], results[i], ends[i])]
     fresh = run(
         [Job(batch[i], schedules[i].doubled(), ends[i]) for i in missing],
         stop=Stop.T_MAX,
@@ -193,11 +196,9 @@ def _check_runs(
     enough: dict[int, Enough] = {}
     for i in ends:
         coarse = out[i][0]
-        near = (
-            grf_difference(main[i], coarse, until=ends[i])
-            if isinstance(coarse, (StanceResult, Curve))
-            else math.inf
-        )
+        if not isinstance(coarse, (StanceResult, Curve)):
+            continue  # no coarse run to compare: the coarser one is not needed
+        near = grf_difference(results[i], coarse, until=ends[i])
         if 0.0 < near < math.inf and not _covers(out[i][1], coarse, ends[i]):  # else not needed
             enough[i] = Enough(coarse.grf_bw[::2][: _compared(coarse, ends[i])], 2.0 * near)
     fresh = run(
@@ -209,12 +210,12 @@ def _check_runs(
     return out
 
 
-def _covers(run: Outcome, fine: StanceResult | Curve, end: float) -> bool:
+def _covers(run: Outcome | None, fine: StanceResult | Curve, end: float) -> bool:
     """Whether ``run`` (twice fine's steps) has every sample :func:`grf_difference` compares."""
     return isinstance(run, (StanceResult, Curve)) and len(run.t) >= _compared(fine, end)
 
 
-def observed_estimate(fine: StanceResult, coarse: Outcome, coarser: Outcome) -> float:
+def observed_estimate(fine: StanceResult, coarse: Outcome | None, coarser: Outcome | None) -> float:
     """The error estimate of ``fine`` from runs at twice and four times its steps (BW).
 
     Step doubling: the fine run's error is its difference to the coarse one
@@ -249,8 +250,8 @@ class _Refinement:
         self,
         i: int,
         outcome: Outcome,
-        coarse: Outcome,
-        coarser: Outcome,
+        coarse: Outcome | None,
+        coarser: Outcome | None,
         schedule: Schedule,
         level: int,
     ) -> Outcome | Schedule:
@@ -317,7 +318,9 @@ def run_fixed(
 def _flag_fixed(result: StanceResult) -> StanceResult:
     """A warning when a run at the caller's numerics misses its tolerance (its message says so,
     :attr:`~grf_mujoco.result.StanceResult.message`)."""
-    if result.error_estimate_bw <= result.tol_bw:
+    estimate, tol_bw = result.error_estimate_bw, result.tol_bw
+    assert estimate is not None and tol_bw is not None  # with_estimate set both
+    if estimate <= tol_bw:
         return result
     warnings.warn(result.message, AccuracyWarning, stacklevel=4)
     return result
