@@ -138,7 +138,8 @@ def impulse_balance(tf: TrialFit) -> dict[str, float | None]:
     integral on the measured times (the measured mean's beside it).
     """
     a = tf.stances.timing.mean_aerial_s  # None without a flight in the record
-    step = None if a is None else tf.stances.timing.mean_contact_s + a
+    c = tf.stances.timing.mean_contact_s
+    step = None if a is None or c is None else c + a
     t = tf.target.t_s
     model, measured = float(np.trapezoid(tf.curve_bw, t)), float(np.trapezoid(tf.target.mean_bw, t))
     return {

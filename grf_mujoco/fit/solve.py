@@ -381,10 +381,15 @@ def _trial_fit(
     stances: StanceSet,
     target: Target,
     ts: TrialStart,
-    result: StanceResult,
-    start_result: StanceResult,
+    result: StanceResult | None,
+    start_result: StanceResult | None,
 ) -> TrialFit:
+    # runs_all() has refused a point where any of these is None; say so if that ever changes
+    if result is None or start_result is None:
+        raise ValueError("fit: a trial's stance did not run at the result (runs_all checks it)")
     fitted, at_start = model_curve(result, target), model_curve(start_result, target)
+    if fitted is None or at_start is None:
+        raise ValueError("fit: a trial's stance never touches down (runs_all checks it)")
     return TrialFit(
         stances=stances,
         target=target,
