@@ -51,6 +51,8 @@ def run_sample(tmp_path: Path, **env: str) -> tuple[subprocess.CompletedProcess,
     tmpdir.mkdir()
     bare = tmp_path / "bin"  # an empty PATH: no chromium, no Xvfb
     bare.mkdir()
+    # a plain run: not CI's GRF_MUJOCO_REQUIRE_SYSTEM=1, unless a test passes it in env
+    inherited = {k: v for k, v in os.environ.items() if k != "GRF_MUJOCO_REQUIRE_SYSTEM"}
     proc = subprocess.run(
         [
             sys.executable,
@@ -63,7 +65,7 @@ def run_sample(tmp_path: Path, **env: str) -> tuple[subprocess.CompletedProcess,
             "-rsf",
             str(suite),
         ],
-        env={**os.environ, "PATH": str(bare), "TMPDIR": str(tmpdir), "COLUMNS": "300", **env},
+        env={**inherited, "PATH": str(bare), "TMPDIR": str(tmpdir), "COLUMNS": "300", **env},
         cwd=suite,
         capture_output=True,
         text=True,
