@@ -279,9 +279,16 @@ def main() -> None:
     print(f"\n{body}")
     if not (args.quick or args.ratios_only):
         tmp = args.out.with_suffix(".tmp")
-        tmp.write_text(f"# Throughput\n\n{body}")
+        tmp.write_text(f"# Throughput\n\n{body}{_other_sections(args.out)}")
         tmp.replace(args.out)
         print(f"wrote {args.out}")
+
+
+def _other_sections(path: Path) -> str:
+    """The file's top-level sections after Throughput (the hostile campaign's), kept."""
+    text = path.read_text() if path.exists() else ""
+    at = text.find("\n# ", 1)
+    return "" if at < 0 else text[at:]
 
 
 if __name__ == "__main__":
