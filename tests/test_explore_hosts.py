@@ -60,7 +60,7 @@ def test_host_header_parsing():
 
 def test_steps_exactly_at_the_limit_run_and_one_over_is_refused():
     app = create_app()
-    dt = 0.1 / MAX_RUN_STEPS  # 2e-6 s: t_max / dt is the limit, up to rounding
+    dt = 0.1 / MAX_RUN_STEPS  # 1e-6 s (the finest the page takes): t_max / dt is the limit
     status, body = asgi_json(
         app, "/api/run", f"dt={dt:g}&t_max=0.1&model=4dof&preset=liu_nigg2000&sole=soft"
     )
@@ -70,7 +70,8 @@ def test_steps_exactly_at_the_limit_run_and_one_over_is_refused():
     )
     assert np.array_equal(np.asarray(body["t_s"]), ref.t)  # the library's own run, bit for bit
     assert np.array_equal(np.asarray(body["grf_bw"]), ref.grf_bw)
-    status, body = asgi_json(app, "/api/run", "dt=1e-6&t_max=0.1")
+    assert dt == 1e-6  # the dt=1e-6&t_max=0.1, exactly at the limit, runs
+    status, body = asgi_json(app, "/api/run", "dt=1e-6&t_max=0.11")
     assert status == 400 and f"over the explorer's {MAX_RUN_STEPS} per run" in body["error"]
 
 

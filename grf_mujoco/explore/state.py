@@ -20,7 +20,6 @@ from dataclasses import dataclass
 
 from grf_mujoco.checks import check_choice, check_t_max, fmt
 from grf_mujoco.engine.batch import simulate_many
-from grf_mujoco.engine.schedule import MAX_SCHEDULE_STEPS
 from grf_mujoco.errors import ParameterError
 from grf_mujoco.model import DEFAULT_DT, KINDS
 from grf_mujoco.params import (
@@ -38,8 +37,9 @@ from grf_mujoco.result import StanceResult
 
 MAX_T_MAX_S = 1.0  # s: a stance lasts ~0.2-0.3 s; longer runs are for `grf-mujoco simulate`
 MIN_DT_S = 1e-6  # s: a hundred times finer than the default step (MAX_RUN_STEPS bounds the work)
-#: t_max / dt: the fast path's own bound on a run (~0.3 s of one core)
-MAX_RUN_STEPS = MAX_SCHEDULE_STEPS
+#: t_max / dt at the caller's own dt: the finest step over the longest stance, 1e-6 s to
+#: 0.1 s, runs (~3 s of one core here; the engine's own schedules stop at 50,000 steps)
+MAX_RUN_STEPS = 100_000
 MAX_VALUE_CHARS = 40  # one number as typed
 MASSES = ("m1", "m2", "m3", "m4")
 #: the settings a state may hold besides the parameters
