@@ -182,7 +182,7 @@ def _run_http(case: gen.Case, app: object, timeout: float) -> Finding | None:
 def _run_signal(case: gen.Case, folder: Path) -> tuple[Finding | None, int]:
     from grf_mujoco.io import staging
 
-    cmd = [sys.executable, "-m", "grf_mujoco.cli", *case.argv]
+    cmd = [sys.executable, "-m", "grf_mujoco_launch", *case.argv]  # what grf-mujoco runs
     proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     sig, delay = case.sig
     time.sleep(delay)

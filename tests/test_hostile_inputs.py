@@ -466,3 +466,27 @@ def test_a_reader_leaving_stdout_is_quiet_exit_141(tmp_path):
         "metrics.json",
         "params.json",
     ]
+
+
+def test_ctrl_c_while_python_imports_the_package_is_one_line_exit_130(monkeypatch, capsys):
+    """The console script imports grf_mujoco_launch first, which imports the package inside
+    its handler: Ctrl-C during that import (0.35 s here, mujoco's most of it) was an
+    importlib traceback, exit -2 (found by the hostile campaign)."""
+    import importlib.metadata
+    import sys
+
+    import grf_mujoco_launch
+
+    (script,) = importlib.metadata.entry_points(group="console_scripts", name="grf-mujoco")
+    assert script.value == "grf_mujoco_launch:main"
+
+    class Interrupting:  # Ctrl-C arriving while the import system loads grf_mujoco.cli
+        def find_spec(self, name, path=None, target=None):
+            if name == "grf_mujoco.cli":
+                raise KeyboardInterrupt
+            return None
+
+    monkeypatch.delitem(sys.modules, "grf_mujoco.cli")
+    monkeypatch.setattr(sys, "meta_path", [Interrupting(), *sys.meta_path])
+    assert grf_mujoco_launch.main(["--version"]) == 130
+    assert capsys.readouterr().err == "grf-mujoco: interrupted\n"

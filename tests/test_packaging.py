@@ -19,7 +19,15 @@ from grf_mujoco.model import KINDS, MODEL_FILES
 from grf_mujoco.version import __version__
 
 REPO = Path(__file__).resolve().parents[1]
-SOURCES = ("setup.py", "pyproject.toml", "MANIFEST.in", "README.md", "models", "grf_mujoco")
+SOURCES = (
+    "setup.py",
+    "pyproject.toml",
+    "MANIFEST.in",
+    "README.md",
+    "models",
+    "grf_mujoco",
+    "grf_mujoco_launch.py",
+)
 
 CHECK = """
 import json, sys
@@ -104,6 +112,9 @@ def test_a_wheel_installs_the_models_and_plugin_and_loads_them_elsewhere(tmp_pat
     assert got["plugin_models"] == 1
     assert (site / "grf_mujoco" / "models" / "README.md").is_file()
     assert (site / "grf_mujoco" / "py.typed").is_file()  # PEP 561: type checkers read the hints
+    assert (site / "grf_mujoco_launch.py").is_file()  # the console script's entry point
+    (meta,) = site.glob("grf_mujoco-*.dist-info")
+    assert "grf-mujoco = grf_mujoco_launch:main" in (meta / "entry_points.txt").read_text()
     static = REPO / "grf_mujoco" / "explore" / "static"  # the explorer's page
     assert {p.name for p in (site / "grf_mujoco" / "explore" / "static").iterdir()} == {
         p.name for p in static.iterdir()
