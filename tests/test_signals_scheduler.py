@@ -12,6 +12,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -128,31 +129,30 @@ def _alive(pid: int) -> bool:
         return False
 
 
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
-def test_a_signal_ends_a_pooled_sweep_and_all_its_workers_within_5_s(tmp_path, sig):
-    grid = ",".join(str(8 + i * 0.25) for i in range(200))  # far more work than the test waits
-    cmd = [
-        sys.executable,
-        "-m",
-        "grf_mujoco.cli",
-        "sweep",
-        "--model",
-        "5dof",
-        "--ground",
-        "callback",
-        "--grid",
-        f"speed={grid}",
-        "--workers",
-        "2",
-        "--out",
-        str(tmp_path / "o"),
+def _pooled_sweep(out: Path) -> list[str]:
+    """A two-worker sweep with far more work than the tests wait for."""
+    grid = ",".join(str(8 + i * 0.25) for i in range(200))
+    return [
+        *(sys.executable, "-m", "grf_mujoco.cli", "sweep", "--model", "5dof"),
+        *("--ground", "callback", "--grid", f"speed={grid}", "--workers", "2", "--out", str(out)),
     ]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+
+
+def _started_workers(proc: subprocess.Popen) -> list[int]:
+    """The pool's live worker processes, once two have started (within 60 s)."""
     deadline = time.monotonic() + 60
     workers: list[int] = []
-    while len(workers) < 2 and time.monotonic() < deadline:  # the pool's two workers started
+    while len(workers) < 2 and time.monotonic() < deadline:
         time.sleep(0.2)
         workers = [p for p in _children(proc.pid) if _alive(p)]
+    return workers
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_ends_a_pooled_sweep_and_all_its_workers_within_5_s(tmp_path, sig):
+    cmd = _pooled_sweep(tmp_path / "o")
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    workers = _started_workers(proc)
     assert len(workers) >= 2, "the pool did not start"
     time.sleep(1.0)  # its cases are running
     t0 = time.monotonic()
@@ -167,29 +167,9 @@ def test_a_signal_ends_a_pooled_sweep_and_all_its_workers_within_5_s(tmp_path, s
 
 
 def test_workers_die_with_a_killed_parent(tmp_path):
-    grid = ",".join(str(8 + i * 0.25) for i in range(200))
-    cmd = [
-        sys.executable,
-        "-m",
-        "grf_mujoco.cli",
-        "sweep",
-        "--model",
-        "5dof",
-        "--ground",
-        "callback",
-        "--grid",
-        f"speed={grid}",
-        "--workers",
-        "2",
-        "--out",
-        str(tmp_path / "o"),
-    ]
+    cmd = _pooled_sweep(tmp_path / "o")
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 60
-    workers: list[int] = []
-    while len(workers) < 2 and time.monotonic() < deadline:
-        time.sleep(0.2)
-        workers = [p for p in _children(proc.pid) if _alive(p)]
+    workers = _started_workers(proc)
     proc.kill()  # SIGKILL: no handler runs; the workers follow it by themselves
     proc.wait()
     t0 = time.monotonic()
